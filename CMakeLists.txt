@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.18)
+project(navfuse VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(NAVFUSE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(NAVFUSE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(NAVFUSE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(GeographicLib REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+find_package(Threads REQUIRED)
+
+# Warnings and sanitizers go through an interface target, not CMAKE_CXX_FLAGS.
+add_library(navfuse_build_flags INTERFACE)
+add_library(navfuse::build_flags ALIAS navfuse_build_flags)
+target_compile_options(navfuse_build_flags INTERFACE -Wall -Wextra)
+if(NAVFUSE_SANITIZE)
+  target_compile_options(navfuse_build_flags INTERFACE
+    -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(navfuse_build_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(drivers)
+add_subdirectory(factors)
+add_subdirectory(estimator)
+add_subdirectory(apps)
+
+if(NAVFUSE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(NAVFUSE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

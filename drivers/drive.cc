@@ -1,0 +1,46 @@
+#include "drivers/drive.h"
+
+#include <algorithm>
+
+namespace navfuse {
+
+const char* StreamName(Stream s) { return s == Stream::kImu ? "imu" : "gps"; }
+
+StreamStats ComputeStats(const std::vector<double>& times_s, double gap_threshold_s) {
+  StreamStats st;
+  st.count = times_s.size();
+  if (times_s.empty()) return st;
+  st.first_s = times_s.front();
+  st.last_s = times_s.back();
+  st.duration_s = st.last_s - st.first_s;
+  if (st.count > 1 && st.duration_s > 0) st.mean_rate_hz = (st.count - 1) / st.duration_s;
+  std::vector<double> dt;
+  dt.reserve(times_s.size());
+  for (size_t i = 1; i < times_s.size(); ++i) dt.push_back(times_s[i] - times_s[i - 1]);
+  if (dt.empty()) return st;
+  std::vector<double> sorted = dt;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  st.median_dt_s = sorted[sorted.size() / 2];
+  // A gap is longer than the threshold and than 1.5 usual intervals (1 Hz GPS is not gappy).
+  double limit = std::max(gap_threshold_s, 1.5 * st.median_dt_s);
+  for (size_t i = 0; i < dt.size(); ++i) {
+    if (dt[i] > limit) st.gaps.push_back({times_s[i], dt[i]});
+  }
+  return st;
+}
+
+StreamStats ImuStats(const Drive& d, double gap_threshold_s) {
+  std::vector<double> t;
+  t.reserve(d.imu.size());
+  for (const auto& s : d.imu) t.push_back(s.t_s);
+  return ComputeStats(t, gap_threshold_s);
+}
+
+StreamStats GpsStats(const Drive& d, double gap_threshold_s) {
+  std::vector<double> t;
+  t.reserve(d.gps.size());
+  for (const auto& f : d.gps) t.push_back(f.t_s);
+  return ComputeStats(t, gap_threshold_s);
+}
+
+}  // namespace navfuse

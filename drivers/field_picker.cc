@@ -1,0 +1,374 @@
+#include "drivers/field_picker.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <set>
+
+namespace navfuse {
+namespace {
+
+// "IMU.angular_velocity.x" -> "imu_angular_velocity_x"; "field.header.stamp" -> "header_stamp";
+// "%time" -> "time".
+std::string Canonical(std::string_view name) {
+  std::string s;
+  s.reserve(name.size());
+  for (char c : name) {
+    unsigned char u = static_cast<unsigned char>(c);
+    if (std::isalnum(u)) {
+      s += static_cast<char>(std::tolower(u));
+    } else if (c == '[') {
+      s += '_';
+    } else if (!s.empty() && s.back() != '_' && c != ']') {
+      s += '_';
+    }
+  }
+  while (!s.empty() && s.back() == '_') s.pop_back();
+  if (s.rfind("field_", 0) == 0) s.erase(0, 6);
+  return s;
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  if (suffix.size() > s.size()) return false;
+  if (s.compare(s.size() - suffix.size(), suffix.size(), suffix) != 0) return false;
+  // A whole component: the suffix starts the name or follows a '_'.
+  return s.size() == suffix.size() || s[s.size() - suffix.size() - 1] == '_';
+}
+
+struct RoleRule {
+  const char* role;
+  std::vector<const char*> suffixes;  // matched against the canonical name, first match wins
+};
+
+// The names seen in the datasets and in sensor_msgs, most specific first.
+const std::vector<RoleRule>& Rules() {
+  static const std::vector<RoleRule> rules = {
+      {"gyro_x", {"angular_velocity_x", "gyro_x", "gyr_x", "gyroscope_x", "gyrox"}},
+      {"gyro_y", {"angular_velocity_y", "gyro_y", "gyr_y", "gyroscope_y", "gyroy"}},
+      {"gyro_z", {"angular_velocity_z", "gyro_z", "gyr_z", "gyroscope_z", "gyroz"}},
+      {"accel_x", {"linear_acceleration_x", "accel_x", "acc_x", "acceleration_x",
+                   "accelerometer_x", "accelx"}},
+      {"accel_y", {"linear_acceleration_y", "accel_y", "acc_y", "acceleration_y",
+                   "accelerometer_y", "accely"}},
+      {"accel_z", {"linear_acceleration_z", "accel_z", "acc_z", "acceleration_z",
+                   "accelerometer_z", "accelz"}},
+      {"mag_x", {"magnetic_field_x", "mag_field_x", "magnetometer_x", "mag_x", "magx"}},
+      {"mag_y", {"magnetic_field_y", "mag_field_y", "magnetometer_y", "mag_y", "magy"}},
+      {"mag_z", {"magnetic_field_z", "mag_field_z", "magnetometer_z", "mag_z", "magz"}},
+      {"yaw", {"yaw", "yaw_deg"}},
+      {"pitch", {"pitch", "pitch_deg"}},
+      {"roll", {"roll", "roll_deg"}},
+      {"qx", {"orientation_x", "quaternion_x"}},
+      {"qy", {"orientation_y", "quaternion_y"}},
+      {"qz", {"orientation_z", "quaternion_z"}},
+      {"qw", {"orientation_w", "quaternion_w"}},
+      {"lat", {"latitude", "lat", "latitude_deg", "lat_deg"}},
+      {"lon", {"longitude", "lon", "lng", "longitude_deg", "lon_deg"}},
+      {"alt", {"altitude", "alt", "altitude_m", "alt_m"}},
+      {"hdop", {"hdop"}},
+      {"fix", {"fix_quality", "gps_quality", "quality"}},
+      {"navsat_status", {"status_status"}},
+      {"sats", {"satellites", "num_sats", "numsats", "sats", "satellites_used"}},
+      {"speed", {"speed", "speed_m_s", "ground_speed"}},
+      {"course", {"course", "course_deg", "track", "heading_gps"}},
+      // Header stamps (the first header of a message is its own; nested ones come later).
+      {"hdr_sec", {"header_stamp_secs", "header_stamp_sec"}},
+      {"hdr_nsec", {"header_stamp_nsecs", "header_stamp_nanosec"}},
+      {"hdr_ns", {"header_stamp"}},
+      // Record-time columns of exports.
+      {"rec_time", {"time", "timestamps", "timestamp", "stamp", "t", "time_s", "unix_time"}},
+      {"rec_sec", {"sec", "secs"}},
+      {"rec_nsec", {"nsec", "nsecs", "nanosec"}},
+  };
+  return rules;
+}
+
+const std::set<std::string>& UserRoles() {
+  static const std::set<std::string> roles = {
+      "t",      "t_sec",   "t_nsec",  "t_ns",   "yaw",    "pitch",  "roll",  "mag_x",
+      "mag_y",  "mag_z",   "accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z",
+      "qx",     "qy",      "qz",      "qw",     "lat",    "lon",    "alt",   "hdop",
+      "fix",    "sats",    "speed",   "course", "sentence"};
+  return roles;
+}
+
+// Names of text fields that hold a raw sentence in the exports we know.
+bool SentenceName(const std::string& canon) {
+  static const std::vector<std::string> names = {"raw", "gpgga_read", "vnymr", "sentence",
+                                                 "nmea", "gpgga", "raw_data", "data",
+                                                 "read", "string", "line", "gga", "imu_read"};
+  for (const auto& n : names) {
+    if (canon == n || EndsWith(canon, n)) return true;
+  }
+  return false;
+}
+
+// Seconds in any of the units exports use, to Unix nanoseconds; 0 if not plausible Unix time.
+int64_t PlausibleUnixNs(double v) {
+  if (!std::isfinite(v) || v <= 0) return 0;
+  double s = v;
+  if (v > 1e17) {
+    s = v * 1e-9;  // ns
+  } else if (v > 1e14) {
+    s = v * 1e-6;  // us
+  } else if (v > 1e11) {
+    s = v * 1e-3;  // ms
+  }
+  if (s < 1e8 || s > 1e10) return 0;  // 1973 .. 2286
+  return std::llround(s * 1e9);
+}
+
+}  // namespace
+
+std::string ParseColumnMap(std::string_view spec, ColumnMap* out) {
+  size_t start = 0;
+  while (start <= spec.size()) {
+    size_t comma = spec.find(',', start);
+    std::string_view item = spec.substr(start, comma == std::string_view::npos ? spec.size() - start
+                                                                            : comma - start);
+    start = comma == std::string_view::npos ? spec.size() + 1 : comma + 1;
+    if (item.empty()) continue;
+    size_t eq = item.find('=');
+    if (eq == std::string_view::npos || eq == 0 || eq + 1 == item.size())
+      return "expected role=column, got '" + std::string(item) + "'";
+    std::string role(item.substr(0, eq));
+    std::string column(item.substr(eq + 1));
+    if (role == "mag_unit") {
+      if (column == "tesla" || column == "T") {
+        out->mag_unit = MagUnit::kTesla;
+      } else if (column == "gauss" || column == "G") {
+        out->mag_unit = MagUnit::kGauss;
+      } else if (column == "uT" || column == "microtesla") {
+        out->mag_unit = MagUnit::kMicrotesla;
+      } else if (column == "mG" || column == "milligauss") {
+        out->mag_unit = MagUnit::kMilligauss;
+      } else {
+        return "mag_unit must be tesla, gauss, uT or mG, got '" + column + "'";
+      }
+      continue;
+    }
+    if (!UserRoles().count(role)) return "unknown role '" + role + "'";
+    out->role_to_column[role] = column;
+  }
+  return {};
+}
+
+FieldPicker::FieldPicker(const std::vector<std::string>& names, std::string_view context,
+                         const ColumnMap* user)
+    : names_(names) {
+  std::string ctx = Canonical(context);
+  if (user) mag_unit_ = user->mag_unit;
+  std::vector<std::string> canon;
+  canon.reserve(names.size());
+  for (const auto& n : names) canon.push_back(Canonical(n));
+
+  if (user && !user->empty()) {
+    for (const auto& [role, column] : user->role_to_column) {
+      for (size_t i = 0; i < names.size(); ++i) {
+        if (names[i] == column || canon[i] == Canonical(column)) {
+          role_index_[role] = static_cast<int>(i);
+          break;
+        }
+      }
+    }
+    // Map user roles onto the internal ones.
+    if (role_index_.count("t")) role_index_["rec_time"] = role_index_["t"];
+    if (role_index_.count("t_ns")) role_index_["rec_time"] = role_index_["t_ns"];
+    if (role_index_.count("t_sec")) role_index_["rec_sec"] = role_index_["t_sec"];
+    if (role_index_.count("t_nsec")) role_index_["rec_nsec"] = role_index_["t_nsec"];
+  } else {
+    for (const auto& rule : Rules()) {
+      for (const char* suffix : rule.suffixes) {
+        int found = -1;
+        for (size_t i = 0; i < canon.size() && found < 0; ++i) {
+          // Exact component names first ("time" must not match "elapsed_time").
+          bool exact = canon[i] == suffix;
+          bool tail = !exact && std::string(rule.role).rfind("rec_", 0) != 0 &&
+                      EndsWith(canon[i], suffix);
+          if (exact || tail) found = static_cast<int>(i);
+        }
+        if (found >= 0) {
+          role_index_[rule.role] = found;
+          break;
+        }
+      }
+    }
+    for (size_t i = 0; i < canon.size(); ++i) {
+      if (SentenceName(canon[i])) {
+        role_index_["sentence"] = static_cast<int>(i);
+        break;
+      }
+    }
+  }
+
+  auto has = [&](std::initializer_list<const char*> roles) {
+    for (const char* r : roles) {
+      if (!role_index_.count(r)) return false;
+    }
+    return true;
+  };
+  bool imu = has({"gyro_x", "gyro_y", "gyro_z", "accel_x", "accel_y", "accel_z"});
+  bool mag = has({"mag_x", "mag_y", "mag_z"});
+  bool gps = has({"lat", "lon"});
+  bool gps_hint = ctx.find("gps") != std::string::npos || ctx.find("fix") != std::string::npos ||
+                  ctx.find("nav") != std::string::npos;
+  std::string numbers;
+  if (imu) {
+    numeric_kind_ = Kind::kImuNumbers;
+    numbers = std::string("VN-100 numbers (gyro, accel") + (mag ? ", mag" : "") +
+              (has({"yaw", "pitch", "roll"}) ? ", yaw/pitch/roll"
+               : has({"qx", "qy", "qz", "qw"}) ? ", orientation quaternion"
+                                                : "") +
+              ")";
+  } else if (gps && (gps_hint || !mag)) {
+    numeric_kind_ = Kind::kGpsNumbers;
+    numbers = "GPS numbers (latitude, longitude" + std::string(has({"alt"}) ? ", altitude" : "") +
+              (has({"hdop"}) ? ", HDOP" : "") + ")";
+  } else if (mag) {
+    numeric_kind_ = Kind::kMagNumbers;
+    numbers = "magnetometer numbers";
+  }
+  if (role_index_.count("sentence")) {
+    kind_ = Kind::kSentence;
+    description_ = "raw sentence in field '" + names_[role_index_["sentence"]] + "'";
+    if (numeric_kind_ != Kind::kNothing) description_ += ", else " + numbers;
+  } else {
+    kind_ = numeric_kind_;
+    description_ = numbers;
+  }
+  if (kind_ == Kind::kNothing) description_ = "nothing recognisable";
+}
+
+int FieldPicker::Find(std::string_view role) const {
+  auto it = role_index_.find(std::string(role));
+  return it == role_index_.end() ? -1 : it->second;
+}
+
+std::string FieldPicker::Describe() const { return description_; }
+
+void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_ns,
+                      const SourceRef& where, DriveBuilder* out) const {
+  auto num = [&](const char* role) -> double {
+    int i = Find(role);
+    if (i < 0 || static_cast<size_t>(i) >= values.size()) return kNaN;
+    const FieldValue& v = values[i];
+    if (v.is_text) {
+      // Numbers written as text (CSV cells) are read here.
+      if (v.text.empty()) return kNaN;
+      char* end = nullptr;
+      double x = std::strtod(v.text.c_str(), &end);
+      return end == v.text.c_str() ? kNaN : x;
+    }
+    return v.number;
+  };
+
+  // Receive time: header stamp if it is Unix time, else a record-time column, else fallback.
+  int64_t t_ns = 0;
+  if (Find("rec_sec") >= 0 && Find("rec_nsec") >= 0 && Find("t_sec") >= 0) {
+    t_ns = PlausibleUnixNs(num("rec_sec"));
+    if (t_ns) t_ns += std::llround(num("rec_nsec"));
+  }
+  if (!t_ns && Find("hdr_sec") >= 0) {
+    double sec = num("hdr_sec"), nsec = num("hdr_nsec");
+    if (PlausibleUnixNs(sec)) t_ns = static_cast<int64_t>(sec) * 1000000000LL +
+                                     (std::isfinite(nsec) ? std::llround(nsec) : 0);
+  }
+  if (!t_ns && Find("hdr_ns") >= 0) t_ns = PlausibleUnixNs(num("hdr_ns"));
+  if (!t_ns && Find("rec_sec") >= 0 && Find("rec_nsec") >= 0) {
+    double sec = num("rec_sec"), nsec = num("rec_nsec");
+    if (PlausibleUnixNs(sec)) t_ns = static_cast<int64_t>(sec) * 1000000000LL +
+                                     (std::isfinite(nsec) ? std::llround(nsec) : 0);
+  }
+  if (!t_ns && Find("rec_time") >= 0) t_ns = PlausibleUnixNs(num("rec_time"));
+  if (!t_ns) t_ns = fallback_t_ns;
+
+  // 1. A raw sentence, in the sentence column or in any text field.
+  int si = Find("sentence");
+  const std::string* sentence = nullptr;
+  if (si >= 0 && static_cast<size_t>(si) < values.size() && values[si].is_text &&
+      values[si].text.find('$') != std::string::npos) {
+    sentence = &values[si].text;
+  } else {
+    for (const auto& v : values) {
+      if (v.is_text && (v.text.find("$VN") != std::string::npos ||
+                        (v.text.find("$G") != std::string::npos &&
+                         v.text.find('*') != std::string::npos))) {
+        sentence = &v.text;
+        break;
+      }
+    }
+  }
+  if (t_ns <= 0 && (sentence || kind_ != Kind::kNothing)) {
+    out->Reject(where, "no usable receive time in the record");
+    return;
+  }
+  if (sentence) {
+    out->AddSentence(t_ns, *sentence, where);
+    return;
+  }
+  if (kind_ == Kind::kSentence && numeric_kind_ == Kind::kNothing) {
+    int i = Find("sentence");
+    bool empty = i < 0 || static_cast<size_t>(i) >= values.size() || values[i].text.empty();
+    out->Reject(where, empty ? "empty sentence field" : "sentence field holds no '$' sentence",
+                i >= 0 && static_cast<size_t>(i) < values.size() ? values[i].text : "");
+    return;
+  }
+
+  if (numeric_kind_ == Kind::kImuNumbers) {
+    constexpr double kDegToRad = M_PI / 180.0;
+    ImuSample s;
+    s.gyro_rad_s = {num("gyro_x"), num("gyro_y"), num("gyro_z")};
+    s.accel_m_s2 = {num("accel_x"), num("accel_y"), num("accel_z")};
+    s.mag_gauss = {num("mag_x"), num("mag_y"), num("mag_z")};
+    if (Find("yaw") >= 0 && Find("pitch") >= 0 && Find("roll") >= 0) {
+      s.yaw_rad = num("yaw") * kDegToRad;
+      s.pitch_rad = num("pitch") * kDegToRad;
+      s.roll_rad = num("roll") * kDegToRad;
+    } else if (Find("qw") >= 0) {
+      double x = num("qx"), y = num("qy"), z = num("qz"), w = num("qw");
+      double n = std::sqrt(x * x + y * y + z * z + w * w);
+      if (n > 0.5) {
+        x /= n, y /= n, z /= n, w /= n;
+        // Z-Y-X (yaw, pitch, roll) as the VN-100 reports them.
+        s.yaw_rad = std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+        s.pitch_rad = std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0));
+        s.roll_rad = std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y));
+      }
+    }
+    if (!s.gyro_rad_s.allFinite() || !s.accel_m_s2.allFinite()) {
+      out->Reject(where, "IMU record with a missing or non-numeric gyro/accel value");
+      return;
+    }
+    out->AddImu(t_ns, s, mag_unit_, where);
+    return;
+  }
+  if (numeric_kind_ == Kind::kMagNumbers) {
+    Eigen::Vector3d m(num("mag_x"), num("mag_y"), num("mag_z"));
+    if (!m.allFinite()) {
+      out->Reject(where, "magnetometer record with a non-numeric value");
+      return;
+    }
+    out->AddMag(t_ns, m, mag_unit_, where);
+    return;
+  }
+  if (numeric_kind_ == Kind::kGpsNumbers) {
+    GpsFix f;
+    f.lat_deg = num("lat");
+    f.lon_deg = num("lon");
+    f.alt_m = num("alt");
+    f.hdop = num("hdop");
+    double q = num("fix");
+    if (std::isfinite(q)) f.fix_quality = static_cast<int>(q);
+    double st = num("navsat_status");  // NavSatStatus: -1 no fix, 0 fix, 1 SBAS, 2 GBAS
+    if (std::isfinite(st) && !std::isfinite(q)) f.fix_quality = st < 0 ? 0 : (st > 0 ? 2 : 1);
+    double sats = num("sats");
+    if (std::isfinite(sats)) f.satellites = static_cast<int>(sats);
+    f.speed_m_s = num("speed");
+    f.course_deg = num("course");
+    out->AddGps(t_ns, f, where);
+    return;
+  }
+  out->Reject(where, "record holds no VN-100 or GPS data");
+}
+
+}  // namespace navfuse

@@ -1,0 +1,42 @@
+// Reading any recording our users have, chosen by content: navfuse drive logs, raw NMEA /
+// VN-100 text logs, CSV exported from bags, ROS 1 bags, ROS 2 bags (sqlite3 .db3 and MCAP),
+// MATLAB v5 .mat. A folder is read as a ROS 2 bag when it holds metadata.yaml, otherwise as the
+// recordings it contains.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "drivers/drive.h"
+#include "drivers/field_picker.h"
+#include "drivers/status.h"
+
+namespace navfuse {
+
+struct ReadOptions {
+  ColumnMap columns;               // hand-given CSV column roles (--columns), empty: detect
+  double text_imu_rate_hz = 40.0;  // for VN-100 text without timestamps: assumed output rate
+  std::string date;                // "YYYY-MM-DD" for NMEA text with no date and no timestamps
+};
+
+enum class Format {
+  kUnknown,
+  kDriveLog,
+  kTextLog,
+  kCsv,
+  kRos1Bag,
+  kRos2Sqlite,
+  kMcap,
+  kMat,
+};
+const char* FormatName(Format f);
+
+// Looks at the file's first bytes (and the name only to break ties).
+Format DetectFormat(const std::string& path);
+
+// Reads every path (files or folders) into one Drive, then finishes it. Rejected lines are
+// recorded in the drive; an unusable input returns an error naming the file.
+Status ReadRecordings(const std::vector<std::string>& paths, const ReadOptions& options,
+                      Drive* drive);
+
+}  // namespace navfuse

@@ -1,0 +1,398 @@
+#include "drivers/sentences.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <vector>
+
+namespace navfuse {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+constexpr double kKnotsToMs = 1852.0 / 3600.0;
+constexpr double kKmhToMs = 1000.0 / 3600.0;
+
+// Splits on ',' without allocating per field.
+std::vector<std::string_view> SplitFields(std::string_view s) {
+  std::vector<std::string_view> out;
+  size_t start = 0;
+  for (size_t i = 0; i <= s.size(); ++i) {
+    if (i == s.size() || s[i] == ',') {
+      out.push_back(s.substr(start, i - start));
+      start = i + 1;
+    }
+  }
+  return out;
+}
+
+// A number field: true with *out set, or false for non-numeric text. Empty gives NaN (true).
+bool ParseNumber(std::string_view f, double* out) {
+  while (!f.empty() && f.front() == ' ') f.remove_prefix(1);
+  while (!f.empty() && f.back() == ' ') f.remove_suffix(1);
+  if (f.empty()) {
+    *out = kNaN;
+    return true;
+  }
+  if (f.size() > 40) return false;
+  char buf[48];
+  f.copy(buf, f.size());
+  buf[f.size()] = '\0';
+  char* end = nullptr;
+  double v = std::strtod(buf, &end);
+  if (end != buf + f.size() || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+int HexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  return -1;
+}
+
+// "hhmmss.sss" -> seconds of day.
+bool ParseTimeOfDay(std::string_view f, double* out) {
+  double v;
+  if (!ParseNumber(f, &v)) return false;
+  if (!std::isfinite(v)) {
+    *out = kNaN;
+    return true;
+  }
+  double hh = std::floor(v / 10000.0);
+  double mm = std::floor((v - hh * 10000.0) / 100.0);
+  double ss = v - hh * 10000.0 - mm * 100.0;
+  if (hh < 0 || hh > 23 || mm > 59 || ss >= 61.0) return false;
+  *out = hh * 3600.0 + mm * 60.0 + ss;
+  return true;
+}
+
+// "ddmm.mmmm" + hemisphere -> degrees. Empty gives NaN.
+bool ParseLatLon(std::string_view value, std::string_view hemi, bool is_lat, double* out) {
+  double v;
+  if (!ParseNumber(value, &v)) return false;
+  if (!std::isfinite(v)) {
+    *out = kNaN;
+    return true;
+  }
+  double deg = std::floor(v / 100.0);
+  double min = v - deg * 100.0;
+  if (min >= 60.0 || v < 0) return false;
+  double d = deg + min / 60.0;
+  if (d > (is_lat ? 90.0 : 180.0)) return false;
+  if (hemi == "S" || hemi == "W") {
+    d = -d;
+  } else if (!(hemi == "N" || hemi == "E")) {
+    return false;
+  }
+  if ((is_lat && (hemi == "E" || hemi == "W")) || (!is_lat && (hemi == "N" || hemi == "S")))
+    return false;
+  *out = d;
+  return true;
+}
+
+SentenceResult Fail(std::string why) {
+  SentenceResult r;
+  r.error = std::move(why);
+  return r;
+}
+
+SentenceResult ParseVnymr(const std::vector<std::string_view>& f) {
+  if (f.size() != 13) {
+    return Fail("VNYMR with " + std::to_string(f.size() - 1) + " fields (12 expected)");
+  }
+  double v[12];
+  for (int i = 0; i < 12; ++i) {
+    if (!ParseNumber(f[i + 1], &v[i])) return Fail("VNYMR field " + std::to_string(i + 1) + " not a number");
+    if (!std::isfinite(v[i])) return Fail("VNYMR field " + std::to_string(i + 1) + " empty");
+  }
+  VnymrSentence s;
+  s.sample.yaw_rad = v[0] * kDegToRad;
+  s.sample.pitch_rad = v[1] * kDegToRad;
+  s.sample.roll_rad = v[2] * kDegToRad;
+  s.sample.mag_gauss = Eigen::Vector3d(v[3], v[4], v[5]);
+  s.sample.accel_m_s2 = Eigen::Vector3d(v[6], v[7], v[8]);
+  s.sample.gyro_rad_s = Eigen::Vector3d(v[9], v[10], v[11]);
+  SentenceResult r;
+  r.sentence = s;
+  return r;
+}
+
+SentenceResult ParseGga(std::string_view talker, const std::vector<std::string_view>& f) {
+  // $xxGGA,time,lat,N,lon,W,quality,sats,hdop,alt,M,geoid,M,age,station
+  if (f.size() < 10) return Fail("GGA with " + std::to_string(f.size() - 1) + " fields (14 expected)");
+  GgaSentence g;
+  g.talker = std::string(talker);
+  if (!ParseTimeOfDay(f[1], &g.time_of_day_s)) return Fail("GGA time not hhmmss.ss");
+  double q;
+  if (!ParseNumber(f[6], &q)) return Fail("GGA fix quality not a number");
+  g.fix_quality = std::isfinite(q) ? static_cast<int>(q) : 0;
+  if (g.fix_quality < 0 || g.fix_quality > 8) return Fail("GGA fix quality out of range");
+  double sats, hdop, alt;
+  if (!ParseNumber(f[7], &sats)) return Fail("GGA satellites not a number");
+  if (!ParseNumber(f[8], &hdop)) return Fail("GGA HDOP not a number");
+  if (!ParseNumber(f[9], &alt)) return Fail("GGA altitude not a number");
+  g.satellites = std::isfinite(sats) ? static_cast<int>(sats) : -1;
+  g.hdop = hdop;
+  g.alt_m = alt;
+  if (g.fix_quality != 0) {
+    if (!ParseLatLon(f[2], f[3], true, &g.lat_deg)) return Fail("GGA latitude malformed");
+    if (!ParseLatLon(f[4], f[5], false, &g.lon_deg)) return Fail("GGA longitude malformed");
+    if (!std::isfinite(g.lat_deg) || !std::isfinite(g.lon_deg))
+      return Fail("GGA with a fix quality but no position");
+    if (!std::isfinite(g.time_of_day_s)) return Fail("GGA with a position but no time");
+  }
+  SentenceResult r;
+  r.sentence = g;
+  return r;
+}
+
+SentenceResult ParseRmc(std::string_view talker, const std::vector<std::string_view>& f) {
+  // $xxRMC,time,status,lat,N,lon,W,speed_kn,course,ddmmyy,magvar,E[,mode]
+  if (f.size() < 10) return Fail("RMC with " + std::to_string(f.size() - 1) + " fields (11+ expected)");
+  RmcSentence m;
+  m.talker = std::string(talker);
+  if (!ParseTimeOfDay(f[1], &m.time_of_day_s)) return Fail("RMC time not hhmmss.ss");
+  m.valid = (f[2] == "A");
+  if (!m.valid && f[2] != "V") return Fail("RMC status neither A nor V");
+  if (m.valid) {
+    if (!ParseLatLon(f[3], f[4], true, &m.lat_deg)) return Fail("RMC latitude malformed");
+    if (!ParseLatLon(f[5], f[6], false, &m.lon_deg)) return Fail("RMC longitude malformed");
+  }
+  double kn, course;
+  if (!ParseNumber(f[7], &kn)) return Fail("RMC speed not a number");
+  if (!ParseNumber(f[8], &course)) return Fail("RMC course not a number");
+  m.speed_m_s = kn * kKnotsToMs;
+  m.course_deg = course;
+  std::string_view date = f[9];
+  if (date.size() == 6) {
+    for (char c : date) {
+      if (!std::isdigit(static_cast<unsigned char>(c))) return Fail("RMC date not ddmmyy");
+    }
+    m.day = (date[0] - '0') * 10 + (date[1] - '0');
+    m.month = (date[2] - '0') * 10 + (date[3] - '0');
+    int yy = (date[4] - '0') * 10 + (date[5] - '0');
+    m.year = yy < 80 ? 2000 + yy : 1900 + yy;
+    if (m.day < 1 || m.day > 31 || m.month < 1 || m.month > 12) return Fail("RMC date out of range");
+  } else if (!date.empty()) {
+    return Fail("RMC date not ddmmyy");
+  }
+  SentenceResult r;
+  r.sentence = m;
+  return r;
+}
+
+SentenceResult ParseVtg(std::string_view talker, const std::vector<std::string_view>& f) {
+  // $xxVTG,course,T,course_m,M,speed_kn,N,speed_kmh,K[,mode]   (old form: $xxVTG,c,cm,kn,kmh)
+  VtgSentence v;
+  v.talker = std::string(talker);
+  double course = kNaN, kn = kNaN, kmh = kNaN;
+  if (f.size() >= 9) {
+    if (!ParseNumber(f[1], &course)) return Fail("VTG course not a number");
+    if (!ParseNumber(f[5], &kn)) return Fail("VTG speed not a number");
+    if (!ParseNumber(f[7], &kmh)) return Fail("VTG speed not a number");
+  } else if (f.size() == 5) {
+    if (!ParseNumber(f[1], &course) || !ParseNumber(f[3], &kn) || !ParseNumber(f[4], &kmh))
+      return Fail("VTG field not a number");
+  } else {
+    return Fail("VTG with " + std::to_string(f.size() - 1) + " fields");
+  }
+  v.course_deg = course;
+  v.speed_m_s = std::isfinite(kmh) ? kmh * kKmhToMs : kn * kKnotsToMs;
+  SentenceResult r;
+  r.sentence = v;
+  return r;
+}
+
+std::string Hex2(unsigned v) {
+  char b[3];
+  std::snprintf(b, sizeof b, "%02X", v & 0xFF);
+  return b;
+}
+
+void FormatLatLon(double deg, bool is_lat, std::string* out) {
+  char hemi = is_lat ? (deg < 0 ? 'S' : 'N') : (deg < 0 ? 'W' : 'E');
+  double a = std::fabs(deg);
+  int d = static_cast<int>(a);
+  double m = (a - d) * 60.0;
+  // Rounding at 7 decimals can carry into 60.0000000.
+  if (m >= 59.99999995) {
+    m = 0.0;
+    d += 1;
+  }
+  char b[32];
+  std::snprintf(b, sizeof b, is_lat ? "%02d%010.7f,%c" : "%03d%010.7f,%c", d, m, hemi);
+  *out += b;
+}
+
+void FormatTimeOfDay(double tod, std::string* out) {
+  if (!std::isfinite(tod)) return;
+  // Round to milliseconds first so that 59.9996 s does not print as 60.000.
+  long long ms = std::llround(tod * 1000.0);
+  ms %= 86400000LL;
+  if (ms < 0) ms += 86400000LL;
+  int hh = static_cast<int>(ms / 3600000);
+  int mm = static_cast<int>((ms / 60000) % 60);
+  double ss = (ms % 60000) / 1000.0;
+  char b[24];
+  std::snprintf(b, sizeof b, "%02d%02d%06.3f", hh, mm, ss);
+  *out += b;
+}
+
+double TimeOfDayOf(const GpsFix& fix) {
+  if (std::isfinite(fix.time_of_day_s)) return fix.time_of_day_s;
+  double t = std::isfinite(fix.utc_s) ? fix.utc_s : fix.t_s;
+  if (!std::isfinite(t)) return kNaN;
+  double tod = std::fmod(t, 86400.0);
+  return tod < 0 ? tod + 86400.0 : tod;
+}
+
+}  // namespace
+
+unsigned char NmeaChecksum(std::string_view body) {
+  unsigned char c = 0;
+  for (char ch : body) c ^= static_cast<unsigned char>(ch);
+  return c;
+}
+
+std::string WithChecksum(std::string_view dollar_body) {
+  std::string_view body = dollar_body;
+  if (!body.empty() && body.front() == '$') body.remove_prefix(1);
+  std::string s;
+  s.reserve(body.size() + 4);
+  s += '$';
+  s += body;
+  s += '*';
+  s += Hex2(NmeaChecksum(body));
+  return s;
+}
+
+std::optional<std::string> ExtractSentence(std::string_view text) {
+  size_t dollar = text.find('$');
+  if (dollar == std::string_view::npos) return std::nullopt;
+  std::string_view s = text.substr(dollar);
+  // Python bytes repr: b'$VNYMR,...*5C\r\n' — cut at the literal "\r" / "\n" escapes or quote.
+  size_t esc = s.find("\\r");
+  if (esc == std::string_view::npos) esc = s.find("\\n");
+  if (esc != std::string_view::npos) s = s.substr(0, esc);
+  while (!s.empty() && (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' ||
+                        s.back() == '\t' || s.back() == '\'' || s.back() == '"' ||
+                        s.back() == '\0')) {
+    s.remove_suffix(1);
+  }
+  return std::string(s);
+}
+
+SentenceResult ParseSentence(std::string_view text) {
+  std::optional<std::string> extracted = ExtractSentence(text);
+  if (!extracted) return Fail(text.empty() ? "empty line" : "no '$' sentence start");
+  std::string_view s = *extracted;
+  // A second '$' means two sentences ran together (a lost line end): reject the pair.
+  if (s.find('$', 1) != std::string_view::npos) return Fail("two sentences on one line");
+  for (char c : s) {
+    unsigned char u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u > 0x7E) return Fail("non-printable byte in sentence");
+  }
+  size_t star = s.rfind('*');
+  std::string_view body;
+  if (star == std::string_view::npos) {
+    return Fail("no checksum (truncated line?)");
+  }
+  body = s.substr(1, star - 1);
+  std::string_view cs = s.substr(star + 1);
+  if (cs.size() != 2) return Fail("checksum not two hex digits (truncated line?)");
+  if (!(cs == "XX" || cs == "xx")) {
+    int hi = HexValue(cs[0]), lo = HexValue(cs[1]);
+    if (hi < 0 || lo < 0) return Fail("checksum not two hex digits");
+    unsigned want = static_cast<unsigned>(hi * 16 + lo);
+    unsigned got = NmeaChecksum(body);
+    if (want != got) return Fail("checksum mismatch (" + Hex2(want) + " given, " + Hex2(got) + " computed)");
+  }
+  std::vector<std::string_view> f = SplitFields(body);
+  std::string_view type = f[0];
+  if (type.size() < 3) return Fail("sentence type '" + std::string(type) + "' too short");
+  if (type == "VNYMR") return ParseVnymr(f);
+  if (type.size() == 5) {
+    std::string_view talker = type.substr(0, 2);
+    std::string_view kind = type.substr(2);
+    if (kind == "GGA") return ParseGga(talker, f);
+    if (kind == "RMC") return ParseRmc(talker, f);
+    if (kind == "VTG") return ParseVtg(talker, f);
+  }
+  for (char c : type) {
+    if (!std::isalnum(static_cast<unsigned char>(c))) return Fail("malformed sentence type");
+  }
+  SentenceResult r;
+  r.sentence = OtherSentence{std::string(type)};
+  return r;
+}
+
+std::string EncodeVnymr(const ImuSample& s) {
+  constexpr double kRadToDeg = 180.0 / M_PI;
+  char b[200];
+  std::snprintf(b, sizeof b,
+                "VNYMR,%+08.3f,%+08.3f,%+08.3f,%+08.4f,%+08.4f,%+08.4f,%+07.3f,%+07.3f,%+07.3f,"
+                "%+09.6f,%+09.6f,%+09.6f",
+                s.yaw_rad * kRadToDeg, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
+                s.mag_gauss.x(), s.mag_gauss.y(), s.mag_gauss.z(), s.accel_m_s2.x(),
+                s.accel_m_s2.y(), s.accel_m_s2.z(), s.gyro_rad_s.x(), s.gyro_rad_s.y(),
+                s.gyro_rad_s.z());
+  return WithChecksum(b);
+}
+
+std::string EncodeGga(const GpsFix& fix, std::string_view talker) {
+  std::string s = std::string(talker) + "GGA,";
+  FormatTimeOfDay(TimeOfDayOf(fix), &s);
+  s += ',';
+  FormatLatLon(fix.lat_deg, true, &s);
+  s += ',';
+  FormatLatLon(fix.lon_deg, false, &s);
+  char b[96];
+  std::string sats = fix.satellites >= 0 ? std::to_string(fix.satellites) : "";
+  std::string hdop, alt;
+  if (std::isfinite(fix.hdop)) {
+    std::snprintf(b, sizeof b, "%.2f", fix.hdop);
+    hdop = b;
+  }
+  if (std::isfinite(fix.alt_m)) {
+    std::snprintf(b, sizeof b, "%.3f", fix.alt_m);
+    alt = b;
+  }
+  std::snprintf(b, sizeof b, ",%d,%s,%s,%s,M,,M,,", fix.fix_quality, sats.c_str(), hdop.c_str(),
+                alt.c_str());
+  s += b;
+  return WithChecksum(s);
+}
+
+std::string EncodeRmc(const GpsFix& fix, std::string_view talker) {
+  std::string s = std::string(talker) + "RMC,";
+  FormatTimeOfDay(TimeOfDayOf(fix), &s);
+  s += ",A,";
+  FormatLatLon(fix.lat_deg, true, &s);
+  s += ',';
+  FormatLatLon(fix.lon_deg, false, &s);
+  char b[96];
+  std::string speed, course, date;
+  if (std::isfinite(fix.speed_m_s)) {
+    std::snprintf(b, sizeof b, "%.3f", fix.speed_m_s / kKnotsToMs);
+    speed = b;
+  }
+  if (std::isfinite(fix.course_deg)) {
+    std::snprintf(b, sizeof b, "%.2f", fix.course_deg);
+    course = b;
+  }
+  double t = std::isfinite(fix.utc_s) ? fix.utc_s : fix.t_s;
+  if (std::isfinite(t)) {
+    std::time_t tt = static_cast<std::time_t>(std::floor(t));
+    std::tm tm{};
+    gmtime_r(&tt, &tm);
+    std::snprintf(b, sizeof b, "%02d%02d%02d", tm.tm_mday, tm.tm_mon + 1, tm.tm_year % 100);
+    date = b;
+  }
+  s += "," + speed + "," + course + "," + date + ",,,A";
+  return WithChecksum(s);
+}
+
+}  // namespace navfuse

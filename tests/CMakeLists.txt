@@ -1,0 +1,35 @@
+# One test program per source folder; each lists its test files.
+include(GoogleTest)
+
+# Real recordings live beside the project, never inside it (they are not ours).
+set(NAVFUSE_SHARED_DATASETS "${PROJECT_SOURCE_DIR}/../shared/datasets" CACHE PATH
+    "Folder of third-party recordings read by tests (skipped when absent)")
+
+function(navfuse_test_program name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_compile_features(${name} PRIVATE cxx_std_17)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    NAVFUSE_SHARED_DATASETS="${NAVFUSE_SHARED_DATASETS}"
+    NAVFUSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    NAVFUSE_BINARY="$<TARGET_FILE:navfuse>")
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock
+                        navfuse::build_flags)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(drivers)
+add_subdirectory(factors)
+add_subdirectory(estimator)
+add_subdirectory(apps)
+
+# Tests that run the navfuse program need it built first. Library test programs do not wait for
+# it, so that one folder's broken build does not stop another's tests.
+# (Configure with -DNAVFUSE_TESTS_NEED_BINARY=OFF to build one folder's tests on their own.)
+option(NAVFUSE_TESTS_NEED_BINARY "Test programs depend on the navfuse program" ON)
+foreach(t apps_tests drivers_tests estimator_tests)
+  if(TARGET ${t} AND NAVFUSE_TESTS_NEED_BINARY)
+    add_dependencies(${t} navfuse)
+  endif()
+endforeach()

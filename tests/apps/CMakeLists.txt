@@ -1,0 +1,5 @@
+navfuse_test_program(apps_tests
+  SOURCES
+    ../test_util.cc
+    cli_test.cc
+  LIBS navfuse::drivers)

@@ -1,0 +1,45 @@
+// Helpers shared by the tests: where the real recordings and the navfuse binary are, temp dirs.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace navfuse::testing {
+
+// ../shared/datasets/<rel>; GTEST_SKIP in the caller when it is absent (see NAVFUSE_REQUIRE).
+inline std::string SharedDataset(const std::string& rel) {
+  return std::string(NAVFUSE_SHARED_DATASETS) + "/" + rel;
+}
+inline bool SharedDatasetsPresent() {
+  return std::filesystem::is_directory(NAVFUSE_SHARED_DATASETS);
+}
+inline std::string SourcePath(const std::string& rel) {
+  return std::string(NAVFUSE_SOURCE_DIR) + "/" + rel;
+}
+inline std::string NavfuseBinary() { return NAVFUSE_BINARY; }
+
+// A fresh empty directory under the system temp dir, removed by the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::filesystem::path& path() const { return path_; }
+  std::string File(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// Runs a shell command, returns its exit status; stdout+stderr into *output if given.
+int RunCommand(const std::string& command, std::string* output = nullptr);
+
+}  // namespace navfuse::testing
+
+// Skips the test (with a message) when ../shared/datasets is absent.
+#define NAVFUSE_REQUIRE_DATASET(rel)                                                     \
+  do {                                                                                   \
+    if (!std::filesystem::exists(::navfuse::testing::SharedDataset(rel)))                \
+      GTEST_SKIP() << "real recording not present: " << ::navfuse::testing::SharedDataset(rel); \
+  } while (0)
