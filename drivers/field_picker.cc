@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 namespace navfuse {
@@ -71,6 +72,8 @@ const std::vector<RoleRule>& Rules() {
       {"sats", {"satellites", "num_sats", "numsats", "sats", "satellites_used"}},
       {"speed", {"speed", "speed_m_s", "ground_speed"}},
       {"course", {"course", "course_deg", "track", "heading_gps"}},
+      // UTC time of the fix as "hh:mm:ss[.s]" or hhmmss[.s] (bagpy GPS exports: "UTC").
+      {"utc_tod", {"utc", "utc_time", "time_utc"}},
       // Header stamps (the first header of a message is its own; nested ones come later).
       {"hdr_sec", {"header_stamp_secs", "header_stamp_sec"}},
       {"hdr_nsec", {"header_stamp_nsecs", "header_stamp_nanosec"}},
@@ -116,6 +119,24 @@ int64_t PlausibleUnixNs(double v) {
   }
   if (s < 1e8 || s > 1e10) return 0;  // 1973 .. 2286
   return std::llround(s * 1e9);
+}
+
+// A UTC time-of-day cell, "19:13:30[.5]" or 191330[.5], in seconds of day; NaN otherwise.
+double TimeOfDayCell(const FieldValue& v) {
+  double h = kNaN, m = kNaN, sec = kNaN;
+  if (v.is_text) {
+    int hh = 0, mm = 0, used = 0;
+    if (std::sscanf(v.text.c_str(), "%d:%d:%n", &hh, &mm, &used) != 2 || used == 0) return kNaN;
+    char* end = nullptr;
+    sec = std::strtod(v.text.c_str() + used, &end);
+    if (end == v.text.c_str() + used) return kNaN;
+    h = hh, m = mm;
+  } else if (std::isfinite(v.number) && v.number >= 0) {
+    h = std::floor(v.number / 10000), m = std::floor(std::fmod(v.number, 10000) / 100);
+    sec = std::fmod(v.number, 100);
+  }
+  if (!(h >= 0 && h < 24 && m >= 0 && m < 60 && sec >= 0 && sec < 61)) return kNaN;
+  return h * 3600 + m * 60 + sec;
 }
 
 }  // namespace
@@ -365,6 +386,9 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
     if (std::isfinite(sats)) f.satellites = static_cast<int>(sats);
     f.speed_m_s = num("speed");
     f.course_deg = num("course");
+    int ui = Find("utc_tod");
+    if (ui >= 0 && static_cast<size_t>(ui) < values.size())
+      f.time_of_day_s = TimeOfDayCell(values[ui]);
     out->AddGps(t_ns, f, where);
     return;
   }
