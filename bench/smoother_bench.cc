@@ -1,0 +1,75 @@
+// Smoothing time and peak memory against drive length (simulated, 40 Hz IMU, 1 Hz GPS).
+// Run from a Release build:  bench_smoother --benchmark_min_time=1
+// Sizes run in increasing order; peak_rss_mb is the process's peak resident set after the run
+// (simulation included), so it bounds the smoother's own footprint from above.
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <map>
+
+#include "estimator/simulator.h"
+#include "estimator/smoother.h"
+
+namespace navfuse {
+namespace {
+
+const SimulatedDrive& DriveOf(double duration_s) {
+  static std::map<double, SimulatedDrive> cache;
+  auto it = cache.find(duration_s);
+  if (it == cache.end()) {
+    cache.clear();  // keep one drive in memory at a time
+    SimulatorOptions o;
+    o.duration_s = duration_s;
+    o.seed = 1;
+    it = cache.emplace(duration_s, Simulate(o)).first;
+  }
+  return it->second;
+}
+
+double PeakRssMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+
+void BM_Smooth(benchmark::State& state, bool sigma) {
+  const double duration_s = static_cast<double>(state.range(0));
+  const SimulatedDrive& sim = DriveOf(duration_s);
+  SmootherOptions o;
+  o.compute_covariance = sigma;
+  o.compute_trajectory_sigma = sigma;
+  SmootherResult r;
+  for (auto _ : state) {
+    Status st = RunSmoother(sim.drive, o, nullptr, nullptr, &r);
+    if (!st.ok()) state.SkipWithError(st.message().c_str());
+  }
+  state.counters["drive_min"] = duration_s / 60.0;
+  state.counters["iterations"] = r.iterations;
+  state.counters["solve_s"] = r.solve_s;
+  state.counters["covariance_s"] = r.covariance_s;
+  state.counters["knots"] = static_cast<double>(r.knots.size());
+  state.counters["peak_rss_mb"] = PeakRssMb();
+}
+
+void BM_SmoothWithSigma(benchmark::State& state) { BM_Smooth(state, true); }
+void BM_SmoothNoSigma(benchmark::State& state) { BM_Smooth(state, false); }
+
+BENCHMARK(BM_SmoothNoSigma)
+    ->Arg(600)
+    ->Arg(1800)
+    ->Arg(3600)
+    ->Arg(7200)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK(BM_SmoothWithSigma)
+    ->Arg(600)
+    ->Arg(1800)
+    ->Arg(3600)
+    ->Arg(7200)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
+}  // namespace
+}  // namespace navfuse
+
+BENCHMARK_MAIN();

@@ -1,0 +1,210 @@
+// The factor-graph smoother (DESIGN.md "The factor graph"): one Ceres problem over the whole
+// drive that solves hard and soft iron, heading offset, gyro and accel bias, velocity scale,
+// lever arm x_c, GPS-IMU time offset and the trajectory together, with marginal 1-sigma.
+//
+// States: knots every knot_interval_s (5 Hz) carry heading psi, forward speed V and position
+// [east, north]; the 40 Hz IMU is integrated between knots. Gyro z and accel x biases are
+// random walks on bias knots every bias_knot_interval_s. Every per-knot sigma is a density
+// scaled with the knot interval, so the knot rate changes cost, not answers.
+//
+// Magnetometer scale gauge: inside the solve B_h = 1 (S carries the field strength, h is
+// dimensionless). On output S is renormalised to the project's convention (horizontal 2x2
+// block of determinant 1, as estimator/mag_calibration.h) and B_h is reported in gauss.
+// The horizontal block of S is symmetric (a rotation part would be the same thing as D). The
+// vertical parts (b_z, S_xz, S_yz, S_zz) are estimated under priors: b_z from the dipole
+// inclination at the first fix, S_xz = S_yz = 0, S_zz = the horizontal scale; a car tilts a
+// few degrees only, so their sigma stays close to the prior's.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "drivers/drive.h"
+#include "drivers/status.h"
+#include "estimator/calibration.h"
+#include "estimator/local_frame.h"
+#include "estimator/trajectory.h"
+
+namespace navfuse {
+
+struct SmootherOptions {
+  // --- states
+  double knot_interval_s = 0.2;       // trajectory knots (IMU integrated between), s
+  double bias_knot_interval_s = 2.0;  // gyro/accel bias knots, s
+
+  // --- noise densities (sigma per knot = density * sqrt(dt) for increments, density /
+  // sqrt(dt) for averages)
+  double gyro_noise_rad_rts = 5e-4;        // heading increment, rad/sqrt(s) (ARW + model)
+  double accel_noise_m_s_rts = 0.05;       // speed increment, m/s/sqrt(s) (vibration, grade)
+  double lateral_noise_m_s2_rts = 0.15;    // a_y vs omega V + omegadot x_c, m/s^2 sqrt(s)
+  double lateral_huber_sigmas = 3.0;       // Huber threshold on the whitened lateral residual
+  double kinematics_noise_m_rts = 0.1;     // position increment (slip, knot midpoint), m/sqrt(s)
+  double gyro_bias_walk_rad_s_rts = 2e-4;  // rad/s per sqrt(s)
+  double accel_bias_walk_m_s2_rts = 5e-3;  // m/s^2 per sqrt(s) (grade when pitch unused)
+  // Magnetometer: its errors last for minutes, so it is weighted for its correlated error:
+  // heading-equivalent 1-sigma of one second of data (rad), scaled to the knot interval.
+  double mag_sigma_1s_rad = 0.3;
+  double mag_cauchy_sigmas = 2.0;  // Cauchy scale on the whitened magnetometer residual
+  // GPS error = white (per-axis sigma = gps_white_sigma_m * HDOP; HDOP missing:
+  // default_hdop; Huber beyond huber_sigmas) + a Gauss-Markov wander (sigma, tau) on wander
+  // knots: a puck's error lasts for minutes, and a white model would make the trajectory follow
+  // it.
+  double gps_white_sigma_m = 1.0;
+  double gps_default_hdop = 1.2;
+  double gps_huber_sigmas = 2.0;
+  double gps_wander_sigma_m = 2.0;
+  double gps_wander_tau_s = 100.0;
+  double gps_wander_knot_interval_s = 5.0;
+  // The accel bias is relative to the IMU's own pitch; its reported sigma includes this
+  // 1-sigma of that pitch's bias (times g), which no drive can separate from b_a.
+  double attitude_bias_sigma_deg = 0.3;
+
+  // --- stationary detection (all, over a centred window)
+  double stationary_window_s = 1.0;            // s
+  double stationary_gyro_rad_s = 0.02;         // |mean yaw rate| below, rad/s
+  double stationary_gyro_std_rad_s = 0.01;     // std of yaw rate below, rad/s
+  double stationary_accel_std_m_s2 = 0.2;      // std of accel x and y below, m/s^2
+  double stationary_gps_speed_m_s = 0.5;       // GPS speed below (where a fix is near), m/s
+  double min_stationary_s = 2.0;               // shorter still stretches are not stops, s
+  double zero_velocity_sigma_m_s = 0.01;       // tight V = 0 at stationary knots, m/s
+  double stationary_heading_sigma_rad = 1e-4;  // heading held per knot interval, rad
+
+  // --- model switches
+  bool use_imu_attitude = true;  // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
+  bool estimate_time_offset = true;
+  bool estimate_vertical_iron = true;  // b_z, S_xz, S_yz, S_zz under priors; else held
+
+  // --- priors (weak; explicit factors)
+  double x_c_prior_m = 1.0;  // dashboard mount: about 1 m ahead of the rear axle
+  double x_c_prior_sigma_m = 2.0;
+  double velocity_scale_prior_sigma = 0.1;
+  double time_offset_prior_sigma_s = 1.0;
+  double lateral_bias_prior_sigma_m_s2 = 0.5;
+  double inclination_sigma_deg = 5.0;          // dipole-model dip error, for the b_z prior
+  double vertical_soft_iron_prior_rel = 0.05;  // sigma of S_xz, S_yz, S_zz / horizontal scale
+  // With a calibration prior (calibration.json from a circles run): its hard iron with at
+  // least this sigma, gauss (a calibration carries over to a drive only partly).
+  double calibration_prior_min_sigma_gauss = 0.01;
+
+  // --- solver
+  int max_iterations = 60;
+  int num_threads = 2;
+  double function_tolerance = 1e-9;
+  bool compute_covariance = true;        // marginal 1-sigma of the global parameters
+  bool compute_trajectory_sigma = true;  // per-knot 1-sigma (selected inversion)
+
+  // GPS fixes whose receive time falls in these [start, end] spans (Unix s) are left out
+  // (the outage evaluation).
+  std::vector<std::pair<double, double>> gps_excluded_s;
+};
+
+// Optional prior from a circles-run calibration (calibration.json keys).
+struct SmootherPrior {
+  Calibration calibration;
+  Calibration sigma;  // zero or NaN entries: defaults
+};
+
+struct SmootherProgress {
+  std::string stage;  // "solve", "re-solve (time offset moved)", "covariance"
+  int iteration = 0;
+  double cost = 0;
+  double elapsed_s = 0;
+};
+using SmootherProgressCallback = std::function<void(const SmootherProgress&)>;
+
+struct SmootherKnot {
+  double t_s = 0;  // Unix s, IMU receive-time axis
+  double east_m = 0, north_m = 0;
+  double heading_rad = 0;  // unwrapped
+  double speed_m_s = 0;
+  double gyro_bias_rad_s = 0, accel_bias_m_s2 = 0;
+  bool stationary = false;
+  double sigma_east_m = kNaN, sigma_north_m = kNaN, sigma_heading_rad = kNaN,
+         sigma_speed_m_s = kNaN;
+};
+
+struct SmootherResult {
+  LocalFrame frame{0.0, 0.0};
+  std::vector<SmootherKnot> knots;
+  Calibration calibration;               // S normalised (horizontal det 1)
+  Calibration sigma;                     // 1-sigma (NaN where not computed)
+  double horizontal_field_gauss = kNaN;  // B_h in the normalised gauge
+  double lateral_bias_m_s2 = 0, lateral_bias_sigma_m_s2 = kNaN;
+  Calibration initial;  // the initial values (classical pipeline)
+  // Solver report.
+  int iterations = 0;
+  double wall_s = 0, solve_s = 0, covariance_s = 0;
+  std::string termination;
+  bool converged = false;
+  double initial_cost = 0, final_cost = 0;
+  int num_parameters = 0, num_residuals = 0;
+  size_t gps_used = 0, gps_excluded = 0, stationary_knots = 0;
+  std::string sigma_method;            // how the 1-sigma were obtained
+  bool gps_longitude_flipped = false;  // the GPS track mirrored the gyro's turns: lon negated
+  std::vector<std::string> notes;
+};
+
+// Solves the drive. prior may be null. progress may be empty.
+Status RunSmoother(const Drive& drive, const SmootherOptions& options, const SmootherPrior* prior,
+                   const SmootherProgressCallback& progress, SmootherResult* result);
+
+// The solution as trajectory.csv rows: DESIGN columns, then sigma_east_m, sigma_north_m,
+// sigma_heading_deg, sigma_speed_m_s, gyro_bias_rad_s, accel_bias_m_s2, stationary.
+Trajectory SmootherTrajectory(const SmootherResult& r);
+
+// Position of the solution at time t (Unix s, IMU axis), linear between knots.
+Eigen::Vector2d PositionAt(const SmootherResult& r, double t_s);
+// Heading (rad, unwrapped) at t.
+double HeadingAt(const SmootherResult& r, double t_s);
+
+// --- GPS-outage evaluation: re-solve with GPS removed in windows, compare with the removed
+// fixes.
+struct OutageOptions {
+  double length_s = 60.0;
+  double period_s = 180.0;
+  double margin_s = 10.0;  // GPS kept at least this long after the last window, s
+};
+
+struct OutageWindow {
+  double start_s = 0, end_s = 0;  // Unix s
+  size_t fixes = 0;               // removed fixes compared
+  double distance_m = 0;          // GPS path length through the window
+  double rms_m = kNaN, max_m = kNaN, percent_of_distance = kNaN;           // smoother
+  double dr_rms_m = kNaN, dr_max_m = kNaN, dr_percent_of_distance = kNaN;  // dead reckoning
+};
+
+struct OutageResult {
+  std::vector<OutageWindow> windows;
+  double rms_m = kNaN, max_m = kNaN, mean_percent = kNaN;
+  double dr_rms_m = kNaN, dr_max_m = kNaN, dr_mean_percent = kNaN;
+  std::string dead_reckoning_method;
+  SmootherResult solution;  // the re-solve without the removed fixes
+};
+
+// Windows [t0 + i P - L, t0 + i P] for i = 1, 2, ... (t0 the first fix) that end margin_s before
+// the last fix.
+std::vector<std::pair<double, double>> OutageWindows(const Drive& drive,
+                                                     const OutageOptions& options);
+
+// Dead reckoning through a window, for the comparison: a track (t, east, north) from another
+// estimator; it is started at the smoother's position at the window start and only its
+// displacement is used. May be empty (then dr_* stay NaN).
+struct DeadReckoningTrack {
+  std::vector<double> t_s, east_m, north_m;
+};
+
+Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
+                       const SmootherPrior* prior, const OutageOptions& outage,
+                       const DeadReckoningTrack& dead_reckoning,
+                       const SmootherProgressCallback& progress, OutageResult* result);
+
+// True when the GPS track is the mirror image of the gyro's turns (a recording whose
+// longitudes lost their sign); RunSmoother then negates the longitudes itself.
+bool GpsLongitudeLooksFlipped(const Drive& drive);
+
+// Distance from the last position to the first, m.
+double ReturnToStartError(const SmootherResult& r);
+
+}  // namespace navfuse

@@ -1,0 +1,57 @@
+// AccelVelocityFactor: forward speed between two knots from accel x integrated over the IMU
+// samples between them (DESIGN.md, the planar vehicle model):
+//
+//   V_{k+1} - V_k = s_a * A - b_a * dt + x_c * W2 - G
+//   r = (V_{k+1} - V_k - (s_a * A - b_a * dt + x_c * W2 - G)) / sigma
+//
+// A  = sum_i a_x,i dt_i            (m/s; specific force along body x, forward)
+// W2 = sum_i omega_z,i^2 dt_i      (rad^2/s; the centripetal term of the IMU being x_c ahead)
+// G  = sum_i g sin(theta_i) dt_i   (m/s; gravity along x, theta pitch nose-up positive)
+// s_a: accel ("velocity") scale, b_a: accel x bias (m/s^2, after scaling), x_c: IMU ahead of
+// the rear axle (m). sigma: velocity random walk * sqrt(dt), m/s.
+// Blocks: speed_k [1], speed_k1 [1], accel_bias [1], velocity_scale [1], x_c [1]. Residual: 1.
+#pragma once
+
+#include <ceres/autodiff_cost_function.h>
+
+namespace navfuse {
+
+struct AccelIncrement {
+  double accel_dt_m_s = 0;        // A
+  double omega_sq_dt_rad2_s = 0;  // W2
+  double gravity_dt_m_s = 0;      // G
+  double dt_s = 0;
+};
+
+class AccelVelocityFactor {
+ public:
+  static constexpr int kResidualSize = 1;
+  static constexpr int kSpeedSize = 1;
+  static constexpr int kAccelBiasSize = 1;
+  static constexpr int kVelocityScaleSize = 1;
+  static constexpr int kXcSize = 1;
+
+  AccelVelocityFactor(const AccelIncrement& inc, double sigma_m_s)
+      : inc_(inc), inv_sigma_(1.0 / sigma_m_s) {}
+
+  template <typename T>
+  bool operator()(const T* speed_k, const T* speed_k1, const T* accel_bias, const T* velocity_scale,
+                  const T* x_c, T* residual) const {
+    const T predicted = velocity_scale[0] * inc_.accel_dt_m_s - accel_bias[0] * inc_.dt_s +
+                        x_c[0] * inc_.omega_sq_dt_rad2_s - inc_.gravity_dt_m_s;
+    residual[0] = (speed_k1[0] - speed_k[0] - predicted) * inv_sigma_;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const AccelIncrement& inc, double sigma_m_s) {
+    return new ceres::AutoDiffCostFunction<AccelVelocityFactor, kResidualSize, kSpeedSize,
+                                           kSpeedSize, kAccelBiasSize, kVelocityScaleSize, kXcSize>(
+        new AccelVelocityFactor(inc, sigma_m_s));
+  }
+
+ private:
+  AccelIncrement inc_;
+  double inv_sigma_;
+};
+
+}  // namespace navfuse

@@ -1,0 +1,65 @@
+// LateralAccelFactor: accel y against the planar vehicle model, averaged over the IMU samples
+// of one knot interval (DESIGN.md):
+//
+//   a_y,i = omega_i * V(t_i) + omegadot_i * x_c + b_y,   omega_i = omega_z,i - b_g,
+//   V(t_i) = (1 - alpha_i) V_k + alpha_i V_{k+1},  alpha_i = (t_i - t_k) / dt
+//
+// averaged over the n samples:
+//
+//   r = (ay_mean - b_y - V_k (w0 - b_g c0) - V_{k+1} (w1 - b_g c1) - x_c * wdot_mean) / sigma
+//
+// ay_mean = mean a_y (m/s^2, y right, gravity from roll already removed when known),
+// w0 = mean omega_z (1 - alpha), w1 = mean omega_z alpha (rad/s), c0 = mean (1 - alpha),
+// c1 = mean alpha, wdot_mean = mean yaw acceleration (rad/s^2). b_y: lateral accel bias (m/s^2,
+// mounting roll and accel offset). sigma: lateral noise density / sqrt(dt), m/s^2, so that the
+// information per second of driving does not depend on the knot rate.
+// Blocks: speed_k [1], speed_k1 [1], gyro_bias [1], x_c [1], lateral_bias [1]. Residual: 1.
+#pragma once
+
+#include <ceres/autodiff_cost_function.h>
+
+namespace navfuse {
+
+struct LateralIncrement {
+  double accel_y_mean_m_s2 = 0;  // ay_mean
+  double omega_w0_rad_s = 0;     // w0
+  double omega_w1_rad_s = 0;     // w1
+  double weight_c0 = 0.5;        // c0
+  double weight_c1 = 0.5;        // c1
+  double omega_dot_mean_rad_s2 = 0;
+};
+
+class LateralAccelFactor {
+ public:
+  static constexpr int kResidualSize = 1;
+  static constexpr int kSpeedSize = 1;
+  static constexpr int kGyroBiasSize = 1;
+  static constexpr int kXcSize = 1;
+  static constexpr int kLateralBiasSize = 1;
+
+  LateralAccelFactor(const LateralIncrement& inc, double sigma_m_s2)
+      : inc_(inc), inv_sigma_(1.0 / sigma_m_s2) {}
+
+  template <typename T>
+  bool operator()(const T* speed_k, const T* speed_k1, const T* gyro_bias, const T* x_c,
+                  const T* lateral_bias, T* residual) const {
+    const T centripetal = speed_k[0] * (inc_.omega_w0_rad_s - gyro_bias[0] * inc_.weight_c0) +
+                          speed_k1[0] * (inc_.omega_w1_rad_s - gyro_bias[0] * inc_.weight_c1);
+    residual[0] = (inc_.accel_y_mean_m_s2 - lateral_bias[0] - centripetal -
+                   x_c[0] * inc_.omega_dot_mean_rad_s2) *
+                  inv_sigma_;
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const LateralIncrement& inc, double sigma_m_s2) {
+    return new ceres::AutoDiffCostFunction<LateralAccelFactor, kResidualSize, kSpeedSize,
+                                           kSpeedSize, kGyroBiasSize, kXcSize, kLateralBiasSize>(
+        new LateralAccelFactor(inc, sigma_m_s2));
+  }
+
+ private:
+  LateralIncrement inc_;
+  double inv_sigma_;
+};
+
+}  // namespace navfuse
