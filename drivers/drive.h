@@ -25,7 +25,7 @@ struct RejectedLine {
   std::string source;  // file (and, for bags, topic)
   int64_t line = 0;    // 1-based line, row or message number; 0 where there is none
   std::string reason;
-  std::string text;  // the offending text, cut to 120 characters
+  std::string text;     // the offending text, cut to 120 characters
   bool in_log = false;  // the line itself is kept in Drive::lines (else a "# rejected" comment)
 };
 
@@ -55,13 +55,13 @@ struct Drive {
   // Other comment lines of a drive log (gaps reported by `record`), each with the index of the
   // line it preceded, so that an import writes them back where they were.
   std::vector<std::pair<size_t, std::string>> comments;
-  std::vector<std::string> notes;    // what the readers found worth saying (units, re-encoding)
-  std::string mag_units_found;       // "gauss", "tesla (converted to gauss)", ...
-  bool reencoded = false;            // some lines were written from numbers, not received text
-  size_t no_fix_count = 0;           // GGA with fix quality 0 / RMC status V
-  size_t ignored_sentences = 0;      // valid sentences of types we do not use (GSV, GSA, ...)
-  size_t duplicates_dropped = 0;     // repeated GPS rows (same time, same fix) removed
-  size_t time_backwards = 0;         // samples whose receive time went backwards in the input
+  std::vector<std::string> notes;  // what the readers found worth saying (units, re-encoding)
+  std::string mag_units_found;     // "gauss", "tesla (converted to gauss)", ...
+  bool reencoded = false;          // some lines were written from numbers, not received text
+  size_t no_fix_count = 0;         // GGA with fix quality 0 / RMC status V
+  size_t ignored_sentences = 0;    // valid sentences of types we do not use (GSV, GSA, ...)
+  size_t duplicates_dropped = 0;   // repeated GPS rows (same time, same fix) removed
+  size_t time_backwards = 0;       // samples whose receive time went backwards in the input
 };
 
 StreamStats ComputeStats(const std::vector<double>& times_s, double gap_threshold_s = 0.5);

@@ -131,8 +131,8 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
   std::string_view kept = text;
   while (!kept.empty() && (kept.back() == '\n' || kept.back() == '\r')) kept.remove_suffix(1);
   SentenceResult r = ParseSentence(kept);
-  Stream s = stream.value_or(kept.find("VN") != std::string_view::npos ? Stream::kImu
-                                                                         : Stream::kGps);
+  Stream s =
+      stream.value_or(kept.find("VN") != std::string_view::npos ? Stream::kImu : Stream::kGps);
   if (!r) {
     drive_->rejects.push_back({where.file, where.line, r.error, Cut(kept), keep_line});
   } else if (auto* v = std::get_if<VnymrSentence>(&*r.sentence)) {
@@ -232,8 +232,8 @@ void DriveBuilder::JoinMagOnly() {
     }
     if (!best) continue;
     // The joined value takes the magnetometer's unit (both streams of one recording).
-    p.s.mag_gauss = best->s.mag_gauss * ToGauss(best->unit == MagUnit::kAuto ? MagUnit::kGauss
-                                                                              : best->unit);
+    p.s.mag_gauss =
+        best->s.mag_gauss * ToGauss(best->unit == MagUnit::kAuto ? MagUnit::kGauss : best->unit);
     if (best->unit == MagUnit::kAuto) p.unit = MagUnit::kAuto;
     ++joined;
   }

@@ -1,11 +1,12 @@
 #include "drivers/drive_log.h"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cinttypes>
 #include <cstring>
 #include <ctime>
 #include <fstream>
-#include <unistd.h>
 
 #include "drivers/drive_builder.h"
 #include "drivers/readers.h"
@@ -195,9 +196,8 @@ Status DriveLogWriter::Open(const std::string& path, std::string_view header_com
   last_sync_s_ = MonotonicS();
   std::fprintf(file_, "%.*s\n", static_cast<int>(kDriveLogMagic.size()), kDriveLogMagic.data());
   if (!header_comment.empty()) {
-    std::fprintf(file_, "%.*s%.*s\n", static_cast<int>(kSourcePrefix.size()),
-                 kSourcePrefix.data(), static_cast<int>(header_comment.size()),
-                 header_comment.data());
+    std::fprintf(file_, "%.*s%.*s\n", static_cast<int>(kSourcePrefix.size()), kSourcePrefix.data(),
+                 static_cast<int>(header_comment.size()), header_comment.data());
   }
   if (std::fflush(file_) != 0) return Status::Error(path_ + ": write failed");
   return Sync();

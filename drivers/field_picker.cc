@@ -47,12 +47,15 @@ const std::vector<RoleRule>& Rules() {
       {"gyro_x", {"angular_velocity_x", "gyro_x", "gyr_x", "gyroscope_x", "gyrox"}},
       {"gyro_y", {"angular_velocity_y", "gyro_y", "gyr_y", "gyroscope_y", "gyroy"}},
       {"gyro_z", {"angular_velocity_z", "gyro_z", "gyr_z", "gyroscope_z", "gyroz"}},
-      {"accel_x", {"linear_acceleration_x", "accel_x", "acc_x", "acceleration_x",
-                   "accelerometer_x", "accelx"}},
-      {"accel_y", {"linear_acceleration_y", "accel_y", "acc_y", "acceleration_y",
-                   "accelerometer_y", "accely"}},
-      {"accel_z", {"linear_acceleration_z", "accel_z", "acc_z", "acceleration_z",
-                   "accelerometer_z", "accelz"}},
+      {"accel_x",
+       {"linear_acceleration_x", "accel_x", "acc_x", "acceleration_x", "accelerometer_x",
+        "accelx"}},
+      {"accel_y",
+       {"linear_acceleration_y", "accel_y", "acc_y", "acceleration_y", "accelerometer_y",
+        "accely"}},
+      {"accel_z",
+       {"linear_acceleration_z", "accel_z", "acc_z", "acceleration_z", "accelerometer_z",
+        "accelz"}},
       {"mag_x", {"magnetic_field_x", "mag_field_x", "magnetometer_x", "mag_x", "magx"}},
       {"mag_y", {"magnetic_field_y", "mag_field_y", "magnetometer_y", "mag_y", "magy"}},
       {"mag_z", {"magnetic_field_z", "mag_field_z", "magnetometer_z", "mag_z", "magz"}},
@@ -88,18 +91,18 @@ const std::vector<RoleRule>& Rules() {
 
 const std::set<std::string>& UserRoles() {
   static const std::set<std::string> roles = {
-      "t",      "t_sec",   "t_nsec",  "t_ns",   "yaw",    "pitch",  "roll",  "mag_x",
-      "mag_y",  "mag_z",   "accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z",
-      "qx",     "qy",      "qz",      "qw",     "lat",    "lon",    "alt",   "hdop",
-      "fix",    "sats",    "speed",   "course", "sentence"};
+      "t",     "t_sec", "t_nsec",  "t_ns",    "yaw",     "pitch",  "roll",   "mag_x",
+      "mag_y", "mag_z", "accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z",
+      "qx",    "qy",    "qz",      "qw",      "lat",     "lon",    "alt",    "hdop",
+      "fix",   "sats",  "speed",   "course",  "sentence"};
   return roles;
 }
 
 // Names of text fields that hold a raw sentence in the exports we know.
 bool SentenceName(const std::string& canon) {
-  static const std::vector<std::string> names = {"raw", "gpgga_read", "vnymr", "sentence",
-                                                 "nmea", "gpgga", "raw_data", "data",
-                                                 "read", "string", "line", "gga", "imu_read"};
+  static const std::vector<std::string> names = {
+      "raw",  "gpgga_read", "vnymr",  "sentence", "nmea", "gpgga",   "raw_data",
+      "data", "read",       "string", "line",     "gga",  "imu_read"};
   for (const auto& n : names) {
     if (canon == n || EndsWith(canon, n)) return true;
   }
@@ -145,8 +148,8 @@ std::string ParseColumnMap(std::string_view spec, ColumnMap* out) {
   size_t start = 0;
   while (start <= spec.size()) {
     size_t comma = spec.find(',', start);
-    std::string_view item = spec.substr(start, comma == std::string_view::npos ? spec.size() - start
-                                                                            : comma - start);
+    std::string_view item =
+        spec.substr(start, comma == std::string_view::npos ? spec.size() - start : comma - start);
     start = comma == std::string_view::npos ? spec.size() + 1 : comma + 1;
     if (item.empty()) continue;
     size_t eq = item.find('=');
@@ -204,8 +207,8 @@ FieldPicker::FieldPicker(const std::vector<std::string>& names, std::string_view
         for (size_t i = 0; i < canon.size() && found < 0; ++i) {
           // Exact component names first ("time" must not match "elapsed_time").
           bool exact = canon[i] == suffix;
-          bool tail = !exact && std::string(rule.role).rfind("rec_", 0) != 0 &&
-                      EndsWith(canon[i], suffix);
+          bool tail =
+              !exact && std::string(rule.role).rfind("rec_", 0) != 0 && EndsWith(canon[i], suffix);
           if (exact || tail) found = static_cast<int>(i);
         }
         if (found >= 0) {
@@ -237,9 +240,9 @@ FieldPicker::FieldPicker(const std::vector<std::string>& names, std::string_view
   if (imu) {
     numeric_kind_ = Kind::kImuNumbers;
     numbers = std::string("VN-100 numbers (gyro, accel") + (mag ? ", mag" : "") +
-              (has({"yaw", "pitch", "roll"}) ? ", yaw/pitch/roll"
+              (has({"yaw", "pitch", "roll"})   ? ", yaw/pitch/roll"
                : has({"qx", "qy", "qz", "qw"}) ? ", orientation quaternion"
-                                                : "") +
+                                               : "") +
               ")";
   } else if (gps && (gps_hint || !mag)) {
     numeric_kind_ = Kind::kGpsNumbers;
@@ -291,14 +294,16 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
   }
   if (!t_ns && Find("hdr_sec") >= 0) {
     double sec = num("hdr_sec"), nsec = num("hdr_nsec");
-    if (PlausibleUnixNs(sec)) t_ns = static_cast<int64_t>(sec) * 1000000000LL +
-                                     (std::isfinite(nsec) ? std::llround(nsec) : 0);
+    if (PlausibleUnixNs(sec))
+      t_ns =
+          static_cast<int64_t>(sec) * 1000000000LL + (std::isfinite(nsec) ? std::llround(nsec) : 0);
   }
   if (!t_ns && Find("hdr_ns") >= 0) t_ns = PlausibleUnixNs(num("hdr_ns"));
   if (!t_ns && Find("rec_sec") >= 0 && Find("rec_nsec") >= 0) {
     double sec = num("rec_sec"), nsec = num("rec_nsec");
-    if (PlausibleUnixNs(sec)) t_ns = static_cast<int64_t>(sec) * 1000000000LL +
-                                     (std::isfinite(nsec) ? std::llround(nsec) : 0);
+    if (PlausibleUnixNs(sec))
+      t_ns =
+          static_cast<int64_t>(sec) * 1000000000LL + (std::isfinite(nsec) ? std::llround(nsec) : 0);
   }
   if (!t_ns && Find("rec_time") >= 0) t_ns = PlausibleUnixNs(num("rec_time"));
   if (!t_ns) t_ns = fallback_t_ns;
@@ -311,9 +316,9 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
     sentence = &values[si].text;
   } else {
     for (const auto& v : values) {
-      if (v.is_text && (v.text.find("$VN") != std::string::npos ||
-                        (v.text.find("$G") != std::string::npos &&
-                         v.text.find('*') != std::string::npos))) {
+      if (v.is_text &&
+          (v.text.find("$VN") != std::string::npos ||
+           (v.text.find("$G") != std::string::npos && v.text.find('*') != std::string::npos))) {
         sentence = &v.text;
         break;
       }

@@ -187,8 +187,8 @@ std::string DriveInfoText(const Drive& d, const InfoOptions& o) {
                   sats.c_str(), hdop.c_str(), gps["with_speed"].get<size_t>());
     line(b);
   }
-  std::snprintf(b, sizeof b, "  no-fix sentences: %zu; repeated rows dropped: %zu",
-                d.no_fix_count, d.duplicates_dropped);
+  std::snprintf(b, sizeof b, "  no-fix sentences: %zu; repeated rows dropped: %zu", d.no_fix_count,
+                d.duplicates_dropped);
   line(b);
   std::snprintf(b, sizeof b, "ignored sentences (types not used): %zu", d.ignored_sentences);
   line(b);

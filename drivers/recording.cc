@@ -57,9 +57,8 @@ Format DetectTextFormat(const std::string& head, const std::string& path) {
     size_t dollar = l.find('$');
     size_t commas = std::count(l.begin(), l.end(), ',');
     // A sentence line: '$' within the first few fields (after an optional timestamp).
-    size_t commas_before = dollar == std::string_view::npos
-                               ? commas
-                               : std::count(l.begin(), l.begin() + dollar, ',');
+    size_t commas_before =
+        dollar == std::string_view::npos ? commas : std::count(l.begin(), l.begin() + dollar, ',');
     if (dollar != std::string_view::npos && commas_before <= 1 && dollar < 48) {
       ++sentence_lines;
     } else if (commas >= 2) {
@@ -100,8 +99,9 @@ Status ReadOneFile(const std::string& path, Format f, const ReadOptions& options
     case Format::kUnknown:
       break;
   }
-  return Status::Error(path + ": not a recording navfuse knows (drive log, NMEA/VN-100 text, "
-                              "CSV, ROS 1 bag, ROS 2 .db3/.mcap, MATLAB .mat)");
+  return Status::Error(path +
+                       ": not a recording navfuse knows (drive log, NMEA/VN-100 text, "
+                       "CSV, ROS 1 bag, ROS 2 .db3/.mcap, MATLAB .mat)");
 }
 
 // The data files of a ROS 2 bag folder: those metadata.yaml lists, else the .db3/.mcap inside.
@@ -274,8 +274,10 @@ Status ReadRecordings(const std::vector<std::string>& paths, const ReadOptions& 
         // Nothing usable in a file the user named: say why, with the first rejected line.
         if (drive->rejects.size() > rejects_before) {
           const RejectedLine& r = drive->rejects[rejects_before];
-          return Status::Error(file + ":" + std::to_string(r.line) + ": no usable VN-100 or GPS "
-                               "data (" + std::to_string(drive->rejects.size() - rejects_before) +
+          return Status::Error(file + ":" + std::to_string(r.line) +
+                               ": no usable VN-100 or GPS "
+                               "data (" +
+                               std::to_string(drive->rejects.size() - rejects_before) +
                                " lines rejected, the first: " + r.reason + ")");
         }
         if (f != Format::kDriveLog || drive->lines.empty())

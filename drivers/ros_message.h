@@ -33,7 +33,7 @@ struct MsgField {
 };
 
 struct MsgType {
-  std::string full_name;  // "pkg/Type" (ROS 2 "pkg/msg/Type" normalised to "pkg/Type")
+  std::string full_name;         // "pkg/Type" (ROS 2 "pkg/msg/Type" normalised to "pkg/Type")
   std::vector<MsgField> fields;  // constants left out
 };
 

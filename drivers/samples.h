@@ -39,14 +39,14 @@ enum class FixQuality : int {
 
 // One GPS fix: a GGA, with RMC/VTG speed and course merged in where they share the fix time.
 struct GpsFix {
-  double t_s = kNaN;         // receive time, Unix seconds (host clock)
-  double utc_s = kNaN;       // UTC time of the fix, Unix seconds (date from RMC or receive time)
+  double t_s = kNaN;            // receive time, Unix seconds (host clock)
+  double utc_s = kNaN;          // UTC time of the fix, Unix seconds (date from RMC or receive time)
   double time_of_day_s = kNaN;  // UTC seconds of day as in the sentence
   double lat_deg = kNaN;
   double lon_deg = kNaN;
-  double alt_m = kNaN;       // above mean sea level (GGA field 9)
-  int fix_quality = 1;       // FixQuality value; 0 never reaches Drive::gps
-  int satellites = -1;       // -1: unknown
+  double alt_m = kNaN;  // above mean sea level (GGA field 9)
+  int fix_quality = 1;  // FixQuality value; 0 never reaches Drive::gps
+  int satellites = -1;  // -1: unknown
   double hdop = kNaN;
   double speed_m_s = kNaN;   // from RMC/VTG where present
   double course_deg = kNaN;  // true course over ground, clockwise from north

@@ -105,7 +105,8 @@ SentenceResult ParseVnymr(const std::vector<std::string_view>& f) {
   }
   double v[12];
   for (int i = 0; i < 12; ++i) {
-    if (!ParseNumber(f[i + 1], &v[i])) return Fail("VNYMR field " + std::to_string(i + 1) + " not a number");
+    if (!ParseNumber(f[i + 1], &v[i]))
+      return Fail("VNYMR field " + std::to_string(i + 1) + " not a number");
     if (!std::isfinite(v[i])) return Fail("VNYMR field " + std::to_string(i + 1) + " empty");
   }
   VnymrSentence s;
@@ -122,7 +123,8 @@ SentenceResult ParseVnymr(const std::vector<std::string_view>& f) {
 
 SentenceResult ParseGga(std::string_view talker, const std::vector<std::string_view>& f) {
   // $xxGGA,time,lat,N,lon,W,quality,sats,hdop,alt,M,geoid,M,age,station
-  if (f.size() < 10) return Fail("GGA with " + std::to_string(f.size() - 1) + " fields (14 expected)");
+  if (f.size() < 10)
+    return Fail("GGA with " + std::to_string(f.size() - 1) + " fields (14 expected)");
   GgaSentence g;
   g.talker = std::string(talker);
   if (!ParseTimeOfDay(f[1], &g.time_of_day_s)) return Fail("GGA time not hhmmss.ss");
@@ -151,7 +153,8 @@ SentenceResult ParseGga(std::string_view talker, const std::vector<std::string_v
 
 SentenceResult ParseRmc(std::string_view talker, const std::vector<std::string_view>& f) {
   // $xxRMC,time,status,lat,N,lon,W,speed_kn,course,ddmmyy,magvar,E[,mode]
-  if (f.size() < 10) return Fail("RMC with " + std::to_string(f.size() - 1) + " fields (11+ expected)");
+  if (f.size() < 10)
+    return Fail("RMC with " + std::to_string(f.size() - 1) + " fields (11+ expected)");
   RmcSentence m;
   m.talker = std::string(talker);
   if (!ParseTimeOfDay(f[1], &m.time_of_day_s)) return Fail("RMC time not hhmmss.ss");
@@ -175,7 +178,8 @@ SentenceResult ParseRmc(std::string_view talker, const std::vector<std::string_v
     m.month = (date[2] - '0') * 10 + (date[3] - '0');
     int yy = (date[4] - '0') * 10 + (date[5] - '0');
     m.year = yy < 80 ? 2000 + yy : 1900 + yy;
-    if (m.day < 1 || m.day > 31 || m.month < 1 || m.month > 12) return Fail("RMC date out of range");
+    if (m.day < 1 || m.day > 31 || m.month < 1 || m.month > 12)
+      return Fail("RMC date out of range");
   } else if (!date.empty()) {
     return Fail("RMC date not ddmmyy");
   }
@@ -277,9 +281,9 @@ std::optional<std::string> ExtractSentence(std::string_view text) {
   size_t esc = s.find("\\r");
   if (esc == std::string_view::npos) esc = s.find("\\n");
   if (esc != std::string_view::npos) s = s.substr(0, esc);
-  while (!s.empty() && (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' ||
-                        s.back() == '\t' || s.back() == '\'' || s.back() == '"' ||
-                        s.back() == '\0')) {
+  while (!s.empty() &&
+         (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' || s.back() == '\t' ||
+          s.back() == '\'' || s.back() == '"' || s.back() == '\0')) {
     s.remove_suffix(1);
   }
   return std::string(s);
@@ -308,7 +312,8 @@ SentenceResult ParseSentence(std::string_view text) {
     if (hi < 0 || lo < 0) return Fail("checksum not two hex digits");
     unsigned want = static_cast<unsigned>(hi * 16 + lo);
     unsigned got = NmeaChecksum(body);
-    if (want != got) return Fail("checksum mismatch (" + Hex2(want) + " given, " + Hex2(got) + " computed)");
+    if (want != got)
+      return Fail("checksum mismatch (" + Hex2(want) + " given, " + Hex2(got) + " computed)");
   }
   std::vector<std::string_view> f = SplitFields(body);
   std::string_view type = f[0];

@@ -33,7 +33,7 @@ struct VnymrSentence {
 
 // GGA. A fix quality of 0 parses fine (no_fix() true) and must not be used as a position.
 struct GgaSentence {
-  std::string talker;        // "GP", "GN", ...
+  std::string talker;  // "GP", "GN", ...
   double time_of_day_s = kNaN;
   double lat_deg = kNaN;
   double lon_deg = kNaN;

@@ -35,8 +35,8 @@ double DaysFromCivil(int y, int m, int d) {
 // "YYYY-MM-DD" -> Unix seconds of midnight UTC, or nullopt.
 std::optional<double> ParseDate(std::string_view s) {
   int y, m, d;
-  if (s.size() < 10 || std::sscanf(std::string(s.substr(0, 10)).c_str(), "%4d-%2d-%2d", &y, &m,
-                                   &d) != 3)
+  if (s.size() < 10 ||
+      std::sscanf(std::string(s.substr(0, 10)).c_str(), "%4d-%2d-%2d", &y, &m, &d) != 3)
     return std::nullopt;
   if (m < 1 || m > 12 || d < 1 || d > 31) return std::nullopt;
   return DaysFromCivil(y, m, d) * 86400.0;
@@ -50,22 +50,22 @@ Stamped SplitLine(std::string_view line) {
   st.sentence = line.substr(dollar);
   std::string_view prefix = line.substr(0, dollar);
   // Drop separators and a stream word left of the sentence ("<t> imu $VNYMR").
-  while (!prefix.empty() && (prefix.back() == ' ' || prefix.back() == ',' ||
-                             prefix.back() == '\t' || prefix.back() == ']' ||
-                             prefix.back() == ':' || prefix.back() == ';' ||
-                             prefix.back() == '\'' || prefix.back() == '"' ||
-                             prefix.back() == 'b')) {
+  while (!prefix.empty() &&
+         (prefix.back() == ' ' || prefix.back() == ',' || prefix.back() == '\t' ||
+          prefix.back() == ']' || prefix.back() == ':' || prefix.back() == ';' ||
+          prefix.back() == '\'' || prefix.back() == '"' || prefix.back() == 'b')) {
     prefix.remove_suffix(1);
   }
   for (std::string_view word : {"imu", "gps", "IMU", "GPS"}) {
     if (prefix.size() >= word.size() && prefix.substr(prefix.size() - word.size()) == word) {
       prefix.remove_suffix(word.size());
-      while (!prefix.empty() && (prefix.back() == ' ' || prefix.back() == ',' ||
-                                 prefix.back() == '\t'))
+      while (!prefix.empty() &&
+             (prefix.back() == ' ' || prefix.back() == ',' || prefix.back() == '\t'))
         prefix.remove_suffix(1);
     }
   }
-  while (!prefix.empty() && (prefix.front() == '[' || prefix.front() == ' ')) prefix.remove_prefix(1);
+  while (!prefix.empty() && (prefix.front() == '[' || prefix.front() == ' '))
+    prefix.remove_prefix(1);
   if (prefix.empty()) return st;
   // ISO date and time.
   if (auto day = ParseDate(prefix)) {
@@ -86,8 +86,8 @@ Stamped SplitLine(std::string_view line) {
   if (end != num.c_str() + num.size() || !(v > 0)) return st;
   double s = v > 1e17 ? v * 1e-9 : v > 1e14 ? v * 1e-6 : v > 1e11 ? v * 1e-3 : v;
   if (v > 1e17 || v > 1e14) {
-    st.t_ns = v > 1e17 ? static_cast<int64_t>(std::strtoll(num.c_str(), nullptr, 10))
-                       : SecondsToNs(s);
+    st.t_ns =
+        v > 1e17 ? static_cast<int64_t>(std::strtoll(num.c_str(), nullptr, 10)) : SecondsToNs(s);
   } else {
     st.t_ns = SecondsToNs(s);
   }
@@ -133,8 +133,9 @@ Status ReadTextLog(const std::string& path, const ReadOptions& options, DriveBui
       }
     }
     out->Note(path + ": no receive times in the file; GPS lines timed by their fix time" +
-              std::string(date_s ? "" : " (no date known: times are UTC seconds of day; give "
-                                        "--date YYYY-MM-DD)") +
+              std::string(date_s ? ""
+                                 : " (no date known: times are UTC seconds of day; give "
+                                   "--date YYYY-MM-DD)") +
               ", VN-100 lines spaced at " + std::to_string(options.text_imu_rate_hz) + " Hz");
   }
 

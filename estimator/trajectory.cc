@@ -21,8 +21,8 @@ Status WriteTrajectoryCsv(const Trajectory& t, const std::string& path) {
   for (const auto& r : t.rows) {
     double h = std::fmod(r.heading_deg, 360.0);
     if (h < 0) h += 360.0;
-    std::fprintf(f, "%.6f,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f", r.time_s, r.lat_deg, r.lon_deg,
-                 r.east_m, r.north_m, h, r.speed_m_s);
+    std::fprintf(f, "%.6f,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f", r.time_s, r.lat_deg, r.lon_deg, r.east_m,
+                 r.north_m, h, r.speed_m_s);
     for (double v : r.extra) std::fprintf(f, ",%.9g", v);
     std::fputc('\n', f);
   }

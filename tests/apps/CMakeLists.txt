@@ -2,4 +2,5 @@ navfuse_test_program(apps_tests
   SOURCES
     ../test_util.cc
     cli_test.cc
+    import_test.cc
   LIBS navfuse::drivers)

@@ -1,12 +1,13 @@
 // The drive log, raw text logs, the drive builder (merging, dedupe, ordering, rejects) and the
 // dispatch by content, on small files written by the tests.
+#include "drivers/drive_log.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 
 #include "drivers/drive_builder.h"
-#include "drivers/drive_log.h"
 #include "drivers/field_picker.h"
 #include "drivers/recording.h"
 #include "drivers/sentences.h"
@@ -139,14 +140,14 @@ TEST(DriveLog, MalformedLinesAreCountedWithLineNumbers) {
   std::string bad_cs = std::string(kGga);
   bad_cs[bad_cs.size() - 1] = '1';
   std::string log = good;
-  log += "1711303186.000000000 gps " + bad_cs + "\n";                         // checksum
+  log += "1711303186.000000000 gps " + bad_cs + "\n";                             // checksum
   log += "1711303186.100000000 imu " + std::string(kVnymr).substr(0, 50) + "\n";  // truncated
-  log += "1711303186.200000000 imu " + WithChecksum("$VNYMR,1,2,3") + "\n";  // field count
+  log += "1711303186.200000000 imu " + WithChecksum("$VNYMR,1,2,3") + "\n";       // field count
   log += "1711303186.300000000 imu " + WithChecksum("$VNYMR,1,2,3,4,5,6,7,8,9,10,11,x") + "\n";
-  log += "1711303186.400000000 imu \x01\x02\xff\xfe garbage\n";               // binary
-  log += "not a time imu " + std::string(kVnymr) + "\n";                       // bad time
-  log += "1711303186.500000000 foo " + std::string(kVnymr) + "\n";             // bad stream
-  log += "1711303186.600000000 imu " + std::string(kVnymr) + "\n";             // good again
+  log += "1711303186.400000000 imu \x01\x02\xff\xfe garbage\n";     // binary
+  log += "not a time imu " + std::string(kVnymr) + "\n";            // bad time
+  log += "1711303186.500000000 foo " + std::string(kVnymr) + "\n";  // bad stream
+  log += "1711303186.600000000 imu " + std::string(kVnymr) + "\n";  // good again
   Write(dir.File("a.log"), log);
   Drive d;
   ASSERT_TRUE(ReadRecordings({dir.File("a.log")}, {}, &d).ok());
@@ -256,12 +257,12 @@ TEST(DriveBuilder, NumericRecordsAreReencodedAndTeslaDetected) {
 
 TEST(FieldPicker, KnownDialects) {
   // bagpy: sentence column preferred; rostopic -p: "field." prefix and ns stamps; flat names.
-  FieldPicker bagpy({"Time", "Header.seq", "Header.stamp.secs", "Header.stamp.nsecs",
-                     "IMU.angular_velocity.x", "IMU.angular_velocity.y", "IMU.angular_velocity.z",
-                     "IMU.linear_acceleration.x", "IMU.linear_acceleration.y",
-                     "IMU.linear_acceleration.z", "MagField.magnetic_field.x",
-                     "MagField.magnetic_field.y", "MagField.magnetic_field.z", "raw"},
-                    "imu.csv");
+  FieldPicker bagpy(
+      {"Time", "Header.seq", "Header.stamp.secs", "Header.stamp.nsecs", "IMU.angular_velocity.x",
+       "IMU.angular_velocity.y", "IMU.angular_velocity.z", "IMU.linear_acceleration.x",
+       "IMU.linear_acceleration.y", "IMU.linear_acceleration.z", "MagField.magnetic_field.x",
+       "MagField.magnetic_field.y", "MagField.magnetic_field.z", "raw"},
+      "imu.csv");
   EXPECT_EQ(bagpy.kind(), FieldPicker::Kind::kSentence);
   FieldPicker rostopic({"%time", "field.header.seq", "field.header.stamp", "field.latitude",
                         "field.longitude", "field.altitude", "field.status.status"},
@@ -301,10 +302,10 @@ TEST(FieldPicker, KnownDialects) {
 }
 
 TEST(FieldPicker, ImuAndMagneticFieldTopicsAreJoined) {
-  FieldPicker imu({"header.stamp.sec", "header.stamp.nanosec", "header.frame_id",
-                   "orientation.x", "orientation.y", "orientation.z", "orientation.w",
-                   "angular_velocity.x", "angular_velocity.y", "angular_velocity.z",
-                   "linear_acceleration.x", "linear_acceleration.y", "linear_acceleration.z"},
+  FieldPicker imu({"header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "orientation.x",
+                   "orientation.y", "orientation.z", "orientation.w", "angular_velocity.x",
+                   "angular_velocity.y", "angular_velocity.z", "linear_acceleration.x",
+                   "linear_acceleration.y", "linear_acceleration.z"},
                   "/imu sensor_msgs/Imu");
   FieldPicker mag({"header.stamp.sec", "header.stamp.nanosec", "magnetic_field.x",
                    "magnetic_field.y", "magnetic_field.z"},

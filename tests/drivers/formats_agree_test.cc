@@ -39,8 +39,10 @@ void ExpectSameImu(const Drive& a, const Drive& b, double time_tol_s) {
 
 TEST(FormatsAgree, Freecode23BagsAndCsv) {
   NAVFUSE_REQUIRE_DATASET("nu-s24-freecode23/circle/circle_imu.bag");
-  Drive bag = Read({"nu-s24-freecode23/circle/circle_imu.bag", "nu-s24-freecode23/circle/circle_gps.bag"});
-  Drive csv = Read({"nu-s24-freecode23/circle/circle_imu.csv", "nu-s24-freecode23/circle/circle_gps.csv"});
+  Drive bag =
+      Read({"nu-s24-freecode23/circle/circle_imu.bag", "nu-s24-freecode23/circle/circle_gps.bag"});
+  Drive csv =
+      Read({"nu-s24-freecode23/circle/circle_imu.csv", "nu-s24-freecode23/circle/circle_gps.csv"});
   EXPECT_EQ(bag.imu.size(), 6001u);
   ExpectSameImu(bag, csv, 1e-3);
   EXPECT_EQ(bag.gps.size(), csv.gps.size());

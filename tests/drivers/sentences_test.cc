@@ -39,8 +39,9 @@ TEST(Sentences, ParsesRealVnymr) {
 }
 
 TEST(Sentences, ToleratesWrappingAndGarbage) {
-  for (std::string text : {std::string("b'") + kVnymr + "\\r\\n'", std::string("\x01\xff~~") + kVnymr,
-                           std::string(kVnymr) + "\r\n", std::string("  ") + kGga + "\n"}) {
+  for (std::string text :
+       {std::string("b'") + kVnymr + "\\r\\n'", std::string("\x01\xff~~") + kVnymr,
+        std::string(kVnymr) + "\r\n", std::string("  ") + kGga + "\n"}) {
     EXPECT_TRUE(ParseSentence(text)) << text << ": " << ParseSentence(text).error;
   }
 }
@@ -54,8 +55,9 @@ TEST(Sentences, RejectsBadChecksumTruncationAndFields) {
   EXPECT_FALSE(ParseSentence(""));
   EXPECT_FALSE(ParseSentence("hello world"));
   EXPECT_NE(ParseSentence(WithChecksum("$VNYMR,1,2,3")).error.find("fields"), std::string::npos);
-  EXPECT_NE(ParseSentence(WithChecksum("$VNYMR,1,2,3,4,5,6,7,8,9,10,11,abc")).error.find("not a number"),
-            std::string::npos);
+  EXPECT_NE(
+      ParseSentence(WithChecksum("$VNYMR,1,2,3,4,5,6,7,8,9,10,11,abc")).error.find("not a number"),
+      std::string::npos);
   // Two sentences run together.
   EXPECT_FALSE(ParseSentence(std::string(kGga) + kVnymr));
 }
@@ -133,8 +135,9 @@ TEST(Sentences, EncodeParsesBackWithValidChecksum) {
 
 TEST(Sentences, ChecksumOfKnownSentence) {
   // From the freecode23 log: *70.
-  EXPECT_EQ(NmeaChecksum("GPGGA,175943.000,4220.2261,N,07105.3687,W,2,05,2.0,10.5,M,-33.8,M,2.0,0000"),
-            0x70);
+  EXPECT_EQ(
+      NmeaChecksum("GPGGA,175943.000,4220.2261,N,07105.3687,W,2,05,2.0,10.5,M,-33.8,M,2.0,0000"),
+      0x70);
 }
 
 }  // namespace

@@ -1,0 +1,32 @@
+# navfuse::drivers — bytes to samples: sentence parsers, recording readers, serial devices.
+find_package(ZLIB REQUIRED)  # mat_reader: names the class of MATLAB objects matio cannot read
+add_library(navfuse_drivers
+  sentences.cc
+  drive.cc
+  drive_builder.cc
+  field_picker.cc
+  drive_log.cc
+  text_log.cc
+  recording.cc
+  info.cc
+  csv_reader.cc
+  mat_reader.cc
+  ros_message.cc
+  ros1_bag.cc
+  cdr.cc
+  ros2_sqlite.cc
+  mcap_reader.cc
+  ros_known_types.cc
+  serial_port.cc
+  vn100_driver.cc
+  nmea_gps_driver.cc
+  recorder.cc
+  replayer.cc
+)
+add_library(navfuse::drivers ALIAS navfuse_drivers)
+target_compile_features(navfuse_drivers PUBLIC cxx_std_17)
+target_include_directories(navfuse_drivers PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(navfuse_drivers
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE navfuse::build_flags BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::MATIO
+          SQLite::SQLite3 Threads::Threads ZLIB::ZLIB)

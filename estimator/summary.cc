@@ -1,0 +1,170 @@
+#include "estimator/summary.h"
+
+#include <cmath>
+#include <fstream>
+
+namespace navfuse {
+namespace {
+
+nlohmann::json Num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
+
+}  // namespace
+
+nlohmann::json SummaryToJson(const Summary& s) {
+  nlohmann::json j;
+  j["command"] = s.command;
+  j["inputs"] = s.inputs;
+  j["calibration"] = CalibrationToJson(s.calibration, s.has_sigma ? &s.sigma : nullptr);
+  j["metrics"] = s.metrics;
+  j["solver"] = s.solver;
+  j["options"] = s.options;
+  j["notes"] = s.notes;
+  return j;
+}
+
+Status WriteJsonFile(const nlohmann::json& j, const std::string& path) {
+  std::ofstream f(path);
+  if (!f) return Status::Error(path + ": cannot write");
+  // nlohmann writes NaN and infinities as null.
+  f << j.dump(2) << "\n";
+  f.close();
+  if (!f) return Status::Error(path + ": write failed");
+  return Status::Ok();
+}
+
+Status WriteSummaryJson(const Summary& s, const std::string& path) {
+  return WriteJsonFile(SummaryToJson(s), path);
+}
+
+nlohmann::json HeadingErrorToJson(const HeadingError& e) {
+  return {{"count", e.count},
+          {"rms_deg", Num(e.rms_deg)},
+          {"offset_deg", Num(e.offset_deg)},
+          {"max_abs_deg", Num(e.max_abs_deg)}};
+}
+
+nlohmann::json DeadReckoningErrorToJson(const DeadReckoningError& e) {
+  return {{"start_s", Num(e.start_s)},
+          {"error_at_60_s_m", Num(e.at_60_s_m)},
+          {"error_at_120_s_m", Num(e.at_120_s_m)},
+          {"error_at_end_m", Num(e.at_end_m)},
+          {"rms_first_60_s_m", Num(e.rms_first_60_s_m)},
+          {"distance_m", Num(e.distance_m)},
+          {"end_percent_of_distance", Num(e.end_percent_of_distance)}};
+}
+
+nlohmann::json LateralCheckToJson(const LateralCheck& l) {
+  return {{"count", l.count},
+          {"correlation", Num(l.correlation)},
+          {"gain", Num(l.gain)},
+          {"x_c_least_squares_m", Num(l.x_c_m)},
+          {"x_c_least_squares_sigma_m", Num(l.x_c_sigma_m)},
+          {"x_c_ratio_mean_m", Num(l.x_c_ratio_mean_m)},
+          {"x_c_ratio_count", l.ratio_count}};
+}
+
+nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {
+  return {{"smoothing_s", o.smoothing_s},
+          {"min_turn_rate_rad_s", o.min_turn_rate_rad_s},
+          {"max_dropout_s", o.max_dropout_s},
+          {"min_turns", o.min_turns},
+          {"min_field_gauss", o.min_field_gauss},
+          {"max_field_gauss", o.max_field_gauss},
+          {"min_axis_ratio", o.min_axis_ratio},
+          {"bootstrap_samples", o.bootstrap_samples},
+          {"bootstrap_block_s", o.bootstrap_block_s},
+          {"seed", o.seed},
+          {"inclination_deg", Num(o.inclination_deg)},
+          {"default_inclination_deg", o.default_inclination_deg},
+          {"inclination_sigma_deg", o.inclination_sigma_deg}};
+}
+
+nlohmann::json FilterOptionsToJson(const FilterOptions& o) {
+  return {{"sample_rate_hz", o.sample_rate_hz},
+          {"crossover_hz", o.crossover_hz},
+          {"heading_offset_deg", Num(o.heading_offset_deg)},
+          {"min_course_speed_m_s", o.min_course_speed_m_s},
+          {"stationary_window_s", o.stationary_window_s},
+          {"stationary_gyro_rad_s", o.stationary_gyro_rad_s},
+          {"stationary_gyro_std_rad_s", o.stationary_gyro_std_rad_s},
+          {"stationary_accel_std_m_s2", o.stationary_accel_std_m_s2},
+          {"stationary_gps_speed_m_s", o.stationary_gps_speed_m_s},
+          {"min_stationary_s", o.min_stationary_s},
+          {"min_bias_stop_s", o.min_bias_stop_s},
+          {"remove_drift_between_stops", o.remove_drift_between_stops},
+          {"clamp_negative_speed", o.clamp_negative_speed},
+          {"lateral_smoothing_s", o.lateral_smoothing_s},
+          {"x_c_min_yaw_accel_rad_s2", o.x_c_min_yaw_accel_rad_s2},
+          {"max_gps_gap_s", o.max_gps_gap_s}};
+}
+
+nlohmann::json MagCalibrationMetricsJson(const MagCalibrationResult& r) {
+  const EllipseFit& e = r.ellipse;
+  const EllipsoidFit& q = r.ellipsoid;
+  nlohmann::json circles = {{"begin_index", r.circles.begin},
+                            {"end_index", r.circles.end},
+                            {"t_begin_s", Num(r.circles.t_begin_s)},
+                            {"t_end_s", Num(r.circles.t_end_s)},
+                            {"duration_s", Num(r.circles.t_end_s - r.circles.t_begin_s)},
+                            {"gyro_sweep_turns", r.circles.gyro_sweep_rad / (2 * M_PI)},
+                            {"mean_rate_deg_s", r.circles.mean_rate_rad_s * 180 / M_PI}};
+  nlohmann::json ell = {
+      {"frame", "levelled by the circles' mean roll/pitch"},
+      {"centre_gauss", {e.centre_gauss.x(), e.centre_gauss.y()}},
+      {"semi_major_gauss", e.semi_major_gauss},
+      {"semi_minor_gauss", e.semi_minor_gauss},
+      {"tilt_deg", e.tilt_rad * 180 / M_PI},
+      {"axis_ratio", e.semi_minor_gauss / e.semi_major_gauss},
+      {"soft_iron_2x2",
+       {{e.soft_iron(0, 0), e.soft_iron(0, 1)}, {e.soft_iron(1, 0), e.soft_iron(1, 1)}}},
+      {"field_gauss", e.field_gauss},
+      {"residual_rms_gauss", e.residual_rms_gauss},
+      {"residual_relative", e.residual_rel},
+      {"radius_spread_relative_p5_p95", e.radius_spread_rel},
+      {"heading_sweep_turns", e.heading_sweep_turns}};
+  nlohmann::json soft = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i)
+    soft.push_back({q.soft_iron(i, 0), q.soft_iron(i, 1), q.soft_iron(i, 2)});
+  nlohmann::json ellipsoid = {
+      {"valid", q.valid},
+      {"well_conditioned", q.well_conditioned},
+      {"condition", q.condition},
+      {"centre_gauss", {q.centre_gauss.x(), q.centre_gauss.y(), q.centre_gauss.z()}},
+      {"soft_iron", soft},
+      {"field_gauss", q.field_gauss},
+      {"residual_rms_gauss", q.residual_rms_gauss},
+      {"residual_relative", q.residual_rel}};
+  return {{"circles", circles},
+          {"ellipse_2d", ell},
+          {"ellipsoid_3d", ellipsoid},
+          {"mean_roll_deg", r.mean_roll_rad * 180 / M_PI},
+          {"mean_pitch_deg", r.mean_pitch_rad * 180 / M_PI},
+          {"inclination_deg", r.inclination_deg},
+          {"inclination_source", r.inclination_source},
+          {"field_horizontal_gauss", e.field_gauss},
+          {"scale_gauge", "det of the horizontal 2x2 block of S = 1; field_horizontal_gauss = B_h"},
+          {"bootstrap_replicates", r.bootstrap_used}};
+}
+
+nlohmann::json BaselineMetricsJson(const BaselineResult& r) {
+  nlohmann::json heading = nlohmann::json::object();
+  for (const auto& [name, e] : r.heading_errors) heading[name] = HeadingErrorToJson(e);
+  nlohmann::json j;
+  j["heading_error_deg"] = heading;
+  j["heading_error_note"] =
+      "against GPS course at fixes faster than min_course_speed_m_s, one constant offset removed "
+      "(offset_deg = mean of estimate - course)";
+  j["heading_offset_source"] = r.heading_offset_source;
+  j["dead_reckoning"] = {{"accel_speed", DeadReckoningErrorToJson(r.dr_accel)},
+                         {"gps_speed", DeadReckoningErrorToJson(r.dr_gps_speed)}};
+  j["lateral"] = LateralCheckToJson(r.lateral);
+  j["velocity"] = {{"accel_speed_rms_vs_gps_m_s", Num(r.velocity_rms_vs_gps_m_s)}};
+  j["stops"] = r.stops;
+  j["gps_course_vs_gyro_turn_correlation"] = Num(r.course_turn_correlation);
+  j["sample_rate_hz"] = r.sample_rate_hz;
+  j["epochs"] = r.series.t_s.size();
+  j["gps_fixes"] = r.gps.t_s.size();
+  return j;
+}
+
+}  // namespace navfuse

@@ -1,0 +1,16 @@
+navfuse_test_program(drivers_tests
+  SOURCES
+    ../test_util.cc
+    sentences_test.cc
+    drive_log_test.cc
+    formats_agree_test.cc
+    cdr_test.cc
+    ros2_bag_test.cc
+    ros_message_test.cc
+    ros1_bag_test.cc
+    csv_reader_test.cc
+    mat_reader_test.cc
+    serial_test.cc
+    record_replay_test.cc
+  LIBS navfuse::drivers SQLite::SQLite3 PkgConfig::LZ4 PkgConfig::ZSTD
+       BZip2::BZip2 PkgConfig::MATIO)

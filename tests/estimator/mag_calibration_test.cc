@@ -1,0 +1,205 @@
+#include "estimator/mag_calibration.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+
+#include "drivers/recording.h"
+#include "estimator/baseline.h"
+#include "tests/test_util.h"
+
+namespace navfuse {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// Relative Frobenius error of the horizontal 2x2 blocks, each normalised to det 1 (DESIGN.md
+// "Scale gauge").
+double SoftIronError(const Eigen::Matrix3d& est, const Eigen::Matrix3d& truth) {
+  Eigen::Matrix2d a = est.topLeftCorner<2, 2>(), b = truth.topLeftCorner<2, 2>();
+  a /= std::sqrt(std::abs(a.determinant()));
+  b /= std::sqrt(std::abs(b.determinant()));
+  return (a - b).norm() / b.norm();
+}
+
+TEST(FitEllipseTest, RecoversKnownEllipse) {
+  const Eigen::Vector2d c(0.21, -0.13);
+  const double a = 0.26, b = 0.19, tilt = 30 * kDeg;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0, 0.001);
+  std::vector<Eigen::Vector2d> pts;
+  for (int k = 0; k < 2000; ++k) {
+    double th = 2 * kPi * 4.3 * k / 2000;
+    Eigen::Vector2d p(a * std::cos(th), b * std::sin(th));
+    Eigen::Matrix2d r;
+    r << std::cos(tilt), -std::sin(tilt), std::sin(tilt), std::cos(tilt);
+    pts.push_back(c + r * p + Eigen::Vector2d(noise(rng), noise(rng)));
+  }
+  EllipseFit fit;
+  ASSERT_TRUE(FitEllipse(pts, &fit));
+  EXPECT_NEAR(fit.centre_gauss.x(), c.x(), 5e-4);
+  EXPECT_NEAR(fit.centre_gauss.y(), c.y(), 5e-4);
+  EXPECT_NEAR(fit.semi_major_gauss, a, 1e-3);
+  EXPECT_NEAR(fit.semi_minor_gauss, b, 1e-3);
+  EXPECT_NEAR(fit.tilt_rad, tilt, 0.01);
+  EXPECT_NEAR(fit.field_gauss, std::sqrt(a * b), 1e-3);
+  EXPECT_NEAR(fit.soft_iron.determinant(), 1.0, 1e-9);
+  EXPECT_NEAR(fit.residual_rms_gauss, 0.001, 5e-4);
+  EXPECT_NEAR(fit.heading_sweep_turns, 4.3, 0.05);
+}
+
+TEST(FitEllipseTest, RejectsPointsOnALine) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int k = 0; k < 100; ++k) pts.emplace_back(0.01 * k, 0.02 * k);
+  EllipseFit fit;
+  EXPECT_FALSE(FitEllipse(pts, &fit));
+}
+
+TEST(FitEllipsoidTest, RecoversFullEllipsoidAndFlagsFlatData) {
+  const Eigen::Vector3d c(0.3, -0.2, 0.1);
+  Eigen::Matrix3d m;  // maps unit sphere to the ellipsoid (symmetric)
+  m << 0.5, 0.03, 0.02, 0.03, 0.42, -0.01, 0.02, -0.01, 0.47;
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> n(0, 1);
+  std::vector<Eigen::Vector3d> sphere, flat;
+  for (int k = 0; k < 3000; ++k) {
+    Eigen::Vector3d u(n(rng), n(rng), n(rng));
+    sphere.push_back(c + m * u.normalized());
+    double th = 0.01 * k;
+    flat.push_back(c + m * Eigen::Vector3d(std::cos(th), std::sin(th), 0.4) +
+                   Eigen::Vector3d(n(rng), n(rng), n(rng)) * 1e-4);
+  }
+  EllipsoidFit fit;
+  FitEllipsoid(sphere, &fit);
+  ASSERT_TRUE(fit.valid);
+  EXPECT_TRUE(fit.well_conditioned);
+  EXPECT_LT((fit.centre_gauss - c).norm(), 1e-6);
+  Eigen::Matrix3d s_true = m.inverse();
+  s_true /= std::cbrt(s_true.determinant());
+  EXPECT_LT((fit.soft_iron - s_true).norm(), 1e-6);
+  EXPECT_LT(fit.residual_rms_gauss, 1e-9);
+  FitEllipsoid(flat, &fit);
+  EXPECT_FALSE(fit.well_conditioned);
+}
+
+TEST(DipoleInclinationTest, BostonIsAboutSixtySixDegrees) {
+  double inc = DipoleInclinationDeg(42.337, -71.09);
+  EXPECT_GT(inc, 63);
+  EXPECT_LT(inc, 71);
+  EXPECT_LT(DipoleInclinationDeg(-42.0, 147.0), -50);  // Tasmania: upward field
+}
+
+struct Circles {
+  Drive drive;
+  Calibration truth;
+  double inclination_deg = 66;
+};
+
+// straight_s of straight driving, then `turns` circles at `rate`, then straight again.
+Circles MakeCircles(double turns, double rate, double pitch_deg, double field_gauss, uint64_t seed,
+                    double straight_s = 20) {
+  Circles c;
+  c.truth.hard_iron_gauss = Eigen::Vector3d(0.32, -0.18, 0.12);
+  c.truth.soft_iron << 1.07, 0.06, 0, 0.06, 0.94, 0, 0, 0, 1;
+  const double b_h = field_gauss, b_v = field_gauss * std::tan(c.inclination_deg * kDeg);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n(0, 1);
+  const double dt = 0.025, circle_s = turns * 2 * kPi / std::abs(rate);
+  double psi = 1.0;
+  for (int k = 0; k * dt < circle_s + 2 * straight_s; ++k) {
+    double t = k * dt;
+    bool circling = t >= straight_s && t < straight_s + circle_s;
+    double w = circling ? rate : 0.0;
+    ImuSample s;
+    s.t_s = 1.7e9 + t + 0.003 * n(rng);  // jittered stamps
+    s.roll_rad = (circling ? 2.0 : 0.0) * kDeg + 0.002 * n(rng);
+    s.pitch_rad = pitch_deg * kDeg + 0.002 * n(rng);
+    s.yaw_rad = psi;
+    s.gyro_rad_s = Eigen::Vector3d(0, 0, w + 0.003 * n(rng));
+    s.accel_m_s2 = Eigen::Vector3d(0, 0, -9.81);
+    Eigen::Vector3d level(b_h * std::cos(psi), -b_h * std::sin(psi), b_v);
+    Eigen::Vector3d body = LevelRotation(s.roll_rad, s.pitch_rad).transpose() * level;
+    s.mag_gauss = c.truth.hard_iron_gauss + c.truth.soft_iron.inverse() * body +
+                  Eigen::Vector3d(n(rng), n(rng), n(rng)) * 0.002;
+    c.drive.imu.push_back(s);
+    psi += w * dt;
+  }
+  return c;
+}
+
+TEST(CalibrateMagnetometerTest, FindsCirclesAndRecoversHardAndSoftIron) {
+  for (double pitch : {0.0, 5.7}) {
+    Circles c = MakeCircles(4.5, 0.35, pitch, 0.18, 11);
+    CalibrationOptions opt;
+    opt.inclination_deg = c.inclination_deg;
+    MagCalibrationResult r;
+    Status st = CalibrateMagnetometer(c.drive, opt, &r);
+    ASSERT_TRUE(st.ok()) << st.message();
+    EXPECT_NEAR(r.circles.t_begin_s - 1.7e9, 20.0, 2.0);
+    EXPECT_NEAR(r.circles.gyro_sweep_rad / (2 * kPi), 4.5, 0.2);
+    EXPECT_NEAR(r.mean_pitch_rad / kDeg, pitch, 0.1);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(r.calibration.hard_iron_gauss[i], c.truth.hard_iron_gauss[i], 0.005)
+          << "axis " << i << " pitch " << pitch;
+    EXPECT_LT(SoftIronError(r.calibration.soft_iron, c.truth.soft_iron), 0.02);
+    EXPECT_NEAR(r.ellipse.field_gauss, 0.18, 0.01);
+    EXPECT_LT(r.ellipse.residual_rel, 0.05);
+    // Bootstrap sigma: small, positive, and the truth within a few sigma.
+    // The assumed dip's uncertainty reaches b_x (b_y) through the pitch (roll) of the circles.
+    EXPECT_GT(r.sigma.hard_iron_gauss[2], 0.03);
+    if (pitch > 1) EXPECT_GT(r.sigma.hard_iron_gauss[0], 0.005);
+    MagCalibrationResult known_dip;
+    opt.inclination_sigma_deg = 0;
+    ASSERT_TRUE(CalibrateMagnetometer(c.drive, opt, &known_dip).ok());
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_GT(known_dip.sigma.hard_iron_gauss[i], 0.0);
+      EXPECT_LT(known_dip.sigma.hard_iron_gauss[i], 0.002) << i;
+    }
+    EXPECT_FALSE(r.ellipsoid.well_conditioned);
+    // Applied, the calibration levels the heading error to the noise.
+    double worst = 0;
+    for (size_t k = r.circles.begin; k < r.circles.end; ++k) {
+      const ImuSample& s = c.drive.imu[k];
+      double h = MagneticHeading(s.mag_gauss, s.roll_rad, s.pitch_rad, r.calibration);
+      worst = std::max(worst, std::abs(WrapAngle(h - s.yaw_rad)));
+    }
+    EXPECT_LT(worst / kDeg, 3.0) << "pitch " << pitch;
+  }
+}
+
+TEST(CalibrateMagnetometerTest, WholeFileOfCircles) {
+  Circles c = MakeCircles(5, -0.4, 0.0, 0.2, 4, 0.0);
+  CalibrationOptions opt;
+  MagCalibrationResult r;
+  Status st = CalibrateMagnetometer(c.drive, opt, &r);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_LT(r.circles.begin, 100u);
+  EXPECT_GT(r.circles.end, c.drive.imu.size() - 100);
+  EXPECT_NEAR(r.calibration.hard_iron_gauss.x(), c.truth.hard_iron_gauss.x(), 0.005);
+  EXPECT_NEAR(r.calibration.hard_iron_gauss.y(), c.truth.hard_iron_gauss.y(), 0.005);
+}
+
+TEST(CalibrateMagnetometerTest, ClearErrors) {
+  MagCalibrationResult r;
+  CalibrationOptions opt;
+  Circles half = MakeCircles(0.6, 0.35, 0.0, 0.2, 1);
+  Status st = CalibrateMagnetometer(half.drive, opt, &r);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("0.6"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("turns"), std::string::npos) << st.message();
+
+  Circles tesla = MakeCircles(4, 0.35, 0.0, 0.2, 1);
+  for (auto& s : tesla.drive.imu) s.mag_gauss *= 1e-4;  // tesla read as gauss
+  st = CalibrateMagnetometer(tesla.drive, opt, &r);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("not the Earth's"), std::string::npos) << st.message();
+
+  Drive empty;
+  EXPECT_FALSE(CalibrateMagnetometer(empty, opt, &r).ok());
+}
+
+}  // namespace
+}  // namespace navfuse
