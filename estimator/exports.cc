@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "drivers/sentences.h"
+#include "estimator/svg_plot.h"
 
 namespace navfuse {
 namespace {
@@ -134,32 +135,6 @@ void EmitYaml(const nlohmann::json& j, int indent, std::string* out) {
       *out += " " + it.value().dump() + "\n";
     }
   }
-}
-
-std::string XmlEscape(const std::string& s) {
-  std::string out;
-  for (char ch : s) {
-    switch (ch) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += ch;
-    }
-  }
-  return out;
 }
 
 bool IsGap(const TrackPoint& p) { return !std::isfinite(p.lat_deg) || !std::isfinite(p.lon_deg); }
@@ -683,7 +658,7 @@ std::string TracksToKml(const std::vector<Track>& tracks, const std::string& doc
   std::string s;
   s += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   s += "<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n";
-  s += "<name>" + XmlEscape(document_name) + "</name>\n";
+  s += "<name>" + EscapeXml(document_name) + "</name>\n";
   for (size_t i = 0; i < tracks.size(); ++i) {
     s += "<Style id=\"track" + std::to_string(i) + "\"><LineStyle><color>" + kColors[i % 5] +
          "</color><width>3</width></LineStyle></Style>\n";
@@ -691,7 +666,7 @@ std::string TracksToKml(const std::vector<Track>& tracks, const std::string& doc
   for (size_t i = 0; i < tracks.size(); ++i) {
     const Track& t = tracks[i];
     const auto segs = Segments(t);
-    s += "<Placemark>\n<name>" + XmlEscape(t.name) + "</name>\n";
+    s += "<Placemark>\n<name>" + EscapeXml(t.name) + "</name>\n";
     s += "<styleUrl>#track" + std::to_string(i) + "</styleUrl>\n";
     if (segs.size() != 1) s += "<MultiGeometry>\n";
     for (const auto& seg : segs) {
@@ -713,13 +688,13 @@ std::string TracksToKml(const std::vector<Track>& tracks, const std::string& doc
 std::string TracksToGpx(const std::vector<Track>& tracks, const std::string& creator) {
   std::string s;
   s += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  s += "<gpx version=\"1.1\" creator=\"" + XmlEscape(creator) +
+  s += "<gpx version=\"1.1\" creator=\"" + EscapeXml(creator) +
        "\" xmlns=\"http://www.topografix.com/GPX/1/1\" "
        "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
        "xsi:schemaLocation=\"http://www.topografix.com/GPX/1/1 "
        "http://www.topografix.com/GPX/1/1/gpx.xsd\">\n";
   for (const Track& t : tracks) {
-    s += "  <trk>\n    <name>" + XmlEscape(t.name) + "</name>\n";
+    s += "  <trk>\n    <name>" + EscapeXml(t.name) + "</name>\n";
     for (const auto& seg : Segments(t)) {
       s += "    <trkseg>\n";
       for (const TrackPoint& p : seg) {
