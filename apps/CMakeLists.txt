@@ -10,7 +10,7 @@ add_executable(navfuse
   cmd_calibrate.cc
   cmd_filter.cc
   cmd_smooth.cc
-  cmd_compare.cc
+  vn100_send.cc
 )
 target_compile_features(navfuse PRIVATE cxx_std_17)
 target_include_directories(navfuse PRIVATE ${PROJECT_SOURCE_DIR})

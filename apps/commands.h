@@ -8,6 +8,7 @@
 
 #include "drivers/drive.h"
 #include "drivers/recording.h"
+#include "estimator/pipeline.h"
 
 namespace navfuse::apps {
 
@@ -20,6 +21,7 @@ void AddCalibrateCommand(CLI::App& app);
 void AddFilterCommand(CLI::App& app);
 void AddSmoothCommand(CLI::App& app);
 void AddCompareCommand(CLI::App& app);
+void AddSendCalibrationCommand(CLI::App& app);
 
 // Thrown by a command callback to end the program with `message` on stderr and `code`.
 struct CommandError {
@@ -39,7 +41,25 @@ void AddInputOptions(CLI::App* sub, InputFlags* flags);
 // Reads the recordings; throws CommandError with the reader's one-line message on failure.
 Drive ReadInputs(const InputFlags& flags);
 
-// For subcommands whose issue has not landed yet: says so and exits non-zero.
-void AddNotBuiltCommand(CLI::App& app, const std::string& name, const std::string& what);
+// The command line as typed (for reports); main sets it before parsing.
+void SetCommandLine(int argc, char** argv);
+const std::string& CommandLine();
+
+// -o/--output and --calibration, shared by calibrate, filter, smooth and compare.
+struct JobFlags {
+  std::string out_dir;
+  std::string calibration_path;
+};
+void AddOutputOption(CLI::App* sub, JobFlags* flags);
+void AddCalibrationOption(CLI::App* sub, JobFlags* flags, const std::string& what);
+
+// Fills the parts of a JobRequest every job shares (inputs, command line, --calibration).
+JobRequest MakeJobRequest(const std::string& command, const InputFlags& input,
+                          const JobFlags& flags);
+// Runs a job, prints its summary, and turns an error into a CommandError naming the input.
+using JobFunction = Status (*)(const Drive&, const JobRequest&, JobOutput*);
+void RunJobOrThrow(JobFunction job, const Drive& drive, const JobRequest& request);
+// The smoother's progress on stderr: one rewritten line on a terminal, else a line each.
+void PrintSmootherProgress(const SmootherProgress& p);
 
 }  // namespace navfuse::apps

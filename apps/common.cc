@@ -1,3 +1,7 @@
+#include <unistd.h>
+
+#include <cstdio>
+
 #include "apps/commands.h"
 #include "drivers/recording.h"
 
@@ -31,12 +35,74 @@ Drive ReadInputs(const InputFlags& flags) {
   return drive;
 }
 
-void AddNotBuiltCommand(CLI::App& app, const std::string& name, const std::string& what) {
-  CLI::App* sub = app.add_subcommand(name, what + " (not built yet)");
-  sub->allow_extras();
-  sub->callback([name]() {
-    throw CommandError{name + " is not built yet in this version of navfuse", 2};
-  });
+namespace {
+bool progress_line_open = false;  // a \r progress line is on the terminal
+
+std::string& CommandLineStorage() {
+  static std::string line;
+  return line;
+}
+}  // namespace
+
+void SetCommandLine(int argc, char** argv) {
+  std::string line;
+  for (int i = 0; i < argc; ++i) {
+    std::string a = i == 0 ? std::string("navfuse") : std::string(argv[i]);
+    const bool quote = a.find_first_of(" \t\"'") != std::string::npos;
+    line += (i ? " " : "") + (quote ? "'" + a + "'" : a);
+  }
+  CommandLineStorage() = line;
+}
+
+const std::string& CommandLine() { return CommandLineStorage(); }
+
+void AddOutputOption(CLI::App* sub, JobFlags* flags) {
+  sub->add_option("-o,--output", flags->out_dir, "output folder (created if missing)")->required();
+}
+
+void AddCalibrationOption(CLI::App* sub, JobFlags* flags, const std::string& what) {
+  sub->add_option("--calibration", flags->calibration_path,
+                  "calibration.json/.yaml (or a summary.json) from navfuse calibrate: " + what);
+}
+
+JobRequest MakeJobRequest(const std::string& command, const InputFlags& input,
+                          const JobFlags& flags) {
+  JobRequest r;
+  r.command = command;
+  r.inputs = input.paths;
+  r.command_line = CommandLine();
+  r.out_dir = flags.out_dir;
+  if (!flags.calibration_path.empty()) {
+    CalibrationFile file;
+    Status st = ReadCalibrationFile(flags.calibration_path, &file);
+    if (!st.ok()) throw CommandError{st.message(), 1};
+    r.calibration = file;
+  }
+  return r;
+}
+
+void RunJobOrThrow(JobFunction job, const Drive& drive, const JobRequest& request) {
+  JobOutput out;
+  Status st = job(drive, request, &out);
+  if (progress_line_open) std::fputc('\n', stderr);
+  progress_line_open = false;
+  if (!st.ok()) {
+    // Errors about an output file already name it; data errors get the recording's name.
+    const bool names_output = st.message().rfind(request.out_dir, 0) == 0;
+    const std::string what =
+        names_output || request.inputs.empty() ? "" : request.inputs.front() + ": ";
+    throw CommandError{what + st.message(), 1};
+  }
+  std::fputs(out.text.c_str(), stdout);
+  std::fflush(stdout);
+}
+
+void PrintSmootherProgress(const SmootherProgress& p) {
+  static const bool tty = isatty(fileno(stderr));
+  std::fprintf(stderr, "%ssmooth: %-28s iteration %3d  cost %.6g  %.1f s%s", tty ? "\r" : "",
+               p.stage.c_str(), p.iteration, p.cost, p.elapsed_s, tty ? "   " : "\n");
+  std::fflush(stderr);
+  progress_line_open = tty;
 }
 
 }  // namespace navfuse::apps

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "navfuse: VN-100 IMU + GPS drives to calibration, heading, speed and trajectory, "
       "by factor-graph smoothing with a classical baseline beside it"};
+  navfuse::apps::SetCommandLine(argc, argv);
   app.require_subcommand(1);
   app.set_version_flag("--version", "navfuse 0.1.0");
   navfuse::apps::AddInfoCommand(app);
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   navfuse::apps::AddFilterCommand(app);
   navfuse::apps::AddSmoothCommand(app);
   navfuse::apps::AddCompareCommand(app);
+  navfuse::apps::AddSendCalibrationCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -66,21 +67,35 @@ bool SplitSentence(std::string_view line, std::string_view* body, bool* checksum
   return true;
 }
 
-bool SameValue(const std::string& a, const std::string& b) {
-  if (a == b) return true;
+// The sensor echoes numbers in its own format ("+1.040000" for "1.04", fewer decimals than
+// sent): equal when they agree to the echo's last printed digit.
+bool SameValue(const std::string& echo, const std::string& sent) {
+  if (echo == sent) return true;
   char* ea = nullptr;
   char* eb = nullptr;
-  double x = std::strtod(a.c_str(), &ea);
-  double y = std::strtod(b.c_str(), &eb);
-  return !a.empty() && !b.empty() && *ea == '\0' && *eb == '\0' && x == y;
+  double x = std::strtod(echo.c_str(), &ea);
+  double y = std::strtod(sent.c_str(), &eb);
+  if (echo.empty() || sent.empty() || *ea != '\0' || *eb != '\0') return false;
+  const size_t dot = echo.find('.');
+  const size_t e = echo.find_first_of("eE");
+  if (dot == std::string::npos || e != std::string::npos) return x == y;
+  const int decimals = static_cast<int>(echo.size() - dot - 1);
+  return std::abs(x - y) <= 0.5 * std::pow(10.0, -decimals) * (1 + 1e-9) + 1e-15 * std::abs(y);
+}
+
+std::string FormatVnFloat(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.6f", v);
+  return buf;
 }
 
 std::string RegisterName(int reg) {
   char buf[48];
-  const char* what = reg == kVnRegisterBaud        ? " (serial baud rate)"
-                     : reg == kVnRegisterAsyncType ? " (async data output type)"
-                     : reg == kVnRegisterAsyncRate ? " (async data output frequency)"
-                                                   : "";
+  const char* what = reg == kVnRegisterBaud              ? " (serial baud rate)"
+                     : reg == kVnRegisterAsyncType       ? " (async data output type)"
+                     : reg == kVnRegisterAsyncRate       ? " (async data output frequency)"
+                     : reg == kVnRegisterMagCompensation ? " (magnetometer compensation)"
+                                                         : "";
   std::snprintf(buf, sizeof buf, "register %d%s", reg, what);
   return buf;
 }
@@ -289,6 +304,55 @@ Status Vn100Driver::Configure(const Vn100Config& config, std::vector<ReceivedLin
   return Status::Ok();
 }
 
+Status Vn100Driver::WriteSettings(std::vector<ReceivedLine>* received) {
+  std::string answer;
+  Status st = Transact(Framed("VNWNV"), "$VNWNV", std::max(reply_timeout_s_, 2.0), attempts_,
+                       &answer, received);
+  if (!st.ok())
+    return Status::Error("VN-100 on " + port_->path() +
+                         ": write settings ($VNWNV): " + st.message());
+  return Status::Ok();
+}
+
+Status Vn100Driver::RunScript(const std::vector<std::string>& commands,
+                              std::vector<std::string>* done, std::vector<ReceivedLine>* received) {
+  struct Step {
+    std::string kind;  // "VNWRG" or "VNWNV"
+    int reg = 0;
+    std::string values;
+  };
+  std::vector<Step> steps;
+  for (size_t i = 0; i < commands.size(); ++i) {
+    std::string_view body;
+    bool ok = false;
+    const std::string where = "command " + std::to_string(i + 1) + " (" + commands[i] + "): ";
+    if (!SplitSentence(commands[i], &body, &ok)) return Status::Error(where + "not a sentence");
+    if (commands[i].find('*') == std::string::npos || !ok)
+      return Status::Error(where + "missing or wrong checksum");
+    std::vector<std::string> f = SplitCommas(body);
+    Step step;
+    step.kind = f[0];
+    if (step.kind == "VNWRG") {
+      if (f.size() < 3 || !ParseInt(f[1], &step.reg))
+        return Status::Error(where + "expected $VNWRG,REG,VALUES");
+      std::string_view b = body;
+      step.values = std::string(b.substr(b.find(',', 6) + 1));
+    } else if (step.kind != "VNWNV") {
+      return Status::Error(where + "only register writes and $VNWNV are sent");
+    }
+    steps.push_back(step);
+  }
+  for (const Step& s : steps) {
+    Status st =
+        s.kind == "VNWNV" ? WriteSettings(received) : WriteRegister(s.reg, s.values, received);
+    if (!st.ok()) return st;
+    if (done)
+      done->push_back(s.kind == "VNWNV" ? Framed("VNWNV")
+                                        : VnWriteRegisterCommand(s.reg, s.values));
+  }
+  return Status::Ok();
+}
+
 std::string Vn100Emulator::Error(VnError e) {
   ++errors_;
   char body[16];
@@ -306,6 +370,7 @@ std::string Vn100Emulator::Answer(std::string_view line) {
   const std::string& cmd = f[0];
   if (cmd == "VNWNV" || cmd == "VNRFS" || cmd == "VNRST") {
     if (f.size() > 1) return Error(VnError::kTooManyParameters);
+    if (cmd == "VNWNV") ++settings_writes_;
     return Framed(cmd);
   }
   if (cmd != "VNWRG" && cmd != "VNRRG") return Error(VnError::kInvalidCommand);
@@ -331,11 +396,32 @@ std::string Vn100Emulator::Answer(std::string_view line) {
         return Framed(std::string(head) + std::to_string(async_type_));
       case kVnRegisterAsyncRate:
         return Framed(std::string(head) + std::to_string(rate_hz_));
+      case kVnRegisterMagCompensation: {
+        std::string v;
+        for (double x : mag_compensation_) v += (v.empty() ? "" : ",") + FormatVnFloat(x);
+        return Framed(std::string(head) + v);
+      }
       default:
         return Error(VnError::kInvalidRegister);
     }
   }
   if (reg >= 1 && reg <= 4) return Error(VnError::kUnauthorizedAccess);
+  if (reg == kVnRegisterMagCompensation) {
+    if (f.size() < 2 + mag_compensation_.size()) return Error(VnError::kNotEnoughParameters);
+    if (f.size() > 2 + mag_compensation_.size()) return Error(VnError::kTooManyParameters);
+    std::vector<double> v;
+    for (size_t i = 2; i < f.size(); ++i) {
+      char* end = nullptr;
+      const double x = std::strtod(f[i].c_str(), &end);
+      if (f[i].empty() || *end != '\0' || !std::isfinite(x))
+        return Error(VnError::kInvalidParameter);
+      v.push_back(x);
+    }
+    mag_compensation_ = v;
+    std::string echo;
+    for (double x : v) echo += (echo.empty() ? "" : ",") + FormatVnFloat(x);
+    return Framed(std::string(head) + echo);
+  }
   if (reg != kVnRegisterBaud && reg != kVnRegisterAsyncType && reg != kVnRegisterAsyncRate)
     return Error(VnError::kInvalidRegister);
   if (f.size() < 3 || f[2].empty()) return Error(VnError::kNotEnoughParameters);

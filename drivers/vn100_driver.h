@@ -7,7 +7,8 @@
 //   sensor: $VNWRG,06,14*XX        echo of the register as it now holds it
 //   sensor: $VNERR,07*XX           or an error code (hex, as VectorNav's SDK reads it)
 //
-// Registers used: 5 serial baud rate, 6 async data output type, 7 async data output frequency.
+// Registers used: 5 serial baud rate, 6 async data output type, 7 async data output frequency,
+// 23 magnetometer compensation; $VNWNV writes the settings to flash so they survive a reset.
 #pragma once
 
 #include <string>
@@ -26,6 +27,8 @@ constexpr int kVnRegisterFirmware = 4;
 constexpr int kVnRegisterBaud = 5;
 constexpr int kVnRegisterAsyncType = 6;
 constexpr int kVnRegisterAsyncRate = 7;
+// Magnetometer compensation: C[0,0]..C[2,2] row by row, then B[0..2]; X = C (M - B).
+constexpr int kVnRegisterMagCompensation = 23;
 constexpr int kVnAsyncVnymr = 14;  // register 6 value for $VNYMR output
 
 // $VNERR codes (VN-100 user manual).
@@ -80,6 +83,14 @@ class Vn100Driver {
   // always fits). The port switches after the baud's echo; register 5 is then read back at the
   // new baud to prove the link.
   Status Configure(const Vn100Config& config, std::vector<ReceivedLine>* received);
+  // $VNWNV: keeps the current settings over a power cycle; waits for its echo.
+  Status WriteSettings(std::vector<ReceivedLine>* received);
+  // Sends a command script (one sentence per entry, e.g. exports' register-23 write and
+  // $VNWNV): each checksum is verified before anything is sent, register writes are checked
+  // against their echo, and the first refusal stops the script. *done gets the commands the
+  // sensor accepted.
+  Status RunScript(const std::vector<std::string>& commands, std::vector<std::string>* done,
+                   std::vector<ReceivedLine>* received);
 
   LineReader& reader() { return reader_; }
   void set_reply_timeout_s(double s) { reply_timeout_s_ = s; }
@@ -95,8 +106,8 @@ class Vn100Driver {
   int attempts_ = 2;
 };
 
-// Answers commands like a VN-100 does. Holds registers 1-7; checks checksums (XX accepted),
-// parameter counts, values, and whether the output fits the baud.
+// Answers commands like a VN-100 does. Holds registers 1-7 and 23; checks checksums (XX
+// accepted), parameter counts, values, and whether the output fits the baud; counts $VNWNV.
 class Vn100Emulator {
  public:
   // The answer to one command line ("" for lines that are not commands, e.g. noise without $).
@@ -106,6 +117,8 @@ class Vn100Emulator {
   int rate_hz() const { return rate_hz_; }
   int baud() const { return baud_; }
   void set_baud(int baud) { baud_ = baud; }
+  const std::vector<double>& mag_compensation() const { return mag_compensation_; }
+  int settings_writes() const { return settings_writes_; }
   int commands_answered() const { return commands_; }
   int errors_answered() const { return errors_; }
 
@@ -116,6 +129,8 @@ class Vn100Emulator {
   int baud_ = 115200;
   int commands_ = 0;
   int errors_ = 0;
+  int settings_writes_ = 0;
+  std::vector<double> mag_compensation_ = {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0};
 };
 
 }  // namespace navfuse

@@ -11,6 +11,7 @@ add_library(navfuse_estimator
   exports.cc
   svg_plot.cc
   report.cc
+  pipeline.cc
 )
 add_library(navfuse::estimator ALIAS navfuse_estimator)
 target_compile_features(navfuse_estimator PUBLIC cxx_std_17)

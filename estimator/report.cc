@@ -320,8 +320,8 @@ std::vector<ReportFigure> BuildStandardFigures(const ReportData& d) {
     raw.marker_radius_px = 1.3;
     f.plot.series.push_back(raw);
     if (!d.mag_cal_x_gauss.empty()) {
-      PlotSeries cal{"calibrated", d.mag_cal_x_gauss, d.mag_cal_y_gauss, SeriesStyle::kMarkers,
-                     "#d62728"};
+      PlotSeries cal{"calibrated, levelled", d.mag_cal_x_gauss, d.mag_cal_y_gauss,
+                     SeriesStyle::kMarkers, "#d62728"};
       cal.marker_radius_px = 1.3;
       f.plot.series.push_back(cal);
     }

@@ -107,7 +107,7 @@ struct ReportData {
   // Magnetometer (gauss), raw and corrected, horizontal components.
   std::vector<double> mag_t_s;
   std::vector<double> mag_raw_x_gauss, mag_raw_y_gauss;
-  std::vector<double> mag_cal_x_gauss, mag_cal_y_gauss;
+  std::vector<double> mag_cal_x_gauss, mag_cal_y_gauss;  // corrected and levelled
   std::vector<TimeWindow> calibration_windows;  // the circles used for the fit
   std::vector<TimeSeries> heading_deg;          // [0, 360) or unwrapped; wraps are broken
   std::vector<TimeSeries> speed_m_s;            // GPS, IMU raw, IMU adjusted, smoother

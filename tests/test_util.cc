@@ -1,9 +1,13 @@
 #include "tests/test_util.h"
 
+#include <sys/wait.h>
+
 #include <array>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <random>
-#include <sys/wait.h>
+#include <sstream>
 
 namespace navfuse::testing {
 
@@ -36,6 +40,58 @@ int RunCommand(const std::string& command, std::string* output) {
   }
   int status = pclose(p);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+bool HaveTool(const std::string& tool) {
+  return RunCommand("command -v " + tool + " >/dev/null") == 0;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::vector<int> SvgDataPoints(const std::string& text) {
+  std::vector<int> out;
+  const std::string tag = "class=\"series\"", attr = "data-points=\"";
+  for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
+    const size_t close = text.find('>', at), a = text.find(attr, at);
+    if (a == std::string::npos || a > close) continue;
+    out.push_back(std::atoi(text.c_str() + a + attr.size()));
+  }
+  return out;
+}
+
+int DumpDomWithChromium(const std::string& html_path, const std::string& work_dir, std::string* dom,
+                        std::string* log) {
+  const std::string dom_path = work_dir + "/dom.html", log_path = work_dir + "/chromium.log";
+  const std::string cmd =
+      "(timeout 30 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--disable-dev-shm-usage --user-data-dir=" +
+      work_dir + "/profile --dump-dom file://" + html_path + " > " + dom_path + " 2> " + log_path +
+      ")";
+  const int rc = RunCommand(cmd);
+  *dom = Slurp(dom_path);
+  if (log) *log = Slurp(log_path);
+  return rc;
+}
+
+std::string CheckReportFigures(const std::string& dom) {
+  if (dom.find("</html>") == std::string::npos) return "no complete page: " + dom.substr(0, 300);
+  for (const char* id : kReportFigureIds) {
+    const size_t at = dom.find(std::string("<svg id=\"") + id + "\"");
+    if (at == std::string::npos) return std::string(id) + " missing from the rendered DOM";
+    const size_t end = dom.find("</svg>", at);
+    if (end == std::string::npos) return std::string(id) + " not closed";
+    const auto points = SvgDataPoints(dom.substr(at, end - at));
+    if (points.empty()) return std::string(id) + " has no series";
+    for (int n : points)
+      if (n <= 0) return std::string(id) + " has an empty series";
+  }
+  return "";
 }
 
 }  // namespace navfuse::testing

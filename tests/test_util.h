@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace navfuse::testing {
 
@@ -35,11 +36,30 @@ class TempDir {
 // Runs a shell command, returns its exit status; stdout+stderr into *output if given.
 int RunCommand(const std::string& command, std::string* output = nullptr);
 
+// True when `tool` is on PATH.
+bool HaveTool(const std::string& tool);
+// The whole file (empty when it cannot be read).
+std::string Slurp(const std::string& path);
+
+// The figure ids of report.html (estimator/report.h).
+inline const char* const kReportFigureIds[] = {"fig-mag-xy",    "fig-mag-time", "fig-heading",
+                                               "fig-velocity",  "fig-lateral",  "fig-xc",
+                                               "fig-trajectory"};
+// data-points of every <g class="series"> in text, in order.
+std::vector<int> SvgDataPoints(const std::string& text);
+// Opens html_path in headless Chromium (Debian's chromium) and puts the DOM the browser built
+// into *dom. Returns chromium's exit status; its log goes to *log. work_dir holds its profile.
+int DumpDomWithChromium(const std::string& html_path, const std::string& work_dir, std::string* dom,
+                        std::string* log);
+// Checks, in a DOM from DumpDomWithChromium, that every figure is present with every series
+// non-empty; "" when all are, else what is wrong.
+std::string CheckReportFigures(const std::string& dom);
+
 }  // namespace navfuse::testing
 
 // Skips the test (with a message) when ../shared/datasets is absent.
-#define NAVFUSE_REQUIRE_DATASET(rel)                                                     \
-  do {                                                                                   \
-    if (!std::filesystem::exists(::navfuse::testing::SharedDataset(rel)))                \
+#define NAVFUSE_REQUIRE_DATASET(rel)                                                            \
+  do {                                                                                          \
+    if (!std::filesystem::exists(::navfuse::testing::SharedDataset(rel)))                       \
       GTEST_SKIP() << "real recording not present: " << ::navfuse::testing::SharedDataset(rel); \
   } while (0)

@@ -3,4 +3,5 @@ navfuse_test_program(apps_tests
     ../test_util.cc
     cli_test.cc
     import_test.cc
+    pipeline_test.cc
   LIBS navfuse::drivers)

@@ -8,7 +8,7 @@ namespace {
 
 TEST(Cli, EverySubcommandHasHelp) {
   for (const char* cmd : {"info", "import", "record", "replay", "simulate", "calibrate", "filter",
-                          "smooth", "compare"}) {
+                          "smooth", "compare", "send-calibration"}) {
     std::string out;
     EXPECT_EQ(RunCommand(NavfuseBinary() + " " + cmd + " --help", &out), 0) << cmd << out;
   }

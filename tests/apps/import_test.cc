@@ -12,13 +12,6 @@
 namespace navfuse::testing {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 nlohmann::json Info(const std::string& args) {
   std::string out;
   int rc = RunCommand(NavfuseBinary() + " info --json " + args + " 2>/dev/null", &out);

@@ -144,12 +144,7 @@ int WaitFor(pid_t pid, double timeout_s) {
   return -1;
 }
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ::navfuse::testing::Slurp;
 
 bool IsConfigAnswer(const std::string& text) {
   return text.rfind("$VNWRG,", 0) == 0 || text.rfind("$VNRRG,", 0) == 0;

@@ -411,5 +411,51 @@ TEST(NmeaGpsDriverTest, DetectsTheBaudAndKeepsTheLines) {
   EXPECT_TRUE(fixed.Detect(&got).ok());
 }
 
+TEST(Vn100DriverTest, RunsACalibrationScriptAndTheSensorKeepsIt) {
+  Vn100Emulator emulator;
+  std::mutex mu;
+  FakeSensor sensor([&](const std::string& l) {
+    std::lock_guard<std::mutex> lock(mu);
+    return emulator.Answer(l);
+  });
+  SerialPort port;
+  ASSERT_TRUE(port.Open(sensor.path(), SerialOptions()).ok());
+  Vn100Driver driver(&port);
+  // Values with more digits than the sensor echoes (it prints 6 decimals).
+  const std::string values =
+      "1.0412346,0.0301,-0.01,0.0301,0.9712,0.002,-0.01,0.002,1.0001,0.1612345,0.08,-0.22";
+  const std::vector<std::string> script = {VnWriteRegisterCommand(23, values),
+                                           WithChecksum("$VNWNV")};
+  std::vector<std::string> done;
+  Status st = driver.RunScript(script, &done, nullptr);
+  ASSERT_TRUE(st.ok()) << st.message();
+  ASSERT_EQ(done.size(), 2u);
+  EXPECT_EQ(done[1], "$VNWNV*57");
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    ASSERT_EQ(emulator.mag_compensation().size(), 12u);
+    EXPECT_DOUBLE_EQ(emulator.mag_compensation()[0], 1.0412346);
+    EXPECT_DOUBLE_EQ(emulator.mag_compensation()[11], -0.22);
+    EXPECT_EQ(emulator.settings_writes(), 1);
+  }
+  std::string back;
+  ASSERT_TRUE(driver.ReadRegister(23, &back, nullptr).ok());
+  EXPECT_EQ(back.substr(0, 10), "+1.041235,") << back;  // %+.6f of the value held
+
+  // A script with a broken checksum is refused before anything is sent.
+  const size_t sent_before = sensor.commands().size();
+  std::string broken = VnWriteRegisterCommand(23, values);
+  broken[broken.size() - 1] = broken.back() == '0' ? '1' : '0';
+  st = driver.RunScript({broken, WithChecksum("$VNWNV")}, nullptr, nullptr);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("checksum"), std::string::npos) << st.message();
+  EXPECT_EQ(sensor.commands().size(), sent_before);
+  // Too few values: the sensor's own refusal, by name.
+  st = driver.RunScript({VnWriteRegisterCommand(23, "1,0,0")}, nullptr, nullptr);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("not enough parameters"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("magnetometer compensation"), std::string::npos) << st.message();
+}
+
 }  // namespace
 }  // namespace navfuse

@@ -55,16 +55,9 @@ void ExpectClose(const Eigen::Vector3d& got, const Eigen::Vector3d& want, const 
       << what << ": got " << got.transpose() << " want " << want.transpose();
 }
 
-bool HaveTool(const std::string& tool) {
-  return RunCommand("command -v " + tool + " >/dev/null") == 0;
-}
+using ::navfuse::testing::HaveTool;
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using ::navfuse::testing::Slurp;
 
 TEST(SoftIronPolarTest, RecoversRotationAndSymmetricPart) {
   Eigen::Matrix3d p;

@@ -22,19 +22,9 @@ using ::navfuse::testing::TempDir;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = 3.14159265358979323846;
 
-const char* kFigureIds[] = {"fig-mag-xy",  "fig-mag-time", "fig-heading",   "fig-velocity",
-                            "fig-lateral", "fig-xc",       "fig-trajectory"};
-
-bool HaveTool(const std::string& tool) {
-  return RunCommand("command -v " + tool + " >/dev/null") == 0;
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+const auto& kFigureIds = ::navfuse::testing::kReportFigureIds;
+using ::navfuse::testing::HaveTool;
+using ::navfuse::testing::Slurp;
 
 // The d="..." attributes of the <path>s in an SVG, in order. (No std::regex: libstdc++'s
 // recursion overflows the stack on paths of 100k points.)
@@ -69,16 +59,8 @@ Extent PathExtent(const std::string& d) {
   return e;
 }
 
-// data-points of every <g class="series">, in order.
 std::vector<int> DataPoints(const std::string& text) {
-  std::vector<int> out;
-  const std::string tag = "class=\"series\"", attr = "data-points=\"";
-  for (size_t at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
-    const size_t close = text.find('>', at), a = text.find(attr, at);
-    if (a == std::string::npos || a > close) continue;
-    out.push_back(std::atoi(text.c_str() + a + attr.size()));
-  }
-  return out;
+  return ::navfuse::testing::SvgDataPoints(text);
 }
 
 TEST(SvgPlotTest, NiceTicks) {
@@ -326,29 +308,13 @@ TEST(ReportTest, OpensInHeadlessChromium) {
   ASSERT_TRUE(WriteReportHtml(DemoReport(), path));
   if (const char* keep = std::getenv("NAVFUSE_REPORT_DEMO_OUT"))
     std::filesystem::copy_file(path, keep, std::filesystem::copy_options::overwrite_existing);
-  const std::string cmd =
-      "(timeout 20 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-      "--disable-background-networking --disable-component-update --disable-sync "
-      "--disable-dev-shm-usage --user-data-dir=" +
-      dir.File("profile") + " --dump-dom file://" + path + " > " + dir.File("dom.html") + " 2> " +
-      dir.File("chromium.log") + ")";
+  std::string dom, log;
   const auto start = std::chrono::steady_clock::now();
-  const int rc = RunCommand(cmd);
+  const int rc = ::navfuse::testing::DumpDomWithChromium(path, dir.path().string(), &dom, &log);
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const std::string dom = Slurp(dir.File("dom.html"));
-  ASSERT_EQ(rc, 0) << "chromium failed after " << secs << " s:\n"
-                   << Slurp(dir.File("chromium.log")).substr(0, 2000);
-  ASSERT_NE(dom.find("</html>"), std::string::npos) << dom.substr(0, 500);
-  for (const char* id : kFigureIds) {
-    const size_t at = dom.find(std::string("<svg id=\"") + id + "\"");
-    ASSERT_NE(at, std::string::npos) << id << " missing from the rendered DOM";
-    const size_t end = dom.find("</svg>", at);
-    ASSERT_NE(end, std::string::npos) << id;
-    const auto points = DataPoints(dom.substr(at, end - at));
-    ASSERT_FALSE(points.empty()) << id << " has no series";
-    for (int n : points) EXPECT_GT(n, 0) << id;
-  }
+  ASSERT_EQ(rc, 0) << "chromium failed after " << secs << " s:\n" << log.substr(0, 2000);
+  EXPECT_EQ(::navfuse::testing::CheckReportFigures(dom), "");
   // The browser parsed the inline SVG as SVG: the figures sit inside <figure> elements.
   EXPECT_NE(dom.find("<figure id=\"figure-fig-heading\"><svg id=\"fig-heading\""),
             std::string::npos);

@@ -1,0 +1,254 @@
+// calibrate, filter, smooth, compare and send-calibration end to end on the real binary: every
+// file each promises (estimator/pipeline.h), the same numbers in the terminal, summary.json and
+// the report, and the report as a browser shows it.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "tests/test_util.h"
+
+namespace navfuse::testing {
+namespace {
+
+// One simulated drive (circles first, then town) shared by the tests: 300 s keeps the
+// smoother's two solves to a few seconds.
+class PipelineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    std::string out;
+    const int rc = RunCommand(NavfuseBinary() + " simulate -o " + Drive() + " --truth " +
+                                  dir_->File("truth.json") + " --seed 11 --duration 300",
+                              &out);
+    ASSERT_EQ(rc, 0) << out;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string Drive() { return dir_->File("drive.log"); }
+  static std::string Out(const std::string& name) { return dir_->File(name); }
+  static nlohmann::json Json(const std::string& path) {
+    return nlohmann::json::parse(Slurp(path), nullptr, false);
+  }
+  static TempDir* dir_;
+};
+TempDir* PipelineTest::dir_ = nullptr;
+
+void ExpectFiles(const std::string& dir, const std::vector<std::string>& names) {
+  for (const std::string& n : names) {
+    const std::string p = dir + "/" + n;
+    EXPECT_TRUE(std::filesystem::exists(p)) << p;
+    if (std::filesystem::exists(p)) EXPECT_GT(std::filesystem::file_size(p), 50u) << p;
+  }
+}
+
+std::string LastLine(const std::string& text) {
+  std::string t = text;
+  while (!t.empty() && t.back() == '\n') t.pop_back();
+  const size_t nl = t.rfind('\n');
+  return nl == std::string::npos ? t : t.substr(nl + 1);
+}
+
+TEST_F(PipelineTest, CalibrateWritesEveryExportAndAReport) {
+  const std::string out_dir = Out("cal");
+  std::string out;
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " calibrate " + Drive() + " -o " + out_dir, &out), 0)
+      << out;
+  ExpectFiles(out_dir,
+              {"calibration.json", "calibration.yaml", "vn100_mag_compensation.txt",
+               "ardupilot.param", "px4.params", "magcal.m", "summary.json", "report.html"});
+  EXPECT_EQ(LastLine(out), "report: " + out_dir + "/report.html");
+  const nlohmann::json s = Json(out_dir + "/summary.json");
+  const nlohmann::json truth = Json(Out("truth.json"));
+  ASSERT_TRUE(s.contains("calibration")) << out;
+  EXPECT_EQ(s["command"], "calibrate");
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(s["calibration"]["hard_iron_gauss"][i].get<double>(),
+                truth["calibration"]["hard_iron_gauss"][i].get<double>(), 0.03);
+  const std::string html = Slurp(out_dir + "/report.html");
+  EXPECT_NE(html.find("<svg id=\"fig-mag-xy\""), std::string::npos);
+  EXPECT_NE(html.find("<svg id=\"fig-mag-time\""), std::string::npos);
+}
+
+TEST_F(PipelineTest, FilterWritesTracksCsvsAndAReport) {
+  const std::string out_dir = Out("filter");
+  std::string out;
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " filter " + Drive() + " -o " + out_dir, &out), 0) << out;
+  ExpectFiles(out_dir,
+              {"trajectory.csv", "headings.csv", "velocity.csv", "lateral.csv", "tracks.geojson",
+               "tracks.kml", "tracks.gpx", "tracks.csv", "summary.json", "report.html"});
+  const nlohmann::json geo = Json(out_dir + "/tracks.geojson");
+  std::vector<std::string> names;
+  for (const auto& f : geo["features"]) names.push_back(f["properties"]["name"]);
+  EXPECT_EQ(names, (std::vector<std::string>{"GPS", "dead reckoning (baseline)"}));
+  const std::string html = Slurp(out_dir + "/report.html");
+  for (const char* id : kReportFigureIds)
+    EXPECT_NE(html.find(std::string("<svg id=\"") + id + "\""), std::string::npos) << id;
+}
+
+// compare: the table printed is the table in summary.json is the table in the report.
+TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
+  const std::string out_dir = Out("compare");
+  std::string out;
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " compare " + Drive() + " -o " + out_dir +
+                           " --outage 40:120 2>/dev/null",
+                       &out),
+            0)
+      << out;
+  ExpectFiles(out_dir,
+              {"summary.json", "report.html", "trajectory.csv", "outage/trajectory.csv",
+               "calibration.json", "calibration.yaml", "vn100_mag_compensation.txt",
+               "ardupilot.param", "px4.params", "magcal.m", "tracks.geojson", "tracks.kml",
+               "tracks.gpx", "tracks.csv", "baseline/trajectory.csv", "baseline/headings.csv",
+               "circles/calibration.json", "circles/vn100_mag_compensation.txt"});
+  EXPECT_EQ(LastLine(out), "report: " + out_dir + "/report.html");
+
+  const nlohmann::json s = Json(out_dir + "/summary.json");
+  ASSERT_EQ(s["command"], "compare");
+  const nlohmann::json& cmp = s["metrics"]["comparison"];
+  ASSERT_TRUE(cmp["rows"].is_array());
+  ASSERT_GE(cmp["rows"].size(), 5u);
+  const std::string html = Slurp(out_dir + "/report.html");
+  ASSERT_NE(html.find("id=\"comparison\""), std::string::npos);
+  size_t numbers = 0;
+  for (const auto& row : cmp["rows"]) {
+    const std::string label = row["label"];
+    // The printed line of this row holds each of its numbers, as does the report.
+    const size_t at = out.find(label);
+    ASSERT_NE(at, std::string::npos) << label << "\n" << out;
+    const std::string line = out.substr(at, out.find('\n', at) - at);
+    for (const auto& [col, v] : row["values"].items()) {
+      if (!v.is_number()) continue;
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.2f", v.get<double>());
+      EXPECT_NE(line.find(buf), std::string::npos) << label << " " << col << " " << buf;
+      EXPECT_NE(html.find(std::string(">") + buf + "<"), std::string::npos) << buf;
+      ++numbers;
+    }
+  }
+  EXPECT_GE(numbers, 10u);
+  // The smoother beats dead reckoning through the outages on this drive.
+  const auto& o = s["metrics"]["gps_outage"];
+  EXPECT_LT(o["smoother"]["rms_m"].get<double>(), o["dead_reckoning"]["rms_m"].get<double>());
+  EXPECT_EQ(o["windows_s"].size(), o["per_window"].size());
+
+  // Map tracks: four named tracks, the smoother's inside the simulated town.
+  const nlohmann::json geo = Json(out_dir + "/tracks.geojson");
+  std::vector<std::string> names;
+  for (const auto& f : geo["features"]) names.push_back(f["properties"]["name"]);
+  EXPECT_EQ(names, (std::vector<std::string>{"GPS", "dead reckoning (baseline)", "smoother",
+                                             "smoother, GPS removed in the outage windows"}));
+  // The first point of the smoother's track is near the first GPS fix.
+  const auto& g0 = geo["features"][0]["geometry"]["coordinates"][0];
+  const auto& s0 = geo["features"][2]["geometry"]["coordinates"][0];
+  EXPECT_NEAR(g0[0].get<double>(), s0[0].get<double>(), 1e-4);
+  EXPECT_NEAR(g0[1].get<double>(), s0[1].get<double>(), 1e-4);
+
+  // The report as a browser shows it.
+  if (!HaveTool("chromium")) GTEST_SKIP() << "chromium not installed (Debian package chromium)";
+  TempDir work;
+  std::string dom, log;
+  ASSERT_EQ(DumpDomWithChromium(out_dir + "/report.html", work.path().string(), &dom, &log), 0)
+      << log.substr(0, 2000);
+  EXPECT_EQ(CheckReportFigures(dom), "");
+  EXPECT_NE(dom.find("id=\"comparison\""), std::string::npos);
+}
+
+TEST_F(PipelineTest, SmoothTakesACalibrationFileAsPrior) {
+  const std::string cal_dir = Out("cal2");
+  std::string out;
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " calibrate " + Drive() + " -o " + cal_dir, &out), 0)
+      << out;
+  const std::string out_dir = Out("smooth");
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " smooth " + Drive() + " --calibration " + cal_dir +
+                           "/calibration.yaml --outage off -o " + out_dir + " 2>/dev/null",
+                       &out),
+            0)
+      << out;
+  const nlohmann::json s = Json(out_dir + "/summary.json");
+  EXPECT_EQ(s["command"], "smooth");
+  EXPECT_EQ(s["solver"]["calibration_prior"], cal_dir + "/calibration.yaml");
+  EXPECT_FALSE(s["metrics"].contains("gps_outage"));
+  EXPECT_FALSE(std::filesystem::exists(out_dir + "/outage"));
+  ExpectFiles(out_dir, {"calibration.json", "report.html", "tracks.gpx"});
+
+  // A broken calibration file is a one-line error naming it.
+  const std::string bad = Out("bad.json");
+  ASSERT_EQ(RunCommand("echo '{\"calibration\": {\"hard_iron_gauss\": [1, 2]}}' > " + bad), 0);
+  out.clear();
+  EXPECT_NE(RunCommand(NavfuseBinary() + " smooth " + Drive() + " --calibration " + bad + " -o " +
+                           Out("smooth-bad"),
+                       &out),
+            0);
+  EXPECT_NE(out.find(bad), std::string::npos) << out;
+  EXPECT_NE(out.find("hard_iron_gauss"), std::string::npos) << out;
+}
+
+TEST_F(PipelineTest, CalibrationOfDataWithoutCirclesIsAClearError) {
+  // The first 20 s of the drive: standing and pulling away, no full turn.
+  const std::string short_log = Out("short.log");
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " simulate -o " + short_log + " --truth " +
+                       Out("short.json") + " --seed 3 --duration 20"),
+            0);
+  std::string out;
+  EXPECT_NE(RunCommand(NavfuseBinary() + " calibrate " + short_log + " -o " + Out("c3"), &out), 0);
+  EXPECT_NE(out.find(short_log), std::string::npos) << out;
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+}
+
+// send-calibration through a pseudo-terminal to the emulated VN-100 of `navfuse replay`.
+TEST_F(PipelineTest, SendCalibrationWritesRegister23AndSaves) {
+  const std::string cal_dir = Out("cal3");
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " calibrate " + Drive() + " -o " + cal_dir), 0);
+  TempDir links;
+  const std::string imu = links.File("imu"), gps = links.File("gps");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string bin = NavfuseBinary();
+    const std::string log = links.File("replay.log");
+    FILE* f = std::fopen(log.c_str(), "w");
+    if (f) dup2(fileno(f), 1), dup2(fileno(f), 2);
+    execl(bin.c_str(), bin.c_str(), "replay", Drive().c_str(), "--imu-link", imu.c_str(),
+          "--gps-link", gps.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 200 && !std::filesystem::exists(imu); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(std::filesystem::exists(imu)) << Slurp(links.File("replay.log"));
+  std::string out;
+  const int rc = RunCommand(
+      NavfuseBinary() + " send-calibration " + cal_dir + "/vn100_mag_compensation.txt --imu " + imu,
+      &out);
+  std::string out_json;
+  const int rc_json = RunCommand(
+      NavfuseBinary() + " send-calibration " + cal_dir + "/calibration.json --no-save --imu " + imu,
+      &out_json);
+  std::string out_bad;
+  const int rc_bad = RunCommand(
+      NavfuseBinary() + " send-calibration " + cal_dir + "/summary.json --imu /nonexistent/tty",
+      &out_bad);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("sent and confirmed: $VNWRG,23,"), std::string::npos) << out;
+  EXPECT_NE(out.find("sent and confirmed: $VNWNV*57"), std::string::npos) << out;
+  EXPECT_NE(out.find("saved to flash"), std::string::npos) << out;
+  EXPECT_EQ(rc_json, 0) << out_json;
+  EXPECT_EQ(out_json.find("$VNWNV"), std::string::npos) << out_json;
+  EXPECT_NE(out_json.find("not saved"), std::string::npos) << out_json;
+  EXPECT_NE(rc_bad, 0);
+  EXPECT_NE(out_bad.find("/nonexistent/tty"), std::string::npos) << out_bad;
+}
+
+}  // namespace
+}  // namespace navfuse::testing
