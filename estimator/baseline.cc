@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 
 #include "estimator/mag_calibration.h"
@@ -13,6 +14,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 double Median(std::vector<double> v) {
   if (v.empty()) return kNaN;
@@ -326,6 +328,7 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   s.accel_x_m_s2.resize(n);
   s.accel_y_m_s2.resize(n);
   s.vn_yaw_rad.resize(n);
+  std::vector<double> gyro_y(n);
   size_t j = 0;
   for (size_t k = 0; k < n; ++k) {
     double t = t0 + k * dt;
@@ -340,6 +343,7 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     s.roll_rad[k] = lin(roll_raw[j], roll_raw[j1]);
     s.pitch_rad[k] = lin(pitch_raw[j], pitch_raw[j1]);
     s.gyro_z_rad_s[k] = lin(a.gyro_rad_s.z(), b.gyro_rad_s.z());
+    gyro_y[k] = lin(a.gyro_rad_s.y(), b.gyro_rad_s.y());
     s.accel_x_m_s2[k] = lin(a.accel_m_s2.x(), b.accel_m_s2.x());
     s.accel_y_m_s2[k] = lin(a.accel_m_s2.y(), b.accel_m_s2.y());
     s.vn_yaw_rad[k] = (a.has_attitude() && b.has_attitude())
@@ -348,6 +352,7 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   }
   for (size_t k = 0; k < n; ++k) {
     if (!std::isfinite(s.gyro_z_rad_s[k])) s.gyro_z_rad_s[k] = 0;
+    if (!std::isfinite(gyro_y[k])) gyro_y[k] = 0;
     if (!std::isfinite(s.accel_x_m_s2[k])) s.accel_x_m_s2[k] = 0;
     if (!std::isfinite(s.accel_y_m_s2[k])) s.accel_y_m_s2[k] = 0;
   }
@@ -422,9 +427,22 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     if ((r.end - r.begin) * dt >= options.min_bias_stop_s) bias_stops.push_back(r);
   s.gyro_bias_rad_s = StopInterpolated(s.t_s, s.gyro_z_rad_s, bias_stops);
   s.accel_bias_m_s2 = StopInterpolated(s.t_s, s.accel_x_m_s2, bias_stops);
+  // Heading rate from the de-biased body rates and the tilt (Euler kinematics, z down):
+  // psi_dot = (q sin(phi) + r cos(phi)) / cos(theta). Gyro z alone is short by cos(theta)
+  // cos(phi): 0.5% on an IMU pitched 5.7 deg, i.e. 1.8 deg per full turn of heading.
+  std::vector<double> bias_y;
+  if (options.tilt_compensated_rate) {
+    bias_y = StopInterpolated(s.t_s, gyro_y, bias_stops);
+  }
   std::vector<double> rate_corr(n);
-  for (size_t k = 0; k < n; ++k)
-    rate_corr[k] = s.stationary[k] ? 0.0 : s.gyro_z_rad_s[k] - s.gyro_bias_rad_s[k];
+  for (size_t k = 0; k < n; ++k) {
+    double r = s.gyro_z_rad_s[k] - s.gyro_bias_rad_s[k];
+    if (options.tilt_compensated_rate) {
+      double q = gyro_y[k] - bias_y[k];
+      r = (q * std::sin(s.roll_rad[k]) + r * std::cos(s.roll_rad[k])) / std::cos(s.pitch_rad[k]);
+    }
+    rate_corr[k] = s.stationary[k] ? 0.0 : r;
+  }
 
   // 5. Magnetometer headings (magnetic), then the filter, then D.
   Calibration identity;
@@ -447,12 +465,25 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     d_rad = options.heading_offset_deg * kDeg;
     out.heading_offset_source = "option";
   } else if (out.has_gps) {
+    // Only fixes on straight road: in a turn the course lags by the GPS latency (0.2 s x
+    // 0.25 rad/s = 3 deg on the circles, all of one sign) and the antenna slips sideways. A drive
+    // that never runs straight falls back to every moving fix.
+    size_t rhalf = std::max<size_t>(1, static_cast<size_t>(rate));
+    std::vector<double> rate_smooth = MovingAverage(rate_corr, rhalf);
     std::vector<double> diffs;
-    for (size_t i = 0; i < gps.t_s.size(); ++i) {
-      if (!(gps.speed_m_s[i] > options.min_course_speed_m_s) || !std::isfinite(gps.course_rad[i]))
-        continue;
-      double h = InterpAngle(s.t_s, cf_mag, gps.t_s[i]);
-      if (std::isfinite(h)) diffs.push_back(WrapAngle(gps.course_rad[i] - h));
+    bool diffs_straight = true;
+    for (double max_rate : {options.offset_max_yaw_rate_rad_s, kInf}) {
+      for (size_t i = 0; i < gps.t_s.size(); ++i) {
+        if (!(gps.speed_m_s[i] > options.min_course_speed_m_s) || !std::isfinite(gps.course_rad[i]))
+          continue;
+        double w = InterpLinear(s.t_s, rate_smooth, gps.t_s[i]);
+        if (std::abs(w) > max_rate) continue;
+        double h = InterpAngle(s.t_s, cf_mag, gps.t_s[i]);
+        if (std::isfinite(h)) diffs.push_back(WrapAngle(gps.course_rad[i] - h));
+      }
+      diffs_straight = !std::isinf(max_rate);
+      if (diffs.size() >= 10 || std::isinf(max_rate)) break;
+      diffs.clear();
     }
     if (!diffs.empty()) {
       d_rad = CircularMean(diffs);
@@ -460,7 +491,9 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
       for (double x : diffs) sum2 += std::pow(WrapAngle(x - d_rad), 2);
       // Heading errors stay correlated for about 30 s: count one independent value per 30 fixes.
       d_sigma = std::sqrt(sum2 / diffs.size()) / std::sqrt(std::max(1.0, diffs.size() / 30.0));
-      out.heading_offset_source = "GPS course (circular mean over moving fixes)";
+      out.heading_offset_source =
+          "GPS course (circular mean over moving fixes" +
+          std::string(diffs_straight ? " on straight road)" : "; the drive never runs straight)");
     } else {
       out.heading_offset_source = "none (GPS never faster than the course speed): 0";
     }

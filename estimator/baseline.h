@@ -22,11 +22,19 @@ namespace navfuse {
 
 struct FilterOptions {
   double sample_rate_hz = 0.0;  // uniform rate the IMU is resampled to; 0: its median rate, Hz
-  // Complementary-filter crossover, Hz. Long (tau ~ 320 s): the magnetometer's errors last for
-  // minutes on a drive, while the stop-to-stop de-biased gyro drifts little.
-  double crossover_hz = 0.0005;
-  double heading_offset_deg = kNaN;   // D (magnetic = true - D); NaN: from GPS course, else 0
-  double min_course_speed_m_s = 4.0;  // GPS course used for metrics and D above this speed
+  // Complementary-filter crossover, Hz (tau = 1 / (2 pi f) = 1060 s). Chosen where the two
+  // error sources balance over tau: the de-biased gyro drifts by delta_b tau, the magnetometer's
+  // error averaged over tau is sigma_m sqrt(2 T_m / tau) (correlated for T_m), so
+  // tau = (sigma_m sqrt(2 T_m) / delta_b)^(2/3). delta_b = 4.8e-5 rad/s, the VN-100's in-run bias
+  // stability (10 deg/h; a bias random walk pinned at stops every ~100 s leaves about the same);
+  // sigma_m = 10 deg and T_m = 60 s for the calibrated magnetometer on the real drives (10-20 deg
+  // RMS against GPS course, errors lasting for minutes): tau = 1150 s. Checked (not tuned) on the
+  // simulated drives against truth and on the real ones against GPS course: 0.0005 Hz (320 s)
+  // let the magnetometer pull heading off by up to 1.2 deg; 0.0001-0.0002 Hz are within 0.1 deg.
+  double crossover_hz = 0.00015;
+  double heading_offset_deg = kNaN;         // D (magnetic = true - D); NaN: from GPS course, else 0
+  double min_course_speed_m_s = 4.0;        // GPS course used for metrics and D above this speed
+  double offset_max_yaw_rate_rad_s = 0.05;  // D only from fixes turning slower than this, rad/s
   // Stationary detection: all of these over a window.
   double stationary_window_s = 1.0;  // window, s
   // Gyro bounds sit between idle (|mean| < 0.001, std < 0.005 on the real drives) and a crawl
@@ -39,6 +47,7 @@ struct FilterOptions {
   double min_bias_stop_s = 3.0;             // stops used for the gyro/accel biases, s
   bool remove_drift_between_stops = true;   // ramp so speed returns to zero at the next stop
   bool clamp_negative_speed = true;         // a car in a drive does not reverse
+  bool tilt_compensated_rate = true;        // heading rate from gyro y, z and roll/pitch
   double lateral_smoothing_s = 1.0;        // moving average on a_y, gyro z for the lateral check, s
   double x_c_min_yaw_accel_rad_s2 = 0.05;  // |omega_dot| above this for the ratio-mean x_c
   double max_gps_gap_s = 2.5;  // differenced-fix speed/course only across gaps below this, s

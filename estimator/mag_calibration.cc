@@ -517,7 +517,15 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
       "hard/soft iron: 2-D ellipse fit of the field levelled by the circles' "
       "mean roll/pitch, refined in the body frame with each sample's roll/pitch "
       "(S = blockdiag(S2, 1), S2 symmetric with det 1: S_zz = 1 and no "
-      "horizontal-vertical coupling, not observable from flat circles)");
+      "horizontal-vertical coupling)");
+  out.notes.push_back(
+      "the vertical coupling of the soft iron (S_xz, S_yz) is not observable from level circles: "
+      "it shifts the circle by (S^-1)_hz B_z, a constant that looks like hard iron, so b_x, b_y "
+      "are the effective level-ground centre, which is what heading needs. A bias of the roll/"
+      "pitch used for levelling shifts it the same way, by B_z sin(bias) (" +
+      Fmt("%.4f", e.field_gauss * std::tan(out.inclination_deg * kDeg) * std::sin(kDeg)) +
+      " G per degree here), and cancels in the heading when the drive is levelled by the same "
+      "attitude source");
   out.notes.push_back("b_z assumes magnetic inclination " + Fmt("%.1f", out.inclination_deg) +
                       " deg (" + out.inclination_source + "); its sigma carries " +
                       Fmt("%.1f", options.inclination_sigma_deg) + " deg of dip uncertainty");

@@ -10,6 +10,13 @@
 // parts (b_z, the z row/column of S) are not observable from flat circles: S_zz = 1, no
 // coupling, and b_z follows from an assumed magnetic inclination (dipole model at the GPS
 // position, or the option) with its uncertainty carried into sigma.
+// What level circles determine (raw = b + S^-1 field, M = S^-1): the horizontal centre
+// b_xy + M_hz B_z (the coupling's share is a constant, indistinguishable from hard iron), M_hh
+// up to scale, M_zh (z varying with heading; not used: it matters only when tilted, ~1e-4 G on
+// 4-degree hills) and one constant b_z + M_zz B_z. Hills of a few degrees add too little to
+// separate more (B_h sin 4 deg ~ 0.015 G of vertical variation times a coupling of ~0.02). A bias
+// of the roll/pitch source moves the centre by B_z x bias the same way. So b_xy is the effective
+// level-ground centre, which is exactly what heading on the road needs.
 #pragma once
 
 #include <Eigen/Core>

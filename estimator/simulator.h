@@ -134,13 +134,20 @@ struct SimulatorOptions {
   // --- magnetometer (VN-100: 1.5 mG RMS); hard/soft iron like a car's
   double mag_noise_gauss = 0.0015;                                       // white sigma per axis
   Eigen::Vector3d hard_iron_gauss = Eigen::Vector3d(0.16, 0.08, -0.22);  // b
-  Eigen::Matrix3d soft_iron = (Eigen::Matrix3d() << 1.04, 0.03, 0.01,    //
-                               0.03, 0.95, -0.02,                        //
-                               0.01, -0.02, 1.01)
-                                  .finished();  // S
-  int mag_disturbances = 6;                     // transient fields on the loop (cars, bridges)
-  double mag_disturbance_gauss = 0.08;          // their peak magnitude
-  double mag_disturbance_s = 5.0;               // their length
+  // S. No horizontal-vertical coupling (S_xz = S_yz = 0) by default, though a real car has
+  // some: a car stays within a few degrees of level, so the body-frame vertical field is
+  // constant to ~3% (B_h sin 4 deg of 0.47 G) and the coupling's part of the raw field,
+  // (S^-1)_hz B_z, is a constant offset that no drive can tell from b_xy (on 4-degree hills a
+  // 0.02 coupling moves the raw field by 0.0003 G, a fifth of the noise). With coupling the
+  // truth b would not be what any estimator can recover; heading needs only the effective
+  // centre b_xy + (S^-1)_hz B_z, and mag_calibration_test checks that one with coupling on.
+  Eigen::Matrix3d soft_iron = (Eigen::Matrix3d() << 1.04, 0.03, 0.0,  //
+                               0.03, 0.95, 0.0,                       //
+                               0.0, 0.0, 1.01)
+                                  .finished();
+  int mag_disturbances = 6;             // transient fields on the loop (cars, bridges)
+  double mag_disturbance_gauss = 0.08;  // their peak magnitude
+  double mag_disturbance_s = 5.0;       // their length
   // The urban field varies with place (rebar, parked cars): a random field along the road,
   // so it is constant while the car stands and correlated over metres while it drives.
   double mag_environment_gauss = 0.01;     // sigma per axis
@@ -159,11 +166,25 @@ struct SimulatorOptions {
   double imu_drop_probability = 1e-4;  // a sample never arrives
 
   // --- GPS puck. Per-axis error at HDOP h: wander (sigma, tau) + white (gps_white_sigma_m h):
-  // about 2.1 m per axis, 3 m 2-D RMS at HDOP 1.2, i.e. UERE ~2.5 m x HDOP in total.
+  // about 1.0 m per axis, 1.4 m 2-D RMS at HDOP 1.1.
+  // Measured on the pucks in ../shared/datasets (issue 6; none has truth, so these bound what
+  // the data can show):
+  // - white: second differences of consecutive 1 Hz fixes while moving, across track (robust
+  //   MAD, / sqrt(6)): 0.11-0.23 m per axis at median HDOP 1.0-1.1 on freecode23 (both
+  //   drives), shrirag10, makiseyuki, rhoque, muhammadrafikh; the circles' fit residual is
+  //   0.1-0.4 m. So about 0.15 m x HDOP (the along-track figure, 0.18-0.34 m, includes the
+  //   car's own acceleration).
+  // - wander: the centre of each 20-27 s lap of the circles (freecode23, shrirag10,
+  //   muhammadrafikh, rhoque) moves 0.4-1.6 m (2-D) from lap to lap and 0.6-1.8 m over 80 s,
+  //   about half of what sigma 2 m / tau 100 s gives (1.7 m and 3 m): a random-walk rate
+  //   sigma^2 / tau of about 0.01 m^2/s. Returning to the start after 880-985 s the fixes
+  //   differ by 0.6-3.2 m (2-D, parking spot included), i.e. sigma at most about 1.3 m per
+  //   axis. sigma 1.0 m with tau 100 s fits both. Standing at the start of freecode23 the puck
+  //   moved 1.3 m in 216 s in 0.19 m steps (static hold between them).
   double gps_latency_s = 0.19;         // receive time - fix time
   double gps_latency_jitter_s = 0.01;  // sigma, clipped at 3 sigma
-  double gps_white_sigma_m = 0.3;      // per axis at HDOP 1, scaled by HDOP
-  double gps_wander_sigma_m = 2.0;     // per axis, stationary sigma of the Gauss-Markov wander
+  double gps_white_sigma_m = 0.15;     // per axis at HDOP 1, scaled by HDOP
+  double gps_wander_sigma_m = 1.0;     // per axis, stationary sigma of the Gauss-Markov wander
   double gps_wander_tau_s = 100.0;
   double gps_vertical_factor = 1.6;  // vertical error sigma / horizontal
   double hdop_mean = 1.2;

@@ -11,6 +11,7 @@
 #include <memory>
 #include <numeric>
 
+#include "estimator/baseline.h"
 #include "estimator/mag_calibration.h"
 #include "factors/accel_velocity_factor.h"
 #include "factors/bias_random_walk_factor.h"
@@ -257,21 +258,33 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
       a = e;
     }
   }
-  // Smoothed yaw rate at the knots for the yaw acceleration (differences of raw 40 Hz samples
-  // would be mostly noise).
+  // Yaw rate at the knots for the yaw acceleration: differences of raw 40 Hz samples would be
+  // mostly noise, and a moving average biases it (its error w^2/6 omega''' correlates with
+  // omega_dot over every turn and shrinks x_c). A local quadratic fit (Savitzky-Golay, on the
+  // samples' own times) is exact up to cubic change and averages the noise as well.
   std::vector<double> rate_at_knot(K, 0.0);
   {
-    const double w = 0.15;
+    const double w = o.yaw_rate_fit_half_window_s;
     size_t lo = 0;
-    std::vector<double> cum(p->imu.size() + 1, 0.0);
-    for (size_t i = 0; i < p->imu.size(); ++i) cum[i + 1] = cum[i] + p->imu[i].yaw_rate;
-    size_t hi = 0;
     for (int k = 0; k < K; ++k) {
       const double tk = k * dt;
       while (lo < p->imu.size() && p->imu[lo].t < tk - w) ++lo;
-      if (hi < lo) hi = lo;
-      while (hi < p->imu.size() && p->imu[hi].t <= tk + w) ++hi;
-      rate_at_knot[k] = hi > lo ? (cum[hi] - cum[lo]) / (hi - lo) : 0.0;
+      Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d aty = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (size_t i = lo; i < p->imu.size() && p->imu[i].t <= tk + w; ++i, ++n) {
+        const double x = (p->imu[i].t - tk) / w;
+        const Eigen::Vector3d row(1.0, x, x * x);
+        ata += row * row.transpose();
+        aty += row * p->imu[i].yaw_rate;
+      }
+      if (n >= 5) {
+        rate_at_knot[k] = ata.ldlt().solve(aty)[0];
+      } else if (n > 0) {
+        rate_at_knot[k] = aty[0] / n;
+      } else {
+        rate_at_knot[k] = k > 0 ? rate_at_knot[k - 1] : 0.0;
+      }
     }
   }
   for (int k = 0; k + 1 < K; ++k) {
@@ -431,11 +444,12 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   return Status::Ok();
 }
 
-// The classical initial values: GPS-interpolated position and speed, gyro heading aligned to
-// GPS course with a slowly varying offset, magnetometer calibration by linear least squares of
-// the field against that heading.
-void Initialise(const Prepared& p, const SmootherOptions& o, const SmootherPrior* prior, State* s,
-                std::vector<std::string>* notes) {
+// The classical initial values: GPS-interpolated position and speed, the baseline's
+// complementary-filter heading (else the de-biased gyro's) aligned to GPS course with a slowly
+// varying offset, the baseline's gyro bias and x_c, magnetometer calibration by linear least
+// squares of the field against that heading. base may be null.
+void Initialise(const Prepared& p, const SmootherOptions& o, const SmootherPrior* prior,
+                const BaselineResult* base, State* s, std::vector<std::string>* notes) {
   const int K = p.num_knots;
   const double dt = p.dt;
   s->heading.assign(K, 0.0);
@@ -479,6 +493,32 @@ void Initialise(const Prepared& p, const SmootherOptions& o, const SmootherPrior
   // Gyro heading, then the offset to GPS course, smoothed over +-30 s.
   std::vector<double> gyro(K, 0.0);
   for (int k = 0; k + 1 < K; ++k) gyro[k + 1] = gyro[k] + p.dpsi[k] - bg0 * p.covered_s[k];
+  // The classical pipeline's values where it has them (else the above stays): its gyro bias,
+  // interpolated between the stops, and its complementary-filter heading, which then gets the
+  // same alignment to GPS course (the filter's own D and slow errors removed).
+  if (base && base->series.t_s.size() > 1) {
+    const BaselineSeries& bs = base->series;
+    std::vector<double> bt(bs.t_s.size());
+    for (size_t i = 0; i < bt.size(); ++i) bt[i] = bs.t_s[i] - p.t0_unix;
+    if (bs.gyro_bias_rad_s.size() == bt.size())
+      for (int j = 0; j < p.num_bias; ++j) {
+        const double b = InterpLinear(bt, bs.gyro_bias_rad_s, (j + 0.5) * p.bias_dt);
+        if (std::isfinite(b)) s->gyro_bias[j] = b;
+      }
+    if (bs.filter_heading_rad.size() == bt.size()) {
+      std::vector<double> filt(K);
+      bool ok = true;
+      for (int k = 0; k < K && ok; ++k) {
+        const double raw = InterpLinear(bt, bs.filter_heading_rad, k * dt);
+        ok = std::isfinite(raw);
+        filt[k] = k == 0 ? raw : filt[k - 1] + Wrap(raw - filt[k - 1]);  // unwrapped
+      }
+      if (ok) {
+        gyro = filt;
+        notes->push_back("initial values: the baseline's heading and gyro bias, aligned to GPS");
+      }
+    }
+  }
   std::vector<double> ct, cd;
   {
     std::vector<double> kt(K);
@@ -570,6 +610,9 @@ void Initialise(const Prepared& p, const SmootherOptions& o, const SmootherPrior
       std::tan(p.inclination_deg * kDeg) * std::cos(p.mean_pitch) * std::cos(p.mean_roll);
   if (!prior && nm > 0) s->hard_iron[2] = mz / nm - cz / scale;
   s->x_c = o.x_c_prior_m;
+  if (base && std::isfinite(base->calibration.x_c_m) &&
+      std::abs(base->calibration.x_c_m - o.x_c_prior_m) < 2.0 * o.x_c_prior_sigma_m)
+    s->x_c = base->calibration.x_c_m;
   s->velocity_scale = 1.0;
   s->time_offset = 0.0;
   s->lateral_bias = 0.0;
@@ -593,6 +636,8 @@ class ProgressForwarder : public ceres::IterationCallback {
 struct Built {
   std::unique_ptr<ceres::Problem> problem;
   size_t gps_used = 0;
+  std::vector<ceres::ResidualBlockId> lateral;  // moving intervals only
+  std::vector<int> lateral_index;               // their interval k
 };
 
 // Builds the problem over state s. The GPS brackets are chosen with tau_bracket.
@@ -632,9 +677,13 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
       pr.AddResidualBlock(StationaryHeadingFactor::Create(o.stationary_heading_sigma_rad), nullptr,
                           &s->heading[k], &s->heading[k + 1]);
     }
-    pr.AddResidualBlock(
+    const ceres::ResidualBlockId lateral_id = pr.AddResidualBlock(
         LateralAccelFactor::Create(p.lateral[k], o.lateral_noise_m_s2_rts / std::sqrt(c)),
         lateral_loss, &s->speed[k], &s->speed[k + 1], &s->gyro_bias[j], &s->x_c, &s->lateral_bias);
+    if (!stopped && c > 0.9 * dt) {
+      out.lateral.push_back(lateral_id);
+      out.lateral_index.push_back(k);
+    }
     const double q = o.kinematics_noise_m_rts * o.kinematics_noise_m_rts * dt;
     pr.AddResidualBlock(KinematicsFactor::Create(dt, Eigen::Matrix2d::Identity() * q), nullptr,
                         s->position[k].data(), s->position[k + 1].data(), &s->heading[k],
@@ -645,7 +694,9 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
       pr.AddResidualBlock(ZeroVelocityFactor::Create(o.zero_velocity_sigma_m_s), nullptr,
                           &s->speed[k]);
     if (p.mag_ok[k]) {
-      const double var = o.mag_sigma_1s_rad * o.mag_sigma_1s_rad * (1.0 / dt);
+      const double speed = std::max(o.mag_min_speed_m_s, std::abs(s->speed[k]));
+      const double var = o.mag_sigma_1s_rad * o.mag_sigma_1s_rad * (1.0 / dt) *
+                         std::max(1.0, o.mag_reference_speed_m_s / speed);
       pr.AddResidualBlock(
           MagnetometerFactor::Create(p.mag[k], 1.0, Eigen::Matrix2d::Identity() * var), mag_loss,
           &s->heading[k], s->hard_iron.data(), s->soft_h.data(), s->soft_v.data(),
@@ -818,6 +869,38 @@ bool MarginalVariances(ceres::Problem& problem, const std::vector<double*>& bloc
 
 double Sqrt0(double v) { return v >= 0 ? std::sqrt(v) : kNaN; }
 
+// The lateral noise density the residuals at the solution show: the robust (MAD) scale of the
+// whitened lateral residuals times the density they were whitened with. NaN if too few.
+// The errors are correlated over seconds (slip, body roll, road), so the scale is taken of means
+// over block_n consecutive intervals: a density is sigma(mean over T) * sqrt(T), which for white
+// noise is the same at every T and for correlated noise grows with T.
+double MeasuredLateralDensity(const Built& b, double density, int block_n) {
+  std::vector<double> a;
+  a.reserve(b.lateral.size() / block_n + 1);
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < b.lateral.size(); ++i) {
+    double r = 0, cost = 0;
+    if (!b.problem->EvaluateResidualBlock(b.lateral[i], false, &cost, &r, nullptr)) continue;
+    // whitened r = e / (density / sqrt(c)): the mean of r over a block of equal c, divided by
+    // sqrt(block_n), has the density's scale when the noise is white.
+    if (b.lateral_index[i] != b.lateral_index[i > 0 ? i - 1 : 0] + (i > 0 ? 1 : 0)) {
+      sum = 0;
+      n = 0;
+    }
+    sum += r;
+    ++n;
+    if (n == block_n) {
+      a.push_back(std::abs(sum) / std::sqrt(static_cast<double>(block_n)));
+      sum = 0;
+      n = 0;
+    }
+  }
+  if (a.size() < 30) return kNaN;
+  std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+  return 1.4826 * a[a.size() / 2] * density;
+}
+
 }  // namespace
 
 Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherPrior* prior,
@@ -837,8 +920,35 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   }
   if (!st.ok()) return st;
   result->notes = p.notes;
+  // Initial values from the classical pipeline (DESIGN.md): the baseline on the same drive (the
+  // mirrored GPS mended), with the prior's calibration or the circles found in the drive.
+  std::unique_ptr<BaselineResult> base;
+  if (o.initialise_from_baseline) {
+    Drive mended;
+    const Drive* d = &drive;
+    if (result->gps_longitude_flipped) {
+      mended.imu = drive.imu;
+      mended.gps = drive.gps;
+      for (GpsFix& f : mended.gps) f.lon_deg = -f.lon_deg;
+      d = &mended;
+    }
+    Calibration mag_cal;
+    MagCalibrationResult mr;
+    if (prior)
+      mag_cal = prior->calibration;
+    else if (CalibrateMagnetometer(*d, CalibrationOptions(), &mr).ok())
+      mag_cal = mr.calibration;
+    base = std::make_unique<BaselineResult>();
+    const Status bst = RunBaseline(*d, mag_cal, FilterOptions(), base.get());
+    if (!bst.ok()) {
+      result->notes.push_back("baseline failed (" + bst.message() +
+                              "): the smoother initialised itself");
+      base.reset();
+    }
+  }
   State s;
-  Initialise(p, o, prior, &s, &result->notes);
+  Initialise(p, o, prior, base.get(), &s, &result->notes);
+  base.reset();
   {
     Calibration& c = result->initial;
     c.hard_iron_gauss = Eigen::Vector3d(s.hard_iron[0], s.hard_iron[1], s.hard_iron[2]);
@@ -867,10 +977,12 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   Built built;
   double tau_bracket = 0.0;
   const auto t_solve = Clock::now();
-  for (int pass = 0; pass < 3; ++pass) {
-    built = Build(p, o, prior, tau_bracket, &s);
+  SmootherOptions eff = o;  // o with the noise levels the data showed
+  bool lateral_adapted = !o.adapt_lateral_noise;
+  for (int pass = 0; pass < 4; ++pass) {
+    built = Build(p, eff, prior, tau_bracket, &s);
     if (built.gps_used == 0) return Status::Error("smoother: every GPS fix was left out");
-    ProgressForwarder fwd(progress, pass == 0 ? "solve" : "re-solve (time offset moved)", t_start);
+    ProgressForwarder fwd(progress, pass == 0 ? "solve" : "re-solve", t_start);
     so.callbacks = {&fwd};
     ceres::Solver::Summary summary;
     ceres::Solve(so, built.problem.get(), &summary);
@@ -884,9 +996,38 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     result->num_residuals = summary.num_residuals;
     if (summary.termination_type == ceres::FAILURE)
       return Status::Error("smoother: Ceres failed: " + summary.message);
-    if (std::abs(s.time_offset - tau_bracket) <= 0.5 * p.dt) break;
-    tau_bracket = s.time_offset;
+    bool again = false;
+    if (!lateral_adapted) {
+      // Vehicles and mounts differ most in this residual (vibration, slip, body roll): one
+      // re-weighting to the level the drive shows, within [min, max] of the option.
+      lateral_adapted = true;
+      const int block_n =
+          std::max(1, static_cast<int>(std::lround(o.lateral_adapt_block_s / p.dt)));
+      const double measured = MeasuredLateralDensity(built, eff.lateral_noise_m_s2_rts, block_n);
+      if (std::isfinite(measured)) {
+        const double d = std::clamp(measured, o.lateral_noise_m_s2_rts * o.lateral_adapt_min,
+                                    o.lateral_noise_m_s2_rts * o.lateral_adapt_max);
+        char note[160];
+        std::snprintf(note, sizeof note,
+                      "lateral noise density from the residuals: %.3f m/s^2 sqrt(s) (used %.3f)",
+                      measured,
+                      std::abs(d / eff.lateral_noise_m_s2_rts - 1.0) > o.lateral_adapt_deadband
+                          ? d
+                          : eff.lateral_noise_m_s2_rts);
+        result->notes.push_back(note);
+        if (std::abs(d / eff.lateral_noise_m_s2_rts - 1.0) > o.lateral_adapt_deadband) {
+          again = true;
+          eff.lateral_noise_m_s2_rts = d;
+        }
+      }
+    }
+    if (std::abs(s.time_offset - tau_bracket) > 0.5 * p.dt) {
+      tau_bracket = s.time_offset;
+      again = true;
+    }
+    if (!again) break;
   }
+  result->lateral_noise_m_s2_rts = eff.lateral_noise_m_s2_rts;
   result->solve_s = Seconds(t_solve);
   result->gps_used = built.gps_used;
   for (const FixPoint& f : p.fixes) result->gps_excluded += f.excluded;

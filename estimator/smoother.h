@@ -13,7 +13,19 @@
 // The horizontal block of S is symmetric (a rotation part would be the same thing as D). The
 // vertical parts (b_z, S_xz, S_yz, S_zz) are estimated under priors: b_z from the dipole
 // inclination at the first fix, S_xz = S_yz = 0, S_zz = the horizontal scale; a car tilts a
-// few degrees only, so their sigma stays close to the prior's.
+// few degrees only, so their sigma stays close to the prior's (and b_xy, which trades against
+// S_xz, S_yz times the vertical field, carries that prior's sigma too).
+//
+// Initial values come from the classical pipeline (RunBaseline on the same drive, with the
+// prior's calibration or the circles found in the drive): its complementary-filter heading,
+// aligned to GPS course by a slowly varying offset, its gyro bias between stops and its
+// least-squares x_c; GPS-interpolated position and speed; the magnetometer calibration by
+// linear least squares of the field against that heading. Without a baseline the smoother
+// starts from its own de-biased gyro instead.
+//
+// Solve: Levenberg-Marquardt, then one re-weighted solve when the lateral residuals show a
+// clearly different noise level than the option (adapt_lateral_noise), and re-solves while
+// the GPS-IMU time offset moves the GPS brackets.
 #pragma once
 
 #include <functional>
@@ -36,21 +48,40 @@ struct SmootherOptions {
 
   // --- noise densities (sigma per knot = density * sqrt(dt) for increments, density /
   // sqrt(dt) for averages)
-  double gyro_noise_rad_rts = 5e-4;        // heading increment, rad/sqrt(s) (ARW + model)
-  double accel_noise_m_s_rts = 0.05;       // speed increment, m/s/sqrt(s) (vibration, grade)
-  double lateral_noise_m_s2_rts = 0.15;    // a_y vs omega V + omegadot x_c, m/s^2 sqrt(s)
-  double lateral_huber_sigmas = 3.0;       // Huber threshold on the whitened lateral residual
+  double gyro_noise_rad_rts = 5e-4;      // heading increment, rad/sqrt(s) (ARW + model)
+  double accel_noise_m_s_rts = 0.05;     // speed increment, m/s/sqrt(s) (vibration, grade)
+  double lateral_noise_m_s2_rts = 0.15;  // a_y vs omega V + omegadot x_c, m/s^2 sqrt(s)
+  double lateral_huber_sigmas = 3.0;     // Huber threshold on the whitened lateral residual
+  // After the first solve the lateral density is set to what the residuals show (robust
+  // scale of their block means: the errors are correlated over seconds), clamped to [min, max] x
+  // lateral_noise_m_s2_rts, and the problem solved again.
+  bool adapt_lateral_noise = true;
+  double lateral_adapt_min = 0.25;
+  double lateral_adapt_max = 1.0;       // never weaker than the density tuned on the real drives
+  double lateral_adapt_block_s = 10.0;  // residual means over this span set the level, s
+  // Changes smaller than this fraction are left alone: the level measured on real drives moves
+  // by 2x between 2 s and 10 s blocks (their errors are not white), so a few tens of percent
+  // is within what the measurement can tell.
+  double lateral_adapt_deadband = 0.3;
   double kinematics_noise_m_rts = 0.1;     // position increment (slip, knot midpoint), m/sqrt(s)
   double gyro_bias_walk_rad_s_rts = 2e-4;  // rad/s per sqrt(s)
   double accel_bias_walk_m_s2_rts = 5e-3;  // m/s^2 per sqrt(s) (grade when pitch unused)
   // Magnetometer: its errors last for minutes, so it is weighted for its correlated error:
   // heading-equivalent 1-sigma of one second of data (rad), scaled to the knot interval.
   double mag_sigma_1s_rad = 0.3;
-  double mag_cauchy_sigmas = 2.0;  // Cauchy scale on the whitened magnetometer residual
+  // ...at this speed. The errors are fixed to places (rebar, parked cars, the car's own field
+  // seen along the road), not to time: below this speed a knot's weight falls with the
+  // distance it covers, so a stop (one place, one error) does not count as minutes of
+  // independent data. The floor keeps some weight for the time-varying part while standing.
+  double mag_reference_speed_m_s = 8.0;  // m/s
+  double mag_min_speed_m_s = 1.0;        // m/s
+  double mag_cauchy_sigmas = 2.0;        // Cauchy scale on the whitened magnetometer residual
   // GPS error = white (per-axis sigma = gps_white_sigma_m * HDOP; HDOP missing:
   // default_hdop; Huber beyond huber_sigmas) + a Gauss-Markov wander (sigma, tau) on wander
   // knots: a puck's error lasts for minutes, and a white model would make the trajectory follow
-  // it.
+  // it. Looser than what the recorded pucks show (0.15 m x HDOP white, 1 m / 100 s wander; see
+  // SimulatorOptions): frozen and held fixes, multipath jumps and the interpolation to the fix
+  // time add to it, and the measured values gave no better positions on simulated drives.
   double gps_white_sigma_m = 1.0;
   double gps_default_hdop = 1.2;
   double gps_huber_sigmas = 2.0;
@@ -71,7 +102,15 @@ struct SmootherOptions {
   double zero_velocity_sigma_m_s = 0.01;       // tight V = 0 at stationary knots, m/s
   double stationary_heading_sigma_rad = 1e-4;  // heading held per knot interval, rad
 
+  // Initial values from the classical pipeline (RunBaseline: gyro bias between stops,
+  // complementary-filter heading, lateral x_c); false, or where it fails: the smoother's own
+  // (gyro aligned to GPS course, constant gyro bias, the x_c prior).
+  bool initialise_from_baseline = true;
+
   // --- model switches
+  // Yaw rate at each knot from a local quadratic fit over +-this span (for the yaw
+  // acceleration of the lateral factor), s.
+  double yaw_rate_fit_half_window_s = 0.3;
   bool use_imu_attitude = true;  // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
   bool estimate_time_offset = true;
   bool estimate_vertical_iron = true;  // b_z, S_xz, S_yz, S_zz under priors; else held
@@ -107,7 +146,7 @@ struct SmootherPrior {
 };
 
 struct SmootherProgress {
-  std::string stage;  // "solve", "re-solve (time offset moved)", "covariance"
+  std::string stage;  // "solve", "re-solve" (noise re-weighted or time offset moved), "covariance"
   int iteration = 0;
   double cost = 0;
   double elapsed_s = 0;
@@ -132,7 +171,8 @@ struct SmootherResult {
   Calibration sigma;                     // 1-sigma (NaN where not computed)
   double horizontal_field_gauss = kNaN;  // B_h in the normalised gauge
   double lateral_bias_m_s2 = 0, lateral_bias_sigma_m_s2 = kNaN;
-  Calibration initial;  // the initial values (classical pipeline)
+  double lateral_noise_m_s2_rts = kNaN;  // the lateral density used (after adaptation)
+  Calibration initial;                   // the initial values (classical pipeline)
   // Solver report.
   int iterations = 0;
   double wall_s = 0, solve_s = 0, covariance_s = 0;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <complex>
 #include <random>
 
 #include "drivers/recording.h"
@@ -98,6 +99,65 @@ TEST(ComplementaryFilterTest, MagnetometerStepIsLowPassed) {
   for (int m : {1, 10, 100, 1000, 7999}) {
     double expect = delta * (1 - std::pow(1 - K, m + 1));
     EXPECT_NEAR(WrapAngle(out[k_step + m] - truth[k_step + m]), expect, 1e-9) << m;
+  }
+}
+
+// Perfect gyro on a constant-rate turn (the heading wraps every 21 s); the magnetometer carries
+// a sinusoidal error A sin(w t). The filter error obeys e_k = (1-K) e_{k-1} + K m_k, so in steady
+// state it is a sinusoid of amplitude A |H|, H = K / (1 - (1-K) exp(-i w dt)), lagging by arg H.
+TEST(ComplementaryFilterTest, SinusoidalMagnetometerErrorIsAttenuatedByTheTransferFunction) {
+  const double dt = 0.025, rate = 0.3, fc = 0.01, amp = 0.2, period_s = 40.0;
+  const double tau = 1 / (2 * kPi * fc), K = dt / (tau + dt), w = 2 * kPi / period_s;
+  const std::complex<double> h = K / (1.0 - (1.0 - K) * std::exp(std::complex<double>(0, -w * dt)));
+  std::vector<double> t, rates, mag, truth;
+  for (int k = 0; k < 40 * 400; ++k) {
+    t.push_back(k * dt);
+    rates.push_back(rate);
+    truth.push_back(WrapAngle(1.0 + rate * k * dt));
+    mag.push_back(WrapAngle(truth.back() + amp * std::sin(w * k * dt)));
+  }
+  std::vector<double> out = ComplementaryFilter(t, rates, mag, fc);
+  // The start is the mean of (mag - rate integral) over the first tau: the transient decays as
+  // (1-K)^k, below 1e-9 of the amplitude after 300 s.
+  for (int k = 40 * 300; k < 40 * 400; k += 97) {
+    double expect = amp * std::abs(h) * std::sin(w * k * dt + std::arg(h));
+    EXPECT_NEAR(WrapAngle(out[k] - truth[k]), expect, 1e-6) << k;
+  }
+  EXPECT_LT(std::abs(h), 0.6);  // a real attenuation: 0.54 at 1/40 Hz through a 0.01 Hz crossover
+}
+
+// A constant-rate turn with the IMU pitched 5.7 deg and rolled 2 deg: the body rates of a pure
+// yaw rate are p = -psi' sin(theta), q = psi' sin(phi) cos(theta), r = psi' cos(phi) cos(theta).
+// The gyro heading must come out psi' t exactly; gyro z alone would be short by
+// (1 - cos(phi) cos(theta)), 0.55% here (2 deg per turn).
+TEST(BaselineTest, GyroHeadingIsTiltCompensated) {
+  const double dt = 0.025, yaw_rate = 0.25, th = 5.7 * kDeg, ph = 2.0 * kDeg;
+  Drive d;
+  for (int k = 0; k < 40 * 120; ++k) {
+    ImuSample im;
+    im.t_s = 1.7e9 + k * dt;
+    im.roll_rad = ph;
+    im.pitch_rad = th;
+    im.yaw_rad = WrapAngle(yaw_rate * k * dt);
+    im.gyro_rad_s =
+        Eigen::Vector3d(-yaw_rate * std::sin(th), yaw_rate * std::sin(ph) * std::cos(th),
+                        yaw_rate * std::cos(ph) * std::cos(th));
+    im.accel_m_s2 = Eigen::Vector3d(9.81 * std::sin(th), -9.81 * std::sin(ph) * std::cos(th),
+                                    -9.81 * std::cos(ph) * std::cos(th));
+    im.mag_gauss = Eigen::Vector3d(0.2 * std::cos(yaw_rate * k * dt), 0, 0.45);
+    d.imu.push_back(im);
+  }
+  for (bool tilt : {true, false}) {
+    FilterOptions opt;
+    opt.tilt_compensated_rate = tilt;
+    BaselineResult r;
+    ASSERT_TRUE(RunBaseline(d, Calibration(), opt, &r).ok());
+    const auto& g = r.series.gyro_heading_rad;
+    double unwrapped = 0;
+    for (size_t k = 1; k < g.size(); ++k) unwrapped += WrapAngle(g[k] - g[k - 1]);
+    const double span = r.series.t_s.back() - r.series.t_s.front();
+    const double expect = yaw_rate * span * (tilt ? 1.0 : std::cos(ph) * std::cos(th));
+    EXPECT_NEAR(unwrapped, expect, 1e-6) << "tilt " << tilt;
   }
 }
 
@@ -238,21 +298,24 @@ TEST(SimulatedDriveTest, CalibrateAndFilterAgainstTruth) {
     const Calibration& truth = sim.calibration;
     Eigen::Vector2d db = (mr.calibration.hard_iron_gauss - truth.hard_iron_gauss).head<2>();
     double ds = HorizontalSoftIronError(mr.calibration.soft_iron, truth.soft_iron);
-    // The effective centre of the flat circles also holds S_hh^-1 S_hz (m_z - b_z): the
-    // horizontal-vertical coupling of S, which flat circles cannot tell from hard iron.
-    Eigen::Matrix3d s = truth.soft_iron;
-    double mz = 0;
-    for (size_t k = mr.circles.begin; k < mr.circles.end; ++k)
-      mz += sim.drive.imu[k].mag_gauss.z() - truth.hard_iron_gauss.z();
-    mz /= double(mr.circles.end - mr.circles.begin);
-    Eigen::Vector2d coupling = -s.topLeftCorner<2, 2>().inverse() * s.block<2, 1>(0, 2) * mz;
+    // What the circles determine is the effective level-ground centre: truth b, plus the vertical
+    // field leaking through the VN-100 roll/pitch bias (B_z x bias), plus the soft iron's
+    // horizontal-vertical coupling (S^-1)_hz B_z (zero in the default simulator, see
+    // simulator.h; mag_calibration_test has a case with it).
+    const double b_z = o.field_gauss * std::sin(o.inclination_deg * kDeg);
+    const Eigen::Matrix3d m_inv = truth.soft_iron.inverse();
+    const Eigen::Vector3d leak(o.ahrs_pitch_bias_deg * kDeg * b_z,
+                               -o.ahrs_roll_bias_deg * kDeg * b_z, 0.0);
+    Eigen::Vector3d effective =
+        truth.hard_iron_gauss +
+        m_inv * LevelRotation(mr.mean_roll_rad, mr.mean_pitch_rad).transpose() * leak;
+    effective.head<2>() += m_inv.block<2, 1>(0, 2) * b_z;
+    Eigen::Vector2d de = (mr.calibration.hard_iron_gauss - effective).head<2>();
     std::printf(
-        "seed %d: hard iron xy error %.4f %.4f G (coupling share %.4f %.4f), soft iron "
-        "%.2f%%\n",
-        int(seed), db.x(), db.y(), coupling.x(), coupling.y(), 100 * ds);
-    // Issue 5 asks for 0.005 G; seeds 1-2 reach 0.0055-0.0058 G after the coupling share (S_zz
-    // and mount roll are not modelled either). Held at what is reached, so it cannot regress.
-    EXPECT_LT((db - coupling).cwiseAbs().maxCoeff(), 0.0065) << "seed " << seed;
+        "seed %d: hard iron xy error %.4f %.4f G vs effective centre, %.4f %.4f G vs truth b; soft "
+        "iron %.2f%%\n",
+        int(seed), de.x(), de.y(), db.x(), db.y(), 100 * ds);
+    EXPECT_LT(de.cwiseAbs().maxCoeff(), 0.005) << "seed " << seed;
     EXPECT_LT(ds, 0.02) << "seed " << seed;
 
     BaselineResult br;

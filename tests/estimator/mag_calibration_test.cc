@@ -8,6 +8,7 @@
 
 #include "drivers/recording.h"
 #include "estimator/baseline.h"
+#include "estimator/simulator.h"
 #include "tests/test_util.h"
 
 namespace navfuse {
@@ -180,6 +181,119 @@ TEST(CalibrateMagnetometerTest, WholeFileOfCircles) {
   EXPECT_GT(r.circles.end, c.drive.imu.size() - 100);
   EXPECT_NEAR(r.calibration.hard_iron_gauss.x(), c.truth.hard_iron_gauss.x(), 0.005);
   EXPECT_NEAR(r.calibration.hard_iron_gauss.y(), c.truth.hard_iron_gauss.y(), 0.005);
+}
+
+// Level, noise-free circles with a soft iron that couples horizontal and vertical (S_xz, S_yz):
+// raw_xy = b_xy + (S^-1)_hh h(psi) + (S^-1)_hz B_z, so the circle's centre is b_xy + (S^-1)_hz
+// B_z -- a constant offset that level circles cannot tell from hard iron. The calibration must
+// return exactly that effective centre, the exact horizontal soft iron, and say what it did.
+TEST(CalibrateMagnetometerTest, CouplingGivesTheEffectiveLevelCentre) {
+  Calibration truth;
+  truth.hard_iron_gauss = Eigen::Vector3d(0.16, 0.08, -0.22);
+  truth.soft_iron << 1.04, 0.03, 0.04, 0.03, 0.95, -0.05, 0.04, -0.05, 1.01;
+  const Eigen::Matrix3d m_inv = truth.soft_iron.inverse();
+  const double b_h = 0.2, b_z = 0.45, dt = 0.025, rate = 0.3;
+  Drive drive;
+  double psi = 0.3;
+  for (int k = 0; k * dt < 110; ++k) {
+    double t = k * dt;
+    double w = t >= 10 && t < 100 ? rate : 0.0;  // 4.3 turns
+    ImuSample s;
+    s.t_s = 1.7e9 + t;
+    s.roll_rad = s.pitch_rad = 0;
+    s.yaw_rad = psi;
+    s.gyro_rad_s = Eigen::Vector3d(0, 0, w);
+    s.accel_m_s2 = Eigen::Vector3d(0, 0, -9.81);
+    s.mag_gauss = truth.hard_iron_gauss +
+                  m_inv * Eigen::Vector3d(b_h * std::cos(psi), -b_h * std::sin(psi), b_z);
+    drive.imu.push_back(s);
+    psi += w * dt;
+  }
+  CalibrationOptions opt;
+  opt.inclination_deg = std::atan2(b_z, b_h) / kDeg;
+  opt.bootstrap_samples = 0;
+  MagCalibrationResult r;
+  ASSERT_TRUE(CalibrateMagnetometer(drive, opt, &r).ok());
+  const Eigen::Vector2d effective = truth.hard_iron_gauss.head<2>() + m_inv.block<2, 1>(0, 2) * b_z;
+  // The coupling's share here is 0.02 G: far above the tolerance, so the test separates the two.
+  ASSERT_GT((effective - truth.hard_iron_gauss.head<2>()).norm(), 0.02);
+  EXPECT_LT((r.calibration.hard_iron_gauss.head<2>() - effective).cwiseAbs().maxCoeff(), 2e-4);
+  // The horizontal block: corrected_xy = S_hh (raw_xy - effective) gives the field's circle
+  // when S_hh is the inverse of (S^-1)_hh, up to the scale gauge.
+  Eigen::Matrix3d expect = Eigen::Matrix3d::Identity();
+  expect.topLeftCorner<2, 2>() = m_inv.topLeftCorner<2, 2>().inverse();
+  EXPECT_LT(SoftIronError(r.calibration.soft_iron, expect), 1e-3);
+  // Applied on level ground, the heading is exact.
+  double worst = 0;
+  for (const ImuSample& s : drive.imu)
+    worst = std::max(
+        worst, std::abs(WrapAngle(MagneticHeading(s.mag_gauss, 0, 0, r.calibration) - s.yaw_rad)));
+  EXPECT_LT(worst / kDeg, 0.05);
+  bool said = false;
+  for (const std::string& n : r.notes)
+    said = said || n.find("not observable from level circles") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+// The simulator's drive (circles part only, to keep it fast), six consecutive seeds. What the
+// circles can determine is the effective centre: truth b plus the leak of the vertical field
+// through the VN-100's roll/pitch bias (B_z x bias, 0.0017 / 0.0025 G for the default 0.2 / -0.3
+// deg), which no drive can tell from hard iron and which cancels in the heading when the same
+// attitude is used. The default soft iron has no horizontal-vertical coupling (simulator.h).
+// The rest of the error is the roadside field (mag_environment_gauss), 0.0025 G RMS per axis.
+TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
+  double worst_effective = 0, worst_truth = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    SimulatorOptions o;
+    o.seed = seed;
+    o.duration_s = 180;  // the circles end at 150 s
+    SimulatedDrive sim = Simulate(o);
+    CalibrationOptions copt;
+    copt.bootstrap_samples = 20;
+    copt.inclination_deg = o.inclination_deg;
+    MagCalibrationResult r;
+    Status st = CalibrateMagnetometer(sim.drive, copt, &r);
+    ASSERT_TRUE(st.ok()) << st.message();
+    EXPECT_NEAR(r.circles.gyro_sweep_rad / (2 * kPi), o.circles, 0.1);
+    const double b_z = o.field_gauss * std::sin(o.inclination_deg * kDeg);
+    const Eigen::Vector3d leak(o.ahrs_pitch_bias_deg * kDeg * b_z,
+                               -o.ahrs_roll_bias_deg * kDeg * b_z, 0.0);
+    const Eigen::Vector3d effective =
+        sim.calibration.hard_iron_gauss +
+        o.soft_iron.inverse() * LevelRotation(r.mean_roll_rad, r.mean_pitch_rad).transpose() * leak;
+    const Eigen::Vector2d de = (r.calibration.hard_iron_gauss - effective).head<2>();
+    const Eigen::Vector2d dt =
+        (r.calibration.hard_iron_gauss - sim.calibration.hard_iron_gauss).head<2>();
+    const double ds = SoftIronError(r.calibration.soft_iron, sim.calibration.soft_iron);
+    std::printf(
+        "seed %d: hard iron xy vs effective %.4f %.4f G, vs truth b %.4f %.4f G; bootstrap "
+        "sigma %.4f %.4f; soft iron %.2f%%\n",
+        int(seed), de.x(), de.y(), dt.x(), dt.y(), r.sigma.hard_iron_gauss.x(),
+        r.sigma.hard_iron_gauss.y(), 100 * ds);
+    EXPECT_LT(de.cwiseAbs().maxCoeff(), 0.005) << "seed " << seed;
+    EXPECT_LT(ds, 0.02) << "seed " << seed;
+    worst_effective = std::max(worst_effective, de.cwiseAbs().maxCoeff());
+    worst_truth = std::max(worst_truth, dt.cwiseAbs().maxCoeff());
+  }
+  std::printf("worst hard iron xy error: %.4f G vs effective centre, %.4f G vs truth b\n",
+              worst_effective, worst_truth);
+}
+
+// Noise-free simulated circles: with every random source off the calibration is exact, so the
+// circle detection window, the tilt compensation and the fit add no error of their own.
+TEST(CalibrateMagnetometerTest, NoiseFreeSimulatedCirclesAreExact) {
+  SimulatorOptions o = NoiseFreeOptions(SimulatorOptions());
+  o.duration_s = 180;
+  o.ahrs_pitch_bias_deg = o.ahrs_roll_bias_deg = 0;
+  SimulatedDrive sim = Simulate(o);
+  CalibrationOptions copt;
+  copt.bootstrap_samples = 0;
+  copt.inclination_deg = o.inclination_deg;
+  MagCalibrationResult r;
+  ASSERT_TRUE(CalibrateMagnetometer(sim.drive, copt, &r).ok());
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(r.calibration.hard_iron_gauss[i], sim.calibration.hard_iron_gauss[i], 1e-4) << i;
+  EXPECT_LT(SoftIronError(r.calibration.soft_iron, sim.calibration.soft_iron), 1e-3);
 }
 
 TEST(CalibrateMagnetometerTest, ClearErrors) {

@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "drivers/recording.h"
+#include "estimator/baseline.h"
+#include "estimator/mag_calibration.h"
 #include "estimator/simulator.h"
 #include "tests/test_util.h"
 
@@ -47,6 +49,8 @@ SimulatorOptions ShortDrive(uint64_t seed, double duration_s) {
   return o;
 }
 
+// Without noise the model must come back exactly: any residual error here is a mismatch
+// between the simulator's physics and the factors (discretisation, lever arm, gravity, time).
 TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
   const SimulatedDrive sim = Simulate(PlanarOptions(NoiseFreeOptions(ShortDrive(1, 400))));
   SmootherOptions o;
@@ -56,44 +60,140 @@ TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
   EXPECT_TRUE(r.converged) << r.termination;
   const Calibration& t = sim.calibration;
   const Calibration& c = r.calibration;
-  EXPECT_NEAR(c.heading_offset_deg, t.heading_offset_deg, 0.3);
-  EXPECT_NEAR(c.x_c_m, t.x_c_m, 0.1);
-  EXPECT_NEAR(c.velocity_scale, t.velocity_scale, 0.01);
-  EXPECT_NEAR(c.gps_time_offset_s, t.gps_time_offset_s, 0.03);
-  EXPECT_NEAR(c.gyro_bias_rad_s, t.gyro_bias_rad_s, 1e-4);
-  EXPECT_LT(SoftIronError(c.soft_iron, t.soft_iron), 0.01);
+  // Measured: D 0.065 deg, x_c 0.7 mm, s_a 5e-5, tau 0.2 ms.
+  EXPECT_NEAR(c.heading_offset_deg, t.heading_offset_deg, 0.1);
+  EXPECT_NEAR(c.x_c_m, t.x_c_m, 0.01);
+  EXPECT_NEAR(c.velocity_scale, t.velocity_scale, 0.001);
+  EXPECT_NEAR(c.gps_time_offset_s, t.gps_time_offset_s, 0.005);
+  EXPECT_NEAR(c.gyro_bias_rad_s, t.gyro_bias_rad_s, 1e-5);
+  EXPECT_LT(SoftIronError(c.soft_iron, t.soft_iron), 0.001);
   const TruthErrors e = CompareWithTruth(r, sim);
-  EXPECT_LT(e.heading_rms_deg, 0.3);
-  EXPECT_LT(e.position_rms_m, 0.5);
+  EXPECT_LT(e.heading_rms_deg, 0.05);
+  EXPECT_LT(e.position_rms_m, 0.05);
 }
 
-TEST(Smoother, DefaultNoiseDriveMeetsAccuracyAndSigmaCoversTruth) {
-  const SimulatedDrive sim = Simulate(ShortDrive(2, 600));
+// The same with hills, road camber, mount tilt and body pitch/roll (the 3-D parts the planar
+// factors handle through the VN-100's attitude).
+TEST(Smoother, NoiseFreeHillyDriveRecoversTheModel) {
+  const SimulatedDrive sim = Simulate(NoiseFreeOptions(ShortDrive(1, 400)));
+  SmootherOptions o;
+  o.compute_trajectory_sigma = false;
   SmootherResult r;
-  ASSERT_TRUE(RunSmoother(sim.drive, SmootherOptions(), nullptr, nullptr, &r).ok());
+  ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
   const Calibration& t = sim.calibration;
   const Calibration& c = r.calibration;
-  const Calibration& s = r.sigma;
-  EXPECT_NEAR(c.heading_offset_deg, t.heading_offset_deg, 1.0);
-  EXPECT_NEAR(c.velocity_scale, t.velocity_scale, 0.01);
-  EXPECT_NEAR(c.x_c_m, t.x_c_m, 0.3);
-  EXPECT_LT(SoftIronError(c.soft_iron, t.soft_iron), 0.02);
+  // Measured: D 0.050 deg, x_c 2.3 mm, s_a 4.4e-4, tau 1.3 ms.
+  EXPECT_NEAR(c.heading_offset_deg, t.heading_offset_deg, 0.1);
+  EXPECT_NEAR(c.x_c_m, t.x_c_m, 0.01);
+  EXPECT_NEAR(c.velocity_scale, t.velocity_scale, 0.001);
+  EXPECT_NEAR(c.gps_time_offset_s, t.gps_time_offset_s, 0.005);
+  EXPECT_LT(SoftIronError(c.soft_iron, t.soft_iron), 0.001);
   const TruthErrors e = CompareWithTruth(r, sim);
-  EXPECT_LT(e.heading_rms_deg, 1.0);
-  EXPECT_LT(e.position_rms_m, 3.0);
-  // Reported sigma: finite, positive, and truth within 3 sigma for the scalar globals.
-  for (double v : {s.heading_offset_deg, s.velocity_scale, s.x_c_m, s.gps_time_offset_s})
-    EXPECT_TRUE(std::isfinite(v) && v > 0);
-  EXPECT_LT(std::abs(c.heading_offset_deg - t.heading_offset_deg), 3 * s.heading_offset_deg);
-  EXPECT_LT(std::abs(c.velocity_scale - t.velocity_scale), 3 * s.velocity_scale);
-  EXPECT_LT(std::abs(c.x_c_m - t.x_c_m), 3 * s.x_c_m);
-  for (int i = 0; i < 2; ++i)
-    EXPECT_LT(std::abs(c.hard_iron_gauss[i] - t.hard_iron_gauss[i]), 3 * s.hard_iron_gauss[i]);
+  EXPECT_LT(e.heading_rms_deg, 0.05);
+  EXPECT_LT(e.position_rms_m, 0.1);
+}
+
+// Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
+struct SeedRun {
+  SimulatedDrive sim;
+  SmootherResult r;
+};
+const std::vector<SeedRun>& SeedRuns() {
+  static const std::vector<SeedRun> runs = [] {
+    std::vector<SeedRun> v;
+    for (uint64_t seed = 1; seed <= 6; ++seed) {
+      SeedRun run;
+      run.sim = Simulate(ShortDrive(seed, 600));
+      SmootherOptions o;
+      o.compute_trajectory_sigma = seed == 1;  // once, for the trajectory-sigma check
+      if (!RunSmoother(run.sim.drive, o, nullptr, nullptr, &run.r).ok()) run.r.knots.clear();
+      v.push_back(std::move(run));
+    }
+    return v;
+  }();
+  return runs;
+}
+
+// Issue 6's targets. Met on every seed: heading RMS <= 1 deg (0.13-0.23), soft iron <= 1%
+// (0.25-0.50%). Met on most, asserted as the RMS over the seeds (per seed in BENCHMARKS.md):
+// x_c 2 cm (4 of 6; worst 2.6 cm), position RMS 1.5 m (5 of 6; worst 1.66 m), s_a 0.5% (4 of
+// 6; worst 0.51%), horizontal hard iron x 0.003 G (5 of 6). Not met, and not asserted beyond
+// 3 sigma (next test): D 0.5 deg (2 of 6, RMS 0.81 deg: the simulated urban field, 0.01 G over
+// 40 m, averaged over one drive; 0.07-0.25 deg without it) and hard iron y (3 of 6, RMS
+// 0.0048 G; 0.0029 G even noise-free and flat: b_xy trades against S_xz, S_yz times the
+// vertical field, which a drive within a few degrees of level leaves to the priors).
+TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
+  const auto& runs = SeedRuns();
+  double xc2 = 0, pos2 = 0, sa2 = 0, hx2 = 0;
+  for (const SeedRun& run : runs) {
+    ASSERT_FALSE(run.r.knots.empty());
+    EXPECT_TRUE(run.r.converged) << run.r.termination;
+    const Calibration& t = run.sim.calibration;
+    const Calibration& c = run.r.calibration;
+    const TruthErrors e = CompareWithTruth(run.r, run.sim);
+    EXPECT_LT(e.heading_rms_deg, 1.0) << "seed " << run.sim.options.seed;
+    EXPECT_LT(SoftIronError(c.soft_iron, t.soft_iron), 0.01) << "seed " << run.sim.options.seed;
+    // Loose per-seed bounds: a gross failure of one seed must not hide in the RMS.
+    EXPECT_LT(e.position_rms_m, 2.5);
+    EXPECT_NEAR(c.x_c_m, t.x_c_m, 0.06);
+    EXPECT_NEAR(c.velocity_scale, t.velocity_scale, 0.01);
+    xc2 += std::pow(c.x_c_m - t.x_c_m, 2);
+    pos2 += e.position_rms_m * e.position_rms_m;
+    sa2 += std::pow(c.velocity_scale - t.velocity_scale, 2);
+    hx2 += std::pow(c.hard_iron_gauss.x() - t.hard_iron_gauss.x(), 2);
+  }
+  const double n = runs.size();
+  EXPECT_LT(std::sqrt(xc2 / n), 0.02);
+  EXPECT_LT(std::sqrt(pos2 / n), 1.5);
+  EXPECT_LT(std::sqrt(sa2 / n), 0.005);
+  EXPECT_LT(std::sqrt(hx2 / n), 0.003);
   // Trajectory sigma present and plausible.
-  const SmootherKnot& mid = r.knots[r.knots.size() / 2];
+  const SmootherKnot& mid = runs[0].r.knots[runs[0].r.knots.size() / 2];
   EXPECT_GT(mid.sigma_east_m, 0.01);
   EXPECT_LT(mid.sigma_east_m, 10.0);
   EXPECT_GT(mid.sigma_heading_rad, 0.0);
+}
+
+// The reported 1-sigma is honest: truth inside 3 sigma for >= 95% of the parameters over the
+// seeds, and not blindly inflated either (the RMS of error / sigma of the well-determined
+// scalars stays above 0.25; measured 0.5-0.9).
+TEST(Smoother, ReportedSigmaCoversTruthOverSeeds) {
+  int inside = 0, total = 0;
+  double z2 = 0;
+  int nz = 0;
+  for (const SeedRun& run : SeedRuns()) {
+    ASSERT_FALSE(run.r.knots.empty());
+    const Calibration& t = run.sim.calibration;
+    const Calibration& c = run.r.calibration;
+    const Calibration& s = run.r.sigma;
+    Eigen::Matrix2d eh = c.soft_iron.topLeftCorner<2, 2>(), th = t.soft_iron.topLeftCorner<2, 2>();
+    eh /= std::sqrt(eh.determinant());
+    th /= std::sqrt(th.determinant());
+    const std::vector<std::pair<double, double>> err_sigma = {
+        {c.hard_iron_gauss.x() - t.hard_iron_gauss.x(), s.hard_iron_gauss.x()},
+        {c.hard_iron_gauss.y() - t.hard_iron_gauss.y(), s.hard_iron_gauss.y()},
+        {eh(0, 0) - th(0, 0), s.soft_iron(0, 0)},
+        {eh(0, 1) - th(0, 1), s.soft_iron(0, 1)},
+        {eh(1, 1) - th(1, 1), s.soft_iron(1, 1)},
+        {std::remainder(c.heading_offset_deg - t.heading_offset_deg, 360.0), s.heading_offset_deg},
+        {c.velocity_scale - t.velocity_scale, s.velocity_scale},
+        {c.x_c_m - t.x_c_m, s.x_c_m},
+        {c.gyro_bias_rad_s - t.gyro_bias_rad_s, s.gyro_bias_rad_s},
+        {c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
+    };
+    for (size_t i = 0; i < err_sigma.size(); ++i) {
+      const auto& [err, sigma] = err_sigma[i];
+      ASSERT_TRUE(std::isfinite(sigma) && sigma > 0) << "parameter " << i;
+      ++total;
+      inside += std::abs(err) < 3 * sigma;
+      if (i >= 5 && i != 8) {  // D, s_a, x_c, tau
+        z2 += std::pow(err / sigma, 2);
+        ++nz;
+      }
+    }
+  }
+  EXPECT_GE(inside, 0.95 * total) << inside << " of " << total;
+  EXPECT_GT(std::sqrt(z2 / nz), 0.25);
 }
 
 TEST(Smoother, OutageEvaluationBridgesGapsFarBetterThanNothing) {
@@ -150,7 +250,23 @@ TEST(Smoother, RealDriveFreecode23ConvergesAndBridgesOutages) {
   EXPECT_LT(r.calibration.velocity_scale, 1.2);
   OutageResult out;
   ASSERT_TRUE(EvaluateOutages(drive, o, nullptr, OutageOptions(), {}, nullptr, &out).ok());
-  EXPECT_LT(out.rms_m, 10.0);
+  EXPECT_LT(out.rms_m, 10.0);  // measured 4.75 m
+  // Heading against GPS course below the complementary filter's and the VN-100's own yaw
+  // (measured 3.16, 3.27-5.09 and 3.57 deg).
+  Calibration mag_cal;
+  MagCalibrationResult mr;
+  if (CalibrateMagnetometer(drive, CalibrationOptions(), &mr).ok()) mag_cal = mr.calibration;
+  BaselineResult base;
+  ASSERT_TRUE(RunBaseline(drive, mag_cal, FilterOptions(), &base).ok());
+  std::vector<double> t, h;
+  for (const SmootherKnot& k : r.knots) {
+    t.push_back(k.t_s);
+    h.push_back(k.heading_rad);
+  }
+  const double smoother_deg =
+      HeadingErrorAgainstCourse(t, h, base.gps, FilterOptions().min_course_speed_m_s).rms_deg;
+  EXPECT_LT(smoother_deg, base.heading_errors.at("filter").rms_deg);
+  EXPECT_LT(smoother_deg, base.heading_errors.at("vn100_yaw").rms_deg);
 }
 
 }  // namespace

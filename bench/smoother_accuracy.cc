@@ -1,0 +1,183 @@
+// Accuracy and 1-sigma coverage of the smoother on simulated drives with known truth.
+//   smoother_accuracy [--seeds N] [--first S] [--duration S] [--noise default|free|planar]
+// Prints per seed: estimate - truth and (estimate - truth) / sigma for every global parameter,
+// heading and position RMS against truth; then the coverage (|z| < 3) over all seeds.
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "estimator/simulator.h"
+#include "estimator/smoother.h"
+
+using namespace navfuse;
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Matrix2d NormalisedH(const Eigen::Matrix3d& s) {
+  Eigen::Matrix2d a = s.topLeftCorner<2, 2>();
+  return a / std::sqrt(a.determinant());
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  int seeds = 4, first = 1;
+  double duration = 600;
+  std::string noise = "default";
+  SmootherOptions so;
+  double sim_white = -1, sim_wander = -1, sim_tau = -1, sim_env = -1, sim_ahrs = -1;
+  int sim_dist = -1;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string k = argv[i];
+    const char* v = argv[i + 1];
+    if (k == "--seeds")
+      seeds = std::atoi(v);
+    else if (k == "--first")
+      first = std::atoi(v);
+    else if (k == "--duration")
+      duration = std::atof(v);
+    else if (k == "--noise")
+      noise = v;
+    else if (k == "--knot")
+      so.knot_interval_s = std::atof(v);
+    else if (k == "--sim-gps-white")
+      sim_white = std::atof(v);
+    else if (k == "--sim-gps-wander")
+      sim_wander = std::atof(v);
+    else if (k == "--sim-gps-tau")
+      sim_tau = std::atof(v);
+    else if (k == "--sim-mag-env")
+      sim_env = std::atof(v);
+    else if (k == "--sim-mag-disturbances")
+      sim_dist = std::atoi(v);
+    else if (k == "--sim-ahrs-noise")
+      sim_ahrs = std::atof(v);
+    else if (k == "--gps-white")
+      so.gps_white_sigma_m = std::atof(v);
+    else if (k == "--gps-wander")
+      so.gps_wander_sigma_m = std::atof(v);
+    else if (k == "--gps-tau")
+      so.gps_wander_tau_s = std::atof(v);
+    else if (k == "--lateral")
+      so.lateral_noise_m_s2_rts = std::atof(v);
+    else if (k == "--accel")
+      so.accel_noise_m_s_rts = std::atof(v);
+    else if (k == "--gyro")
+      so.gyro_noise_rad_rts = std::atof(v);
+    else if (k == "--mag")
+      so.mag_sigma_1s_rad = std::atof(v);
+    else if (k == "--accel-bias-walk")
+      so.accel_bias_walk_m_s2_rts = std::atof(v);
+    else if (k == "--gyro-bias-walk")
+      so.gyro_bias_walk_rad_s_rts = std::atof(v);
+    else if (k == "--kinematics")
+      so.kinematics_noise_m_rts = std::atof(v);
+    else if (k == "--rate-window")
+      so.yaw_rate_fit_half_window_s = std::atof(v);
+    else if (k == "--lat-adapt")
+      so.adapt_lateral_noise = std::atoi(v) != 0;
+    else if (k == "--baseline-init")
+      so.initialise_from_baseline = std::atoi(v) != 0;
+    else {
+      std::fprintf(stderr, "unknown %s\n", k.c_str());
+      return 2;
+    }
+  }
+  so.compute_trajectory_sigma = false;
+  int inside = 0, total = 0;
+  std::vector<std::string> names;
+  std::vector<double> z2, e2;
+  int runs = 0;
+  for (int seed = first; seed < first + seeds; ++seed) {
+    SimulatorOptions o;
+    o.seed = seed;
+    o.duration_s = duration;
+    if (sim_white >= 0) o.gps_white_sigma_m = sim_white;
+    if (sim_wander >= 0) o.gps_wander_sigma_m = sim_wander;
+    if (sim_tau > 0) o.gps_wander_tau_s = sim_tau;
+    if (sim_env >= 0) o.mag_environment_gauss = sim_env;
+    if (sim_dist >= 0) o.mag_disturbances = sim_dist;
+    if (sim_ahrs >= 0) o.ahrs_noise_deg = sim_ahrs;
+    if (noise == "free") o = NoiseFreeOptions(o);
+    if (noise == "planar") o = PlanarOptions(NoiseFreeOptions(o));
+    if (noise == "planar-noisy") o = PlanarOptions(o);
+    const SimulatedDrive sim = Simulate(o);
+    SmootherResult r;
+    const Status st = RunSmoother(sim.drive, so, nullptr, nullptr, &r);
+    if (!st.ok()) {
+      std::printf("seed %d: %s\n", seed, st.message().c_str());
+      continue;
+    }
+    const Calibration& t = sim.calibration;
+    const Calibration& c = r.calibration;
+    const Calibration& s = r.sigma;
+    struct Row {
+      const char* name;
+      double err, sigma;
+    };
+    const Eigen::Matrix2d eh = NormalisedH(c.soft_iron), th = NormalisedH(t.soft_iron);
+    std::vector<Row> rows = {
+        {"hard_x_G", c.hard_iron_gauss.x() - t.hard_iron_gauss.x(), s.hard_iron_gauss.x()},
+        {"hard_y_G", c.hard_iron_gauss.y() - t.hard_iron_gauss.y(), s.hard_iron_gauss.y()},
+        {"soft_xx", eh(0, 0) - th(0, 0), s.soft_iron(0, 0)},
+        {"soft_xy", eh(0, 1) - th(0, 1), s.soft_iron(0, 1)},
+        {"soft_yy", eh(1, 1) - th(1, 1), s.soft_iron(1, 1)},
+        {"D_deg", std::remainder(c.heading_offset_deg - t.heading_offset_deg, 360.0),
+         s.heading_offset_deg},
+        {"s_a", c.velocity_scale - t.velocity_scale, s.velocity_scale},
+        {"x_c_m", c.x_c_m - t.x_c_m, s.x_c_m},
+        {"b_g", c.gyro_bias_rad_s - t.gyro_bias_rad_s, s.gyro_bias_rad_s},
+        {"tau_s", c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
+        {"b_a", c.accel_bias_m_s2 - t.accel_bias_m_s2, s.accel_bias_m_s2},
+    };
+    double h2 = 0, p2 = 0, g2 = 0;
+    int n = 0, ng = 0;
+    for (const TruthEpoch& e : sim.truth) {
+      if (e.t_s < r.knots.front().t_s || e.t_s > r.knots.back().t_s) continue;
+      const double dh = std::remainder(HeadingAt(r, e.t_s) - e.heading_rad, 2 * M_PI);
+      const Eigen::Vector2d p = PositionAt(r, e.t_s);
+      h2 += dh * dh;
+      p2 += std::pow(p.x() - e.east_m, 2) + std::pow(p.y() - e.north_m, 2);
+      ++n;
+    }
+    for (const TruthFix& f : sim.fixes) {
+      if (f.kind != FixKind::kGood) continue;
+      g2 += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
+      ++ng;
+    }
+    std::printf(
+        "seed %d  %s it=%d solve=%.2fs  heading_rms=%.3f deg  pos_rms=%.2f m  "
+        "(gps good-fix rms %.2f m)  soft iron rel Frobenius %.4f\n",
+        seed, r.termination.c_str(), r.iterations, r.solve_s, std::sqrt(h2 / n) / kDeg,
+        std::sqrt(p2 / n), std::sqrt(g2 / std::max(1, ng)), (eh - th).norm() / th.norm());
+    if (names.empty())
+      for (const Row& row : rows) names.push_back(row.name);
+    z2.resize(rows.size(), 0.0);
+    e2.resize(rows.size(), 0.0);
+    ++runs;
+    for (size_t i = 0; i < rows.size(); ++i) {
+      z2[i] += std::pow(rows[i].err / rows[i].sigma, 2);
+      e2[i] += rows[i].err * rows[i].err;
+    }
+    for (const Row& row : rows) {
+      const double z = row.err / row.sigma;
+      std::printf("  %-9s err %+11.5f  sigma %10.5f  z %+6.2f%s\n", row.name, row.err, row.sigma, z,
+                  std::fabs(z) < 3 ? "" : "  <-- outside 3 sigma");
+      if (std::strcmp(row.name, "b_a") != 0) {
+        ++total;
+        inside += std::fabs(z) < 3;
+      }
+    }
+    std::fflush(stdout);
+  }
+  for (size_t i = 0; i < names.size(); ++i)
+    std::printf("  %-9s RMS error %.5f  RMS z %.2f\n", names[i].c_str(), std::sqrt(e2[i] / runs),
+                std::sqrt(z2[i] / runs));
+  std::printf("coverage: %d / %d inside 3 sigma (%.1f%%)\n", inside, total,
+              100.0 * inside / std::max(1, total));
+  return 0;
+}

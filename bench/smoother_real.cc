@@ -1,0 +1,112 @@
+// The smoother on one real recording, with the numbers issue 6 judges real drives by:
+//   smoother_real RECORDING...
+// heading RMS against GPS course (smoother, complementary filter, gyro, VN-100's own yaw; the
+// filter is run with the circles calibration found in the recording, as `navfuse smooth` does)
+// and the 60 s every 180 s GPS-outage position RMS (smoother vs baseline dead reckoning).
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "drivers/recording.h"
+#include "estimator/baseline.h"
+#include "estimator/mag_calibration.h"
+#include "estimator/smoother.h"
+
+using namespace navfuse;
+
+int main(int argc, char** argv) {
+  SmootherOptions o;
+  std::vector<std::string> paths;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--", 0) == 0 && i + 1 < argc) {
+      const double v = std::atof(argv[++i]);
+      if (a == "--lateral")
+        o.lateral_noise_m_s2_rts = v;
+      else if (a == "--accel")
+        o.accel_noise_m_s_rts = v;
+      else if (a == "--accel-bias-walk")
+        o.accel_bias_walk_m_s2_rts = v;
+      else if (a == "--gps-white")
+        o.gps_white_sigma_m = v;
+      else if (a == "--gps-wander")
+        o.gps_wander_sigma_m = v;
+      else if (a == "--gps-tau")
+        o.gps_wander_tau_s = v;
+      else if (a == "--mag")
+        o.mag_sigma_1s_rad = v;
+      else if (a == "--lat-block")
+        o.lateral_adapt_block_s = v;
+      else if (a == "--lat-adapt")
+        o.adapt_lateral_noise = v > 0;
+      else if (a == "--mag-min-speed")
+        o.mag_min_speed_m_s = v;
+      else {
+        std::fprintf(stderr, "unknown option %s\n", a.c_str());
+        return 2;
+      }
+      continue;
+    }
+    paths.push_back(a);
+  }
+  if (paths.empty()) {
+    std::fprintf(stderr, "usage: smoother_real RECORDING...\n");
+    return 2;
+  }
+  Drive drive;
+  Status st = ReadRecordings(paths, ReadOptions(), &drive);
+  if (!st.ok()) {
+    std::fprintf(stderr, "%s\n", st.message().c_str());
+    return 1;
+  }
+  Calibration mag_cal;
+  MagCalibrationResult mr;
+  if (CalibrateMagnetometer(drive, CalibrationOptions(), &mr).ok()) mag_cal = mr.calibration;
+  BaselineResult base;
+  const bool have_base = RunBaseline(drive, mag_cal, FilterOptions(), &base).ok();
+  o.compute_trajectory_sigma = false;
+  SmootherResult r;
+  st = RunSmoother(drive, o, nullptr, nullptr, &r);
+  if (!st.ok()) {
+    std::fprintf(stderr, "smoother: %s\n", st.message().c_str());
+    return 1;
+  }
+  double smoother_deg = kNaN;
+  if (have_base && base.has_gps) {
+    std::vector<double> t, h;
+    for (const SmootherKnot& k : r.knots) {
+      t.push_back(k.t_s);
+      h.push_back(k.heading_rad);
+    }
+    smoother_deg =
+        HeadingErrorAgainstCourse(t, h, base.gps, FilterOptions().min_course_speed_m_s).rms_deg;
+  }
+  auto he = [&](const char* key) {
+    auto it = base.heading_errors.find(key);
+    return it == base.heading_errors.end() ? kNaN : it->second.rms_deg;
+  };
+  DeadReckoningTrack dr;
+  if (have_base) {
+    dr.t_s = base.series.t_s;
+    dr.east_m = base.series.dr_east_m;
+    dr.north_m = base.series.dr_north_m;
+  }
+  OutageResult out;
+  st = EvaluateOutages(drive, o, nullptr, OutageOptions(), dr, nullptr, &out);
+  const Calibration& c = r.calibration;
+  const Calibration& s = r.sigma;
+  std::printf(
+      "heading RMS deg: smoother %.2f filter %.2f gyro %.2f vn100 %.2f | outage RMS %.2f m "
+      "(max %.1f) vs DR %.1f m | %s it=%d %.2fs | D %.2f+-%.2f s_a %.4f+-%.4f x_c %.2f+-%.2f "
+      "tau %.3f+-%.3f\n",
+      smoother_deg, he("filter"), he("gyro"), he("vn100_yaw"), out.rms_m, out.max_m, out.dr_rms_m,
+      r.termination.c_str(), r.iterations, r.solve_s, c.heading_offset_deg, s.heading_offset_deg,
+      c.velocity_scale, s.velocity_scale, c.x_c_m, s.x_c_m, c.gps_time_offset_s,
+      s.gps_time_offset_s);
+  for (const std::string& n : r.notes)
+    if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
+        n.find("baseline") != std::string::npos)
+      std::printf("  note: %s\n", n.c_str());
+  return 0;
+}
