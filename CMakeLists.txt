@@ -34,6 +34,10 @@ if(NAVFUSE_SANITIZE)
   target_compile_options(navfuse_build_flags INTERFACE
     -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(navfuse_build_flags INTERFACE -fsanitize=address,undefined)
+  # Under ASan Eigen stops trusting glibc's 16-byte malloc alignment and uses its own aligned
+  # malloc, while the (uninstrumented) Ceres library uses plain malloc: matrices allocated in
+  # one and freed in the other then overflow. glibc (and ASan's) malloc is 16-byte aligned.
+  target_compile_definitions(navfuse_build_flags INTERFACE EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(NAVFUSE_FUZZ)
   # Coverage instrumentation for the code under test; the fuzz programs add the fuzzer main.

@@ -11,6 +11,7 @@ add_library(navfuse_drivers
   info.cc
   csv_reader.cc
   mat_reader.cc
+  mat_table.cc
   ros_message.cc
   ros1_bag.cc
   cdr.cc

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 #include <tuple>
@@ -140,6 +141,7 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
     ImuSample sample = v->sample;
     sample.t_s = NsToS(t_ns);
     imu_.push_back({t_ns, sample});
+    CheckOrder(t_ns, Stream::kImu, where);
   } else if (auto* g = std::get_if<GgaSentence>(&*r.sentence)) {
     s = stream.value_or(Stream::kGps);
     PendingNmea p{t_ns, order_++, kGga, GpsFix{}, !g->no_fix()};
@@ -152,6 +154,7 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
     p.fix.satellites = g->satellites;
     p.fix.hdop = g->hdop;
     nmea_.push_back(p);
+    CheckOrder(t_ns, Stream::kGps, where);
   } else if (auto* m = std::get_if<RmcSentence>(&*r.sentence)) {
     s = stream.value_or(Stream::kGps);
     PendingNmea p{t_ns, order_++, kRmc, GpsFix{}, m->valid};
@@ -175,6 +178,43 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
     drive_->ignored_sentences++;
   }
   if (keep_line) drive_->lines.push_back({t_ns, s, std::string(kept)});
+}
+
+void DriveBuilder::CheckOrder(int64_t t_ns, Stream stream, const SourceRef& where) {
+  auto [it, first] = time_order_.try_emplace({where.file, static_cast<int>(stream)});
+  OrderState& o = it->second;
+  if (!first) {
+    const std::string at = where.file + ":" + std::to_string(where.line) + ": ";
+    if (t_ns < o.last_t_ns) {
+      if (o.backwards++ == 0) {
+        char b[64];
+        // In doubles: the difference of two extreme times overflows int64.
+        std::snprintf(b, sizeof b, "%.3f s", NsToS(o.last_t_ns) - NsToS(t_ns));
+        o.first_backwards = at + StreamName(stream) + " receive time " + b +
+                            " earlier than at line " + std::to_string(o.last_line);
+      }
+    } else if (t_ns == o.last_t_ns && stream == Stream::kImu) {
+      if (o.repeats++ == 0)
+        o.first_repeat = at + "imu receive time the same as at line " + std::to_string(o.last_line);
+    }
+  }
+  o.last_t_ns = t_ns;
+  o.last_line = where.line;
+}
+
+void DriveBuilder::NoteOrder() {
+  for (const auto& [key, o] : time_order_) {
+    if (o.backwards > 0) {
+      Note(o.first_backwards + " (" + std::to_string(o.backwards) + " such line" +
+           (o.backwards > 1 ? "s" : "") + " in " + key.first +
+           "); samples re-ordered by time, every line kept as received");
+    }
+    if (o.repeats > 0) {
+      Note(o.first_repeat + " (" + std::to_string(o.repeats) + " such line" +
+           (o.repeats > 1 ? "s" : "") + " in " + key.first + "); every sample kept");
+    }
+  }
+  time_order_.clear();
 }
 
 void DriveBuilder::AddImu(int64_t t_ns, const ImuSample& s, MagUnit unit, const SourceRef& where) {
@@ -405,6 +445,7 @@ void DriveBuilder::Finish() {
     Note(std::to_string(drive_->duplicates_dropped) +
          " repeated GPS rows (same fix time and position) dropped");
   }
+  NoteOrder();
   if (drive_->time_backwards > 0) {
     Note(std::to_string(drive_->time_backwards) +
          " samples had a receive time earlier than the one before; streams were re-ordered");

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -76,6 +77,9 @@ class DriveBuilder {
   void AddParsed(int64_t t_ns, std::string_view text, const SourceRef& where, bool keep_line,
                  std::optional<Stream> stream);
   void JoinMagOnly();
+  // Receive times that go back or repeat within one file and stream, noted with file and line.
+  void CheckOrder(int64_t t_ns, Stream stream, const SourceRef& where);
+  void NoteOrder();
   void FinishImu();
   void FinishGps();
 
@@ -86,6 +90,13 @@ class DriveBuilder {
   std::vector<PendingNmea> nmea_;
   size_t order_ = 0;
   bool lines_from_log_only_ = true;
+  struct OrderState {
+    int64_t last_t_ns = 0;
+    int64_t last_line = 0;
+    size_t backwards = 0, repeats = 0;
+    std::string first_backwards, first_repeat;  // "file:line: ..." of the first of each
+  };
+  std::map<std::pair<std::string, int>, OrderState> time_order_;  // by (file, stream)
 };
 
 }  // namespace navfuse

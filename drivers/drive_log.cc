@@ -72,6 +72,8 @@ bool ParseTimeNs(std::string_view text, int64_t* t_ns) {
     }
   }
   for (; frac_digits < 9; ++frac_digits) frac *= 10;
+  // Twelve digits of seconds do not fit in int64 nanoseconds (the limit is year 2262).
+  if (sec > (INT64_MAX - frac) / 1000000000LL) return false;
   int64_t v = sec * 1000000000LL + frac;
   *t_ns = neg ? -v : v;
   return true;

@@ -124,6 +124,15 @@ int64_t PlausibleUnixNs(double v) {
   return std::llround(s * 1e9);
 }
 
+// A seconds + nanoseconds pair (ROS time) to Unix nanoseconds; 0 unless the seconds are
+// plausible Unix seconds and the nanoseconds a finite part of a second or so (any other value
+// would overflow int64).
+int64_t SecNsecToNs(double sec, double nsec) {
+  if (!std::isfinite(sec) || sec < 1e8 || sec > 1e10) return 0;
+  if (std::isfinite(nsec) && std::fabs(nsec) > 1e10) return 0;
+  return static_cast<int64_t>(sec) * 1000000000LL + (std::isfinite(nsec) ? std::llround(nsec) : 0);
+}
+
 // A UTC time-of-day cell, "19:13:30[.5]" or 191330[.5], in seconds of day; NaN otherwise.
 double TimeOfDayCell(const FieldValue& v) {
   double h = kNaN, m = kNaN, sec = kNaN;
@@ -290,20 +299,17 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
   int64_t t_ns = 0;
   if (Find("rec_sec") >= 0 && Find("rec_nsec") >= 0 && Find("t_sec") >= 0) {
     t_ns = PlausibleUnixNs(num("rec_sec"));
-    if (t_ns) t_ns += std::llround(num("rec_nsec"));
+    double nsec = num("rec_nsec");
+    if (t_ns && std::isfinite(nsec) && std::fabs(nsec) <= 1e10) t_ns += std::llround(nsec);
   }
   if (!t_ns && Find("hdr_sec") >= 0) {
     double sec = num("hdr_sec"), nsec = num("hdr_nsec");
-    if (PlausibleUnixNs(sec))
-      t_ns =
-          static_cast<int64_t>(sec) * 1000000000LL + (std::isfinite(nsec) ? std::llround(nsec) : 0);
+    t_ns = SecNsecToNs(sec, nsec);
   }
   if (!t_ns && Find("hdr_ns") >= 0) t_ns = PlausibleUnixNs(num("hdr_ns"));
   if (!t_ns && Find("rec_sec") >= 0 && Find("rec_nsec") >= 0) {
     double sec = num("rec_sec"), nsec = num("rec_nsec");
-    if (PlausibleUnixNs(sec))
-      t_ns =
-          static_cast<int64_t>(sec) * 1000000000LL + (std::isfinite(nsec) ? std::llround(nsec) : 0);
+    t_ns = SecNsecToNs(sec, nsec);
   }
   if (!t_ns && Find("rec_time") >= 0) t_ns = PlausibleUnixNs(num("rec_time"));
   if (!t_ns) t_ns = fallback_t_ns;
@@ -384,11 +390,12 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
     f.alt_m = num("alt");
     f.hdop = num("hdop");
     double q = num("fix");
-    if (std::isfinite(q)) f.fix_quality = static_cast<int>(q);
+    // Range-checked as doubles: casting a huge value to int is undefined.
+    if (std::isfinite(q) && q >= -1 && q <= 99) f.fix_quality = static_cast<int>(q);
     double st = num("navsat_status");  // NavSatStatus: -1 no fix, 0 fix, 1 SBAS, 2 GBAS
     if (std::isfinite(st) && !std::isfinite(q)) f.fix_quality = st < 0 ? 0 : (st > 0 ? 2 : 1);
     double sats = num("sats");
-    if (std::isfinite(sats)) f.satellites = static_cast<int>(sats);
+    if (std::isfinite(sats) && sats >= 0 && sats <= 999) f.satellites = static_cast<int>(sats);
     f.speed_m_s = num("speed");
     f.course_deg = num("course");
     int ui = Find("utc_tod");

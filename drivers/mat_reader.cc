@@ -2,7 +2,8 @@
 // "imu.angular_velocity_x", ...) become named columns for FieldPicker, with the struct's name as
 // the context hint; bare numeric matrices are recognised by shape and value ranges (the 13
 // $VNYMR fields behind a Unix time; time, latitude, longitude, ... for GPS). MATLAB table objects
-// (opaque MCOS classes) cannot be read and are declined with advice.
+// (opaque MCOS classes) are read by drivers/mat_table and go through the same FieldPicker;
+// other opaque classes, and tables whose columns are not usable, are declined with advice.
 //
 // Also here: CheckGpsHandedness, which settles a longitude whose sign a bare matrix lost by
 // comparing the GPS track's turns with the gyro's.
@@ -17,6 +18,7 @@
 #include <iterator>
 #include <memory>
 
+#include "drivers/mat_table.h"
 #include "drivers/readers.h"
 #include "drivers/sentences.h"
 
@@ -503,6 +505,26 @@ Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder
   }
   Mat_Close(mat);
 
+  // MATLAB table objects, read from the file's subsystem data (drivers/mat_table.h).
+  std::string table_error;
+  if (opaque > 0) {
+    std::vector<MatTable> tables;
+    Status ts = ReadMatTables(path, MatTableOptions{}, &tables);
+    if (!ts.ok()) table_error = "; " + ts.message();
+    const ColumnMap* user = options.columns.empty() && options.columns.mag_unit == MagUnit::kAuto
+                                ? nullptr
+                                : &options.columns;
+    for (const MatTable& t : tables) {
+      std::vector<MatColumn> cols;
+      for (const MatTableColumn& c : t.columns) cols.push_back({c.name, c.numbers, c.texts});
+      std::string described;
+      if (!AddTable(path, t.var, cols, t.rows, user, out, &described)) continue;
+      summary.push_back(t.var + ": table of " + std::to_string(t.rows) + " rows, " + described);
+      for (const std::string& n : t.notes) out->Note(path + ": " + n);
+      --opaque;
+    }
+  }
+
   if (summary.empty()) {
     if (opaque > 0) {
       std::string cls = "table";
@@ -515,11 +537,11 @@ Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder
         }
       }
       if (cls == "table" || cls == "timetable") {
-        return Status::Error(path + ": holds a MATLAB " + cls + " object" +
-                             (var.empty() ? "" : " '" + var + "'") +
-                             " (opaque MCOS class), which navfuse cannot read; in MATLAB save it "
-                             "with table2struct(T, 'ToScalar', true) or export it with writetable "
-                             "to CSV");
+        return Status::Error(
+            path + ": holds a MATLAB " + cls + " object" + (var.empty() ? "" : " '" + var + "'") +
+            " (opaque MCOS class) whose columns navfuse could not use" + table_error +
+            "; in MATLAB save it with table2struct(T, 'ToScalar', true) or "
+            "export it with writetable to CSV");
       }
       return Status::Error(path + ": holds a MATLAB object of class '" + cls + "'" +
                            (var.empty() ? "" : " ('" + var + "')") +

@@ -130,12 +130,14 @@ SentenceResult ParseGga(std::string_view talker, const std::vector<std::string_v
   if (!ParseTimeOfDay(f[1], &g.time_of_day_s)) return Fail("GGA time not hhmmss.ss");
   double q;
   if (!ParseNumber(f[6], &q)) return Fail("GGA fix quality not a number");
+  // Range-checked as a double: casting a huge value to int is undefined.
+  if (std::isfinite(q) && (q < 0 || q > 8)) return Fail("GGA fix quality out of range");
   g.fix_quality = std::isfinite(q) ? static_cast<int>(q) : 0;
-  if (g.fix_quality < 0 || g.fix_quality > 8) return Fail("GGA fix quality out of range");
   double sats, hdop, alt;
   if (!ParseNumber(f[7], &sats)) return Fail("GGA satellites not a number");
   if (!ParseNumber(f[8], &hdop)) return Fail("GGA HDOP not a number");
   if (!ParseNumber(f[9], &alt)) return Fail("GGA altitude not a number");
+  if (std::isfinite(sats) && (sats < 0 || sats > 999)) return Fail("GGA satellites out of range");
   g.satellites = std::isfinite(sats) ? static_cast<int>(sats) : -1;
   g.hdop = hdop;
   g.alt_m = alt;

@@ -23,6 +23,9 @@ struct Stamped {
 
 int64_t SecondsToNs(double s) { return std::llround(s * 1e9); }
 
+// Whether int64 nanoseconds can hold the time (they end in 2262); a later one is no timestamp.
+bool FitsNs(double s) { return std::fabs(s) < 9.2e9; }
+
 double DaysFromCivil(int y, int m, int d) {
   y -= m <= 2;
   const int era = (y >= 0 ? y : y - 399) / 400;
@@ -73,7 +76,8 @@ Stamped SplitLine(std::string_view line) {
     double ss;
     std::string rest(prefix.substr(10));
     if (!rest.empty() && (rest[0] == 'T' || rest[0] == ' ') &&
-        std::sscanf(rest.c_str() + 1, "%2d:%2d:%lf", &hh, &mm, &ss) == 3) {
+        std::sscanf(rest.c_str() + 1, "%2d:%2d:%lf", &hh, &mm, &ss) == 3 &&
+        FitsNs(*day + hh * 3600.0 + mm * 60.0 + ss)) {
       st.t_ns = SecondsToNs(*day + hh * 3600.0 + mm * 60.0 + ss);
       st.has_time = true;
     }
@@ -85,11 +89,13 @@ Stamped SplitLine(std::string_view line) {
   double v = std::strtod(num.c_str(), &end);
   if (end != num.c_str() + num.size() || !(v > 0)) return st;
   double s = v > 1e17 ? v * 1e-9 : v > 1e14 ? v * 1e-6 : v > 1e11 ? v * 1e-3 : v;
-  if (v > 1e17 || v > 1e14) {
-    st.t_ns =
-        v > 1e17 ? static_cast<int64_t>(std::strtoll(num.c_str(), nullptr, 10)) : SecondsToNs(s);
-  } else {
-    st.t_ns = SecondsToNs(s);
+  if (!FitsNs(s)) return st;
+  st.t_ns = SecondsToNs(s);
+  if (v > 1e17) {
+    // Integer nanoseconds: exact, where a double would round them to 256 ns.
+    char* int_end = nullptr;
+    long long ns = std::strtoll(num.c_str(), &int_end, 10);
+    if (int_end == num.c_str() + num.size()) st.t_ns = ns;
   }
   st.has_time = true;
   return st;

@@ -11,6 +11,8 @@ add_library(navfuse_estimator
   exports.cc
   svg_plot.cc
   report.cc
+  faults.cc
+  screening.cc
   pipeline.cc
 )
 add_library(navfuse::estimator ALIAS navfuse_estimator)

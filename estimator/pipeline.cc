@@ -10,6 +10,7 @@
 
 #include "estimator/exports.h"
 #include "estimator/report.h"
+#include "estimator/screening.h"
 #include "estimator/summary.h"
 
 namespace navfuse {
@@ -211,6 +212,7 @@ struct Results {
   const SmootherResult* smoother = nullptr;
   const OutageResult* outage = nullptr;
   std::vector<std::pair<double, double>> outage_windows;
+  std::vector<DataFlag> flags;
 };
 
 ReportData MakeReportData(const Results& r) {
@@ -236,6 +238,12 @@ ReportData MakeReportData(const Results& r) {
     d.calibration_windows.push_back(
         {r.choice.circles.circles.t_begin_s, r.choice.circles.circles.t_end_s});
   for (const auto& [a, b] : r.outage_windows) d.gps_outages.push_back({a, b});
+  // A single bad fix is an instant: drawn 2 s wide so that it shows.
+  for (const DataFlag& f : r.flags)
+    if (std::isfinite(f.t_begin_s) && std::isfinite(f.t_end_s) && f.kind != "no_circles" &&
+        f.kind != "no_gps" && f.kind != "never_moves")  // whole-drive facts, not spans
+      d.flagged.push_back(
+          {std::min(f.t_begin_s, f.t_end_s - 1.0), std::max(f.t_end_s, f.t_begin_s + 1.0)});
 
   if (const BaselineResult* b = r.baseline) {
     const BaselineSeries& s = b->series;
@@ -553,6 +561,26 @@ Report BuildReport(const JobRequest& request, const Results& r, const nlohmann::
                        {{"value", summary.value("metrics", nlohmann::json::object())}}));
   rep.sections.push_back(metrics);
 
+  if (!summary["flags"].empty()) {
+    ReportSection fl{"flags", "Data flags", {}};
+    fl.items.push_back(ReportText{
+        "What data screening found before the estimators ran, and what was done about it. "
+        "The spans are shaded red on the time plots."});
+    ReportTable t;
+    t.id = "flags-table";
+    t.header = {"kind", "from (s)", "to (s)", "what"};
+    const double t0 = drive.imu.empty() ? 0.0 : drive.imu.front().t_s;
+    for (const auto& f : summary["flags"]) {
+      auto rel = [&](const char* key) {
+        return f.contains(key) && f[key].is_number() ? Printf("%.1f", f[key].get<double>() - t0)
+                                                     : std::string();
+      };
+      t.rows.push_back(
+          {f.value("kind", ""), rel("t_begin_s"), rel("t_end_s"), f.value("detail", "")});
+    }
+    fl.items.push_back(t);
+    rep.sections.push_back(fl);
+  }
   if (!summary["notes"].empty()) {
     ReportSection notes{"notes", "Notes", {}};
     for (const auto& n : summary["notes"]) notes.items.push_back(ReportText{n.get<std::string>()});
@@ -663,14 +691,38 @@ std::vector<std::string> Inputs(const Drive& drive, const JobRequest& request) {
   return drive.sources.empty() ? request.inputs : drive.sources;
 }
 
-// The longitude sign lost by some exports is put back before anything uses the fixes.
-Drive PrepareDrive(const Drive& in, std::vector<std::string>* notes) {
+// Screening (estimator/screening.h) cleans what it can and flags it; the longitude sign lost
+// by some exports is put back before anything uses the fixes.
+Drive PrepareDrive(const Drive& in, std::vector<std::string>* notes, std::vector<DataFlag>* flags) {
+  ScreenedDrive screened;
   Drive d = in;
+  if (ScreenDrive(in, ScreeningOptions(), &screened).ok()) {
+    d = std::move(screened.drive);
+    *flags = std::move(screened.flags);
+  }
   if (!d.gps.empty() && GpsLongitudeLooksFlipped(d)) {
     for (GpsFix& f : d.gps) f.lon_deg = -f.lon_deg;
     notes->push_back("GPS longitudes negated: the track mirrored the gyro's turns");
   }
   return d;
+}
+
+// "data flags: gps_jump x3, imu_gap x1 (summary.json flags, report)" or nothing.
+std::string FlagsLine(const std::vector<DataFlag>& flags) {
+  if (flags.empty()) return "";
+  std::vector<std::pair<std::string, int>> counts;
+  for (const DataFlag& f : flags) {
+    auto it = std::find_if(counts.begin(), counts.end(),
+                           [&](const auto& c) { return c.first == f.kind; });
+    if (it == counts.end())
+      counts.push_back({f.kind, 1});
+    else
+      ++it->second;
+  }
+  std::string line = "data flags:";
+  for (size_t i = 0; i < counts.size(); ++i)
+    line += (i ? ", " : " ") + counts[i].first + " x" + std::to_string(counts[i].second);
+  return line + " (summary.json flags, report)\n";
 }
 
 Status WriteSummary(const Summary& s, const JobRequest& request, FileList* files, JobOutput* out) {
@@ -710,8 +762,10 @@ std::string CalibrationLines(const Calibration& c, const Calibration& s) {
 // smooth and compare.
 Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compare, JobOutput* out) {
   std::vector<std::string> notes;
-  const Drive drive = PrepareDrive(input, &notes);
+  std::vector<DataFlag> flags;
+  const Drive drive = PrepareDrive(input, &notes, &flags);
   Results res;
+  res.flags = flags;
   res.drive = &drive;
   res.choice = ChooseCalibration(drive, request);
 
@@ -801,6 +855,7 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
                {"calibration", CalibrationOptionsToJson(request.calibration_options)},
                {"outage", request.outage_enabled ? request.outage_text : "off"}};
   s.notes = notes;
+  s.flags = FlagsToJson(flags);
   s.notes.insert(s.notes.end(), sm.notes.begin(), sm.notes.end());
   if (have_baseline) s.notes.insert(s.notes.end(), baseline.notes.begin(), baseline.notes.end());
   s.notes.push_back("baseline calibration: " + res.choice.source);
@@ -834,6 +889,7 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
       t << buf;
     }
   }
+  t << FlagsLine(flags);
   t << "wrote " << files.files().size() << " files into " << request.out_dir << "\n";
   t << "report: " << out->report_path << "\n";
   out->text = t.str();
@@ -912,6 +968,9 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"mag_reference_speed_m_s", o.mag_reference_speed_m_s},
           {"mag_min_speed_m_s", o.mag_min_speed_m_s},
           {"initialise_from_baseline", o.initialise_from_baseline},
+          {"gap_heading_walk_rad_rts", o.gap_heading_walk_rad_rts},
+          {"gap_speed_walk_m_s_rts", o.gap_speed_walk_m_s_rts},
+          {"max_sample_hold_s", o.max_sample_hold_s},
           {"kinematics_noise_m_rts", o.kinematics_noise_m_rts},
           {"gyro_bias_walk_rad_s_rts", o.gyro_bias_walk_rad_s_rts},
           {"accel_bias_walk_m_s2_rts", o.accel_bias_walk_m_s2_rts},
@@ -950,7 +1009,10 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"compute_trajectory_sigma", o.compute_trajectory_sigma}};
 }
 
-Status RunCalibrateJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
+Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput* out) {
+  std::vector<std::string> notes;
+  std::vector<DataFlag> flags;
+  const Drive drive = PrepareDrive(input, &notes, &flags);
   MagCalibrationResult r;
   Status st = CalibrateMagnetometer(drive, request.calibration_options, &r);
   if (!st.ok()) return st;
@@ -974,7 +1036,9 @@ Status RunCalibrateJob(const Drive& drive, const JobRequest& request, JobOutput*
                "by moving-block bootstrap"},
               {"bootstrap_replicates", r.bootstrap_used}};
   s.options = CalibrationOptionsToJson(request.calibration_options);
-  s.notes = r.notes;
+  s.notes = notes;
+  s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
+  s.flags = FlagsToJson(flags);
   if (!(st = WriteSummary(s, request, &files, out)).ok()) return st;
 
   Results res;
@@ -984,6 +1048,7 @@ Status RunCalibrateJob(const Drive& drive, const JobRequest& request, JobOutput*
   res.choice.calibration = r.calibration;
   res.choice.sigma = r.sigma;
   res.choice.source = "ellipse fit on the circles found in the recording";
+  res.flags = flags;
   if (!(st = WriteReport(request, res, out->summary, nullptr, &files, out)).ok()) return st;
   out->files = files.files();
 
@@ -1003,6 +1068,7 @@ Status RunCalibrateJob(const Drive& drive, const JobRequest& request, JobOutput*
       r.ellipse.semi_minor_gauss / r.ellipse.semi_major_gauss, r.ellipse.tilt_rad * kRadToDeg,
       r.ellipse.field_gauss, 100 * r.ellipse.residual_rel);
   t << buf;
+  t << FlagsLine(flags);
   t << "wrote " << files.files().size() << " files into " << request.out_dir
     << " (calibration.json/.yaml, VN-100 script, ArduPilot, PX4, MATLAB)\n";
   t << "report: " << out->report_path << "\n";
@@ -1012,8 +1078,10 @@ Status RunCalibrateJob(const Drive& drive, const JobRequest& request, JobOutput*
 
 Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* out) {
   std::vector<std::string> notes;
-  const Drive drive = PrepareDrive(input, &notes);
+  std::vector<DataFlag> flags;
+  const Drive drive = PrepareDrive(input, &notes, &flags);
   Results res;
+  res.flags = flags;
   res.drive = &drive;
   res.choice = ChooseCalibration(drive, request);
   BaselineResult r;
@@ -1040,6 +1108,7 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
               {"calibration_source", res.choice.source}};
   s.options = FilterOptionsToJson(request.filter_options);
   s.notes = notes;
+  s.flags = FlagsToJson(flags);
   s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
   s.notes.push_back("calibration: " + res.choice.source);
   if (!(st = WriteSummary(s, request, &files, out)).ok()) return st;
@@ -1064,6 +1133,7 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   std::snprintf(buf, sizeof buf, "x_c %.2f m (sigma %.2f), lateral corr %.2f gain %.2f\n",
                 r.lateral.x_c_m, r.lateral.x_c_sigma_m, r.lateral.correlation, r.lateral.gain);
   t << buf;
+  t << FlagsLine(flags);
   t << "wrote " << files.files().size() << " files into " << request.out_dir << "\n";
   t << "report: " << out->report_path << "\n";
   out->text = t.str();

@@ -305,6 +305,8 @@ std::vector<ReportFigure> BuildStandardFigures(const ReportData& d) {
   }
   const std::string outage_label = "GPS outage";
   const std::string outage_color = "#9aa7b8";
+  const std::string flag_label = "flagged data (see Data flags)";
+  const std::string flag_color = "#d62728";
 
   std::vector<ReportFigure> figs;
 
@@ -342,6 +344,7 @@ std::vector<ReportFigure> BuildStandardFigures(const ReportData& d) {
     f.plot.series.push_back(FromTime(x, ax));
     f.plot.series.push_back(FromTime(y, ax));
     AddWindows(d.calibration_windows, "calibration window", "#f2b134", ax, &f.plot);
+    AddWindows(d.flagged, flag_label, flag_color, ax, &f.plot);
     f.caption = "Raw magnetometer x and y; the shaded span is the data the calibration used.";
     figs.push_back(std::move(f));
   }
@@ -362,6 +365,7 @@ std::vector<ReportFigure> BuildStandardFigures(const ReportData& d) {
       f.plot.series.push_back(std::move(s));
     }
     AddWindows(d.gps_outages, outage_label, outage_color, ax, &f.plot);
+    AddWindows(d.flagged, flag_label, flag_color, ax, &f.plot);
     f.caption = caption;
     figs.push_back(std::move(f));
   };

@@ -108,13 +108,14 @@ struct ReportData {
   std::vector<double> mag_t_s;
   std::vector<double> mag_raw_x_gauss, mag_raw_y_gauss;
   std::vector<double> mag_cal_x_gauss, mag_cal_y_gauss;  // corrected and levelled
-  std::vector<TimeWindow> calibration_windows;  // the circles used for the fit
-  std::vector<TimeSeries> heading_deg;          // [0, 360) or unwrapped; wraps are broken
-  std::vector<TimeSeries> speed_m_s;            // GPS, IMU raw, IMU adjusted, smoother
-  std::vector<TimeSeries> lateral_m_s2;         // omega * V and measured a_y
-  std::vector<TimeSeries> x_c_m;                // x_c estimates (windowed, least squares)
-  std::vector<EnuTrack> tracks;                 // GPS, dead reckoning, smoother
-  std::vector<TimeWindow> gps_outages;          // marked on time plots and on the map
+  std::vector<TimeWindow> calibration_windows;           // the circles used for the fit
+  std::vector<TimeSeries> heading_deg;                   // [0, 360) or unwrapped; wraps are broken
+  std::vector<TimeSeries> speed_m_s;                     // GPS, IMU raw, IMU adjusted, smoother
+  std::vector<TimeSeries> lateral_m_s2;                  // omega * V and measured a_y
+  std::vector<TimeSeries> x_c_m;                         // x_c estimates (windowed, least squares)
+  std::vector<EnuTrack> tracks;                          // GPS, dead reckoning, smoother
+  std::vector<TimeWindow> gps_outages;                   // marked on time plots and on the map
+  std::vector<TimeWindow> flagged;  // data screening flagged (marked on time plots)
 };
 
 std::vector<ReportFigure> BuildStandardFigures(const ReportData& data);

@@ -230,12 +230,15 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   p->covered_s.assign(K - 1, 0.0);
   std::vector<std::array<double, 5>> lat_sum(K - 1, {0, 0, 0, 0, 0});
   // Each sample stands for the span between the midpoints to its neighbours (holding it from
-  // its own time on would delay every increment by half a sample).
+  // its own time on would delay every increment by half a sample), but for no more than
+  // max_sample_hold_s on either side: across an IMU gap, holding the last turn rate for
+  // seconds invents a turn; the gap's intervals stay uncovered and are bridged as gaps.
   const size_t n_imu = p->imu.size();
+  const double hold = o.max_sample_hold_s;
   for (size_t i = 0; i < n_imu; ++i) {
     const ImuPoint& q = p->imu[i];
-    double a = i == 0 ? q.t : 0.5 * (p->imu[i - 1].t + q.t);
-    const double b = i + 1 < n_imu ? 0.5 * (q.t + p->imu[i + 1].t) : q.t;
+    double a = i == 0 ? q.t : std::max(0.5 * (p->imu[i - 1].t + q.t), q.t - hold);
+    const double b = i + 1 < n_imu ? std::min(0.5 * (q.t + p->imu[i + 1].t), q.t + hold) : q.t;
     while (a < b - 1e-12) {
       const int k = std::min(K - 2, static_cast<int>(std::floor(a / dt + 1e-9)));
       const double e = (k == K - 2) ? b : std::min(b, (k + 1) * dt);
@@ -660,9 +663,26 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
     pr.AddParameterBlock(&s->speed[k], 1);
     pr.AddParameterBlock(s->position[k].data(), 2);
   }
+  auto add_kinematics = [&](int k) {
+    const double q = o.kinematics_noise_m_rts * o.kinematics_noise_m_rts * dt;
+    pr.AddResidualBlock(KinematicsFactor::Create(dt, Eigen::Matrix2d::Identity() * q), nullptr,
+                        s->position[k].data(), s->position[k + 1].data(), &s->heading[k],
+                        &s->heading[k + 1], &s->speed[k], &s->speed[k + 1]);
+  };
   for (int k = 0; k + 1 < K; ++k) {
     const double c = p.covered_s[k];
-    if (c < 0.25 * dt) continue;  // an IMU gap: the knots are tied by the bias walk only
+    if (c < 0.25 * dt) {
+      // An IMU gap: nothing measures the turn or the acceleration, but the car still moves
+      // continuously. The kinematics keep tying the positions to heading and speed, which may
+      // change as much as a car does (loose random walks); without them the two sides of the
+      // gap were held together by GPS alone and the time offset drifted.
+      pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.gap_heading_walk_rad_rts, dt), nullptr,
+                          &s->heading[k], &s->heading[k + 1]);
+      pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.gap_speed_walk_m_s_rts, dt), nullptr,
+                          &s->speed[k], &s->speed[k + 1]);
+      add_kinematics(k);
+      continue;
+    }
     const int j = p.bias_index[k];
     pr.AddResidualBlock(
         GyroIntegrationFactor::Create(p.dpsi[k], c, o.gyro_noise_rad_rts * std::sqrt(c)), nullptr,
@@ -684,10 +704,7 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
       out.lateral.push_back(lateral_id);
       out.lateral_index.push_back(k);
     }
-    const double q = o.kinematics_noise_m_rts * o.kinematics_noise_m_rts * dt;
-    pr.AddResidualBlock(KinematicsFactor::Create(dt, Eigen::Matrix2d::Identity() * q), nullptr,
-                        s->position[k].data(), s->position[k + 1].data(), &s->heading[k],
-                        &s->heading[k + 1], &s->speed[k], &s->speed[k + 1]);
+    add_kinematics(k);
   }
   for (int k = 0; k < K; ++k) {
     if (p.stationary[k])

@@ -111,7 +111,13 @@ struct SmootherOptions {
   // Yaw rate at each knot from a local quadratic fit over +-this span (for the yaw
   // acceleration of the lateral factor), s.
   double yaw_rate_fit_half_window_s = 0.3;
-  bool use_imu_attitude = true;  // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
+  // Across an IMU gap (no samples for most of a knot interval) heading and speed follow loose
+  // random walks: a car turns at up to ~0.5 rad/s and changes speed by ~2 m/s in a few seconds.
+  double gap_heading_walk_rad_rts = 0.3;  // rad/sqrt(s)
+  double gap_speed_walk_m_s_rts = 1.0;    // m/s/sqrt(s)
+  // A sample stands for at most this long on each side (real stamps jitter up to ~0.15 s).
+  double max_sample_hold_s = 0.25;  // s
+  bool use_imu_attitude = true;     // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
   bool estimate_time_offset = true;
   bool estimate_vertical_iron = true;  // b_z, S_xz, S_yz, S_zz under priors; else held
 

@@ -19,6 +19,7 @@ nlohmann::json SummaryToJson(const Summary& s) {
   j["solver"] = s.solver;
   j["options"] = s.options;
   j["notes"] = s.notes;
+  j["flags"] = s.flags;
   return j;
 }
 

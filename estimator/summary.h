@@ -26,6 +26,8 @@ struct Summary {
   nlohmann::json solver = nlohmann::json::object();
   nlohmann::json options = nlohmann::json::object();  // effective options, to reproduce a run
   std::vector<std::string> notes;
+  // What data screening found (estimator/screening.h FlagsToJson): [{kind, t_begin_s, ...}].
+  nlohmann::json flags = nlohmann::json::array();
 };
 
 // NaN is written as null (JSON has no NaN).

@@ -96,15 +96,17 @@ INSTANTIATE_TEST_SUITE_P(
              1270}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
-TEST(Info, TableObjectMatIsDeclinedClearly) {
+// MATLAB table objects are read (drivers/mat_table); info says so in a note.
+TEST(Info, TableObjectMatIsRead) {
   NAVFUSE_REQUIRE_DATASET("nu-f22-rahulkumar/imucircle1.mat");
   std::string out;
-  EXPECT_NE(
+  EXPECT_EQ(
       RunCommand(NavfuseBinary() + " info " + SharedDataset("nu-f22-rahulkumar/imucircle1.mat"),
                  &out),
       0);
   EXPECT_NE(out.find("imucircle1.mat"), std::string::npos) << out;
-  EXPECT_NE(out.find("table"), std::string::npos) << out;
+  EXPECT_NE(out.find("imu: 5106 samples"), std::string::npos) << out;
+  EXPECT_NE(out.find("MATLAB table of 5106 rows"), std::string::npos) << out;
 }
 
 TEST(Info, TeslaIsDetectedAndReported) {

@@ -10,7 +10,10 @@ navfuse_test_program(drivers_tests
     ros1_bag_test.cc
     csv_reader_test.cc
     mat_reader_test.cc
+    mat_table_test.cc
     serial_test.cc
     record_replay_test.cc
+    fuzz_regressions_test.cc
+    time_order_test.cc
   LIBS navfuse::drivers SQLite::SQLite3 PkgConfig::LZ4 PkgConfig::ZSTD
        BZip2::BZip2 PkgConfig::MATIO)

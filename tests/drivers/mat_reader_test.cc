@@ -1,5 +1,5 @@
 // MATLAB .mat files: structs of arrays (shrirag10), bare matrices with a lost longitude sign
-// (makiseyuki), MATLAB tables (rahulkumar, declined), and hand-written files made with matio.
+// (makiseyuki), MATLAB tables (rahulkumar, read), and hand-written files made with matio.
 #include <gtest/gtest.h>
 #include <matio.h>
 
@@ -137,18 +137,15 @@ TEST(MatReader, LostLongitudeSignFlippedByGyroEvidence) {
   EXPECT_LT(d.gps.front().lon_deg, 0);
 }
 
-TEST(MatReader, MatlabTablesDeclinedWithAdvice) {
+// Tables are read since drivers/mat_table (counts and ranges: tests/drivers/mat_table_test.cc).
+TEST(MatReader, MatlabTablesAreRead) {
   for (const char* rel : {"nu-f22-rahulkumar/imucircle1.mat", "nu-f22-rahulkumar/imudriving1.mat",
                           "nu-f22-rahulkumar/gpsdriving1.mat"}) {
     if (!std::filesystem::exists(SharedDataset(rel))) GTEST_SKIP() << rel << " absent";
     Drive d;
     Status st = ReadRecordings({SharedDataset(rel)}, ReadOptions{}, &d);
-    ASSERT_FALSE(st.ok()) << rel;
-    EXPECT_NE(st.message().find(SharedDataset(rel)), std::string::npos) << st.message();
-    EXPECT_NE(st.message().find("holds a MATLAB table object"), std::string::npos) << st.message();
-    EXPECT_NE(st.message().find("opaque MCOS class"), std::string::npos) << st.message();
-    EXPECT_NE(st.message().find("table2struct(T, 'ToScalar', true)"), std::string::npos);
-    EXPECT_NE(st.message().find("writetable"), std::string::npos);
+    ASSERT_TRUE(st.ok()) << rel << ": " << st.message();
+    EXPECT_TRUE(HasNote(d, "MATLAB table of")) << rel;
   }
 }
 

@@ -308,13 +308,21 @@ TEST(Vn100DriverTest, ConfiguresAFakeSensorAndKeepsItsOutput) {
   EXPECT_EQ(cmds[1], WithChecksum("$VNRRG,05"));
   EXPECT_EQ(cmds[2], "$VNWRG,06,14*59");
   EXPECT_EQ(cmds[3], VnWriteRegisterCommand(7, "100"));
-  // The echoes and the async output that came meanwhile are all handed back.
+  // The echoes and the async output that came meanwhile are all handed back, and the same
+  // reader goes on with the output (how much output arrives during the four transactions
+  // depends on the machine's speed: under a sanitizer often none, so it reads on for it).
   size_t echoes = 0, ymr = 0;
   for (const auto& l : received) {
     if (l.text.rfind("$VNWRG,", 0) == 0 || l.text.rfind("$VNRRG,", 0) == 0) ++echoes;
     if (l.text == kVnymr) ++ymr;
   }
   EXPECT_EQ(echoes, 4u);
+  for (int i = 0; i < 40 && ymr == 0; ++i) {
+    std::vector<ReceivedLine> more;
+    std::string error;
+    driver.reader().ReadLines(0.05, &more, &error);
+    for (const auto& l : more) ymr += l.text == kVnymr;
+  }
   EXPECT_GT(ymr, 0u);
 }
 

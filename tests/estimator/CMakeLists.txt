@@ -8,4 +8,5 @@ navfuse_test_program(estimator_tests
     exports_test.cc
     report_test.cc
     smoother_test.cc
+    faults_test.cc
   LIBS navfuse::estimator)
