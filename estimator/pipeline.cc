@@ -87,11 +87,16 @@ CalibrationChoice ChooseCalibration(const Drive& drive, const JobRequest& reques
   return c;
 }
 
+// The files the recording was read from, else the paths as given.
+std::vector<std::string> Inputs(const Drive& drive, const JobRequest& request) {
+  return drive.sources.empty() ? request.inputs : drive.sources;
+}
+
 CalibrationProvenance CirclesProvenance(const MagCalibrationResult& r, const Drive& drive,
                                         const JobRequest& request) {
   CalibrationProvenance p;
   p.method = "2-D ellipse fit of the levelled field on the circles (lab's form)";
-  p.inputs = drive.sources.empty() ? request.inputs : drive.sources;
+  p.inputs = Inputs(drive, request);
   p.t_begin_s = r.circles.t_begin_s;
   p.t_end_s = r.circles.t_end_s;
   p.samples = static_cast<int>(r.circles.end - r.circles.begin);
@@ -107,7 +112,7 @@ CalibrationProvenance SmootherProvenance(const SmootherResult& r, const Drive& d
                                          const JobRequest& request) {
   CalibrationProvenance p;
   p.method = "factor-graph smoother over the whole drive (magnetometer jointly with heading)";
-  p.inputs = drive.sources.empty() ? request.inputs : drive.sources;
+  p.inputs = Inputs(drive, request);
   if (!r.knots.empty()) {
     p.t_begin_s = r.knots.front().t_s;
     p.t_end_s = r.knots.back().t_s;
@@ -687,10 +692,6 @@ nlohmann::json SmootherSolverJson(const SmootherResult& r, const SmootherOptions
           {"calibration_prior", cal_source}};
 }
 
-std::vector<std::string> Inputs(const Drive& drive, const JobRequest& request) {
-  return drive.sources.empty() ? request.inputs : drive.sources;
-}
-
 // Screening (estimator/screening.h) cleans what it can and flags it; the longitude sign lost
 // by some exports is put back before anything uses the fixes.
 Drive PrepareDrive(const Drive& in, std::vector<std::string>* notes, std::vector<DataFlag>* flags) {
@@ -705,6 +706,24 @@ Drive PrepareDrive(const Drive& in, std::vector<std::string>* notes, std::vector
     notes->push_back("GPS longitudes negated: the track mirrored the gyro's turns");
   }
   return d;
+}
+
+// The fields every job's summary.json starts with.
+Summary StartSummary(const std::string& command, const Drive& drive, const JobRequest& request,
+                     const Calibration& calibration, const Calibration& sigma) {
+  Summary s;
+  s.command = command;
+  s.inputs = Inputs(drive, request);
+  s.calibration = calibration;
+  s.has_sigma = true;
+  s.sigma = sigma;
+  return s;
+}
+
+// The baseline's CSVs (WriteBaselineCsvs) that exist in dir.
+void AddBaselineFiles(const std::string& dir, std::vector<std::string>* written) {
+  for (const char* f : {"trajectory.csv", "headings.csv", "velocity.csv", "lateral.csv"})
+    if (std::filesystem::exists(dir + "/" + f)) written->push_back(dir + "/" + f);
 }
 
 // "data flags: gps_jump x3, imu_gap x1 (summary.json flags, report)" or nothing.
@@ -831,18 +850,13 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
     const std::string dir = request.out_dir + "/baseline";
     if (!(st = MakeDir(dir)).ok()) return st;
     if (!(st = WriteBaselineCsvs(baseline, dir)).ok()) return st;
-    for (const char* f : {"trajectory.csv", "headings.csv", "velocity.csv", "lateral.csv"})
-      if (std::filesystem::exists(dir + "/" + f)) written.push_back(dir + "/" + f);
+    AddBaselineFiles(dir, &written);
   }
   if (!(st = WriteTrackExports(MakeTracks(res), request.out_dir, &written)).ok()) return st;
   files.AddAll(written);
 
-  Summary s;
-  s.command = compare ? "compare" : "smooth";
-  s.inputs = Inputs(drive, request);
-  s.calibration = sm.calibration;
-  s.has_sigma = true;
-  s.sigma = sm.sigma;
+  Summary s =
+      StartSummary(compare ? "compare" : "smooth", drive, request, sm.calibration, sm.sigma);
   s.metrics = SmootherMetrics(sm, res.baseline, res.outage, request);
   const nlohmann::json comparison = ComparisonJson(s.metrics);
   s.metrics["comparison"] = comparison;
@@ -1024,12 +1038,7 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
   if (!st.ok()) return st;
   files.AddAll(written);
 
-  Summary s;
-  s.command = "calibrate";
-  s.inputs = Inputs(drive, request);
-  s.calibration = r.calibration;
-  s.has_sigma = true;
-  s.sigma = r.sigma;
+  Summary s = StartSummary("calibrate", drive, request, r.calibration, r.sigma);
   s.metrics = MagCalibrationMetricsJson(r);
   s.solver = {{"method",
                "direct least-squares ellipse fit (Halir-Flusser), algebraic ellipsoid fit; sigma "
@@ -1091,18 +1100,12 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   if (!(st = MakeDir(request.out_dir)).ok()) return st;
   FileList files(request.out_dir);
   if (!(st = WriteBaselineCsvs(r, request.out_dir)).ok()) return st;
-  for (const char* f : {"trajectory.csv", "headings.csv", "velocity.csv", "lateral.csv"})
-    if (std::filesystem::exists(request.out_dir + "/" + f)) files.Add(request.out_dir + "/" + f);
   std::vector<std::string> written;
+  AddBaselineFiles(request.out_dir, &written);
   if (!(st = WriteTrackExports(MakeTracks(res), request.out_dir, &written)).ok()) return st;
   files.AddAll(written);
 
-  Summary s;
-  s.command = "filter";
-  s.inputs = Inputs(drive, request);
-  s.calibration = r.calibration;
-  s.has_sigma = true;
-  s.sigma = r.sigma;
+  Summary s = StartSummary("filter", drive, request, r.calibration, r.sigma);
   s.metrics = BaselineMetricsJson(r);
   s.solver = {{"method", "complementary filter (causal, first order)"},
               {"calibration_source", res.choice.source}};
