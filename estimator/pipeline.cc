@@ -18,8 +18,6 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
 double Wrap360(double deg) {
   if (!std::isfinite(deg)) return deg;
   double w = std::fmod(deg, 360.0);
@@ -609,7 +607,7 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
     metrics["heading_error_deg"]["smoother"] = HeadingErrorToJson(HeadingErrorAgainstCourse(
         t, h, baseline->gps, request.filter_options.min_course_speed_m_s));
   }
-  nlohmann::json rts = {{"smoother_m", Num(ReturnToStartError(r))}};
+  nlohmann::json rts = {{"smoother_m", JsonNumber(ReturnToStartError(r))}};
   if (baseline && !baseline->series.dr_east_m.empty()) {
     // From the first dead-reckoned epoch (before alignment the track is NaN).
     const auto& e = baseline->series.dr_east_m;
@@ -617,10 +615,10 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
     size_t k0 = 0;
     while (k0 < e.size() && !std::isfinite(e[k0])) ++k0;
     if (k0 < e.size())
-      rts["baseline_dead_reckoning_m"] = Num(std::hypot(e.back() - e[k0], n.back() - n[k0]));
+      rts["baseline_dead_reckoning_m"] = JsonNumber(std::hypot(e.back() - e[k0], n.back() - n[k0]));
   }
   if (out && !out->solution.knots.empty())
-    rts["smoother_with_outages_m"] = Num(ReturnToStartError(out->solution));
+    rts["smoother_with_outages_m"] = JsonNumber(ReturnToStartError(out->solution));
   metrics["return_to_start"] = rts;
   if (out) {
     nlohmann::json windows = nlohmann::json::array(), per = nlohmann::json::array();
@@ -631,25 +629,25 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
                      {"fixes", w.fixes},
                      {"distance_m", w.distance_m},
                      {"smoother",
-                      {{"rms_m", Num(w.rms_m)},
-                       {"max_m", Num(w.max_m)},
-                       {"percent_of_distance", Num(w.percent_of_distance)}}},
+                      {{"rms_m", JsonNumber(w.rms_m)},
+                       {"max_m", JsonNumber(w.max_m)},
+                       {"percent_of_distance", JsonNumber(w.percent_of_distance)}}},
                      {"dead_reckoning",
-                      {{"rms_m", Num(w.dr_rms_m)},
-                       {"max_m", Num(w.dr_max_m)},
-                       {"percent_of_distance", Num(w.dr_percent_of_distance)}}}});
+                      {{"rms_m", JsonNumber(w.dr_rms_m)},
+                       {"max_m", JsonNumber(w.dr_max_m)},
+                       {"percent_of_distance", JsonNumber(w.dr_percent_of_distance)}}}});
     }
     metrics["gps_outage"] = {{"length_s", request.outage.length_s},
                              {"period_s", request.outage.period_s},
                              {"windows_s", windows},
                              {"smoother",
-                              {{"rms_m", Num(out->rms_m)},
-                               {"max_m", Num(out->max_m)},
-                               {"mean_percent_of_distance", Num(out->mean_percent)}}},
+                              {{"rms_m", JsonNumber(out->rms_m)},
+                               {"max_m", JsonNumber(out->max_m)},
+                               {"mean_percent_of_distance", JsonNumber(out->mean_percent)}}},
                              {"dead_reckoning",
-                              {{"rms_m", Num(out->dr_rms_m)},
-                               {"max_m", Num(out->dr_max_m)},
-                               {"mean_percent_of_distance", Num(out->dr_mean_percent)},
+                              {{"rms_m", JsonNumber(out->dr_rms_m)},
+                               {"max_m", JsonNumber(out->dr_max_m)},
+                               {"mean_percent_of_distance", JsonNumber(out->dr_mean_percent)},
                                {"method", out->dead_reckoning_method}}},
                              {"per_window", per},
                              {"solver",
@@ -658,8 +656,8 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
                                {"termination", out->solution.termination}}}};
   }
   metrics["lateral_bias_m_s2"] = {{"value", r.lateral_bias_m_s2},
-                                  {"sigma", Num(r.lateral_bias_sigma_m_s2)}};
-  metrics["horizontal_field_gauss"] = Num(r.horizontal_field_gauss);
+                                  {"sigma", JsonNumber(r.lateral_bias_sigma_m_s2)}};
+  metrics["horizontal_field_gauss"] = JsonNumber(r.horizontal_field_gauss);
   metrics["stationary_knots"] = r.stationary_knots;
   return metrics;
 }
@@ -680,7 +678,7 @@ nlohmann::json SmootherSolverJson(const SmootherResult& r, const SmootherOptions
           {"knots", r.knots.size()},
           {"gps_fixes_used", r.gps_used},
           {"sigma_method", r.sigma_method},
-          {"lateral_noise_used_m_s2_rts", Num(r.lateral_noise_m_s2_rts)},
+          {"lateral_noise_used_m_s2_rts", JsonNumber(r.lateral_noise_m_s2_rts)},
           {"scale_gauge",
            "B_h = 1 inside the solve; soft_iron reported with its horizontal 2x2 block "
            "normalised to determinant 1, B_h in metrics.horizontal_field_gauss"},

@@ -4,11 +4,11 @@
 #include <fstream>
 
 namespace navfuse {
-namespace {
+namespace {}  // namespace
 
-nlohmann::json Num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); }
-
-}  // namespace
+nlohmann::json JsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 nlohmann::json SummaryToJson(const Summary& s) {
   nlohmann::json j;
@@ -39,28 +39,28 @@ Status WriteSummaryJson(const Summary& s, const std::string& path) {
 
 nlohmann::json HeadingErrorToJson(const HeadingError& e) {
   return {{"count", e.count},
-          {"rms_deg", Num(e.rms_deg)},
-          {"offset_deg", Num(e.offset_deg)},
-          {"max_abs_deg", Num(e.max_abs_deg)}};
+          {"rms_deg", JsonNumber(e.rms_deg)},
+          {"offset_deg", JsonNumber(e.offset_deg)},
+          {"max_abs_deg", JsonNumber(e.max_abs_deg)}};
 }
 
 nlohmann::json DeadReckoningErrorToJson(const DeadReckoningError& e) {
-  return {{"start_s", Num(e.start_s)},
-          {"error_at_60_s_m", Num(e.at_60_s_m)},
-          {"error_at_120_s_m", Num(e.at_120_s_m)},
-          {"error_at_end_m", Num(e.at_end_m)},
-          {"rms_first_60_s_m", Num(e.rms_first_60_s_m)},
-          {"distance_m", Num(e.distance_m)},
-          {"end_percent_of_distance", Num(e.end_percent_of_distance)}};
+  return {{"start_s", JsonNumber(e.start_s)},
+          {"error_at_60_s_m", JsonNumber(e.at_60_s_m)},
+          {"error_at_120_s_m", JsonNumber(e.at_120_s_m)},
+          {"error_at_end_m", JsonNumber(e.at_end_m)},
+          {"rms_first_60_s_m", JsonNumber(e.rms_first_60_s_m)},
+          {"distance_m", JsonNumber(e.distance_m)},
+          {"end_percent_of_distance", JsonNumber(e.end_percent_of_distance)}};
 }
 
 nlohmann::json LateralCheckToJson(const LateralCheck& l) {
   return {{"count", l.count},
-          {"correlation", Num(l.correlation)},
-          {"gain", Num(l.gain)},
-          {"x_c_least_squares_m", Num(l.x_c_m)},
-          {"x_c_least_squares_sigma_m", Num(l.x_c_sigma_m)},
-          {"x_c_ratio_mean_m", Num(l.x_c_ratio_mean_m)},
+          {"correlation", JsonNumber(l.correlation)},
+          {"gain", JsonNumber(l.gain)},
+          {"x_c_least_squares_m", JsonNumber(l.x_c_m)},
+          {"x_c_least_squares_sigma_m", JsonNumber(l.x_c_sigma_m)},
+          {"x_c_ratio_mean_m", JsonNumber(l.x_c_ratio_mean_m)},
           {"x_c_ratio_count", l.ratio_count}};
 }
 
@@ -75,7 +75,7 @@ nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {
           {"bootstrap_samples", o.bootstrap_samples},
           {"bootstrap_block_s", o.bootstrap_block_s},
           {"seed", o.seed},
-          {"inclination_deg", Num(o.inclination_deg)},
+          {"inclination_deg", JsonNumber(o.inclination_deg)},
           {"default_inclination_deg", o.default_inclination_deg},
           {"inclination_sigma_deg", o.inclination_sigma_deg}};
 }
@@ -83,7 +83,7 @@ nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {
 nlohmann::json FilterOptionsToJson(const FilterOptions& o) {
   return {{"sample_rate_hz", o.sample_rate_hz},
           {"crossover_hz", o.crossover_hz},
-          {"heading_offset_deg", Num(o.heading_offset_deg)},
+          {"heading_offset_deg", JsonNumber(o.heading_offset_deg)},
           {"min_course_speed_m_s", o.min_course_speed_m_s},
           {"stationary_window_s", o.stationary_window_s},
           {"stationary_gyro_rad_s", o.stationary_gyro_rad_s},
@@ -104,9 +104,9 @@ nlohmann::json MagCalibrationMetricsJson(const MagCalibrationResult& r) {
   const EllipsoidFit& q = r.ellipsoid;
   nlohmann::json circles = {{"begin_index", r.circles.begin},
                             {"end_index", r.circles.end},
-                            {"t_begin_s", Num(r.circles.t_begin_s)},
-                            {"t_end_s", Num(r.circles.t_end_s)},
-                            {"duration_s", Num(r.circles.t_end_s - r.circles.t_begin_s)},
+                            {"t_begin_s", JsonNumber(r.circles.t_begin_s)},
+                            {"t_end_s", JsonNumber(r.circles.t_end_s)},
+                            {"duration_s", JsonNumber(r.circles.t_end_s - r.circles.t_begin_s)},
                             {"gyro_sweep_turns", r.circles.gyro_sweep_rad / (2 * M_PI)},
                             {"mean_rate_deg_s", r.circles.mean_rate_rad_s * 180 / M_PI}};
   nlohmann::json ell = {
@@ -159,9 +159,9 @@ nlohmann::json BaselineMetricsJson(const BaselineResult& r) {
   j["dead_reckoning"] = {{"accel_speed", DeadReckoningErrorToJson(r.dr_accel)},
                          {"gps_speed", DeadReckoningErrorToJson(r.dr_gps_speed)}};
   j["lateral"] = LateralCheckToJson(r.lateral);
-  j["velocity"] = {{"accel_speed_rms_vs_gps_m_s", Num(r.velocity_rms_vs_gps_m_s)}};
+  j["velocity"] = {{"accel_speed_rms_vs_gps_m_s", JsonNumber(r.velocity_rms_vs_gps_m_s)}};
   j["stops"] = r.stops;
-  j["gps_course_vs_gyro_turn_correlation"] = Num(r.course_turn_correlation);
+  j["gps_course_vs_gyro_turn_correlation"] = JsonNumber(r.course_turn_correlation);
   j["sample_rate_hz"] = r.sample_rate_hz;
   j["epochs"] = r.series.t_s.size();
   j["gps_fixes"] = r.gps.t_s.size();

@@ -33,6 +33,8 @@ struct Summary {
 // NaN is written as null (JSON has no NaN).
 nlohmann::json SummaryToJson(const Summary& s);
 Status WriteSummaryJson(const Summary& s, const std::string& path);
+// A number, or null where it is not finite (JSON has no NaN).
+nlohmann::json JsonNumber(double v);
 // Writes any JSON value to a file (pretty, 2 spaces), NaN as null.
 Status WriteJsonFile(const nlohmann::json& j, const std::string& path);
 
