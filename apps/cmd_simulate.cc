@@ -105,6 +105,12 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_option("--mag-noise", o.mag_noise_gauss, "magnetometer noise sigma (gauss)")
       ->capture_default_str();
   sub->add_flag("--no-mag-disturbances", f->no_disturbances, "no transient magnetic fields");
+  sub->add_option("--mag-environment", o.mag_environment_gauss,
+                  "roadside field sigma per axis (gauss), correlated along the road")
+      ->capture_default_str();
+  sub->add_option("--mag-environment-length", o.mag_environment_length_m,
+                  "correlation length of the roadside field (m)")
+      ->capture_default_str();
   sub->add_option("--ahrs-yaw-offset", o.ahrs_yaw_offset_deg,
                   "VN-100 yaw field minus true heading (deg)")
       ->capture_default_str();

@@ -1,12 +1,15 @@
 // Accuracy and 1-sigma coverage of the smoother on simulated drives with known truth.
 //   smoother_accuracy [--seeds N] [--first S] [--duration S] [--noise default|free|planar]
+//                     [--timeline 1]  (per 60 s: smoother position RMS against truth, GPS error)
 // Prints per seed: estimate - truth and (estimate - truth) / sigma for every global parameter,
 // heading and position RMS against truth; then the coverage (|z| < 3) over all seeds.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -31,6 +34,10 @@ int main(int argc, char** argv) {
   SmootherOptions so;
   double sim_white = -1, sim_wander = -1, sim_tau = -1, sim_env = -1, sim_ahrs = -1;
   int sim_dist = -1;
+  bool timeline = false;
+  double sim_outliers = -1, sim_frozen = -1, sim_dropout = -2;
+  double sim_ahrs_pitch = kNaN, sim_ahrs_roll = kNaN;
+  int sim_tilt_from_accel = -1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -80,6 +87,20 @@ int main(int argc, char** argv) {
       so.yaw_rate_fit_half_window_s = std::atof(v);
     else if (k == "--lat-adapt")
       so.adapt_lateral_noise = std::atoi(v) != 0;
+    else if (k == "--sim-gps-outliers")
+      sim_outliers = std::atof(v);
+    else if (k == "--sim-gps-frozen")
+      sim_frozen = std::atof(v);
+    else if (k == "--sim-gps-dropout-at")
+      sim_dropout = std::atof(v);
+    else if (k == "--sim-ahrs-pitch-bias")
+      sim_ahrs_pitch = std::atof(v);
+    else if (k == "--sim-ahrs-roll-bias")
+      sim_ahrs_roll = std::atof(v);
+    else if (k == "--sim-ahrs-tilt-from-accel")
+      sim_tilt_from_accel = std::atoi(v);
+    else if (k == "--timeline")
+      timeline = std::atoi(v) != 0;
     else if (k == "--baseline-init")
       so.initialise_from_baseline = std::atoi(v) != 0;
     else {
@@ -102,6 +123,12 @@ int main(int argc, char** argv) {
     if (sim_env >= 0) o.mag_environment_gauss = sim_env;
     if (sim_dist >= 0) o.mag_disturbances = sim_dist;
     if (sim_ahrs >= 0) o.ahrs_noise_deg = sim_ahrs;
+    if (sim_outliers >= 0) o.gps_outlier_probability = sim_outliers;
+    if (std::isfinite(sim_ahrs_pitch)) o.ahrs_pitch_bias_deg = sim_ahrs_pitch;
+    if (std::isfinite(sim_ahrs_roll)) o.ahrs_roll_bias_deg = sim_ahrs_roll;
+    if (sim_tilt_from_accel >= 0) o.ahrs_tilt_from_accel = sim_tilt_from_accel != 0;
+    if (sim_frozen >= 0) o.gps_frozen_probability = sim_frozen;
+    if (sim_dropout > -2) o.gps_dropout_start_fraction = sim_dropout;
     if (noise == "free") o = NoiseFreeOptions(o);
     if (noise == "planar") o = PlanarOptions(NoiseFreeOptions(o));
     if (noise == "planar-noisy") o = PlanarOptions(o);
@@ -136,19 +163,45 @@ int main(int argc, char** argv) {
     };
     double h2 = 0, p2 = 0, g2 = 0;
     int n = 0, ng = 0;
+    const double t_first = sim.truth.front().t_s;
+    const int bins = static_cast<int>(duration / 60.0) + 1;
+    std::vector<double> bin_p2(bins, 0.0), bin_g2(bins, 0.0), bin_w2(bins, 0.0);
+    std::vector<int> bin_n(bins, 0), bin_ng(bins, 0);
+    std::vector<double> bin_along(bins, 0.0), bin_cross(bins, 0.0);
     for (const TruthEpoch& e : sim.truth) {
       if (e.t_s < r.knots.front().t_s || e.t_s > r.knots.back().t_s) continue;
       const double dh = std::remainder(HeadingAt(r, e.t_s) - e.heading_rad, 2 * M_PI);
-      const Eigen::Vector2d p = PositionAt(r, e.t_s);
+      const Eigen::Vector2d d = PositionAt(r, e.t_s) - TruthEnu(e, r.frame);
+      const double d2 = d.squaredNorm();
       h2 += dh * dh;
-      p2 += std::pow(p.x() - e.east_m, 2) + std::pow(p.y() - e.north_m, 2);
+      p2 += d2;
       ++n;
+      const int b = std::clamp(static_cast<int>((e.t_s - t_first) / 60.0), 0, bins - 1);
+      bin_p2[b] += d2;
+      ++bin_n[b];
+      // Along / across the direction of travel (heading clockwise from north, ENU positions).
+      const Eigen::Vector2d fwd(std::sin(e.heading_rad), std::cos(e.heading_rad));
+      bin_along[b] += d.dot(fwd);
+      bin_cross[b] += fwd.x() * d.y() - fwd.y() * d.x();
     }
     for (const TruthFix& f : sim.fixes) {
       if (f.kind != FixKind::kGood) continue;
       g2 += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
       ++ng;
+      const int b = std::clamp(static_cast<int>((f.fix_utc_s - t_first) / 60.0), 0, bins - 1);
+      bin_g2[b] += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
+      bin_w2[b] += f.wander_east_m * f.wander_east_m + f.wander_north_m * f.wander_north_m;
+      ++bin_ng[b];
     }
+    if (timeline)
+      for (int b = 0; b < bins; ++b)
+        if (bin_n[b] > 0)
+          std::printf(
+              "  t %4d-%4d s  smoother %.2f m (mean along %+.2f, left %+.2f)  GPS good fixes %.2f "
+              "m (wander %.2f m, %d)\n",
+              60 * b, 60 * (b + 1), std::sqrt(bin_p2[b] / bin_n[b]), bin_along[b] / bin_n[b],
+              bin_cross[b] / bin_n[b], std::sqrt(bin_g2[b] / std::max(1, bin_ng[b])),
+              std::sqrt(bin_w2[b] / std::max(1, bin_ng[b])), bin_ng[b]);
     std::printf(
         "seed %d  %s it=%d solve=%.2fs  heading_rms=%.3f deg  pos_rms=%.2f m  "
         "(gps good-fix rms %.2f m)  soft iron rel Frobenius %.4f\n",

@@ -603,6 +603,13 @@ SimulatorOptions NoiseFreeOptions(SimulatorOptions o) {
   return o;
 }
 
+Eigen::Vector2d AhrsTiltBiasRad(const SimulatorOptions& o) {
+  Eigen::Vector2d b(o.ahrs_pitch_bias_deg * kDeg, o.ahrs_roll_bias_deg * kDeg);
+  if (o.ahrs_tilt_from_accel)
+    b += Eigen::Vector2d(o.accel_bias_x_m_s2 / o.velocity_scale, -o.accel_bias_y_m_s2) / kGravity;
+  return b;
+}
+
 SimulatorOptions PlanarOptions(SimulatorOptions o) {
   o.hill_grade_deg = 0;
   o.road_camber_deg = 0;
@@ -632,6 +639,10 @@ std::string CheckSimulatorOptions(const SimulatorOptions& o) {
   if (o.start_rest_s < 0 || o.end_rest_s < 0 || o.pause_after_circles_s < 0)
     return "rest times must not be negative";
   return {};
+}
+
+Eigen::Vector2d TruthEnu(const TruthEpoch& e, const LocalFrame& frame) {
+  return frame.ToEnu(e.lat_deg, e.lon_deg, 0.0).head<2>();
 }
 
 SimulatedDrive Simulate(const SimulatorOptions& o) {
@@ -811,8 +822,13 @@ SimulatedDrive Simulate(const SimulatorOptions& o) {
     s.yaw_rad = WrapPi(ps.psi + o.ahrs_yaw_offset_deg * kDeg +
                        o.ahrs_yaw_error_amplitude_deg * kDeg * std::sin(ps.psi + 40.0 * kDeg) +
                        ahrs_drift + ahrs_noise * ahrs_rng.Normal());
-    s.pitch_rad = tr.pitch_rad + o.ahrs_pitch_bias_deg * kDeg + ahrs_noise * ahrs_rng.Normal();
-    s.roll_rad = tr.roll_rad + o.ahrs_roll_bias_deg * kDeg + ahrs_noise * ahrs_rng.Normal();
+    // Levelled by its own accelerometer: the x bias as the scaled reading shows it.
+    const double tilt_bx = o.ahrs_tilt_from_accel ? ba / sa / kGravity : 0.0;
+    const double tilt_by = o.ahrs_tilt_from_accel ? -o.accel_bias_y_m_s2 / kGravity : 0.0;
+    s.pitch_rad =
+        tr.pitch_rad + tilt_bx + o.ahrs_pitch_bias_deg * kDeg + ahrs_noise * ahrs_rng.Normal();
+    s.roll_rad =
+        tr.roll_rad + tilt_by + o.ahrs_roll_bias_deg * kDeg + ahrs_noise * ahrs_rng.Normal();
     const double jitter = time_rng.Clipped(o.imu_jitter_s);
     const bool dropped = drop_rng.Uniform() < o.imu_drop_probability;
     tr.sent = !dropped;
@@ -1128,6 +1144,7 @@ nlohmann::json OptionsJson(const SimulatorOptions& o) {
       {"soft_iron", soft},
       {"ahrs_yaw_offset_deg", o.ahrs_yaw_offset_deg},
       {"ahrs_yaw_error_amplitude_deg", o.ahrs_yaw_error_amplitude_deg},
+      {"ahrs_tilt_from_accel", o.ahrs_tilt_from_accel},
       {"ahrs_pitch_bias_deg", o.ahrs_pitch_bias_deg},
       {"ahrs_roll_bias_deg", o.ahrs_roll_bias_deg},
       {"gps_latency_s", o.gps_latency_s},

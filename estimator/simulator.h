@@ -55,6 +55,7 @@
 #include "drivers/drive.h"
 #include "drivers/status.h"
 #include "estimator/calibration.h"
+#include "estimator/local_frame.h"
 #include "estimator/trajectory.h"
 
 namespace navfuse {
@@ -158,8 +159,18 @@ struct SimulatorOptions {
   double ahrs_yaw_error_amplitude_deg = 3.0;  // heading-dependent error (uncalibrated iron)
   double ahrs_yaw_drift_deg_rts = 0.3;        // random walk of the yaw error, deg per sqrt(s)
   double ahrs_noise_deg = 0.05;               // white sigma of yaw, pitch, roll
-  double ahrs_pitch_bias_deg = 0.2;
-  double ahrs_roll_bias_deg = -0.3;
+  // The VN-100 levels with its own accelerometer, so its roll/pitch carry that
+  // accelerometer's x/y bias: pitch + b_x/g, roll - b_y/g (AhrsTiltBiasRad). Measured at rest
+  // (2 s windows, gyro < 0.02 rad/s) on six recordings in ../shared/datasets (freecode23
+  // circles and drive, makiseyuki, rahulkumar, muhammadrafikh, rhoque): the reported roll and
+  // pitch minus the tilt of the recorded specific force have medians of -0.04..+0.01 deg
+  // (pitch) and -0.06..+0.10 deg (roll). The tilt the VN-100 reports is its accelerometer's.
+  // Neither it nor any estimator can tell that bias from a tilt of the sensor (both are
+  // constant in the body frame), and through the vertical field it moves the hard iron the
+  // circles show by B_z b/g (0.0024 / 0.0015 G for the default 0.05 / -0.03 m/s^2).
+  bool ahrs_tilt_from_accel = true;
+  double ahrs_pitch_bias_deg = 0.0;  // further bias on top of that
+  double ahrs_roll_bias_deg = 0.0;
 
   // --- IMU timing
   double imu_jitter_s = 0.001;         // receive-time jitter sigma (clipped at 3 sigma)
@@ -206,6 +217,10 @@ struct SimulatorOptions {
 // keeping the systematic truth (biases, scale, iron, offsets, latency, lever arm, mount, road
 // camber).
 SimulatorOptions NoiseFreeOptions(SimulatorOptions o);
+
+// The bias of the simulated VN-100's (pitch, roll) against the true tilt at the start of the
+// drive (rad): the accelerometer's (ahrs_tilt_from_accel) plus the further ahrs_*_bias_deg.
+Eigen::Vector2d AhrsTiltBiasRad(const SimulatorOptions& o);
 // Also a flat road without camber, no mount tilt and no body pitch/roll, so that the planar
 // DESIGN model holds exactly.
 SimulatorOptions PlanarOptions(SimulatorOptions o);
@@ -237,6 +252,10 @@ struct TruthEpoch {
 
 enum class FixKind { kGood, kOutlier, kHeld, kFrozen, kNoFix };
 const char* FixKindName(FixKind k);
+
+// The truth position of e (rear axle) in another local frame, from its lat/lon: an estimator's
+// frame is anchored at its first GPS fix, which is off the simulation origin by that fix's error.
+Eigen::Vector2d TruthEnu(const TruthEpoch& e, const LocalFrame& frame);
 
 // The truth behind each GPS epoch.
 struct TruthFix {

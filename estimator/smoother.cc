@@ -509,12 +509,22 @@ void Initialise(const Prepared& p, const SmootherOptions& o, const SmootherPrior
         if (std::isfinite(b)) s->gyro_bias[j] = b;
       }
     if (bs.filter_heading_rad.size() == bt.size()) {
+      // Unwrapped at the baseline's own rate before interpolating: between two samples either
+      // side of +-180 deg a linear interpolation of the wrapped angle lands near 0, and the
+      // knots' unwrapping then loses a whole turn (seen on a simulated drive: the solution
+      // converged 360 deg off over half the drive).
+      std::vector<double> unwrapped(bs.filter_heading_rad.size());
+      for (size_t i = 0; i < unwrapped.size(); ++i) {
+        const double raw = bs.filter_heading_rad[i];
+        unwrapped[i] = i == 0 || !std::isfinite(unwrapped[i - 1])
+                           ? raw
+                           : unwrapped[i - 1] + Wrap(raw - unwrapped[i - 1]);
+      }
       std::vector<double> filt(K);
       bool ok = true;
       for (int k = 0; k < K && ok; ++k) {
-        const double raw = InterpLinear(bt, bs.filter_heading_rad, k * dt);
-        ok = std::isfinite(raw);
-        filt[k] = k == 0 ? raw : filt[k - 1] + Wrap(raw - filt[k - 1]);  // unwrapped
+        filt[k] = InterpLinear(bt, unwrapped, k * dt);
+        ok = std::isfinite(filt[k]);
       }
       if (ok) {
         gyro = filt;

@@ -5,6 +5,7 @@
 
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <sstream>
 
 #include "tests/test_util.h"
@@ -25,6 +26,9 @@ struct Case {
   std::vector<const char*> files;  // relative to ../shared/datasets
   size_t imu, gps;                 // counts navfuse must find
 };
+
+// Named in test output (GoogleTest would print the raw bytes of the struct).
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 class ImportRoundTrip : public ::testing::TestWithParam<Case> {};
 

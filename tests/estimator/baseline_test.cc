@@ -304,8 +304,8 @@ TEST(SimulatedDriveTest, CalibrateAndFilterAgainstTruth) {
     // simulator.h; mag_calibration_test has a case with it).
     const double b_z = o.field_gauss * std::sin(o.inclination_deg * kDeg);
     const Eigen::Matrix3d m_inv = truth.soft_iron.inverse();
-    const Eigen::Vector3d leak(o.ahrs_pitch_bias_deg * kDeg * b_z,
-                               -o.ahrs_roll_bias_deg * kDeg * b_z, 0.0);
+    const Eigen::Vector2d tilt_bias = AhrsTiltBiasRad(o);  // (pitch, roll)
+    const Eigen::Vector3d leak(tilt_bias.x() * b_z, -tilt_bias.y() * b_z, 0.0);
     Eigen::Vector3d effective =
         truth.hard_iron_gauss +
         m_inv * LevelRotation(mr.mean_roll_rad, mr.mean_pitch_rad).transpose() * leak;

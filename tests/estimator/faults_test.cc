@@ -135,7 +135,7 @@ double RmsAgainstTruth(const SmootherResult& r, const SimulatedDrive& sim,
   for (const TruthEpoch& e : sim.truth) {
     if (e.t_s < r.knots.front().t_s || e.t_s > r.knots.back().t_s) continue;
     if (Near(e.t_s, spans, 0.0) != inside) continue;
-    s2 += (PositionAt(r, e.t_s) - Eigen::Vector2d(e.east_m, e.north_m)).squaredNorm();
+    s2 += (PositionAt(r, e.t_s) - TruthEnu(e, r.frame)).squaredNorm();
     ++n;
   }
   return n ? std::sqrt(s2 / n) : kNaN;
@@ -565,7 +565,7 @@ TEST(Faults, CarThatNeverMoves) {
     // reworked smoother keeps them at rest. Every stationary knot must be at rest.
     double worst_v = 0, worst_p = 0;
     size_t fast_ends = 0;
-    const Eigen::Vector2d p0(sim.truth.front().east_m, sim.truth.front().north_m);
+    const Eigen::Vector2d p0 = TruthEnu(sim.truth.front(), r.frame);
     for (const SmootherKnot& k : r.knots) {
       worst_p = std::max(worst_p, (Eigen::Vector2d(k.east_m, k.north_m) - p0).norm());
       if (k.stationary) {

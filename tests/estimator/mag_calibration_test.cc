@@ -237,10 +237,11 @@ TEST(CalibrateMagnetometerTest, CouplingGivesTheEffectiveLevelCentre) {
 
 // The simulator's drive (circles part only, to keep it fast), six consecutive seeds. What the
 // circles can determine is the effective centre: truth b plus the leak of the vertical field
-// through the VN-100's roll/pitch bias (B_z x bias, 0.0017 / 0.0025 G for the default 0.2 / -0.3
-// deg), which no drive can tell from hard iron and which cancels in the heading when the same
-// attitude is used. The default soft iron has no horizontal-vertical coupling (simulator.h).
-// The rest of the error is the roadside field (mag_environment_gauss), 0.0025 G RMS per axis.
+// through the VN-100's roll/pitch bias, which is its accelerometer's x/y bias over g (B_z x
+// bias, 0.0024 / 0.0015 G for the default 0.05 / -0.03 m/s^2), which no drive can tell from
+// hard iron and which cancels in the heading when the same attitude is used. The default soft iron
+// has no horizontal-vertical coupling (simulator.h). The rest of the error is the roadside field
+// (mag_environment_gauss), 0.0025 G RMS per axis.
 TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
   double worst_effective = 0, worst_truth = 0;
   for (uint64_t seed = 1; seed <= 6; ++seed) {
@@ -256,8 +257,8 @@ TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
     ASSERT_TRUE(st.ok()) << st.message();
     EXPECT_NEAR(r.circles.gyro_sweep_rad / (2 * kPi), o.circles, 0.1);
     const double b_z = o.field_gauss * std::sin(o.inclination_deg * kDeg);
-    const Eigen::Vector3d leak(o.ahrs_pitch_bias_deg * kDeg * b_z,
-                               -o.ahrs_roll_bias_deg * kDeg * b_z, 0.0);
+    const Eigen::Vector2d tilt_bias = AhrsTiltBiasRad(o);  // (pitch, roll)
+    const Eigen::Vector3d leak(tilt_bias.x() * b_z, -tilt_bias.y() * b_z, 0.0);
     const Eigen::Vector3d effective =
         sim.calibration.hard_iron_gauss +
         o.soft_iron.inverse() * LevelRotation(r.mean_roll_rad, r.mean_pitch_rad).transpose() * leak;
@@ -284,7 +285,7 @@ TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
 TEST(CalibrateMagnetometerTest, NoiseFreeSimulatedCirclesAreExact) {
   SimulatorOptions o = NoiseFreeOptions(SimulatorOptions());
   o.duration_s = 180;
-  o.ahrs_pitch_bias_deg = o.ahrs_roll_bias_deg = 0;
+  o.ahrs_tilt_from_accel = false;  // the VN-100's roll/pitch exact
   SimulatedDrive sim = Simulate(o);
   CalibrationOptions copt;
   copt.bootstrap_samples = 0;

@@ -27,9 +27,8 @@ TruthErrors CompareWithTruth(const SmootherResult& r, const SimulatedDrive& sim)
   for (const TruthEpoch& e : sim.truth) {
     if (e.t_s < r.knots.front().t_s || e.t_s > r.knots.back().t_s) continue;
     const double dh = std::remainder(HeadingAt(r, e.t_s) - e.heading_rad, 2 * M_PI);
-    const Eigen::Vector2d p = PositionAt(r, e.t_s);
     h2 += dh * dh;
-    p2 += std::pow(p.x() - e.east_m, 2) + std::pow(p.y() - e.north_m, 2);
+    p2 += (PositionAt(r, e.t_s) - TruthEnu(e, r.frame)).squaredNorm();
     ++n;
   }
   return {std::sqrt(h2 / n) / kDeg, std::sqrt(p2 / n)};
@@ -93,6 +92,25 @@ TEST(Smoother, NoiseFreeHillyDriveRecoversTheModel) {
   EXPECT_LT(e.position_rms_m, 0.1);
 }
 
+// Regression: the baseline's filter heading is wrapped to +-180 deg; interpolated to the knots
+// before unwrapping, a knot between two samples either side of the wrap got ~0 deg and the
+// smoother started (and converged) 360 deg off over half the drive: heading RMS 35.8 deg,
+// position RMS 42.6 m on this drive (seed 5 with the roadside field and transients off).
+TEST(Smoother, BaselineHeadingIsUnwrappedBeforeInterpolation) {
+  SimulatorOptions so = ShortDrive(5, 600);
+  so.mag_environment_gauss = 0;
+  so.mag_disturbances = 0;
+  const SimulatedDrive sim = Simulate(so);
+  SmootherOptions o;
+  o.compute_trajectory_sigma = false;
+  SmootherResult r;
+  ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+  const TruthErrors e = CompareWithTruth(r, sim);
+  EXPECT_LT(e.heading_rms_deg, 1.0);
+  EXPECT_LT(e.position_rms_m, 1.5);
+  EXPECT_NEAR(r.calibration.gyro_bias_rad_s, sim.calibration.gyro_bias_rad_s, 1e-4);
+}
+
 // Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
 struct SeedRun {
   SimulatedDrive sim;
@@ -115,13 +133,14 @@ const std::vector<SeedRun>& SeedRuns() {
 }
 
 // Issue 6's targets. Met on every seed: heading RMS <= 1 deg (0.13-0.23), soft iron <= 1%
-// (0.25-0.50%). Met on most, asserted as the RMS over the seeds (per seed in BENCHMARKS.md):
-// x_c 2 cm (4 of 6; worst 2.6 cm), position RMS 1.5 m (5 of 6; worst 1.66 m), s_a 0.5% (4 of
-// 6; worst 0.51%), horizontal hard iron x 0.003 G (5 of 6). Not met, and not asserted beyond
-// 3 sigma (next test): D 0.5 deg (2 of 6, RMS 0.81 deg: the simulated urban field, 0.01 G over
-// 40 m, averaged over one drive; 0.07-0.25 deg without it) and hard iron y (3 of 6, RMS
-// 0.0048 G; 0.0029 G even noise-free and flat: b_xy trades against S_xz, S_yz times the
-// vertical field, which a drive within a few degrees of level leaves to the priors).
+// (0.25-0.49%). Met on most, asserted as the RMS over the seeds (per seed in BENCHMARKS.md):
+// x_c 2 cm (4 of 6; worst 2.6 cm), position RMS 1.5 m (5 of 6; the miss, 1.66 m, is a drive
+// whose GPS good fixes are themselves 1.63 m RMS off), s_a 0.5% (3 of 6; worst 0.52%),
+// horizontal hard iron x 0.003 G (5 of 6). Not met, and not asserted beyond 3 sigma (next
+// test): D 0.5 deg (3 of 6, RMS over 12 seeds 0.72 deg: the simulated urban field, 0.01 G over
+// 40 m, averaged over one drive; 0.03-0.3 deg without it) and hard iron y (4 of 6): both
+// horizontal components carry the VN-100's tilt bias, its accelerometer's x/y bias over g,
+// times the vertical field (0.0024 / 0.0015 G; simulator.h), which no drive can separate.
 TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
   const auto& runs = SeedRuns();
   double xc2 = 0, pos2 = 0, sa2 = 0, hx2 = 0;
