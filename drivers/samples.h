@@ -9,6 +9,7 @@
 namespace navfuse {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kGravity = 9.80665;  // standard gravity, m/s^2 (the model's g)
 
 // One VN-100 $VNYMR epoch. Body frame: x forward, y right, z down.
 struct ImuSample {

@@ -17,7 +17,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-constexpr double kGravity = 9.80665;
 
 double WrapPi(double a) {
   a = std::fmod(a + kPi, 2.0 * kPi);

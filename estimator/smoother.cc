@@ -30,7 +30,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-constexpr double kGravity = 9.80665;
 
 using Clock = std::chrono::steady_clock;
 double Seconds(Clock::time_point a) {
