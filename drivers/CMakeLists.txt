@@ -13,6 +13,7 @@ add_library(navfuse_drivers
   mat_reader.cc
   mat_table.cc
   ros_message.cc
+  decompress.cc
   ros1_bag.cc
   cdr.cc
   ros2_sqlite.cc

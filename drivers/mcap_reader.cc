@@ -7,9 +7,6 @@
 // Messages are decoded with the schema the file stores (encoding "ros2msg", the .msg text of
 // the type and its dependencies), falling back to navfuse's known types when a schema lacks a
 // definition. The fallback time of a message is its log_time.
-#include <lz4frame.h>
-#include <zstd.h>
-
 #include <array>
 #include <cstring>
 #include <fstream>
@@ -18,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/decompress.h"
 #include "drivers/field_picker.h"
 #include "drivers/readers.h"
 #include "drivers/ros_message.h"
@@ -363,25 +361,18 @@ class McapReader {
     std::vector<uint8_t> plain;
     const uint8_t* data = records;
     size_t size = records_size;
-    if (compression == "lz4") {
-      plain.resize(static_cast<size_t>(uncompressed_size));
-      std::string err = Lz4Decompress(records, records_size, &plain);
-      if (!err.empty()) {
-        out_->Reject(SourceRef{path_, 0}, where + ": lz4: " + err + "; skipped");
+    if (compression == "lz4" || compression == "zstd") {
+      const Status st = compression == "lz4"
+                            ? DecompressLz4Frame(records, records_size, uncompressed_size, &plain)
+                            : DecompressZstd(records, records_size, uncompressed_size, &plain);
+      if (st.ok() && plain.size() != uncompressed_size) {
+        out_->Reject(SourceRef{path_, 0}, where + ": " + compression + ": size " +
+                                              std::to_string(plain.size()) + " instead of " +
+                                              std::to_string(uncompressed_size) + "; skipped");
         return;
       }
-      data = plain.data();
-      size = plain.size();
-    } else if (compression == "zstd") {
-      plain.resize(static_cast<size_t>(uncompressed_size));
-      size_t got = ZSTD_decompress(plain.data(), plain.size(), records, records_size);
-      if (ZSTD_isError(got) || got != plain.size()) {
-        out_->Reject(SourceRef{path_, 0},
-                     where + ": zstd: " +
-                         (ZSTD_isError(got) ? std::string(ZSTD_getErrorName(got))
-                                            : "size " + std::to_string(got) + " instead of " +
-                                                  std::to_string(plain.size())) +
-                         "; skipped");
+      if (!st.ok()) {
+        out_->Reject(SourceRef{path_, 0}, where + ": " + st.message() + "; skipped");
         return;
       }
       data = plain.data();
@@ -401,34 +392,6 @@ class McapReader {
       return;
     }
     ReadRecords(data, size, 0, false, at);
-  }
-
-  static std::string Lz4Decompress(const uint8_t* src, size_t src_size, std::vector<uint8_t>* dst) {
-    LZ4F_dctx* ctx = nullptr;
-    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) {
-      return "cannot create a decompression context";
-    }
-    std::unique_ptr<LZ4F_dctx, decltype(&LZ4F_freeDecompressionContext)> guard(
-        ctx, &LZ4F_freeDecompressionContext);
-    size_t in_pos = 0, out_pos = 0;
-    while (true) {
-      size_t in_left = src_size - in_pos;
-      size_t out_left = dst->size() - out_pos;
-      size_t hint =
-          LZ4F_decompress(ctx, dst->data() + out_pos, &out_left, src + in_pos, &in_left, nullptr);
-      if (LZ4F_isError(hint)) return LZ4F_getErrorName(hint);
-      in_pos += in_left;
-      out_pos += out_left;
-      if (hint == 0) break;  // frame complete
-      if (in_left == 0 && out_left == 0) {
-        return in_pos >= src_size ? "data ends inside the frame"
-                                  : "output larger than the chunk's uncompressed size";
-      }
-    }
-    if (out_pos != dst->size()) {
-      return "size " + std::to_string(out_pos) + " instead of " + std::to_string(dst->size());
-    }
-    return {};
   }
 
   std::string path_;

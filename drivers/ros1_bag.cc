@@ -7,9 +7,6 @@
 // chunks and again in the index section at the end; the index section is missing from a bag
 // whose recorder was killed, so the chunks are scanned in order and the index is only used to
 // learn connections (and chunk positions) early.
-#include <bzlib.h>
-#include <lz4frame.h>
-
 #include <algorithm>
 #include <cstring>
 #include <fstream>
@@ -19,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "drivers/decompress.h"
 #include "drivers/field_picker.h"
 #include "drivers/readers.h"
 #include "drivers/ros_message.h"
@@ -116,87 +114,6 @@ bool GetTimeNs(const HeaderFields& fields, std::string_view name, int64_t* t_ns)
 
 // Output buffers grow as the data actually decompresses, so that a corrupt "size" field does
 // not make us allocate a gigabyte up front.
-size_t InitialCapacity(size_t compressed, size_t size) {
-  return std::min(size, std::max<size_t>(size_t{1} << 20, compressed * 8));
-}
-
-Status Bz2Decompress(const uint8_t* src, size_t n, size_t size, std::vector<uint8_t>* out) {
-  out->assign(InitialCapacity(n, size), 0);
-  bz_stream strm;
-  std::memset(&strm, 0, sizeof(strm));
-  if (BZ2_bzDecompressInit(&strm, 0, 0) != BZ_OK)
-    return Status::Error("bz2: cannot start decompression");
-  strm.next_in = const_cast<char*>(reinterpret_cast<const char*>(src));
-  strm.avail_in = static_cast<unsigned int>(n);
-  size_t produced = 0;
-  Status result = Status::Ok();
-  while (true) {
-    if (produced == out->size()) {
-      if (out->size() >= size) {
-        result = Status::Error("bz2 chunk is larger than its stated size");
-        break;
-      }
-      out->resize(std::min(size, out->size() * 2));
-    }
-    strm.next_out = reinterpret_cast<char*>(out->data() + produced);
-    strm.avail_out = static_cast<unsigned int>(out->size() - produced);
-    int rc = BZ2_bzDecompress(&strm);
-    produced = out->size() - strm.avail_out;
-    if (rc == BZ_STREAM_END) break;
-    if (rc != BZ_OK) {
-      result =
-          Status::Error("bz2 chunk does not decompress (bzip2 error " + std::to_string(rc) + ")");
-      break;
-    }
-    if (strm.avail_in == 0 && strm.avail_out > 0) {
-      result = Status::Error("bz2 chunk ends inside its stream");
-      break;
-    }
-  }
-  BZ2_bzDecompressEnd(&strm);
-  out->resize(produced);
-  return result;
-}
-
-// roslz4 writes the LZ4 frame format.
-Status Lz4Decompress(const uint8_t* src, size_t n, size_t size, std::vector<uint8_t>* out) {
-  out->assign(InitialCapacity(n, size), 0);
-  LZ4F_dctx* ctx = nullptr;
-  if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION)))
-    return Status::Error("lz4: cannot create a decompression context");
-  size_t in_pos = 0, out_pos = 0;
-  Status result = Status::Ok();
-  while (true) {
-    if (out_pos == out->size()) {
-      if (out->size() >= size) {
-        result = Status::Error("lz4 chunk is larger than its stated size");
-        break;
-      }
-      out->resize(std::min(size, out->size() * 2));
-    }
-    size_t in_size = n - in_pos;
-    size_t out_size = out->size() - out_pos;
-    size_t rc =
-        LZ4F_decompress(ctx, out->data() + out_pos, &out_size, src + in_pos, &in_size, nullptr);
-    if (LZ4F_isError(rc)) {
-      result =
-          Status::Error(std::string("lz4 chunk does not decompress: ") + LZ4F_getErrorName(rc));
-      break;
-    }
-    in_pos += in_size;
-    out_pos += out_size;
-    if (rc == 0) break;  // frame complete
-    if (in_size == 0 && out_size == 0 && out_pos < out->size()) {
-      result = Status::Error(in_pos >= n ? "lz4 chunk ends inside its frame"
-                                         : "lz4 chunk makes no progress");
-      break;
-    }
-  }
-  LZ4F_freeDecompressionContext(ctx);
-  out->resize(out_pos);
-  return result;
-}
-
 struct Connection {
   std::string topic;
   std::string type;
@@ -439,9 +356,9 @@ class BagReader {
     } else {
       Status s;
       if (*compression == "bz2") {
-        s = Bz2Decompress(data, n, size, &plain);
+        s = DecompressBz2(data, n, size, &plain);
       } else if (*compression == "lz4") {
-        s = Lz4Decompress(data, n, size, &plain);
+        s = DecompressLz4Frame(data, n, size, &plain);
       } else {
         s = Status::Error("unknown compression '" + std::string(*compression) + "'");
       }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <lz4frame.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
 #include <zstd.h>
 
 #include <algorithm>
@@ -467,6 +468,31 @@ TEST(Mcap, CorruptChunksAreRejected) {
     EXPECT_FALSE(r.drive.rejects.empty());
     EXPECT_TRUE(r.drive.imu.empty());
   }
+}
+
+// A chunk whose header claims 1.5 GB uncompressed over a few kB of zstd: the reader refuses it
+// (its stream holds far less) without allocating what the header claims (the reader used to
+// allocate the stated size before decompressing).
+TEST(Mcap, ChunkClaimingGigabytesCostsNoMemory) {
+  const std::vector<uint8_t> records = SampleRecords();
+  std::vector<uint8_t> stored(ZSTD_compressBound(records.size()));
+  stored.resize(ZSTD_compress(stored.data(), stored.size(), records.data(), records.size(), 3));
+  std::vector<uint8_t> chunk =
+      McapWriter::Chunk(records, "zstd", stored, testing::TestCrc32(records));
+  const uint64_t claimed = uint64_t{1500} << 20;
+  for (int i = 0; i < 8; ++i) chunk[1 + 8 + 16 + i] = static_cast<uint8_t>(claimed >> (8 * i));
+  McapWriter w;
+  w.Append(chunk);
+  TempDir dir;
+  const std::string path = dir.File("claims.mcap");
+  WriteFile(path, w.Finish());
+  rusage before{}, after{};
+  getrusage(RUSAGE_SELF, &before);
+  ReadResult r = ReadWith(ReadMcap, path);
+  getrusage(RUSAGE_SELF, &after);
+  EXPECT_TRUE(r.drive.imu.empty());
+  EXPECT_TRUE(AnyRejectContains(r.drive, "instead of " + std::to_string(claimed)));
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 64 * 1024);  // kB: < 64 MB more at the peak
 }
 
 TEST(Mcap, NotAnMcapFile) {
