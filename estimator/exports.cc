@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "drivers/sentences.h"
+#include "estimator/summary.h"
 #include "estimator/svg_plot.h"
 
 namespace navfuse {
@@ -77,10 +78,6 @@ std::vector<std::string> SplitAny(const std::string& s, const std::string& seps)
   }
   if (!cur.empty()) out.push_back(cur);
   return out;
-}
-
-nlohmann::json NumOrNull(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
 nlohmann::json MatJson(const Eigen::Matrix3d& m) {
@@ -209,14 +206,14 @@ nlohmann::json CalibrationExportJson(const Calibration& c, const Calibration* si
       "y right, z down; sigma is 1-sigma";
   j["calibration"] = CalibrationToJson(c, sigma);
   j["fit"] = {{"samples", p.samples},
-              {"field_gauss", NumOrNull(p.field_gauss)},
-              {"residual_rms_gauss", NumOrNull(p.residual_rms_gauss)},
-              {"heading_sweep_turns", NumOrNull(p.heading_sweep_turns)},
+              {"field_gauss", JsonNumber(p.field_gauss)},
+              {"residual_rms_gauss", JsonNumber(p.residual_rms_gauss)},
+              {"heading_sweep_turns", JsonNumber(p.heading_sweep_turns)},
               {"sigma_method", p.sigma_method}};
   j["source"] = {{"method", p.method},
                  {"inputs", p.inputs},
-                 {"t_begin_s", NumOrNull(p.t_begin_s)},
-                 {"t_end_s", NumOrNull(p.t_end_s)},
+                 {"t_begin_s", JsonNumber(p.t_begin_s)},
+                 {"t_end_s", JsonNumber(p.t_end_s)},
                  {"notes", p.notes}};
   SoftIronPolar polar;
   if (DecomposeSoftIron(c.soft_iron, &polar)) {

@@ -64,9 +64,6 @@ struct JobOutput {
 // "60:180" -> length 60 s, period 180 s; "off"/"none"/"0" -> *enabled = false.
 bool ParseOutageSpec(const std::string& text, OutageOptions* outage, bool* enabled);
 
-// The smoother's options as summary.json "options" (every field, to reproduce a run).
-nlohmann::json SmootherOptionsToJson(const SmootherOptions& o);
-
 // Each job: an error Status (message without the file name; the caller adds it) when the data
 // cannot give the result, else everything above written and *out filled.
 Status RunCalibrateJob(const Drive& drive, const JobRequest& request, JobOutput* out);

@@ -4,7 +4,6 @@
 #include <fstream>
 
 namespace navfuse {
-namespace {}  // namespace
 
 nlohmann::json JsonNumber(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
@@ -62,6 +61,63 @@ nlohmann::json LateralCheckToJson(const LateralCheck& l) {
           {"x_c_least_squares_sigma_m", JsonNumber(l.x_c_sigma_m)},
           {"x_c_ratio_mean_m", JsonNumber(l.x_c_ratio_mean_m)},
           {"x_c_ratio_count", l.ratio_count}};
+}
+
+nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
+  return {{"knot_interval_s", o.knot_interval_s},
+          {"bias_knot_interval_s", o.bias_knot_interval_s},
+          {"gyro_noise_rad_rts", o.gyro_noise_rad_rts},
+          {"accel_noise_m_s_rts", o.accel_noise_m_s_rts},
+          {"lateral_noise_m_s2_rts", o.lateral_noise_m_s2_rts},
+          {"lateral_huber_sigmas", o.lateral_huber_sigmas},
+          {"adapt_lateral_noise", o.adapt_lateral_noise},
+          {"lateral_adapt_min", o.lateral_adapt_min},
+          {"lateral_adapt_max", o.lateral_adapt_max},
+          {"lateral_adapt_block_s", o.lateral_adapt_block_s},
+          {"lateral_adapt_deadband", o.lateral_adapt_deadband},
+          {"yaw_rate_fit_half_window_s", o.yaw_rate_fit_half_window_s},
+          {"mag_reference_speed_m_s", o.mag_reference_speed_m_s},
+          {"mag_min_speed_m_s", o.mag_min_speed_m_s},
+          {"initialise_from_baseline", o.initialise_from_baseline},
+          {"gap_heading_walk_rad_rts", o.gap_heading_walk_rad_rts},
+          {"gap_speed_walk_m_s_rts", o.gap_speed_walk_m_s_rts},
+          {"max_sample_hold_s", o.max_sample_hold_s},
+          {"kinematics_noise_m_rts", o.kinematics_noise_m_rts},
+          {"gyro_bias_walk_rad_s_rts", o.gyro_bias_walk_rad_s_rts},
+          {"accel_bias_walk_m_s2_rts", o.accel_bias_walk_m_s2_rts},
+          {"mag_sigma_1s_rad", o.mag_sigma_1s_rad},
+          {"mag_cauchy_sigmas", o.mag_cauchy_sigmas},
+          {"gps_white_sigma_m", o.gps_white_sigma_m},
+          {"gps_wander_sigma_m", o.gps_wander_sigma_m},
+          {"gps_wander_tau_s", o.gps_wander_tau_s},
+          {"gps_wander_knot_interval_s", o.gps_wander_knot_interval_s},
+          {"attitude_bias_sigma_deg", o.attitude_bias_sigma_deg},
+          {"gps_default_hdop", o.gps_default_hdop},
+          {"gps_huber_sigmas", o.gps_huber_sigmas},
+          {"stationary_window_s", o.stationary_window_s},
+          {"stationary_gyro_rad_s", o.stationary_gyro_rad_s},
+          {"stationary_gyro_std_rad_s", o.stationary_gyro_std_rad_s},
+          {"stationary_accel_std_m_s2", o.stationary_accel_std_m_s2},
+          {"stationary_gps_speed_m_s", o.stationary_gps_speed_m_s},
+          {"min_stationary_s", o.min_stationary_s},
+          {"zero_velocity_sigma_m_s", o.zero_velocity_sigma_m_s},
+          {"stationary_heading_sigma_rad", o.stationary_heading_sigma_rad},
+          {"use_imu_attitude", o.use_imu_attitude},
+          {"estimate_time_offset", o.estimate_time_offset},
+          {"estimate_vertical_iron", o.estimate_vertical_iron},
+          {"x_c_prior_m", o.x_c_prior_m},
+          {"x_c_prior_sigma_m", o.x_c_prior_sigma_m},
+          {"velocity_scale_prior_sigma", o.velocity_scale_prior_sigma},
+          {"time_offset_prior_sigma_s", o.time_offset_prior_sigma_s},
+          {"lateral_bias_prior_sigma_m_s2", o.lateral_bias_prior_sigma_m_s2},
+          {"inclination_sigma_deg", o.inclination_sigma_deg},
+          {"vertical_soft_iron_prior_rel", o.vertical_soft_iron_prior_rel},
+          {"calibration_prior_min_sigma_gauss", o.calibration_prior_min_sigma_gauss},
+          {"max_iterations", o.max_iterations},
+          {"num_threads", o.num_threads},
+          {"function_tolerance", o.function_tolerance},
+          {"compute_covariance", o.compute_covariance},
+          {"compute_trajectory_sigma", o.compute_trajectory_sigma}};
 }
 
 nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {

@@ -13,6 +13,7 @@
 #include "estimator/baseline.h"
 #include "estimator/calibration.h"
 #include "estimator/mag_calibration.h"
+#include "estimator/smoother.h"
 
 namespace navfuse {
 
@@ -44,6 +45,8 @@ nlohmann::json DeadReckoningErrorToJson(const DeadReckoningError& e);
 nlohmann::json LateralCheckToJson(const LateralCheck& l);
 nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o);
 nlohmann::json FilterOptionsToJson(const FilterOptions& o);
+// The smoother's options as summary.json "options" (every field, to reproduce a run).
+nlohmann::json SmootherOptionsToJson(const SmootherOptions& o);
 // The calibrate command's metrics: circles found, both fits, residuals.
 nlohmann::json MagCalibrationMetricsJson(const MagCalibrationResult& r);
 // The filter command's metrics: "heading_error_deg" {estimator: {...}}, "dead_reckoning",
