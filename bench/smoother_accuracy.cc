@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   double sim_outliers = -1, sim_frozen = -1, sim_dropout = -2;
   double sim_ahrs_pitch = kNaN, sim_ahrs_roll = kNaN;
   int sim_tilt_from_accel = -1;
+  double sim_gyro_scale = -1;  // scales every simulated gyro noise (white and vibration)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -97,6 +98,8 @@ int main(int argc, char** argv) {
       sim_ahrs_pitch = std::atof(v);
     else if (k == "--sim-ahrs-roll-bias")
       sim_ahrs_roll = std::atof(v);
+    else if (k == "--sim-gyro-noise-scale")
+      sim_gyro_scale = std::atof(v);
     else if (k == "--sim-ahrs-tilt-from-accel")
       sim_tilt_from_accel = std::atoi(v);
     else if (k == "--timeline")
@@ -127,6 +130,12 @@ int main(int argc, char** argv) {
     if (std::isfinite(sim_ahrs_pitch)) o.ahrs_pitch_bias_deg = sim_ahrs_pitch;
     if (std::isfinite(sim_ahrs_roll)) o.ahrs_roll_bias_deg = sim_ahrs_roll;
     if (sim_tilt_from_accel >= 0) o.ahrs_tilt_from_accel = sim_tilt_from_accel != 0;
+    if (sim_gyro_scale >= 0) {
+      o.gyro_noise_deg_s_rthz *= sim_gyro_scale;
+      o.gyro_vibration_rad_s *= sim_gyro_scale;
+      o.gyro_vibration_per_speed *= sim_gyro_scale;
+      o.gyro_z_vibration_per_speed *= sim_gyro_scale;
+    }
     if (sim_frozen >= 0) o.gps_frozen_probability = sim_frozen;
     if (sim_dropout > -2) o.gps_dropout_start_fraction = sim_dropout;
     if (noise == "free") o = NoiseFreeOptions(o);
