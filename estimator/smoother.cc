@@ -264,7 +264,10 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // mostly noise, and a moving average biases it (its error w^2/6 omega''' correlates with
   // omega_dot over every turn and shrinks x_c). A local quadratic fit (Savitzky-Golay, on the
   // samples' own times) is exact up to cubic change and averages the noise as well.
+  // The fit's value is a weighted sum of the samples; the weights give the noise of the yaw
+  // acceleration below (errors in variables, lateral_accel_factor.h).
   std::vector<double> rate_at_knot(K, 0.0);
+  std::vector<std::vector<std::pair<size_t, double>>> rate_weights(K);
   {
     const double w = o.yaw_rate_fit_half_window_s;
     size_t lo = 0;
@@ -274,19 +277,51 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
       Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
       Eigen::Vector3d aty = Eigen::Vector3d::Zero();
       int n = 0;
-      for (size_t i = lo; i < p->imu.size() && p->imu[i].t <= tk + w; ++i, ++n) {
-        const double x = (p->imu[i].t - tk) / w;
+      size_t hi = lo;
+      for (; hi < p->imu.size() && p->imu[hi].t <= tk + w; ++hi, ++n) {
+        const double x = (p->imu[hi].t - tk) / w;
         const Eigen::Vector3d row(1.0, x, x * x);
         ata += row * row.transpose();
-        aty += row * p->imu[i].yaw_rate;
+        aty += row * p->imu[hi].yaw_rate;
       }
       if (n >= 5) {
-        rate_at_knot[k] = ata.ldlt().solve(aty)[0];
+        const Eigen::Vector3d g = ata.ldlt().solve(Eigen::Vector3d::UnitX());  // (A'A)^-1 e1
+        rate_at_knot[k] = g.dot(aty);
+        for (size_t i = lo; i < hi; ++i) {
+          const double x = (p->imu[i].t - tk) / w;
+          rate_weights[k].push_back({i, g[0] + g[1] * x + g[2] * x * x});
+        }
       } else if (n > 0) {
         rate_at_knot[k] = aty[0] / n;
+        for (size_t i = lo; i < hi; ++i) rate_weights[k].push_back({i, 1.0 / n});
       } else {
         rate_at_knot[k] = k > 0 ? rate_at_knot[k - 1] : 0.0;
       }
+    }
+  }
+  // White noise of the yaw rate samples about the knots: the robust scale (MAD) of second
+  // differences over +-yaw_rate_noise_window_s, / sqrt(6) (first differences would count the
+  // turn itself: 0.3 rad/s^2 is 0.0075 rad/s per sample, twice the noise). Vibration makes it
+  // grow with speed.
+  std::vector<double> rate_noise(K, 0.0);
+  {
+    const size_t m = p->imu.size();
+    std::vector<double> diff(m > 2 ? m - 2 : 0);  // diff[i]: about sample i + 1
+    for (size_t i = 0; i + 2 < m; ++i)
+      diff[i] = p->imu[i + 2].yaw_rate - 2 * p->imu[i + 1].yaw_rate + p->imu[i].yaw_rate;
+    const double half = o.yaw_rate_noise_window_s;
+    size_t lo = 0, hi = 0;
+    std::vector<double> a;
+    for (int k = 0; k < K; ++k) {
+      const double tk = k * dt;
+      while (lo < diff.size() && p->imu[lo].t < tk - half) ++lo;
+      hi = std::max(hi, lo);
+      while (hi < diff.size() && p->imu[hi + 2].t <= tk + half) ++hi;
+      if (hi - lo < 8) continue;
+      a.clear();
+      for (size_t i = lo; i < hi; ++i) a.push_back(std::abs(diff[i]));
+      std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+      rate_noise[k] = 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
     }
   }
   for (int k = 0; k + 1 < K; ++k) {
@@ -300,6 +335,30 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
       l.weight_c1 = lat_sum[k][4] / c;
     }
     l.omega_dot_mean_rad_s2 = (rate_at_knot[k + 1] - rate_at_knot[k]) / dt;
+    // Its noise: sum over the samples of (weight at k+1 - weight at k)^2, times the samples'
+    // noise variance, / dt^2 (the windows overlap: merged by sample index).
+    if (o.yaw_accel_errors_in_variables) {
+      const auto& a = rate_weights[k];
+      const auto& b = rate_weights[k + 1];
+      double sum = 0;
+      size_t i = 0, j = 0;
+      while (i < a.size() || j < b.size()) {
+        if (j == b.size() || (i < a.size() && a[i].first < b[j].first)) {
+          sum += a[i].second * a[i].second;
+          ++i;
+        } else if (i == a.size() || b[j].first < a[i].first) {
+          sum += b[j].second * b[j].second;
+          ++j;
+        } else {
+          const double d = b[j].second - a[i].second;
+          sum += d * d;
+          ++i;
+          ++j;
+        }
+      }
+      const double noise = 0.5 * (rate_noise[k] + rate_noise[k + 1]);
+      l.omega_dot_variance_rad2_s4 = noise * noise * sum / (dt * dt);
+    }
   }
 
   // --- per knot: magnetometer mean and stationary test

@@ -111,6 +111,14 @@ struct SmootherOptions {
   // Yaw rate at each knot from a local quadratic fit over +-this span (for the yaw
   // acceleration of the lateral factor), s.
   double yaw_rate_fit_half_window_s = 0.3;
+  // The yaw acceleration is differenced from the measured rate, so the gyro noise is in the
+  // lateral factor's regressor and would shrink x_c (by 3 cm on 20-minute simulated drives).
+  // With this on, each lateral residual is whitened by sqrt(sigma^2 + x_c^2 var(wdot)), the
+  // variance of wdot from the fit weights and the samples' white noise, measured over
+  // +-yaw_rate_noise_window_s: the least-squares profile of the lateral factor with wdot a
+  // latent variable (Deming regression), consistent where the plain form is not.
+  bool yaw_accel_errors_in_variables = true;
+  double yaw_rate_noise_window_s = 2.0;  // s
   // Across an IMU gap (no samples for most of a knot interval) heading and speed follow loose
   // random walks: a car turns at up to ~0.5 rad/s and changes speed by ~2 m/s in a few seconds.
   double gap_heading_walk_rad_rts = 0.3;  // rad/sqrt(s)

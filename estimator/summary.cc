@@ -76,6 +76,8 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"lateral_adapt_block_s", o.lateral_adapt_block_s},
           {"lateral_adapt_deadband", o.lateral_adapt_deadband},
           {"yaw_rate_fit_half_window_s", o.yaw_rate_fit_half_window_s},
+          {"yaw_accel_errors_in_variables", o.yaw_accel_errors_in_variables},
+          {"yaw_rate_noise_window_s", o.yaw_rate_noise_window_s},
           {"mag_reference_speed_m_s", o.mag_reference_speed_m_s},
           {"mag_min_speed_m_s", o.mag_min_speed_m_s},
           {"initialise_from_baseline", o.initialise_from_baseline},

@@ -13,10 +13,18 @@
 // c1 = mean alpha, wdot_mean = mean yaw acceleration (rad/s^2). b_y: lateral accel bias (m/s^2,
 // mounting roll and accel offset). sigma: lateral noise density / sqrt(dt), m/s^2, so that the
 // information per second of driving does not depend on the knot rate.
+//
+// wdot_mean is differenced from the measured yaw rate and carries its noise, variance s_w^2
+// (omega_dot_variance): regressed on it, x_c comes out short by var(noise) / var(wdot) (errors
+// in variables). The residual is therefore whitened by sqrt(sigma^2 + x_c^2 s_w^2), which is
+// the least-squares profile of the same factor with the true wdot as a latent variable:
+// minimising it gives the consistent (Deming) estimate. s_w = 0 is the plain form.
 // Blocks: speed_k [1], speed_k1 [1], gyro_bias [1], x_c [1], lateral_bias [1]. Residual: 1.
 #pragma once
 
 #include <ceres/autodiff_cost_function.h>
+
+#include <cmath>
 
 namespace navfuse {
 
@@ -27,6 +35,7 @@ struct LateralIncrement {
   double weight_c0 = 0.5;        // c0
   double weight_c1 = 0.5;        // c1
   double omega_dot_mean_rad_s2 = 0;
+  double omega_dot_variance_rad2_s4 = 0;  // s_w^2, noise variance of omega_dot_mean
 };
 
 class LateralAccelFactor {
@@ -38,16 +47,18 @@ class LateralAccelFactor {
   static constexpr int kLateralBiasSize = 1;
 
   LateralAccelFactor(const LateralIncrement& inc, double sigma_m_s2)
-      : inc_(inc), inv_sigma_(1.0 / sigma_m_s2) {}
+      : inc_(inc), sigma2_(sigma_m_s2 * sigma_m_s2) {}
 
   template <typename T>
   bool operator()(const T* speed_k, const T* speed_k1, const T* gyro_bias, const T* x_c,
                   const T* lateral_bias, T* residual) const {
     const T centripetal = speed_k[0] * (inc_.omega_w0_rad_s - gyro_bias[0] * inc_.weight_c0) +
                           speed_k1[0] * (inc_.omega_w1_rad_s - gyro_bias[0] * inc_.weight_c1);
+    using std::sqrt;
+    const T scale = sqrt(sigma2_ + x_c[0] * x_c[0] * inc_.omega_dot_variance_rad2_s4);
     residual[0] = (inc_.accel_y_mean_m_s2 - lateral_bias[0] - centripetal -
-                   x_c[0] * inc_.omega_dot_mean_rad_s2) *
-                  inv_sigma_;
+                   x_c[0] * inc_.omega_dot_mean_rad_s2) /
+                  scale;
     return true;
   }
 
@@ -59,7 +70,7 @@ class LateralAccelFactor {
 
  private:
   LateralIncrement inc_;
-  double inv_sigma_;
+  double sigma2_;
 };
 
 }  // namespace navfuse

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 
 #include "drivers/recording.h"
 #include "estimator/baseline.h"
@@ -111,6 +112,24 @@ TEST(Smoother, BaselineHeadingIsUnwrappedBeforeInterpolation) {
   EXPECT_NEAR(r.calibration.gyro_bias_rad_s, sim.calibration.gyro_bias_rad_s, 1e-4);
 }
 
+// Regression: the yaw acceleration in the lateral factor is differenced from the measured rate,
+// and its gyro noise shrank x_c on 20-minute drives: -4.0, -3.1, -4.2 cm on these seeds
+// (mean -3.8). With the noise variance in the factor (errors in variables): -0.8, +0.7, -1.1 cm.
+TEST(Smoother, LeverArmIsNotShrunkByGyroNoiseOnLongDrives) {
+  double sum = 0;
+  for (uint64_t seed = 2; seed <= 4; ++seed) {
+    const SimulatedDrive sim = Simulate(ShortDrive(seed, 1200));
+    SmootherOptions o;
+    o.compute_trajectory_sigma = false;
+    SmootherResult r;
+    ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+    std::printf("seed %d: x_c error %+.4f m (sigma %.4f)\n", int(seed),
+                r.calibration.x_c_m - sim.calibration.x_c_m, r.sigma.x_c_m);
+    sum += r.calibration.x_c_m - sim.calibration.x_c_m;
+  }
+  EXPECT_NEAR(sum / 3, 0.0, 0.015);
+}
+
 // Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
 struct SeedRun {
   SimulatedDrive sim;
@@ -134,8 +153,8 @@ const std::vector<SeedRun>& SeedRuns() {
 
 // Issue 6's targets. Met on every seed: heading RMS <= 1 deg (0.13-0.23), soft iron <= 1%
 // (0.25-0.49%). Met on most, asserted as the RMS over the seeds (per seed in BENCHMARKS.md):
-// x_c 2 cm (4 of 6; worst 2.6 cm), position RMS 1.5 m (5 of 6; the miss, 1.66 m, is a drive
-// whose GPS good fixes are themselves 1.63 m RMS off), s_a 0.5% (3 of 6; worst 0.52%),
+// x_c 2 cm (5 of 6; 3.6 cm misses), position RMS 1.5 m (5 of 6; the miss, 1.66 m, is a drive
+// whose GPS good fixes are themselves 1.63 m RMS off), s_a 0.5% (5 of 6; 0.53% misses),
 // horizontal hard iron x 0.003 G (5 of 6). Not met, and not asserted beyond 3 sigma (next
 // test): D 0.5 deg (3 of 6, RMS over 12 seeds 0.72 deg: the simulated urban field, 0.01 G over
 // 40 m, averaged over one drive; 0.03-0.3 deg without it) and hard iron y (4 of 6): both
