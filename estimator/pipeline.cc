@@ -742,6 +742,13 @@ std::string FlagsLine(const std::vector<DataFlag>& flags) {
   return line + " (summary.json flags, report)\n";
 }
 
+// The last lines of every job's terminal text: the data flags, what was written, the report.
+std::string ClosingLines(const std::vector<DataFlag>& flags, size_t files, const std::string& dir,
+                         const std::string& what, const std::string& report) {
+  return FlagsLine(flags) + "wrote " + std::to_string(files) + " files into " + dir + what + "\n" +
+         "report: " + report + "\n";
+}
+
 Status WriteSummary(const Summary& s, const JobRequest& request, FileList* files, JobOutput* out) {
   out->summary = SummaryToJson(s);
   const std::string path = request.out_dir + "/summary.json";
@@ -901,9 +908,7 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
       t << buf;
     }
   }
-  t << FlagsLine(flags);
-  t << "wrote " << files.files().size() << " files into " << request.out_dir << "\n";
-  t << "report: " << out->report_path << "\n";
+  t << ClosingLines(flags, files.files().size(), request.out_dir, "", out->report_path);
   out->text = t.str();
   return Status::Ok();
 }
@@ -1018,10 +1023,9 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
       r.ellipse.semi_minor_gauss / r.ellipse.semi_major_gauss, r.ellipse.tilt_rad * kRadToDeg,
       r.ellipse.field_gauss, 100 * r.ellipse.residual_rel);
   t << buf;
-  t << FlagsLine(flags);
-  t << "wrote " << files.files().size() << " files into " << request.out_dir
-    << " (calibration.json/.yaml, VN-100 script, ArduPilot, PX4, MATLAB)\n";
-  t << "report: " << out->report_path << "\n";
+  t << ClosingLines(flags, files.files().size(), request.out_dir,
+                    " (calibration.json/.yaml, VN-100 script, ArduPilot, PX4, MATLAB)",
+                    out->report_path);
   out->text = t.str();
   return Status::Ok();
 }
@@ -1077,9 +1081,7 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   std::snprintf(buf, sizeof buf, "x_c %.2f m (sigma %.2f), lateral corr %.2f gain %.2f\n",
                 r.lateral.x_c_m, r.lateral.x_c_sigma_m, r.lateral.correlation, r.lateral.gain);
   t << buf;
-  t << FlagsLine(flags);
-  t << "wrote " << files.files().size() << " files into " << request.out_dir << "\n";
-  t << "report: " << out->report_path << "\n";
+  t << ClosingLines(flags, files.files().size(), request.out_dir, "", out->report_path);
   out->text = t.str();
   return Status::Ok();
 }
