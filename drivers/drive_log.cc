@@ -39,8 +39,8 @@ std::string FormatTimeNs(int64_t t_ns) {
   char b[40];
   bool neg = t_ns < 0;
   uint64_t a = neg ? static_cast<uint64_t>(-(t_ns + 1)) + 1 : static_cast<uint64_t>(t_ns);
-  std::snprintf(b, sizeof b, "%s%" PRIu64 ".%09" PRIu64, neg ? "-" : "", a / 1000000000ULL,
-                a % 1000000000ULL);
+  constexpr uint64_t kNsPerS = 1000000000;
+  std::snprintf(b, sizeof b, "%s%" PRIu64 ".%09" PRIu64, neg ? "-" : "", a / kNsPerS, a % kNsPerS);
   return b;
 }
 
