@@ -107,8 +107,10 @@ Status SerialPort::Configure() {
   tio.c_iflag &= ~(IXON | IXOFF | IXANY);
   tio.c_cc[VMIN] = 0;
   tio.c_cc[VTIME] = 0;
-  speed_t speed;
-  BaudToSpeed(options_.baud, &speed);
+  speed_t speed = B0;
+  if (!BaudToSpeed(options_.baud, &speed))
+    return Status::Error("serial port " + path_ + ": unsupported baud " +
+                         std::to_string(options_.baud));
   cfsetispeed(&tio, speed);
   cfsetospeed(&tio, speed);
   if (tcsetattr(fd_, TCSANOW, &tio) != 0) return Status::Error(Errno("cannot configure", path_));

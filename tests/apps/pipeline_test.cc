@@ -47,7 +47,9 @@ void ExpectFiles(const std::string& dir, const std::vector<std::string>& names) 
   for (const std::string& n : names) {
     const std::string p = dir + "/" + n;
     EXPECT_TRUE(std::filesystem::exists(p)) << p;
-    if (std::filesystem::exists(p)) EXPECT_GT(std::filesystem::file_size(p), 50u) << p;
+    if (std::filesystem::exists(p)) {
+      EXPECT_GT(std::filesystem::file_size(p), 50u) << p;
+    }
   }
 }
 

@@ -151,7 +151,9 @@ TEST(CalibrateMagnetometerTest, FindsCirclesAndRecoversHardAndSoftIron) {
     // Bootstrap sigma: small, positive, and the truth within a few sigma.
     // The assumed dip's uncertainty reaches b_x (b_y) through the pitch (roll) of the circles.
     EXPECT_GT(r.sigma.hard_iron_gauss[2], 0.03);
-    if (pitch > 1) EXPECT_GT(r.sigma.hard_iron_gauss[0], 0.005);
+    if (pitch > 1) {
+      EXPECT_GT(r.sigma.hard_iron_gauss[0], 0.005);
+    }
     MagCalibrationResult known_dip;
     opt.inclination_sigma_deg = 0;
     ASSERT_TRUE(CalibrateMagnetometer(c.drive, opt, &known_dip).ok());
