@@ -97,6 +97,15 @@ void ExpectFinite(const BaselineResult& r) {
   EXPECT_EQ(bad, 0u) << "of " << s.t_s.size();
 }
 
+// The classical pipeline on drive d (no calibration): it runs, and all it returns is finite.
+BaselineResult ExpectBaselineRunsFinite(const Drive& d) {
+  BaselineResult b;
+  const Status st = RunBaseline(d, Calibration(), FilterOptions(), &b);
+  EXPECT_TRUE(st.ok()) << st.message();
+  if (st.ok()) ExpectFinite(b);
+  return b;
+}
+
 void ExpectFinite(const MagCalibrationResult& r) {
   EXPECT_TRUE(Finite(r.calibration));
   EXPECT_TRUE(r.sigma.hard_iron_gauss.allFinite());
@@ -320,9 +329,7 @@ TEST(Faults, TwoMinuteGpsDropoutIsBridged) {
               outside, RmsAgainstTruth(ref, sim, spans, false));
   EXPECT_LT(inside, 30.0);
   EXPECT_LT(outside, 3.0);
-  BaselineResult b;
-  ASSERT_TRUE(RunBaseline(s.drive, Calibration(), FilterOptions(), &b).ok());
-  ExpectFinite(b);
+  ExpectBaselineRunsFinite(s.drive);
 }
 
 // The smoother bridges the hole with kinematics and loose heading/speed random walks (it used
@@ -361,9 +368,7 @@ TEST(Faults, ImuGapOfFiveSeconds) {
         r.calibration.gps_time_offset_s, ref.smooth.calibration.gps_time_offset_s);
     EXPECT_LT(elsewhere, 1.0);
     EXPECT_LT(worst_heading / kDeg, 2.0);
-    BaselineResult b;
-    ASSERT_TRUE(RunBaseline(sim.drive, Calibration(), FilterOptions(), &b).ok());
-    ExpectFinite(b);
+    ExpectBaselineRunsFinite(sim.drive);
   }
 }
 
@@ -470,9 +475,7 @@ TEST(Faults, MagneticSpikeIsFlaggedAndIgnored) {
   std::printf("mag spike: heading RMS %.3f deg screened, %.3f unscreened, %.3f clean\n", h,
               HeadingRmsDeg(raw, sim), h_ref);
   EXPECT_LT(h, 1.0);
-  BaselineResult b;
-  ASSERT_TRUE(RunBaseline(s.drive, Calibration(), FilterOptions(), &b).ok());
-  ExpectFinite(b);
+  ExpectBaselineRunsFinite(s.drive);
 }
 
 TEST(Faults, MagneticSpikeInTheCirclesDoesNotSpoilTheCalibration) {
@@ -518,9 +521,7 @@ TEST(Faults, NoCircles) {
   EXPECT_EQ(FlagsOf(s, "no_circles").size(), 1u) << Describe(s.flags);
   EXPECT_EQ(s.flags.size(), 1u) << Describe(s.flags);
   Smooth(sim.drive);
-  BaselineResult b;
-  ASSERT_TRUE(RunBaseline(sim.drive, Calibration(), FilterOptions(), &b).ok());
-  ExpectFinite(b);
+  ExpectBaselineRunsFinite(sim.drive);
 }
 
 TEST(Faults, NoGpsAtAll) {
@@ -534,9 +535,7 @@ TEST(Faults, NoGpsAtAll) {
   const ScreenedDrive s = Screen(sim.drive);
   EXPECT_EQ(FlagsOf(s, "no_gps").size(), 1u) << Describe(s.flags);
   EXPECT_EQ(s.flags.size(), 1u) << Describe(s.flags);
-  BaselineResult b;
-  ASSERT_TRUE(RunBaseline(sim.drive, Calibration(), FilterOptions(), &b).ok());
-  ExpectFinite(b);
+  const BaselineResult b = ExpectBaselineRunsFinite(sim.drive);
   EXPECT_FALSE(b.has_gps);
   MagCalibrationResult c;
   ASSERT_TRUE(CalibrateMagnetometer(sim.drive, CalibrationOptions(), &c).ok());
