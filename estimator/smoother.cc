@@ -287,13 +287,14 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
       if (n >= 5) {
         const Eigen::Vector3d g = ata.ldlt().solve(Eigen::Vector3d::UnitX());  // (A'A)^-1 e1
         rate_at_knot[k] = g.dot(aty);
-        for (size_t i = lo; i < hi; ++i) {
+        for (size_t i = lo; i < hi && o.yaw_accel_errors_in_variables; ++i) {
           const double x = (p->imu[i].t - tk) / w;
           rate_weights[k].push_back({i, g[0] + g[1] * x + g[2] * x * x});
         }
       } else if (n > 0) {
         rate_at_knot[k] = aty[0] / n;
-        for (size_t i = lo; i < hi; ++i) rate_weights[k].push_back({i, 1.0 / n});
+        for (size_t i = lo; i < hi && o.yaw_accel_errors_in_variables; ++i)
+          rate_weights[k].push_back({i, 1.0 / n});
       } else {
         rate_at_knot[k] = k > 0 ? rate_at_knot[k - 1] : 0.0;
       }
@@ -304,7 +305,7 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // turn itself: 0.3 rad/s^2 is 0.0075 rad/s per sample, twice the noise). Vibration makes it
   // grow with speed.
   std::vector<double> rate_noise(K, 0.0);
-  {
+  if (o.yaw_accel_errors_in_variables) {
     const size_t m = p->imu.size();
     std::vector<double> diff(m > 2 ? m - 2 : 0);  // diff[i]: about sample i + 1
     for (size_t i = 0; i + 2 < m; ++i)
