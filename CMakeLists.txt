@@ -19,6 +19,7 @@ find_package(GeographicLib REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(BZip2 REQUIRED)
+find_package(ZLIB REQUIRED)  # mat_reader, mat_table: compressed MAT v5 variables
 find_package(SQLite3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)

@@ -1,5 +1,4 @@
 # navfuse::drivers — bytes to samples: sentence parsers, recording readers, serial devices.
-find_package(ZLIB REQUIRED)  # mat_reader: names the class of MATLAB objects matio cannot read
 add_library(navfuse_drivers
   sentences.cc
   drive.cc

@@ -8,15 +8,19 @@
 // Also here: CheckGpsHandedness, which settles a longitude whose sign a bare matrix lost by
 // comparing the GPS track's turns with the gyro's.
 #include <matio.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <string_view>
 
 #include "drivers/mat_table.h"
 #include "drivers/readers.h"
@@ -416,10 +420,8 @@ struct OpaqueVar {
 
 // The opaque (class 17) variables at the top level of a little-endian MAT v5 file, with their
 // class names, found by inflating the start of each compressed element.
-std::vector<OpaqueVar> FindOpaqueVars(const std::string& path) {
+std::vector<OpaqueVar> FindOpaqueVars(std::string_view data) {
   std::vector<OpaqueVar> found;
-  std::ifstream in(path, std::ios::binary);
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (data.size() < 136 || data[126] != 'I' || data[127] != 'M') return found;
   const unsigned char* base = reinterpret_cast<const unsigned char*>(data.data());
   size_t pos = 128;
@@ -463,10 +465,126 @@ std::vector<OpaqueVar> FindOpaqueVars(const std::string& path) {
   return found;
 }
 
+// --- What libmatio is given ---------------------------------------------------------------
+// libmatio allocates what a variable's header claims before it reads the data, so a damaged
+// file could ask for gigabytes. The file's structure is checked first (CheckMatV5 in
+// drivers/mat_table.h, CheckMatV4 here); when a variable is damaged, the sound ones before it
+// are written to a private temporary copy and only that is opened.
+
+// MAT v4 type code M*1000 + O*100 + P*10 + T: IEEE little-endian (M 0), O 0, precision P
+// (double, single, int32, int16, uint16, uint8), T full, text or sparse.
+size_t V4ValueSize(int32_t type) {
+  constexpr size_t kSize[] = {8, 4, 4, 2, 2, 1};
+  const int m = type / 1000, o = type / 100 % 10, p = type / 10 % 10, t = type % 10;
+  if (type < 0 || m != 0 || o != 0 || p > 5 || t > 2) return 0;
+  return kSize[p];
+}
+
+// The bytes of a MAT v4 file (no header; each variable five int32 words - type, rows,
+// columns, imaginary flag, name length - then the name and the data) up to the first variable
+// that does not fit; *problem says why it stopped, if before the end.
+size_t CheckMatV4(std::string_view bytes, std::string* problem) {
+  size_t pos = 0;
+  int count = 0;
+  while (pos < bytes.size()) {
+    const std::string where =
+        "MAT v4 variable " + std::to_string(count + 1) + " at byte " + std::to_string(pos) + ": ";
+    if (bytes.size() - pos < 20) {
+      *problem = where + "cut short";
+      return pos;
+    }
+    int32_t w[5];
+    for (int i = 0; i < 5; ++i) {
+      w[i] = static_cast<int32_t>(
+          U32(reinterpret_cast<const unsigned char*>(bytes.data()) + pos + 4 * i));
+    }
+    const size_t value = V4ValueSize(w[0]);
+    if (value == 0 || w[1] < 0 || w[2] < 0 || (w[3] != 0 && w[3] != 1) || w[4] < 1) {
+      *problem = where + "not a little-endian MAT v4 variable header";
+      return pos;
+    }
+    const unsigned __int128 data = static_cast<unsigned __int128>(w[1]) * w[2] * value * (w[3] + 1);
+    const size_t left = bytes.size() - pos - 20;
+    if (static_cast<size_t>(w[4]) > left || data > left - w[4]) {
+      *problem = where + "claims more bytes than the file holds";
+      return pos;
+    }
+    pos += 20 + w[4] + static_cast<size_t>(data);
+    ++count;
+  }
+  return pos;
+}
+
+// A private temporary file holding bytes, removed when this goes.
+class TempCopy {
+ public:
+  Status Write(std::string_view bytes, const std::string& suffix) {
+    std::string name =
+        (std::filesystem::temp_directory_path() / "navfuse_mat_XXXXXX").string() + suffix;
+    int fd = mkstemps(name.data(), static_cast<int>(suffix.size()));
+    if (fd < 0)
+      return Status::Error("cannot create a temporary file in " +
+                           std::filesystem::temp_directory_path().string());
+    path_ = name;
+    size_t done = 0;
+    while (done < bytes.size()) {
+      ssize_t n = write(fd, bytes.data() + done, bytes.size() - done);
+      if (n <= 0) break;
+      done += static_cast<size_t>(n);
+    }
+    close(fd);
+    if (done < bytes.size()) return Status::Error("cannot write the temporary file " + path_);
+    return Status::Ok();
+  }
+  const std::string& path() const { return path_; }
+  ~TempCopy() {
+    if (!path_.empty()) std::remove(path_.c_str());
+  }
+
+ private:
+  std::string path_;
+};
+
 }  // namespace
 
 Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
-  mat_t* mat = Mat_Open(path.c_str(), MAT_ACC_RDONLY);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error(path + ": cannot open");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const bool marked = bytes.size() >= 128 && bytes[126] == 'I' && bytes[127] == 'M';
+  if (bytes.size() >= 128 && bytes[126] == 'M' && bytes[127] == 'I') {
+    return Status::Error(path +
+                         ": a big-endian MAT file (saved on a big-endian machine), "
+                         "which navfuse does not read; save it again in MATLAB on a PC");
+  }
+  const unsigned version =
+      marked ? static_cast<unsigned char>(bytes[124]) | static_cast<unsigned char>(bytes[125]) << 8
+             : 0;
+  size_t good = bytes.size();
+  std::string problem;
+  if (marked && version == 0x0100) {
+    MatV5Check check = CheckMatV5(bytes, MatTableOptions{});
+    if (check.good_elements == 0 && !check.problem.empty())
+      return Status::Error(path + ": damaged MAT v5 file: " + check.problem);
+    good = check.good_bytes;
+    problem = check.problem;
+  } else if (marked && version != 0x0200) {  // 0x0200: v7.3, an HDF5 file that HDF5 checks
+    char v[8];
+    std::snprintf(v, sizeof v, "0x%04x", version);
+    return Status::Error(path + ": MAT file of unknown version " + v);
+  } else if (!marked) {
+    good = CheckMatV4(bytes, &problem);
+    if (good == 0)
+      return Status::Error(path + ": not a readable MATLAB .mat file (" + problem + ")");
+  }
+  TempCopy copy;
+  if (!problem.empty()) {
+    Status st = copy.Write(std::string_view(bytes).substr(0, good), ".mat");
+    if (!st.ok()) return Status::Error(path + ": " + st.message());
+    out->Note(path + ": damaged from byte " + std::to_string(good) + " (" + problem +
+              "); the variables before it are read");
+  }
+  mat_t* mat = Mat_Open(problem.empty() ? path.c_str() : copy.path().c_str(), MAT_ACC_RDONLY);
   if (mat == nullptr) return Status::Error(path + ": not a readable MATLAB .mat file");
   std::vector<std::string> found;    // "name (class dims)" of every variable
   std::vector<std::string> summary;  // what was read
@@ -509,7 +627,7 @@ Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder
   std::string table_error;
   if (opaque > 0) {
     std::vector<MatTable> tables;
-    Status ts = ReadMatTables(path, MatTableOptions{}, &tables);
+    Status ts = ParseMatTables(bytes, path, MatTableOptions{}, &tables);
     if (!ts.ok()) table_error = "; " + ts.message();
     const ColumnMap* user = options.columns.empty() && options.columns.mag_unit == MagUnit::kAuto
                                 ? nullptr
@@ -529,7 +647,7 @@ Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder
     if (opaque > 0) {
       std::string cls = "table";
       std::string var;
-      for (const OpaqueVar& v : FindOpaqueVars(path)) {
+      for (const OpaqueVar& v : FindOpaqueVars(bytes)) {
         if (v.class_name != "?") {
           cls = v.class_name;
           var = v.name;

@@ -145,8 +145,9 @@ struct Node {
 
 class Parser {
  public:
-  Parser(const MatTableOptions& options, const std::string& path)
-      : options_(options), path_(path) {}
+  // keep_data false: arrays are checked against the bytes that back them but not copied.
+  Parser(const MatTableOptions& options, const std::string& path, bool keep_data = true)
+      : options_(options), path_(path), keep_data_(keep_data) {}
   const std::string& error() const { return error_; }
 
   // The data elements of a stream: type and contents, compressed ones inflated.
@@ -240,15 +241,36 @@ class Parser {
       return true;
     }
     if (out->cls == kMxChar || (out->cls >= kMxDouble && out->cls <= kMxUint64)) {
-      if (!Next(d, &pos, &type, &owned, &e))
-        return error_.empty() ? Fail("array without data") : false;
-      if (TypeSize(type) == 0) return Fail("array data of an unknown type");
-      out->data_type = type;
-      out->data = std::string(e.substr(0, e.size() / TypeSize(type) * TypeSize(type)));
-      if (out->count() < out->elements()) return Fail("array with fewer values than elements");
+      // The real part, then the imaginary part of a complex array: each must hold a value for
+      // every element its dimensions claim (readers allocate from the claim).
+      for (int part = 0; part < (out->complex ? 2 : 1); ++part) {
+        if (!Next(d, &pos, &type, &owned, &e))
+          return error_.empty() ? Fail("array without data") : false;
+        if (TypeSize(type) == 0) return Fail("array data of an unknown type");
+        if (e.size() / TypeSize(type) < out->elements())
+          return Fail("array with fewer values than elements");
+        if (part > 0) break;
+        out->data_type = type;
+        if (keep_data_)
+          out->data = std::string(e.substr(0, e.size() / TypeSize(type) * TypeSize(type)));
+      }
       return true;
     }
-    return true;  // sparse, function handles ...: kept as a class without contents
+    if (out->cls == kMxSparse) {
+      // Row indices, column starts (one per column and one more), then the values: each
+      // element within the bytes it is given; the contents are not kept.
+      if (!next(kMiInt32) || !next(kMiInt32)) return false;
+      const size_t cols = out->dims.size() == 2 ? out->dims[1] : SIZE_MAX;
+      if (cols == SIZE_MAX || e.size() / 4 < cols + 1)
+        return Fail("sparse array with fewer column starts than columns");
+      for (int part = 0; part < (out->complex ? 2 : 1) && pos < d.size(); ++part) {
+        if (!Next(d, &pos, &type, &owned, &e))
+          return error_.empty() ? Fail("sparse array without values") : false;
+        if (TypeSize(type) == 0) return Fail("sparse array data of an unknown type");
+      }
+      return true;
+    }
+    return true;  // function handles ...: kept as a class without contents
   }
 
   bool Inflate(std::string_view in, std::string* out) {
@@ -289,6 +311,7 @@ class Parser {
   std::string path_;
   std::string error_;
   size_t inflated_ = 0;
+  bool keep_data_ = true;
 };
 
 // --- MCOS subsystem metadata ---------------------------------------------------------------
@@ -856,6 +879,36 @@ Status ParseMatTables(std::string_view bytes, const std::string& path,
     tables->push_back(std::move(t));
   }
   return Status::Ok();
+}
+
+MatV5Check CheckMatV5(std::string_view bytes, const MatTableOptions& options) {
+  MatV5Check check;
+  if (bytes.size() < 128) {
+    check.problem = "too short for a MAT v5 file";
+    return check;
+  }
+  Parser parser(options, "", /*keep_data=*/false);
+  size_t pos = 128;
+  check.good_bytes = pos;
+  while (pos < bytes.size()) {
+    const size_t at = pos;
+    uint32_t type = 0;
+    std::string owned;
+    std::string_view data;
+    Node n;
+    bool sound = parser.Next(bytes, &pos, &type, &owned, &data);
+    if (sound && type == kMiMatrix) sound = parser.Matrix(data, 0, &n);
+    if (!sound) {
+      check.damaged_at = at;
+      check.problem = "data element " + std::to_string(check.good_elements + 1) + " at byte " +
+                      std::to_string(at) + (n.name.empty() ? "" : " (variable '" + n.name + "')") +
+                      ": " + (parser.error().empty() ? "cut short" : parser.error());
+      return check;
+    }
+    ++check.good_elements;
+    check.good_bytes = pos;
+  }
+  return check;
 }
 
 Status ReadMatTables(const std::string& path, const MatTableOptions& options,

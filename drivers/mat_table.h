@@ -52,4 +52,18 @@ Status ReadMatTables(const std::string& path, const MatTableOptions& options,
 Status ParseMatTables(std::string_view bytes, const std::string& path,
                       const MatTableOptions& options, std::vector<MatTable>* tables);
 
+// The structure of a little-endian MAT v5 file checked before libmatio reads it: libmatio
+// allocates what an array's dimensions and its data elements claim before it reads them, so a
+// damaged header can ask for gigabytes. Every top-level element is walked (compressed ones
+// inflated, within options.max_inflated_bytes and options.max_depth) and every array must be
+// backed by the bytes it claims: a value for each element of a numeric or char array (real and
+// imaginary part), an entry for each cell and struct field, data elements within their parent.
+struct MatV5Check {
+  size_t good_bytes = 0;     // the 128-byte header and the sound elements before a damaged one
+  size_t good_elements = 0;  // top-level data elements within good_bytes
+  size_t damaged_at = 0;     // byte offset of the first damaged element, if problem is set
+  std::string problem;       // empty: the whole file is sound; else which element and why
+};
+MatV5Check CheckMatV5(std::string_view bytes, const MatTableOptions& options);
+
 }  // namespace navfuse

@@ -208,6 +208,8 @@ Format DetectFormat(const std::string& path) {
   if (StartsWith(head, std::string("SQLite format 3\0", 16))) return Format::kRos2Sqlite;
   if (StartsWith(head, "MATLAB 5.0 MAT-file") || StartsWith(head, "MATLAB 7.3 MAT-file"))
     return Format::kMat;
+  // MAT v4 files (save -v4) have no header: known by their name; ReadMat checks the content.
+  if (Lower(fs::path(path).extension().string()) == ".mat") return Format::kMat;
   if (StartsWith(head, "\xEF\xBB\xBF")) head.erase(0, 3);  // UTF-8 byte order mark
   if (!LooksText(head)) return Format::kUnknown;
   return DetectTextFormat(head, path);

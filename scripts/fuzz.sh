@@ -100,26 +100,18 @@ mkdir -p "$findings"
 declare -A runs=([fuzz_sentence]=5000000 [fuzz_drive_log]=100000 [fuzz_text_log]=50000
   [fuzz_csv]=50000 [fuzz_ros1_bag]=29000 [fuzz_mcap]=30000 [fuzz_db3]=29000 [fuzz_mat]=25000)
 run() {  # run TARGET: fuzz it in its own folder; the log says how it went
-  local t=$1 dir="$work/run/$1" extra=()
+  local t=$1 dir="$work/run/$1"
   mkdir -p "$dir"
-  # libmatio allocates what a variable's header claims before reading it (a mutated header
-  # asked for 212 GB). glibc's malloc refuses that and matio, then our reader, fail cleanly
-  # ("no IMU or GPS data recognised"); ASan's allocator would abort instead. For the .mat
-  # target, huge allocations fail as they do in the release program. The memory actually
-  # used is still bounded by -rss_limit_mb.
-  local asan="$ASAN_OPTIONS"
-  if [ "$t" = fuzz_mat ]; then
-    asan="$ASAN_OPTIONS:allocator_may_return_null=1"
-    extra=(-malloc_limit_mb=1048576)
-  fi
-  # The suite's run is reproducible: a fixed seed and at most runs[t] inputs (about what one
-  # loaded core gets through in 60 s), so CI repeats the run verified before it landed.
+  # A fixed seed and at most runs[t] inputs (about what one loaded core gets through in 60 s)
+  # make a run repeatable for one build and one seed corpus. Another build path, or the shared
+  # datasets present or absent, explores other inputs: CI once found a libmatio allocation
+  # that the local run had not. Such a finding is fixed in the reader, never by the bound.
   # Exploring: NAVFUSE_FUZZ_SEED=0 (libFuzzer picks one) NAVFUSE_FUZZ_RUNS=-1 (no bound), and a
   # longer NAVFUSE_FUZZ_SECONDS.
   local n="${NAVFUSE_FUZZ_RUNS:-${runs[$t]}}"
-  (cd "$dir" && ASAN_OPTIONS="$asan" "$root/build-fuzz/tests/fuzz/$t" -max_total_time="$seconds" \
+  (cd "$dir" && "$root/build-fuzz/tests/fuzz/$t" -max_total_time="$seconds" \
     -seed="${NAVFUSE_FUZZ_SEED:-1}" -runs="$n" \
-    -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "${extra[@]}" \
+    -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$findings/$t-" "$work/corpus/$t" > "$work/$t.log" 2>&1)
 }
 failed=0

@@ -17,4 +17,4 @@ navfuse_test_program(drivers_tests
     time_order_test.cc
     decompress_test.cc
   LIBS navfuse::drivers SQLite::SQLite3 PkgConfig::LZ4 PkgConfig::ZSTD
-       BZip2::BZip2 PkgConfig::MATIO)
+       BZip2::BZip2 PkgConfig::MATIO ZLIB::ZLIB)

@@ -2,9 +2,12 @@
 // (makiseyuki), MATLAB tables (rahulkumar, read), and hand-written files made with matio.
 #include <gtest/gtest.h>
 #include <matio.h>
+#include <zlib.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "drivers/readers.h"
 #include "drivers/recording.h"
@@ -167,6 +170,16 @@ matvar_t* Vector(const char* name, const std::vector<double>& v, bool row = true
   return Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, const_cast<double*>(v.data()), 0);
 }
 
+// A rows x cols double matrix (column-major data) written to m.
+void WriteMatrix(mat_t* m, const char* name, size_t rows, size_t cols, std::vector<double> data,
+                 matio_compression compression) {
+  size_t dims[2] = {rows, cols};
+  matvar_t* v = Mat_VarCreate(name, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, data.data(), 0);
+  ASSERT_NE(v, nullptr);
+  EXPECT_EQ(Mat_VarWrite(m, v, compression), 0);
+  Mat_VarFree(v);
+}
+
 TEST(MatReader, HandMadeStructWithCellOfSentencesAndMatrixColumns) {
   TempDir tmp;
   const std::string path = tmp.File("vn.mat");
@@ -232,15 +245,8 @@ TEST(MatReader, HandMadeTransposedGpsMatrixAndUnknownVariable) {
       a[2 + 4 * i] = -71.0894;
       a[3 + 4 * i] = 10.0 + i;
     }
-    size_t dims[2] = {4, n};
-    matvar_t* v = Mat_VarCreate("fixes", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, a.data(), 0);
-    ASSERT_EQ(Mat_VarWrite(m, v, MAT_COMPRESSION_ZLIB), 0);
-    Mat_VarFree(v);
-    std::vector<double> junk(9, 1.0);
-    size_t jd[2] = {3, 3};
-    v = Mat_VarCreate("junk", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, jd, junk.data(), 0);
-    ASSERT_EQ(Mat_VarWrite(m, v, MAT_COMPRESSION_NONE), 0);
-    Mat_VarFree(v);
+    WriteMatrix(m, "fixes", 4, n, a, MAT_COMPRESSION_ZLIB);
+    WriteMatrix(m, "junk", 3, 3, std::vector<double>(9, 1.0), MAT_COMPRESSION_NONE);
     Mat_Close(m);
   }
   Drive d;
@@ -258,11 +264,8 @@ TEST(MatReader, HandMadeTransposedGpsMatrixAndUnknownVariable) {
   const std::string path2 = tmp.File("junk.mat");
   {
     mat_t* m = Mat_CreateVer(path2.c_str(), nullptr, MAT_FT_MAT5);
-    std::vector<double> junk(9, 1.0);
-    size_t jd[2] = {3, 3};
-    matvar_t* v = Mat_VarCreate("junk", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, jd, junk.data(), 0);
-    Mat_VarWrite(m, v, MAT_COMPRESSION_NONE);
-    Mat_VarFree(v);
+    ASSERT_NE(m, nullptr);
+    WriteMatrix(m, "junk", 3, 3, std::vector<double>(9, 1.0), MAT_COMPRESSION_NONE);
     Mat_Close(m);
   }
   Drive d2;
@@ -285,6 +288,168 @@ TEST(MatReader, GarbageAfterMatHeaderIsAnError) {
   Status st = ReadRecordings({path}, ReadOptions{}, &d);
   ASSERT_FALSE(st.ok());
   EXPECT_NE(st.message().find(path), std::string::npos) << st.message();
+}
+
+// The byte offsets of the top-level data elements of a MAT v5 file.
+std::vector<size_t> TopLevelElements(const std::string& bytes) {
+  std::vector<size_t> at;
+  for (size_t pos = 128; pos + 8 <= bytes.size();) {
+    at.push_back(pos);
+    uint32_t type, n;
+    std::memcpy(&type, bytes.data() + pos, 4);
+    std::memcpy(&n, bytes.data() + pos + 4, 4);
+    pos += 8 + (type == 15 ? n : (n + 7) / 8 * 8);
+  }
+  return at;
+}
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A GPS matrix (time in ms, lat, lon, alt per row) followed by a second variable, uncompressed.
+void WriteGpsThenMore(const std::string& path, mat_ft version) {
+  mat_t* m = Mat_CreateVer(path.c_str(), nullptr, version);
+  ASSERT_NE(m, nullptr);
+  const size_t n = 5;
+  std::vector<double> a(4 * n);
+  for (size_t i = 0; i < n; ++i) {
+    a[i] = 1711303183000.0 + 1000.0 * i;
+    a[i + n] = 42.3371 + 1e-5 * i;
+    a[i + 2 * n] = -71.0894;
+    a[i + 3 * n] = 10.0;
+  }
+  WriteMatrix(m, "fixes", n, 4, a, MAT_COMPRESSION_NONE);
+  WriteMatrix(m, "more", 2, 3, std::vector<double>(6, 1.0), MAT_COMPRESSION_NONE);
+  Mat_Close(m);
+}
+
+void WriteInt32(std::string* bytes, size_t at, int32_t v) { std::memcpy(&(*bytes)[at], &v, 4); }
+
+// libmatio allocates what an array's dimensions claim before reading it: a damaged header once
+// asked for 5.6 GB. Such a variable is refused before matio sees it; the ones before it are read
+// and a note says where the file is damaged.
+TEST(MatReader, ArrayClaimingMoreThanItsBytesIsRefusedAndEarlierVariablesKept) {
+  TempDir tmp;
+  const std::string path = tmp.File("claims.mat");
+  WriteGpsThenMore(path, MAT_FT_MAT5);
+  std::string bytes = ReadBytes(path);
+  const std::vector<size_t> at = TopLevelElements(bytes);
+  ASSERT_EQ(at.size(), 2u);
+  // miMATRIX tag (8), array flags (16), dimensions tag (8), then the two dimensions.
+  WriteInt32(&bytes, at[1] + 32, 40000);
+  WriteInt32(&bytes, at[1] + 36, 40000);  // 1.6e9 doubles claimed, 6 stored
+  const std::string damaged = tmp.File("damaged.mat");
+  std::ofstream(damaged, std::ios::binary) << bytes;
+  Drive d;
+  Status st = ReadRecordings({damaged}, ReadOptions{}, &d);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(d.gps.size(), 5u);
+  EXPECT_TRUE(HasNote(d, damaged + ": damaged from byte " + std::to_string(at[1])));
+  EXPECT_TRUE(HasNote(d, "variable 'more'"));
+  EXPECT_TRUE(HasNote(d, "fewer values than elements"));
+
+  // The same claim in the first variable: nothing sound to read, an error naming the file.
+  bytes = ReadBytes(path);
+  WriteInt32(&bytes, at[0] + 32, 1 << 30);
+  std::ofstream(damaged, std::ios::binary) << bytes;
+  Drive d2;
+  st = ReadRecordings({damaged}, ReadOptions{}, &d2);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find(damaged + ": damaged MAT v5 file: data element 1 at byte 128 "
+                                        "(variable 'fixes')"),
+            std::string::npos)
+      << st.message();
+}
+
+// The same inside a compressed variable, and a cell claiming more entries than it holds.
+TEST(MatReader, CompressedVariableClaimingTooMuchIsRefused) {
+  TempDir tmp;
+  const std::string path = tmp.File("z.mat");
+  {
+    mat_t* m = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
+    ASSERT_NE(m, nullptr);
+    size_t cd[2] = {1, 2};
+    matvar_t* cells[2];
+    for (int i = 0; i < 2; ++i) {
+      std::vector<double> one = {1.0 + i};
+      size_t od[2] = {1, 1};
+      cells[i] = Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, od, one.data(), 0);
+    }
+    matvar_t* c = Mat_VarCreate("c", MAT_C_CELL, MAT_T_CELL, 2, cd, cells, 0);
+    ASSERT_EQ(Mat_VarWrite(m, c, MAT_COMPRESSION_ZLIB), 0);
+    Mat_VarFree(c);
+    Mat_Close(m);
+  }
+  std::string bytes = ReadBytes(path);
+  ASSERT_EQ(TopLevelElements(bytes).size(), 1u);
+  // Inflate, claim 2^20 x 2^10 cells, deflate again.
+  uint32_t n;
+  std::memcpy(&n, bytes.data() + 132, 4);
+  std::string inflated(1 << 16, '\0');
+  uLongf len = inflated.size();
+  ASSERT_EQ(uncompress(reinterpret_cast<Bytef*>(&inflated[0]), &len,
+                       reinterpret_cast<const Bytef*>(bytes.data() + 136), n),
+            Z_OK);
+  inflated.resize(len);
+  WriteInt32(&inflated, 32, 1 << 20);
+  WriteInt32(&inflated, 36, 1 << 10);
+  std::string deflated(compressBound(inflated.size()), '\0');
+  uLongf dlen = deflated.size();
+  ASSERT_EQ(compress(reinterpret_cast<Bytef*>(&deflated[0]), &dlen,
+                     reinterpret_cast<const Bytef*>(inflated.data()), inflated.size()),
+            Z_OK);
+  deflated.resize(dlen);
+  std::string out = bytes.substr(0, 128);
+  out += std::string("\x0f\0\0\0", 4);
+  std::string size(4, '\0');
+  WriteInt32(&size, 0, static_cast<int32_t>(dlen));
+  out += size + deflated;
+  std::ofstream(path, std::ios::binary) << out;
+  Drive d;
+  Status st = ReadRecordings({path}, ReadOptions{}, &d);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("(variable 'c')"), std::string::npos) << st.message();
+}
+
+// MAT v4 files (no header) go through libmatio too, and are checked the same way.
+TEST(MatReader, MatV4FileIsReadAndAVariableClaimingTooMuchIsRefused) {
+  TempDir tmp;
+  const std::string path = tmp.File("v4.mat");
+  WriteGpsThenMore(path, MAT_FT_MAT4);
+  Drive d;
+  Status st = ReadRecordings({path}, ReadOptions{}, &d);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(d.gps.size(), 5u);
+  EXPECT_FALSE(HasNote(d, "damaged"));
+
+  // The first variable: 20-byte header, name "fixes\0", 5 x 4 doubles; then the second's rows.
+  std::string bytes = ReadBytes(path);
+  const size_t second = 20 + 6 + 5 * 4 * 8;
+  ASSERT_GT(bytes.size(), second + 20);
+  WriteInt32(&bytes, second + 4, 1 << 28);
+  std::ofstream(path, std::ios::binary) << bytes;
+  Drive d2;
+  st = ReadRecordings({path}, ReadOptions{}, &d2);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(d2.gps.size(), 5u);
+  EXPECT_TRUE(HasNote(d2, "MAT v4 variable 2 at byte " + std::to_string(second) +
+                              ": claims more bytes than the file holds"));
+}
+
+TEST(MatReader, BigEndianFileIsRefusedWithAReason) {
+  TempDir tmp;
+  const std::string path = tmp.File("be.mat");
+  WriteGpsThenMore(path, MAT_FT_MAT5);
+  std::string bytes = ReadBytes(path);
+  bytes[126] = 'M';
+  bytes[127] = 'I';
+  std::ofstream(path, std::ios::binary) << bytes;
+  Drive d;
+  Status st = ReadRecordings({path}, ReadOptions{}, &d);
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.message().find(path + ": a big-endian MAT file"), std::string::npos) << st.message();
 }
 
 }  // namespace
