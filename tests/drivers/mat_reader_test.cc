@@ -438,6 +438,18 @@ TEST(MatReader, MatV4FileIsReadAndAVariableClaimingTooMuchIsRefused) {
                               ": claims more bytes than the file holds"));
 }
 
+// v7.3 files are HDF5 underneath: matio reads them through HDF5, without the v5 check.
+TEST(MatReader, MatV73FileIsRead) {
+  TempDir tmp;
+  const std::string path = tmp.File("v73.mat");
+  WriteGpsThenMore(path, MAT_FT_MAT73);
+  Drive d;
+  Status st = ReadRecordings({path}, ReadOptions{}, &d);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_EQ(d.gps.size(), 5u);
+  EXPECT_NEAR(d.gps[2].lat_deg, 42.33712, 1e-9);
+}
+
 TEST(MatReader, BigEndianFileIsRefusedWithAReason) {
   TempDir tmp;
   const std::string path = tmp.File("be.mat");
