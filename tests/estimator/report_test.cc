@@ -152,7 +152,11 @@ TEST(SvgPlotTest, EscapesTextAndIsWellFormed) {
   p.title = "a<b & \"c\"";
   p.x_label = "time (s)";
   p.y_label = "ω·V (m/s²)";
-  PlotSeries s{"GPS <fix>", {0, 1, 2}, {1, 2, 3}, SeriesStyle::kMarkers};
+  PlotSeries s;
+  s.name = "GPS <fix>";
+  s.x = {0, 1, 2};
+  s.y = {1, 2, 3};
+  s.style = SeriesStyle::kMarkers;
   p.series.push_back(s);
   p.spans.push_back({0.5, 1.5, "outage & gap"});
   const std::string svg = RenderSvg(p);
@@ -191,19 +195,38 @@ TEST(ReportTest, Tables) {
 }
 
 // A synthetic drive: circles, then a winding route with two GPS outages.
+TimeSeries Series(const char* name, const char* color = "", bool markers = false) {
+  TimeSeries s;
+  s.name = name;
+  s.color = color;
+  s.markers = markers;
+  return s;
+}
+
+EnuTrack Track(const char* name, const char* color = "", bool markers = false) {
+  EnuTrack t;
+  t.name = name;
+  t.color = color;
+  t.markers = markers;
+  return t;
+}
+
 ReportData DemoData() {
   ReportData d;
   const double t0 = 1711303183.0, dt = 0.1, dur = 1200;
   const double b[2] = {0.12, -0.07};
   std::mt19937 rng(3);
   std::normal_distribution<double> g(0, 1);
-  TimeSeries mag_raw{"magnetometer (raw)"}, mag_cal{"magnetometer (calibrated)"},
-      gyro{"gyro integrated"}, filt{"complementary filter"}, smooth{"smoother"}, vn{"VN-100"};
-  TimeSeries gps_speed{"GPS speed", {}, {}, "#2ca02c", false, true};
-  TimeSeries imu_raw{"IMU integrated (raw)"}, imu_adj{"IMU integrated (adjusted)"};
-  TimeSeries wv{"ω·Ẋ"}, ay{"a_y measured"};
-  TimeSeries xc_win{"x_c per 60 s window", {}, {}, "", false, true}, xc_ls{"x_c least squares"};
-  EnuTrack gps{"GPS", {}, {}, {}, "#2ca02c", true}, dr{"dead reckoning (baseline)"}, sm{"smoother"};
+  TimeSeries mag_raw = Series("magnetometer (raw)"), mag_cal = Series("magnetometer (calibrated)"),
+             gyro = Series("gyro integrated"), filt = Series("complementary filter"),
+             smooth = Series("smoother"), vn = Series("VN-100");
+  TimeSeries gps_speed = Series("GPS speed", "#2ca02c", true);
+  TimeSeries imu_raw = Series("IMU integrated (raw)"),
+             imu_adj = Series("IMU integrated (adjusted)");
+  TimeSeries wv = Series("ω·Ẋ"), ay = Series("a_y measured");
+  TimeSeries xc_win = Series("x_c per 60 s window", "", true), xc_ls = Series("x_c least squares");
+  EnuTrack gps = Track("GPS", "#2ca02c", true), dr = Track("dead reckoning (baseline)"),
+           sm = Track("smoother");
   double psi = 0, e = 0, n = 0, e_dr = 0, n_dr = 0, drift = 0;
   for (double t = 0; t <= dur; t += dt) {
     const double v = t < 120 ? 5 : 12 + 4 * std::sin(t / 45);
@@ -259,8 +282,8 @@ Report DemoReport() {
   r.title = "navfuse report — demo drive";
   r.subtitle = "navfuse smooth demo.log -o out (synthetic data)";
   const auto figs = BuildStandardFigures(DemoData());
-  ReportSection cal{"calibration", "Magnetometer calibration"};
-  ReportSection nav{"navigation", "Heading, speed and trajectory"};
+  ReportSection cal{"calibration", "Magnetometer calibration", {}};
+  ReportSection nav{"navigation", "Heading, speed and trajectory", {}};
   for (const ReportFigure& f : figs)
     (f.plot.id.rfind("fig-mag", 0) == 0 ? cal : nav).items.push_back(f);
   Calibration e, s;
@@ -271,7 +294,7 @@ Report DemoReport() {
   e.x_c_m = 1.25, s.x_c_m = 0.2;
   cal.items.insert(cal.items.begin(), ReportText{"Fit on 1200 samples of the circles."});
   cal.items.push_back(CalibrationTable(e, &s));
-  ReportSection metrics{"metrics", "Metrics"};
+  ReportSection metrics{"metrics", "Metrics", {}};
   metrics.items.push_back(
       JsonColumnsTable("metrics-table", "Filter against smoother",
                        {{"filter", {{"heading_rms_deg", 3.2}, {"outage_rms_m", 38.0}}},
