@@ -195,20 +195,20 @@ TEST(ReportTest, Tables) {
 }
 
 // A synthetic drive: circles, then a winding route with two GPS outages.
-TimeSeries Series(const char* name, const char* color = "", bool markers = false) {
-  TimeSeries s;
+// A named series or track (TimeSeries, EnuTrack) with an optional colour, drawn as points.
+template <class T>
+T Named(const char* name, const char* color = "", bool markers = false) {
+  T s;
   s.name = name;
   s.color = color;
   s.markers = markers;
   return s;
 }
-
+TimeSeries Series(const char* name, const char* color = "", bool markers = false) {
+  return Named<TimeSeries>(name, color, markers);
+}
 EnuTrack Track(const char* name, const char* color = "", bool markers = false) {
-  EnuTrack t;
-  t.name = name;
-  t.color = color;
-  t.markers = markers;
-  return t;
+  return Named<EnuTrack>(name, color, markers);
 }
 
 ReportData DemoData() {
