@@ -109,6 +109,15 @@ SentenceResult ParseVnymr(const std::vector<std::string_view>& f) {
       return Fail("VNYMR field " + std::to_string(i + 1) + " not a number");
     if (!std::isfinite(v[i])) return Fail("VNYMR field " + std::to_string(i + 1) + " empty");
   }
+  // The VN-100 reports yaw and roll within +-180 deg and pitch within +-90 deg; a field far
+  // outside (a corrupted digit string) would not even fit the sentence again.
+  static constexpr const char* kAngle[3] = {"yaw", "pitch", "roll"};
+  for (int i = 0; i < 3; ++i) {
+    const double limit = i == 1 ? 90.0 : 360.0;
+    if (std::fabs(v[i]) > limit)
+      return Fail(std::string("VNYMR ") + kAngle[i] + " " + std::string(f[i + 1]) +
+                  " deg out of range (+-" + (i == 1 ? "90" : "360") + ")");
+  }
   VnymrSentence s;
   s.sample.yaw_rad = v[0] * kDegToRad;
   s.sample.pitch_rad = v[1] * kDegToRad;

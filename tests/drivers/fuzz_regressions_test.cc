@@ -71,6 +71,25 @@ TEST(FuzzRegressions, GgaFixQualityOrSatellitesFarOutOfRangeIsAnError) {
       WithChecksum("GPGGA,175943.000,4220.2261,N,07105.3687,W,2,05,2.0,10.5,M,-33.8,M,,")));
 }
 
+// fuzz_sentence: a VNYMR pitch of 3.3e37 deg (unchecked "*xx" checksum) parsed, and its
+// encoding no longer fit the encoder's buffer, so the re-encoded sentence did not parse. Yaw,
+// pitch and roll far out of range are now an error naming the field.
+TEST(FuzzRegressions, VnymrAttitudeFarOutOfRangeIsAnError) {
+  SentenceResult r =
+      ParseSentence("$VNYMR,5,3333333355555555555555555553333333310,0,0,6,4,0,7,.7,0,5,20*xx");
+  EXPECT_FALSE(r);
+  EXPECT_NE(r.error.find("VNYMR pitch 3333333355555555555555555553333333310 deg out of range"),
+            std::string::npos)
+      << r.error;
+  EXPECT_FALSE(ParseSentence("$VNYMR,1e9,0,0,0.2,0,0.4,0,0,-9.8,0,0,0*xx"));
+  EXPECT_FALSE(ParseSentence("$VNYMR,0,0,-400,0.2,0,0.4,0,0,-9.8,0,0,0*xx"));
+  EXPECT_FALSE(ParseSentence("$VNYMR,0,90.5,0,0.2,0,0.4,0,0,-9.8,0,0,0*xx"));
+  // At the limits the sentence parses and encodes into one that parses.
+  SentenceResult ok = ParseSentence("$VNYMR,-180,90,180,0.2,0,0.4,0,0,-9.8,0,0,0*xx");
+  ASSERT_TRUE(ok);
+  EXPECT_TRUE(ParseSentence(EncodeVnymr(std::get<VnymrSentence>(*ok.sentence).sample)));
+}
+
 // fuzz_text_log: a leading time of 1e16 (read as microseconds: 1e10 s, year 2286) overflowed
 // int64 nanoseconds; llround gave INT64_MIN, which then overflowed again in the drive builder's
 // "time went backwards" message. Such a time is now no timestamp: the line counts as an untimed
