@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -91,6 +92,20 @@ bool ParseLatLon(std::string_view value, std::string_view hemi, bool is_lat, dou
     return false;
   *out = d;
   return true;
+}
+
+// printf into a string of whatever length the values need (a fixed buffer would cut a huge
+// value short and leave a different number in the sentence).
+__attribute__((format(printf, 1, 2))) std::string Printf(const char* format, ...) {
+  va_list args, again;
+  va_start(args, format);
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, format, args);
+  va_end(args);
+  std::string out(n > 0 ? static_cast<size_t>(n) : 0, '\0');
+  if (n > 0) std::vsnprintf(&out[0], out.size() + 1, format, again);
+  va_end(again);
+  return out;
 }
 
 SentenceResult Fail(std::string why) {
@@ -347,15 +362,12 @@ SentenceResult ParseSentence(std::string_view text) {
 
 std::string EncodeVnymr(const ImuSample& s) {
   constexpr double kRadToDeg = 180.0 / M_PI;
-  char b[200];
-  std::snprintf(b, sizeof b,
-                "VNYMR,%+08.3f,%+08.3f,%+08.3f,%+08.4f,%+08.4f,%+08.4f,%+07.3f,%+07.3f,%+07.3f,"
-                "%+09.6f,%+09.6f,%+09.6f",
-                s.yaw_rad * kRadToDeg, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
-                s.mag_gauss.x(), s.mag_gauss.y(), s.mag_gauss.z(), s.accel_m_s2.x(),
-                s.accel_m_s2.y(), s.accel_m_s2.z(), s.gyro_rad_s.x(), s.gyro_rad_s.y(),
-                s.gyro_rad_s.z());
-  return WithChecksum(b);
+  return WithChecksum(
+      Printf("VNYMR,%+08.3f,%+08.3f,%+08.3f,%+08.4f,%+08.4f,%+08.4f,%+07.3f,%+07.3f,%+07.3f,"
+             "%+09.6f,%+09.6f,%+09.6f",
+             s.yaw_rad * kRadToDeg, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
+             s.mag_gauss.x(), s.mag_gauss.y(), s.mag_gauss.z(), s.accel_m_s2.x(), s.accel_m_s2.y(),
+             s.accel_m_s2.z(), s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z()));
 }
 
 std::string EncodeGga(const GpsFix& fix, std::string_view talker) {
@@ -365,20 +377,10 @@ std::string EncodeGga(const GpsFix& fix, std::string_view talker) {
   FormatLatLon(fix.lat_deg, true, &s);
   s += ',';
   FormatLatLon(fix.lon_deg, false, &s);
-  char b[96];
   std::string sats = fix.satellites >= 0 ? std::to_string(fix.satellites) : "";
-  std::string hdop, alt;
-  if (std::isfinite(fix.hdop)) {
-    std::snprintf(b, sizeof b, "%.2f", fix.hdop);
-    hdop = b;
-  }
-  if (std::isfinite(fix.alt_m)) {
-    std::snprintf(b, sizeof b, "%.3f", fix.alt_m);
-    alt = b;
-  }
-  std::snprintf(b, sizeof b, ",%d,%s,%s,%s,M,,M,,", fix.fix_quality, sats.c_str(), hdop.c_str(),
-                alt.c_str());
-  s += b;
+  std::string hdop = std::isfinite(fix.hdop) ? Printf("%.2f", fix.hdop) : "";
+  std::string alt = std::isfinite(fix.alt_m) ? Printf("%.3f", fix.alt_m) : "";
+  s += Printf(",%d,%s,%s,%s,M,,M,,", fix.fix_quality, sats.c_str(), hdop.c_str(), alt.c_str());
   return WithChecksum(s);
 }
 
@@ -389,23 +391,16 @@ std::string EncodeRmc(const GpsFix& fix, std::string_view talker) {
   FormatLatLon(fix.lat_deg, true, &s);
   s += ',';
   FormatLatLon(fix.lon_deg, false, &s);
-  char b[96];
-  std::string speed, course, date;
-  if (std::isfinite(fix.speed_m_s)) {
-    std::snprintf(b, sizeof b, "%.3f", fix.speed_m_s / kKnotsToMs);
-    speed = b;
-  }
-  if (std::isfinite(fix.course_deg)) {
-    std::snprintf(b, sizeof b, "%.2f", fix.course_deg);
-    course = b;
-  }
+  std::string speed =
+      std::isfinite(fix.speed_m_s) ? Printf("%.3f", fix.speed_m_s / kKnotsToMs) : "";
+  std::string course = std::isfinite(fix.course_deg) ? Printf("%.2f", fix.course_deg) : "";
+  std::string date;
   double t = std::isfinite(fix.utc_s) ? fix.utc_s : fix.t_s;
   if (std::isfinite(t)) {
     std::time_t tt = static_cast<std::time_t>(std::floor(t));
     std::tm tm{};
     gmtime_r(&tt, &tm);
-    std::snprintf(b, sizeof b, "%02d%02d%02d", tm.tm_mday, tm.tm_mon + 1, tm.tm_year % 100);
-    date = b;
+    date = Printf("%02d%02d%02d", tm.tm_mday, tm.tm_mon + 1, tm.tm_year % 100);
   }
   s += "," + speed + "," + course + "," + date + ",,,A";
   return WithChecksum(s);

@@ -133,6 +133,32 @@ TEST(Sentences, EncodeParsesBackWithValidChecksum) {
   EXPECT_EQ(std::get<RmcSentence>(*m.sentence).year, 2024);
 }
 
+// Values too large for any fixed buffer (a garbled CSV cell) are written whole, not cut into a
+// different number.
+TEST(Sentences, HugeValuesEncodeWhole) {
+  ImuSample s;
+  s.yaw_rad = s.pitch_rad = s.roll_rad = 0;
+  s.mag_gauss = {1e30, -1e30, 1e30};
+  s.accel_m_s2 = {1e30, 1e30, -1e30};
+  s.gyro_rad_s = {1e30, 1e30, 1e30};
+  const std::string line = EncodeVnymr(s);
+  SentenceResult r = ParseSentence(line);
+  ASSERT_TRUE(r) << line << ": " << r.error;
+  const auto& back = std::get<VnymrSentence>(*r.sentence).sample;
+  EXPECT_NEAR(back.gyro_rad_s.z() / 1e30, 1.0, 1e-12);
+  EXPECT_NEAR(back.mag_gauss.y() / -1e30, 1.0, 1e-12);
+
+  GpsFix f;
+  f.t_s = 1711303183.2;
+  f.lat_deg = 42.3371;
+  f.lon_deg = -71.0894;
+  f.alt_m = 1e25;
+  f.hdop = 1e25;
+  SentenceResult g = ParseSentence(EncodeGga(f));
+  ASSERT_TRUE(g) << EncodeGga(f) << ": " << g.error;
+  EXPECT_NEAR(std::get<GgaSentence>(*g.sentence).alt_m / 1e25, 1.0, 1e-12);
+}
+
 TEST(Sentences, ChecksumOfKnownSentence) {
   // From the freecode23 log: *70.
   EXPECT_EQ(
