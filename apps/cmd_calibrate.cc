@@ -32,6 +32,9 @@ void AddCalibrateCommand(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--inclination", o.inclination_deg,
                   "magnetic dip for b_z (deg); default: dipole model at the GPS position");
+  sub->add_flag_callback(
+      "--level-by-imu", [&o]() { o.level_from_gyro = false; },
+      "level the circles by the IMU's own roll/pitch, not by the gyro's turning axis");
   sub->add_option("--bootstrap", o.bootstrap_samples, "bootstrap replicates for sigma")
       ->capture_default_str();
   sub->add_option("--seed", o.seed, "bootstrap random seed")->capture_default_str();

@@ -137,6 +137,117 @@ void SampleTilt(const ImuSample& s, double* roll_rad, double* pitch_rad) {
   *pitch_rad = 0;
 }
 
+bool GyroAxisTilt(const Drive& drive, const CirclesSegment& circles, double* roll_rad,
+                  double* pitch_rad, std::string* how) {
+  constexpr double kRestRate = 0.01;    // rad/s on every axis: at rest
+  constexpr double kRestAccel = 0.5;    // m/s^2: spread of each accel axis over a second at rest
+  constexpr double kRestSpeed = 0.3;    // m/s: GPS speed at rest, where GPS has speed
+  constexpr size_t kMinRest = 100;      // samples at rest for a bias from them
+  constexpr double kMinRateStd = 0.05;  // rad/s: z rate spread the intercepts need
+  const std::vector<ImuSample>& imu = drive.imu;
+  std::vector<double> gps_t, gps_v;
+  for (const GpsFix& f : drive.gps) {
+    if (std::isfinite(f.speed_m_s)) {
+      gps_t.push_back(f.t_s);
+      gps_v.push_back(f.speed_m_s);
+    }
+  }
+  auto moving = [&](double t) {  // by the nearest GPS speed within 1.5 s, if any
+    if (gps_t.empty()) return false;
+    size_t j = std::lower_bound(gps_t.begin(), gps_t.end(), t) - gps_t.begin();
+    double best = 1.5, v = 0;
+    for (size_t k : {j - 1, j}) {
+      if (k < gps_t.size() && std::fabs(gps_t[k] - t) < best) {
+        best = std::fabs(gps_t[k] - t);
+        v = gps_v[k];
+      }
+    }
+    return best < 1.5 && v > kRestSpeed;
+  };
+  // At rest: a second around the sample with small rates and a steady specific force.
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
+  size_t rest = 0;
+  for (size_t i = 0, lo = 0, hi = 0; i < imu.size(); ++i) {
+    while (imu[i].t_s - imu[lo].t_s > 0.5) ++lo;
+    while (hi + 1 < imu.size() && imu[hi + 1].t_s - imu[i].t_s <= 0.5) ++hi;
+    bool still = imu[i].gyro_rad_s.allFinite() && !moving(imu[i].t_s);
+    Eigen::Vector3d amin = Eigen::Vector3d::Constant(1e300), amax = -amin;
+    for (size_t k = lo; still && k <= hi; ++k) {
+      const ImuSample& s = imu[k];
+      still = s.gyro_rad_s.allFinite() && s.accel_m_s2.allFinite() &&
+              s.gyro_rad_s.cwiseAbs().maxCoeff() < kRestRate;
+      if (still) {
+        amin = amin.cwiseMin(s.accel_m_s2);
+        amax = amax.cwiseMax(s.accel_m_s2);
+      }
+    }
+    if (still && (amax - amin).maxCoeff() < kRestAccel) {
+      bias += imu[i].gyro_rad_s;
+      ++rest;
+    }
+  }
+  if (rest >= kMinRest) {
+    bias /= rest;
+    *how = Fmt("gyro bias from %.0f samples at rest", static_cast<double>(rest));
+  } else {
+    // x and y on z, with intercept: the intercepts are the x and y biases.
+    Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+    Eigen::Matrix2d atb = Eigen::Matrix2d::Zero();  // columns: x, y
+    for (const ImuSample& s : imu) {
+      if (!s.gyro_rad_s.allFinite()) continue;
+      const Eigen::Vector2d a(1, s.gyro_rad_s.z());
+      ata += a * a.transpose();
+      atb += a * Eigen::RowVector2d(s.gyro_rad_s.x(), s.gyro_rad_s.y());
+    }
+    if (ata(0, 0) < 2) return false;
+    const double mean_z = ata(0, 1) / ata(0, 0);
+    if (ata(1, 1) / ata(0, 0) - mean_z * mean_z < kMinRateStd * kMinRateStd) {
+      *how = "no rest and too little change of turn rate to find the gyro bias";
+      return false;
+    }
+    const Eigen::Matrix2d c = ata.ldlt().solve(atb);
+    if (!c.allFinite()) return false;
+    bias = Eigen::Vector3d(c(0, 0), c(0, 1), 0);
+    *how = "gyro x/y bias from the intercepts of x and y on z (no rest)";
+  }
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  size_t n = 0;
+  const size_t end = std::min(circles.end, imu.size());
+  for (size_t i = circles.begin; i < end; ++i) {
+    if (!imu[i].gyro_rad_s.allFinite()) continue;
+    sum += imu[i].gyro_rad_s - bias;
+    ++n;
+  }
+  if (n == 0 || end - circles.begin < 2 || std::fabs(sum.z() / n) < 0.05) return false;
+  // Roll and pitch rates are in the rate too: over the circles they add the change of roll and
+  // pitch over the duration. That change is taken from the attitude (its bias cancels in a
+  // difference), each end averaged over a second.
+  const double dur = imu[end - 1].t_s - imu[circles.begin].t_s;
+  auto tilt_near = [&](size_t from, int step, double* roll, double* pitch) {
+    double sr = 0, sp = 0;
+    int k = 0;
+    for (size_t i = from; i >= circles.begin && i < end; i += step) {
+      if (std::fabs(imu[i].t_s - imu[from].t_s) > 1.0) break;
+      double r, p;
+      SampleTilt(imu[i], &r, &p);
+      sr += r;
+      sp += p;
+      ++k;
+    }
+    *roll = sr / k;
+    *pitch = sp / k;
+  };
+  double r0, p0, r1, p1;
+  tilt_near(circles.begin, 1, &r0, &p0);
+  tilt_near(end - 1, -1, &r1, &p1);
+  if (dur > 0) sum -= n * Eigen::Vector3d((r1 - r0) / dur, (p1 - p0) / dur, 0);
+  // Body-frame vertical (down) d = [-sin(pitch), sin(roll) cos(pitch), cos(roll) cos(pitch)].
+  const Eigen::Vector3d d = (sum.z() > 0 ? 1.0 : -1.0) * sum.normalized();
+  *pitch_rad = std::asin(std::clamp(-d.x(), -1.0, 1.0));
+  *roll_rad = std::atan2(d.y(), d.z());
+  return true;
+}
+
 double DipoleInclinationDeg(double lat_deg, double lon_deg) {
   const double pole_lat = 80.7 * kDeg, pole_lon = -72.7 * kDeg;
   double lat = lat_deg * kDeg, lon = lon_deg * kDeg;
@@ -372,7 +483,7 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   Status st = FindCircles(drive.imu, options, &out.circles);
   if (!st.ok()) return st;
   std::vector<Eigen::Vector3d> raw;
-  std::vector<Eigen::Matrix3d> rot;
+  std::vector<double> roll, pitch;
   double sum_roll = 0, sum_pitch = 0;
   for (size_t i = out.circles.begin; i < out.circles.end; ++i) {
     const ImuSample& s = drive.imu[i];
@@ -382,8 +493,35 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
     sum_roll += r;
     sum_pitch += p;
     raw.push_back(s.mag_gauss);
-    rot.push_back(LevelRotation(r, p));
+    roll.push_back(r);
+    pitch.push_back(p);
   }
+  double shift_roll = 0, shift_pitch = 0;
+  if (options.level_from_gyro && !raw.empty()) {
+    double gr, gp;
+    std::string how;
+    if (GyroAxisTilt(drive, out.circles, &gr, &gp, &how)) {
+      shift_roll = gr - sum_roll / raw.size();
+      shift_pitch = gp - sum_pitch / raw.size();
+      out.notes.push_back(Fmt("levelled by the gyro's turning axis (roll %.2f, pitch %.2f deg): ",
+                              gr / kDeg, gp / kDeg) +
+                          Fmt("the IMU's roll/pitch shifted by %.2f, %.2f deg; ", shift_roll / kDeg,
+                              shift_pitch / kDeg) +
+                          how);
+    } else {
+      out.notes.push_back("not levelled by the gyro (" +
+                          (how.empty() ? "turn rate too small" : how) +
+                          "): the IMU's roll/pitch used");
+    }
+  }
+  std::vector<Eigen::Matrix3d> rot;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    roll[i] += shift_roll;
+    pitch[i] += shift_pitch;
+    rot.push_back(LevelRotation(roll[i], pitch[i]));
+  }
+  sum_roll += shift_roll * raw.size();
+  sum_pitch += shift_pitch * raw.size();
   if (raw.size() < 50) {
     return Status::Error("the circles (" + std::to_string(out.circles.end - out.circles.begin) +
                          " samples) have fewer than 50 magnetometer readings");
@@ -515,7 +653,8 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   }
   out.notes.push_back(
       "hard/soft iron: 2-D ellipse fit of the field levelled by the circles' "
-      "mean roll/pitch, refined in the body frame with each sample's roll/pitch "
+      "mean roll/pitch (shifted to the gyro's turning axis where that was found), refined in "
+      "the body frame with each sample's roll/pitch (shifted the same) "
       "(S = blockdiag(S2, 1), S2 symmetric with det 1: S_zz = 1 and no "
       "horizontal-vertical coupling)");
   out.notes.push_back(
@@ -524,8 +663,8 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
       "are the effective level-ground centre, which is what heading needs. A bias of the roll/"
       "pitch used for levelling shifts it the same way, by B_z sin(bias) (" +
       Fmt("%.4f", e.field_gauss * std::tan(out.inclination_deg * kDeg) * std::sin(kDeg)) +
-      " G per degree here), and cancels in the heading when the drive is levelled by the same "
-      "attitude source");
+      " G per degree here): hence the levelling by the gyro, which no accelerometer bias or "
+      "sustained turn tilts");
   out.notes.push_back("b_z assumes magnetic inclination " + Fmt("%.1f", out.inclination_deg) +
                       " deg (" + out.inclination_source + "); its sigma carries " +
                       Fmt("%.1f", options.inclination_sigma_deg) + " deg of dip uncertainty");

@@ -4,7 +4,8 @@
 //
 // Model: corrected = S (m_raw - b). The 2-D fit is done on the raw field levelled by the mean
 // roll/pitch of the circles (a car on flat ground circles in a plane, but one IMU is pitched
-// 5.7 deg, and a body-frame x/y fit would then swallow part of the vertical field into b_x).
+// 5.7 deg, and a body-frame x/y fit would then swallow part of the vertical field into b_x),
+// taken from the gyro's turning axis where it can be (GyroAxisTilt), else from the IMU.
 // Scale gauge: the horizontal 2x2 block of S has determinant 1 (the lab's scaling, made
 // area-preserving); the corrected horizontal field strength is reported as B_h. The vertical
 // parts (b_z, the z row/column of S) are not observable from flat circles: S_zz = 1, no
@@ -15,8 +16,11 @@
 // up to scale, M_zh (z varying with heading; not used: it matters only when tilted, ~1e-4 G on
 // 4-degree hills) and one constant b_z + M_zz B_z. Hills of a few degrees add too little to
 // separate more (B_h sin 4 deg ~ 0.015 G of vertical variation times a coupling of ~0.02). A bias
-// of the roll/pitch source moves the centre by B_z x bias the same way. So b_xy is the effective
-// level-ground centre, which is exactly what heading on the road needs.
+// of the roll/pitch source moves the centre by B_z x bias the same way (0.008 G per degree in
+// Boston): the VN-100 levels with its accelerometer, whose x/y bias tilts it (0.3 deg for
+// 0.05 m/s^2), and on the five circles recordings in ../shared/datasets its pitch sits 0.1-0.8
+// deg above the gyro's turning axis. Hence the gyro levelling. So b_xy is the level-ground centre
+// (truth b plus the coupling's share), which is what heading on the road needs.
 #pragma once
 
 #include <Eigen/Core>
@@ -46,6 +50,9 @@ struct CalibrationOptions {
   double inclination_deg = kNaN;        // magnetic dip for b_z; NaN: dipole model at the GPS fix
   double default_inclination_deg = 65;  // used when NaN above and there is no GPS, deg
   double inclination_sigma_deg = 5.0;   // its uncertainty (dipole model error), deg
+  // Level the circles by the gyro's turning axis instead of the IMU's roll/pitch (see
+  // GyroAxisTilt).
+  bool level_from_gyro = true;
 };
 
 // The circling part of a recording, as sample indices into Drive::imu [begin, end).
@@ -106,6 +113,16 @@ Status FindCircles(const std::vector<ImuSample>& imu, const CalibrationOptions& 
 bool FitEllipse(const std::vector<Eigen::Vector2d>& points, EllipseFit* fit);
 // Algebraic quadric fit; fills validity and conditioning.
 void FitEllipsoid(const std::vector<Eigen::Vector3d>& points, EllipsoidFit* fit);
+
+// The tilt of the circles from the gyro. Turning on level ground, the angular rate less the
+// gyro bias points along the vertical, so its mean direction over the circles (less the roll
+// and pitch rates, from the attitude's change) gives roll and pitch without the accelerometer,
+// whose bias tilts the IMU's own roll/pitch and which a sustained turn pulls off (x_c w^2 along
+// x). The bias comes from the samples at rest (small rates, steady specific force, GPS speed
+// near zero where known), else from the intercepts of x and y on z over the recording. False
+// (with *how saying why, if known) when neither gives a bias or the circles' rate is too small.
+bool GyroAxisTilt(const Drive& drive, const CirclesSegment& circles, double* roll_rad,
+                  double* pitch_rad, std::string* how);
 
 // Levelling rotation: v_level = R(roll, pitch) v_body = Ry(pitch) Rx(roll) v_body.
 Eigen::Matrix3d LevelRotation(double roll_rad, double pitch_rad);

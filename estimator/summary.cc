@@ -135,7 +135,8 @@ nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {
           {"seed", o.seed},
           {"inclination_deg", JsonNumber(o.inclination_deg)},
           {"default_inclination_deg", o.default_inclination_deg},
-          {"inclination_sigma_deg", o.inclination_sigma_deg}};
+          {"inclination_sigma_deg", o.inclination_sigma_deg},
+          {"level_from_gyro", o.level_from_gyro}};
 }
 
 nlohmann::json FilterOptionsToJson(const FilterOptions& o) {

@@ -298,22 +298,18 @@ TEST(SimulatedDriveTest, CalibrateAndFilterAgainstTruth) {
     const Calibration& truth = sim.calibration;
     Eigen::Vector2d db = (mr.calibration.hard_iron_gauss - truth.hard_iron_gauss).head<2>();
     double ds = HorizontalSoftIronError(mr.calibration.soft_iron, truth.soft_iron);
-    // What the circles determine is the effective level-ground centre: truth b, plus the vertical
-    // field leaking through the VN-100 roll/pitch bias (B_z x bias), plus the soft iron's
+    // What the circles determine is the level-ground centre: truth b plus the soft iron's
     // horizontal-vertical coupling (S^-1)_hz B_z (zero in the default simulator, see
-    // simulator.h; mag_calibration_test has a case with it).
+    // simulator.h; mag_calibration_test has a case with it). Levelled by the gyro, the VN-100's
+    // accelerometer tilt does not leak into it.
     const double b_z = o.field_gauss * std::sin(o.inclination_deg * kDeg);
     const Eigen::Matrix3d m_inv = truth.soft_iron.inverse();
-    const Eigen::Vector2d tilt_bias = AhrsTiltBiasRad(o);  // (pitch, roll)
-    const Eigen::Vector3d leak(tilt_bias.x() * b_z, -tilt_bias.y() * b_z, 0.0);
-    Eigen::Vector3d effective =
-        truth.hard_iron_gauss +
-        m_inv * LevelRotation(mr.mean_roll_rad, mr.mean_pitch_rad).transpose() * leak;
-    effective.head<2>() += m_inv.block<2, 1>(0, 2) * b_z;
-    Eigen::Vector2d de = (mr.calibration.hard_iron_gauss - effective).head<2>();
+    const Eigen::Vector2d effective =
+        truth.hard_iron_gauss.head<2>() + m_inv.block<2, 1>(0, 2) * b_z;
+    const Eigen::Vector2d de = mr.calibration.hard_iron_gauss.head<2>() - effective;
     std::printf(
-        "seed %d: hard iron xy error %.4f %.4f G vs effective centre, %.4f %.4f G vs truth b; soft "
-        "iron %.2f%%\n",
+        "seed %d: hard iron xy error %.4f %.4f G vs level-ground centre, %.4f %.4f G vs truth b; "
+        "soft iron %.2f%%\n",
         int(seed), de.x(), de.y(), db.x(), db.y(), 100 * ds);
     EXPECT_LT(de.cwiseAbs().maxCoeff(), 0.005) << "seed " << seed;
     EXPECT_LT(ds, 0.02) << "seed " << seed;

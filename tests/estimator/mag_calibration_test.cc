@@ -119,7 +119,9 @@ Circles MakeCircles(double turns, double rate, double pitch_deg, double field_ga
     s.roll_rad = (circling ? 2.0 : 0.0) * kDeg + 0.002 * n(rng);
     s.pitch_rad = pitch_deg * kDeg + 0.002 * n(rng);
     s.yaw_rad = psi;
-    s.gyro_rad_s = Eigen::Vector3d(0, 0, w + 0.003 * n(rng));
+    // Turning about the vertical: the rate is along the body-frame vertical.
+    s.gyro_rad_s = LevelRotation(s.roll_rad, s.pitch_rad).transpose() * Eigen::Vector3d(0, 0, w) +
+                   Eigen::Vector3d(0, 0, 0.003 * n(rng));
     s.accel_m_s2 = Eigen::Vector3d(0, 0, -9.81);
     Eigen::Vector3d level(b_h * std::cos(psi), -b_h * std::sin(psi), b_v);
     Eigen::Vector3d body = LevelRotation(s.roll_rad, s.pitch_rad).transpose() * level;
@@ -237,15 +239,15 @@ TEST(CalibrateMagnetometerTest, CouplingGivesTheEffectiveLevelCentre) {
   EXPECT_TRUE(said);
 }
 
-// The simulator's drive (circles part only, to keep it fast), six consecutive seeds. What the
-// circles can determine is the effective centre: truth b plus the leak of the vertical field
-// through the VN-100's roll/pitch bias, which is its accelerometer's x/y bias over g (B_z x
-// bias, 0.0024 / 0.0015 G for the default 0.05 / -0.03 m/s^2), which no drive can tell from
-// hard iron and which cancels in the heading when the same attitude is used. The default soft iron
-// has no horizontal-vertical coupling (simulator.h). The rest of the error is the roadside field
+// The simulator's drive (circles part only, to keep it fast), six consecutive seeds, against the
+// truth b. The VN-100's roll/pitch carries its accelerometer's x/y bias over g, which would leak
+// the vertical field into the centre (B_z x bias, 0.0024 / 0.0015 G for the default 0.05 /
+// -0.03 m/s^2); levelling by the gyro's turning axis removes it (seeds 1-12: 11 within 0.005 G,
+// against 9 when levelled by the VN-100's roll/pitch). The default soft iron has no
+// horizontal-vertical coupling (simulator.h). The rest of the error is the roadside field
 // (mag_environment_gauss), 0.0025 G RMS per axis.
 TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
-  double worst_effective = 0, worst_truth = 0;
+  double worst = 0;
   for (uint64_t seed = 1; seed <= 6; ++seed) {
     SimulatorOptions o;
     o.seed = seed;
@@ -258,38 +260,57 @@ TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
     Status st = CalibrateMagnetometer(sim.drive, copt, &r);
     ASSERT_TRUE(st.ok()) << st.message();
     EXPECT_NEAR(r.circles.gyro_sweep_rad / (2 * kPi), o.circles, 0.1);
-    const double b_z = o.field_gauss * std::sin(o.inclination_deg * kDeg);
-    const Eigen::Vector2d tilt_bias = AhrsTiltBiasRad(o);  // (pitch, roll)
-    const Eigen::Vector3d leak(tilt_bias.x() * b_z, -tilt_bias.y() * b_z, 0.0);
-    const Eigen::Vector3d effective =
-        sim.calibration.hard_iron_gauss +
-        o.soft_iron.inverse() * LevelRotation(r.mean_roll_rad, r.mean_pitch_rad).transpose() * leak;
-    const Eigen::Vector2d de = (r.calibration.hard_iron_gauss - effective).head<2>();
     const Eigen::Vector2d dt =
         (r.calibration.hard_iron_gauss - sim.calibration.hard_iron_gauss).head<2>();
     const double ds = SoftIronError(r.calibration.soft_iron, sim.calibration.soft_iron);
     std::printf(
-        "seed %d: hard iron xy vs effective %.4f %.4f G, vs truth b %.4f %.4f G; bootstrap "
-        "sigma %.4f %.4f; soft iron %.2f%%\n",
-        int(seed), de.x(), de.y(), dt.x(), dt.y(), r.sigma.hard_iron_gauss.x(),
-        r.sigma.hard_iron_gauss.y(), 100 * ds);
-    EXPECT_LT(de.cwiseAbs().maxCoeff(), 0.005) << "seed " << seed;
+        "seed %d: hard iron xy vs truth b %.4f %.4f G; bootstrap sigma %.4f %.4f; soft "
+        "iron %.2f%%\n",
+        int(seed), dt.x(), dt.y(), r.sigma.hard_iron_gauss.x(), r.sigma.hard_iron_gauss.y(),
+        100 * ds);
+    EXPECT_LT(dt.cwiseAbs().maxCoeff(), 0.005) << "seed " << seed;
     EXPECT_LT(ds, 0.02) << "seed " << seed;
-    worst_effective = std::max(worst_effective, de.cwiseAbs().maxCoeff());
-    worst_truth = std::max(worst_truth, dt.cwiseAbs().maxCoeff());
+    worst = std::max(worst, dt.cwiseAbs().maxCoeff());
   }
-  std::printf("worst hard iron xy error: %.4f G vs effective centre, %.4f G vs truth b\n",
-              worst_effective, worst_truth);
+  std::printf("worst hard iron xy error: %.4f G vs truth b\n", worst);
+}
+
+// Noise-free circles, the VN-100 levelling with its (biased) accelerometer: levelled by its
+// roll/pitch the centre is off by the leak B_z x bias; levelled by the gyro it is not.
+TEST(CalibrateMagnetometerTest, GyroLevellingRemovesTheAccelerometerTiltLeak) {
+  SimulatorOptions o = NoiseFreeOptions(SimulatorOptions());
+  o.duration_s = 180;
+  o.ahrs_tilt_from_accel = true;
+  o.accel_bias_x_m_s2 = 0.1;  // 0.58 deg of VN-100 pitch: 0.0048 G through B_z
+  SimulatedDrive sim = Simulate(o);
+  CalibrationOptions copt;
+  copt.bootstrap_samples = 0;
+  copt.inclination_deg = o.inclination_deg;
+  MagCalibrationResult by_imu, by_gyro;
+  copt.level_from_gyro = false;
+  ASSERT_TRUE(CalibrateMagnetometer(sim.drive, copt, &by_imu).ok());
+  copt.level_from_gyro = true;
+  ASSERT_TRUE(CalibrateMagnetometer(sim.drive, copt, &by_gyro).ok());
+  const Eigen::Vector3d& b = sim.calibration.hard_iron_gauss;
+  EXPECT_GT(std::abs(by_imu.calibration.hard_iron_gauss.x() - b.x()), 0.004);
+  EXPECT_LT((by_gyro.calibration.hard_iron_gauss - b).head<2>().cwiseAbs().maxCoeff(), 6e-4);
+  bool said = false;
+  for (const std::string& n : by_gyro.notes)
+    said = said || n.find("levelled by the gyro's turning axis") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 // Noise-free simulated circles: with every random source off the calibration is exact, so the
-// circle detection window, the tilt compensation and the fit add no error of their own.
+// circle detection window, the tilt compensation and the fit add no error of their own. (Levelled
+// by the gyro the error is 4e-4 G: its mean direction over the circles weights the roll by the
+// turn rate.)
 TEST(CalibrateMagnetometerTest, NoiseFreeSimulatedCirclesAreExact) {
   SimulatorOptions o = NoiseFreeOptions(SimulatorOptions());
   o.duration_s = 180;
   o.ahrs_tilt_from_accel = false;  // the VN-100's roll/pitch exact
   SimulatedDrive sim = Simulate(o);
   CalibrationOptions copt;
+  copt.level_from_gyro = false;
   copt.bootstrap_samples = 0;
   copt.inclination_deg = o.inclination_deg;
   MagCalibrationResult r;
