@@ -309,8 +309,13 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   BaselineSeries& s = out.series;
   std::vector<double> roll_raw(imu.size()), pitch_raw(imu.size());
   bool have_attitude = true;
+  TiltCorrection tilt;
+  if (options.level_from_gyro) {
+    tilt = EstimateTiltCorrection(imu);
+    out.notes.push_back(tilt.note);
+  }
   for (size_t i = 0; i < imu.size(); ++i) {
-    SampleTilt(imu[i], &roll_raw[i], &pitch_raw[i]);
+    SampleTilt(imu[i], tilt, &roll_raw[i], &pitch_raw[i]);
     have_attitude = have_attitude && std::isfinite(imu[i].roll_rad);
   }
   if (!have_attitude) {

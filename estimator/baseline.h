@@ -32,6 +32,9 @@ struct FilterOptions {
   // simulated drives against truth and on the real ones against GPS course: 0.0005 Hz (320 s)
   // let the magnetometer pull heading off by up to 1.2 deg; 0.0001-0.0002 Hz are within 0.1 deg.
   double crossover_hz = 0.00015;
+  // Level the magnetometer (and the gyro's yaw rate) with the IMU's roll/pitch shifted to the
+  // gyro's (EstimateTiltCorrection in mag_calibration.h), as calibrate does.
+  bool level_from_gyro = true;
   double heading_offset_deg = kNaN;         // D (magnetic = true - D); NaN: from GPS course, else 0
   double min_course_speed_m_s = 4.0;        // GPS course used for metrics and D above this speed
   double offset_max_yaw_rate_rad_s = 0.05;  // D only from fixes turning slower than this, rad/s

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -137,115 +138,105 @@ void SampleTilt(const ImuSample& s, double* roll_rad, double* pitch_rad) {
   *pitch_rad = 0;
 }
 
-bool GyroAxisTilt(const Drive& drive, const CirclesSegment& circles, double* roll_rad,
-                  double* pitch_rad, std::string* how) {
-  constexpr double kRestRate = 0.01;    // rad/s on every axis: at rest
-  constexpr double kRestAccel = 0.5;    // m/s^2: spread of each accel axis over a second at rest
-  constexpr double kRestSpeed = 0.3;    // m/s: GPS speed at rest, where GPS has speed
-  constexpr size_t kMinRest = 100;      // samples at rest for a bias from them
-  constexpr double kMinRateStd = 0.05;  // rad/s: z rate spread the intercepts need
-  const std::vector<ImuSample>& imu = drive.imu;
-  std::vector<double> gps_t, gps_v;
-  for (const GpsFix& f : drive.gps) {
-    if (std::isfinite(f.speed_m_s)) {
-      gps_t.push_back(f.t_s);
-      gps_v.push_back(f.speed_m_s);
-    }
-  }
-  auto moving = [&](double t) {  // by the nearest GPS speed within 1.5 s, if any
-    if (gps_t.empty()) return false;
-    size_t j = std::lower_bound(gps_t.begin(), gps_t.end(), t) - gps_t.begin();
-    double best = 1.5, v = 0;
-    for (size_t k : {j - 1, j}) {
-      if (k < gps_t.size() && std::fabs(gps_t[k] - t) < best) {
-        best = std::fabs(gps_t[k] - t);
-        v = gps_v[k];
-      }
-    }
-    return best < 1.5 && v > kRestSpeed;
-  };
-  // At rest: a second around the sample with small rates and a steady specific force.
-  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
-  size_t rest = 0;
-  for (size_t i = 0, lo = 0, hi = 0; i < imu.size(); ++i) {
-    while (imu[i].t_s - imu[lo].t_s > 0.5) ++lo;
-    while (hi + 1 < imu.size() && imu[hi + 1].t_s - imu[i].t_s <= 0.5) ++hi;
-    bool still = imu[i].gyro_rad_s.allFinite() && !moving(imu[i].t_s);
-    Eigen::Vector3d amin = Eigen::Vector3d::Constant(1e300), amax = -amin;
-    for (size_t k = lo; still && k <= hi; ++k) {
-      const ImuSample& s = imu[k];
-      still = s.gyro_rad_s.allFinite() && s.accel_m_s2.allFinite() &&
-              s.gyro_rad_s.cwiseAbs().maxCoeff() < kRestRate;
-      if (still) {
-        amin = amin.cwiseMin(s.accel_m_s2);
-        amax = amax.cwiseMax(s.accel_m_s2);
-      }
-    }
-    if (still && (amax - amin).maxCoeff() < kRestAccel) {
-      bias += imu[i].gyro_rad_s;
-      ++rest;
-    }
-  }
-  if (rest >= kMinRest) {
-    bias /= rest;
-    *how = Fmt("gyro bias from %.0f samples at rest", static_cast<double>(rest));
-  } else {
-    // x and y on z, with intercept: the intercepts are the x and y biases.
-    Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
-    Eigen::Matrix2d atb = Eigen::Matrix2d::Zero();  // columns: x, y
-    for (const ImuSample& s : imu) {
-      if (!s.gyro_rad_s.allFinite()) continue;
-      const Eigen::Vector2d a(1, s.gyro_rad_s.z());
-      ata += a * a.transpose();
-      atb += a * Eigen::RowVector2d(s.gyro_rad_s.x(), s.gyro_rad_s.y());
-    }
-    if (ata(0, 0) < 2) return false;
-    const double mean_z = ata(0, 1) / ata(0, 0);
-    if (ata(1, 1) / ata(0, 0) - mean_z * mean_z < kMinRateStd * kMinRateStd) {
-      *how = "no rest and too little change of turn rate to find the gyro bias";
-      return false;
-    }
-    const Eigen::Matrix2d c = ata.ldlt().solve(atb);
-    if (!c.allFinite()) return false;
-    bias = Eigen::Vector3d(c(0, 0), c(0, 1), 0);
-    *how = "gyro x/y bias from the intercepts of x and y on z (no rest)";
-  }
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  size_t n = 0;
-  const size_t end = std::min(circles.end, imu.size());
-  for (size_t i = circles.begin; i < end; ++i) {
-    if (!imu[i].gyro_rad_s.allFinite()) continue;
-    sum += imu[i].gyro_rad_s - bias;
-    ++n;
-  }
-  if (n == 0 || end - circles.begin < 2 || std::fabs(sum.z() / n) < 0.05) return false;
-  // Roll and pitch rates are in the rate too: over the circles they add the change of roll and
-  // pitch over the duration. That change is taken from the attitude (its bias cancels in a
-  // difference), each end averaged over a second.
-  const double dur = imu[end - 1].t_s - imu[circles.begin].t_s;
-  auto tilt_near = [&](size_t from, int step, double* roll, double* pitch) {
-    double sr = 0, sp = 0;
-    int k = 0;
-    for (size_t i = from; i >= circles.begin && i < end; i += step) {
-      if (std::fabs(imu[i].t_s - imu[from].t_s) > 1.0) break;
+TiltCorrection EstimateTiltCorrection(const std::vector<ImuSample>& imu) {
+  constexpr double kWindowS = 1.0;    // s
+  constexpr double kMaxGapS = 0.2;    // a longer gap ends a window, s
+  constexpr size_t kMinSamples = 8;   // per window
+  constexpr size_t kEnd = 3;          // samples averaged at each end for the attitude change
+  constexpr size_t kMinWindows = 60;  // for an estimate
+  constexpr double kMaxSigma = 0.15 * kDeg;
+  constexpr double kMaxShift = 3.0 * kDeg;
+  TiltCorrection c;
+  // Per window: the rates the gyro measured less those the attitude's Euler kinematics give
+  // (roll rate - yaw rate sin(pitch), pitch rate cos(roll) + yaw rate sin(roll) cos(pitch)),
+  // against what a tilt shift changes (-yaw rate cos(pitch), yaw rate cos(roll) cos(pitch)).
+  std::vector<std::array<double, 4>> rows;  // x regressor, x residual, y regressor, y residual
+  for (size_t i = 0; i < imu.size();) {
+    size_t j = i + 1;
+    while (j < imu.size() && imu[j].t_s - imu[i].t_s < kWindowS &&
+           imu[j].t_s - imu[j - 1].t_s < kMaxGapS && imu[j].t_s > imu[j - 1].t_s)
+      ++j;
+    const size_t n = j - i;
+    bool ok = n >= kMinSamples;
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    double roll = 0, pitch = 0, r0 = 0, p0 = 0, r1 = 0, p1 = 0;
+    for (size_t k = i; ok && k < j; ++k) {
       double r, p;
-      SampleTilt(imu[i], &r, &p);
-      sr += r;
-      sp += p;
-      ++k;
+      SampleTilt(imu[k], &r, &p);
+      ok = imu[k].gyro_rad_s.allFinite() && std::isfinite(r) && std::isfinite(p);
+      w += imu[k].gyro_rad_s;
+      roll += r;
+      pitch += p;
+      if (k < i + kEnd) r0 += r, p0 += p;
+      if (k >= j - kEnd) r1 += r, p1 += p;
     }
-    *roll = sr / k;
-    *pitch = sp / k;
+    if (ok) {
+      w /= n;
+      roll /= n;
+      pitch /= n;
+      // End means sit kEnd - 1 samples inside the window: scale the span accordingly.
+      const double span = (imu[j - 1].t_s - imu[i].t_s) * (n - kEnd) / (n - 1.0);
+      const double roll_rate = (r1 - r0) / kEnd / span, pitch_rate = (p1 - p0) / kEnd / span;
+      const double ex = roll_rate - w.z() * std::sin(pitch);
+      const double ey = pitch_rate * std::cos(roll) + w.z() * std::sin(roll) * std::cos(pitch);
+      rows.push_back({-w.z() * std::cos(pitch), w.x() - ex,
+                      w.z() * std::cos(roll) * std::cos(pitch), w.y() - ey});
+    }
+    i = j;
+  }
+  if (rows.size() < kMinWindows) {
+    c.note = "not levelled by the gyro: " + std::to_string(rows.size()) +
+             " one-second windows with rates and attitude (" + std::to_string(kMinWindows) +
+             " needed)";
+    return c;
+  }
+  // Each axis: residual = gyro bias + regressor * shift, least squares with its standard error.
+  auto fit = [&](int col, double* shift, double* sigma) {
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (const auto& r : rows) {
+      sx += r[col];
+      sy += r[col + 1];
+      sxx += r[col] * r[col];
+      sxy += r[col] * r[col + 1];
+    }
+    const double m = rows.size(), vx = sxx - sx * sx / m;
+    if (!(vx > 0)) {
+      *shift = 0;
+      *sigma = kNaN;
+      return;
+    }
+    *shift = (sxy - sx * sy / m) / vx;
+    const double icpt = (sy - *shift * sx) / m;
+    double rss = 0;
+    for (const auto& r : rows) rss += std::pow(r[col + 1] - icpt - *shift * r[col], 2);
+    *sigma = std::sqrt(rss / (m - 2) / vx);
   };
-  double r0, p0, r1, p1;
-  tilt_near(circles.begin, 1, &r0, &p0);
-  tilt_near(end - 1, -1, &r1, &p1);
-  if (dur > 0) sum -= n * Eigen::Vector3d((r1 - r0) / dur, (p1 - p0) / dur, 0);
-  // Body-frame vertical (down) d = [-sin(pitch), sin(roll) cos(pitch), cos(roll) cos(pitch)].
-  const Eigen::Vector3d d = (sum.z() > 0 ? 1.0 : -1.0) * sum.normalized();
-  *pitch_rad = std::asin(std::clamp(-d.x(), -1.0, 1.0));
-  *roll_rad = std::atan2(d.y(), d.z());
-  return true;
+  fit(0, &c.pitch_rad, &c.sigma_pitch_rad);
+  fit(2, &c.roll_rad, &c.sigma_roll_rad);
+  const bool sure = c.sigma_pitch_rad < kMaxSigma && c.sigma_roll_rad < kMaxSigma;
+  const bool sane = std::fabs(c.pitch_rad) < kMaxShift && std::fabs(c.roll_rad) < kMaxShift;
+  const std::string what =
+      Fmt("roll %+.2f +- %.2f deg, ", c.roll_rad / kDeg, c.sigma_roll_rad / kDeg) +
+      Fmt("pitch %+.2f +- %.2f deg from ", c.pitch_rad / kDeg, c.sigma_pitch_rad / kDeg) +
+      std::to_string(rows.size()) + " one-second windows";
+  if (sure && sane) {
+    c.applied = true;
+    c.note = "levelled by the gyro: the IMU's roll/pitch shifted by " + what +
+             " (the rates its Euler kinematics leave to a tilt)";
+  } else {
+    c.roll_rad = c.pitch_rad = 0;
+    c.note = "not levelled by the gyro (" + what + (sure ? ": beyond 3 deg" : ": too uncertain") +
+             "); the IMU's roll/pitch used";
+  }
+  return c;
+}
+
+void SampleTilt(const ImuSample& s, const TiltCorrection& c, double* roll_rad, double* pitch_rad) {
+  SampleTilt(s, roll_rad, pitch_rad);
+  if (c.applied) {
+    *roll_rad += c.roll_rad;
+    *pitch_rad += c.pitch_rad;
+  }
 }
 
 double DipoleInclinationDeg(double lat_deg, double lon_deg) {
@@ -497,22 +488,12 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
     pitch.push_back(p);
   }
   double shift_roll = 0, shift_pitch = 0;
-  if (options.level_from_gyro && !raw.empty()) {
-    double gr, gp;
-    std::string how;
-    if (GyroAxisTilt(drive, out.circles, &gr, &gp, &how)) {
-      shift_roll = gr - sum_roll / raw.size();
-      shift_pitch = gp - sum_pitch / raw.size();
-      out.notes.push_back(Fmt("levelled by the gyro's turning axis (roll %.2f, pitch %.2f deg): ",
-                              gr / kDeg, gp / kDeg) +
-                          Fmt("the IMU's roll/pitch shifted by %.2f, %.2f deg; ", shift_roll / kDeg,
-                              shift_pitch / kDeg) +
-                          how);
-    } else {
-      out.notes.push_back("not levelled by the gyro (" +
-                          (how.empty() ? "turn rate too small" : how) +
-                          "): the IMU's roll/pitch used");
-    }
+  if (options.level_from_gyro) {
+    const TiltCorrection tc = EstimateTiltCorrection(drive.imu);
+    out.notes.push_back(tc.note);
+    out.tilt_correction = tc;
+    shift_roll = tc.applied ? tc.roll_rad : 0;
+    shift_pitch = tc.applied ? tc.pitch_rad : 0;
   }
   std::vector<Eigen::Matrix3d> rot;
   for (size_t i = 0; i < raw.size(); ++i) {
@@ -653,7 +634,7 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   }
   out.notes.push_back(
       "hard/soft iron: 2-D ellipse fit of the field levelled by the circles' "
-      "mean roll/pitch (shifted to the gyro's turning axis where that was found), refined in "
+      "mean roll/pitch (shifted to the gyro's where that was found), refined in "
       "the body frame with each sample's roll/pitch (shifted the same) "
       "(S = blockdiag(S2, 1), S2 symmetric with det 1: S_zz = 1 and no "
       "horizontal-vertical coupling)");

@@ -5,7 +5,7 @@
 // Model: corrected = S (m_raw - b). The 2-D fit is done on the raw field levelled by the mean
 // roll/pitch of the circles (a car on flat ground circles in a plane, but one IMU is pitched
 // 5.7 deg, and a body-frame x/y fit would then swallow part of the vertical field into b_x),
-// taken from the gyro's turning axis where it can be (GyroAxisTilt), else from the IMU.
+// the IMU's roll/pitch shifted to agree with the gyro (EstimateTiltCorrection) where it can be.
 // Scale gauge: the horizontal 2x2 block of S has determinant 1 (the lab's scaling, made
 // area-preserving); the corrected horizontal field strength is reported as B_h. The vertical
 // parts (b_z, the z row/column of S) are not observable from flat circles: S_zz = 1, no
@@ -18,8 +18,8 @@
 // separate more (B_h sin 4 deg ~ 0.015 G of vertical variation times a coupling of ~0.02). A bias
 // of the roll/pitch source moves the centre by B_z x bias the same way (0.008 G per degree in
 // Boston): the VN-100 levels with its accelerometer, whose x/y bias tilts it (0.3 deg for
-// 0.05 m/s^2), and on the five circles recordings in ../shared/datasets its pitch sits 0.1-0.8
-// deg above the gyro's turning axis. Hence the gyro levelling. So b_xy is the level-ground centre
+// 0.05 m/s^2), and on every recording in ../shared/datasets its pitch sits 0.3-0.6 deg above
+// what the gyro says. Hence the gyro levelling. So b_xy is the level-ground centre
 // (truth b plus the coupling's share), which is what heading on the road needs.
 #pragma once
 
@@ -50,9 +50,16 @@ struct CalibrationOptions {
   double inclination_deg = kNaN;        // magnetic dip for b_z; NaN: dipole model at the GPS fix
   double default_inclination_deg = 65;  // used when NaN above and there is no GPS, deg
   double inclination_sigma_deg = 5.0;   // its uncertainty (dipole model error), deg
-  // Level the circles by the gyro's turning axis instead of the IMU's roll/pitch (see
-  // GyroAxisTilt).
+  // Level with the IMU's roll/pitch shifted to the gyro's (EstimateTiltCorrection).
   bool level_from_gyro = true;
+};
+
+// A constant shift of the IMU's roll/pitch (EstimateTiltCorrection), rad.
+struct TiltCorrection {
+  bool applied = false;
+  double roll_rad = 0, pitch_rad = 0;  // added to the IMU's roll/pitch
+  double sigma_roll_rad = kNaN, sigma_pitch_rad = kNaN;
+  std::string note;
 };
 
 // The circling part of a recording, as sample indices into Drive::imu [begin, end).
@@ -92,6 +99,7 @@ struct EllipsoidFit {
 struct MagCalibrationResult {
   CirclesSegment circles;
   double mean_roll_rad = 0, mean_pitch_rad = 0;  // levelling rotation used for the 2-D fit
+  TiltCorrection tilt_correction;                // the shift in it (if level_from_gyro)
   double inclination_deg = 0;                    // assumed dip
   std::string inclination_source;                // "dipole model at lat .. lon ..", "option"
   EllipseFit ellipse;
@@ -114,20 +122,22 @@ bool FitEllipse(const std::vector<Eigen::Vector2d>& points, EllipseFit* fit);
 // Algebraic quadric fit; fills validity and conditioning.
 void FitEllipsoid(const std::vector<Eigen::Vector3d>& points, EllipsoidFit* fit);
 
-// The tilt of the circles from the gyro. Turning on level ground, the angular rate less the
-// gyro bias points along the vertical, so its mean direction over the circles (less the roll
-// and pitch rates, from the attitude's change) gives roll and pitch without the accelerometer,
-// whose bias tilts the IMU's own roll/pitch and which a sustained turn pulls off (x_c w^2 along
-// x). The bias comes from the samples at rest (small rates, steady specific force, GPS speed
-// near zero where known), else from the intercepts of x and y on z over the recording. False
-// (with *how saying why, if known) when neither gives a bias or the circles' rate is too small.
-bool GyroAxisTilt(const Drive& drive, const CirclesSegment& circles, double* roll_rad,
-                  double* pitch_rad, std::string* how);
-
 // Levelling rotation: v_level = R(roll, pitch) v_body = Ry(pitch) Rx(roll) v_body.
 Eigen::Matrix3d LevelRotation(double roll_rad, double pitch_rad);
 // Roll and pitch of a sample: the VN-100's where present, else from the specific force.
 void SampleTilt(const ImuSample& s, double* roll_rad, double* pitch_rad);
+// The same, shifted by a tilt correction where it was applied.
+void SampleTilt(const ImuSample& s, const TiltCorrection& c, double* roll_rad, double* pitch_rad);
+// The constant shift that brings the IMU's roll/pitch to the gyro: over one-second windows, the
+// x/y rates the gyro measures less those the attitude's Euler kinematics give (its roll/pitch
+// change, and the yaw rate through its tilt) are regressed on what a tilt shift would change,
+// with the gyro biases as intercepts. The VN-100 levels with its accelerometer, whose x/y bias
+// tilts it (0.29 deg of pitch for 0.05 m/s^2); the gyro knows the true vertical from every turn.
+// Measured on ../shared/datasets: pitch -0.38..-0.57 deg on the drives, -0.30..-0.55 on the
+// circles runs of the same recordings, roll within 0.15 deg. Not applied (zero, with the reason
+// in note) with fewer than 60 windows, a standard error above 0.15 deg (turns of one rate only,
+// as a recording that is all circles) or a shift beyond 3 deg.
+TiltCorrection EstimateTiltCorrection(const std::vector<ImuSample>& imu);
 // Magnetic dip of a centred dipole field (pole at 80.7 N, 72.7 W, epoch 2020): tan I = 2 tan
 // of the geomagnetic latitude. Good to a few degrees in mid-latitudes.
 double DipoleInclinationDeg(double lat_deg, double lon_deg);

@@ -110,17 +110,23 @@ double InterpLinear(const std::vector<double>& t, const std::vector<double>& v, 
 
 Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // --- IMU
+  TiltCorrection tilt;
+  if (o.level_from_gyro) {
+    tilt = EstimateTiltCorrection(drive.imu);
+    p->notes.push_back(tilt.note);
+  }
   for (const ImuSample& s : drive.imu) {
     if (!std::isfinite(s.t_s) || !std::isfinite(s.gyro_rad_s.z()) ||
         !std::isfinite(s.accel_m_s2.x()) || !std::isfinite(s.accel_m_s2.y()))
       continue;
     ImuPoint q;
-    double roll = 0, pitch = 0;
+    double roll = 0, pitch = 0;  // the IMU's own: for gravity
     SampleTilt(s, &roll, &pitch);
     if (!std::isfinite(roll)) roll = 0;
     if (!std::isfinite(pitch)) pitch = 0;
-    q.roll = roll;
-    q.pitch = pitch;
+    // Shifted to the gyro's: for levelling the magnetometer and for the Euler yaw rate.
+    q.roll = roll + (tilt.applied ? tilt.roll_rad : 0.0);
+    q.pitch = pitch + (tilt.applied ? tilt.pitch_rad : 0.0);
     q.t = s.t_s;
     q.yaw_rate = s.gyro_rad_s.z();
     q.ax = s.accel_m_s2.x();
@@ -128,8 +134,8 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     if (o.use_imu_attitude) {
       // Euler yaw rate (ZYX): psi_dot = (q sin(roll) + r cos(roll)) / cos(pitch).
       if (std::isfinite(s.gyro_rad_s.y()))
-        q.yaw_rate = (s.gyro_rad_s.y() * std::sin(roll) + s.gyro_rad_s.z() * std::cos(roll)) /
-                     std::cos(pitch);
+        q.yaw_rate = (s.gyro_rad_s.y() * std::sin(q.roll) + s.gyro_rad_s.z() * std::cos(q.roll)) /
+                     std::cos(q.pitch);
       q.g_sin_pitch = kGravity * std::sin(pitch);
       q.ay += kGravity * std::sin(roll) * std::cos(pitch);
     }

@@ -126,6 +126,10 @@ struct SmootherOptions {
   // A sample stands for at most this long on each side (real stamps jitter up to ~0.15 s).
   double max_sample_hold_s = 0.25;  // s
   bool use_imu_attitude = true;     // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
+  // The magnetometer levelled, and the Euler yaw rate taken, with the IMU's roll/pitch shifted to
+  // the gyro's (EstimateTiltCorrection). Gravity is removed with the IMU's own roll/pitch: its
+  // accelerometer's bias is in both and cancels.
+  bool level_from_gyro = true;
   bool estimate_time_offset = true;
   bool estimate_vertical_iron = true;  // b_z, S_xz, S_yz, S_zz under priors; else held
 

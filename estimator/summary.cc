@@ -105,6 +105,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"zero_velocity_sigma_m_s", o.zero_velocity_sigma_m_s},
           {"stationary_heading_sigma_rad", o.stationary_heading_sigma_rad},
           {"use_imu_attitude", o.use_imu_attitude},
+          {"level_from_gyro", o.level_from_gyro},
           {"estimate_time_offset", o.estimate_time_offset},
           {"estimate_vertical_iron", o.estimate_vertical_iron},
           {"x_c_prior_m", o.x_c_prior_m},
@@ -142,6 +143,7 @@ nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {
 nlohmann::json FilterOptionsToJson(const FilterOptions& o) {
   return {{"sample_rate_hz", o.sample_rate_hz},
           {"crossover_hz", o.crossover_hz},
+          {"level_from_gyro", o.level_from_gyro},
           {"heading_offset_deg", JsonNumber(o.heading_offset_deg)},
           {"min_course_speed_m_s", o.min_course_speed_m_s},
           {"stationary_window_s", o.stationary_window_s},

@@ -197,7 +197,10 @@ TurnDrive MakeTurnDrive(uint64_t seed) {
     im.roll_rad = 0.01;
     im.pitch_rad = -0.02;
     im.yaw_rad = WrapAngle(psi - d.declination_deg * kDeg + 0.3);  // VN yaw, own offset
-    im.gyro_rad_s = Eigen::Vector3d(0, 0, omega + d.gyro_bias + 0.002 * gn(rng));
+    // Turning about the vertical: the rate is along the body-frame vertical of the tilted IMU.
+    im.gyro_rad_s =
+        LevelRotation(im.roll_rad, im.pitch_rad).transpose() * Eigen::Vector3d(0, 0, omega) +
+        Eigen::Vector3d(0, 0, d.gyro_bias + 0.002 * gn(rng));
     im.accel_m_s2 = Eigen::Vector3d(acc - omega * omega * d.x_c + d.accel_bias + 0.05 * gn(rng),
                                     omega * v + omega_dot * d.x_c + 0.05 * gn(rng), -9.81);
     im.mag_gauss =

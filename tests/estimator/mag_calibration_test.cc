@@ -242,10 +242,9 @@ TEST(CalibrateMagnetometerTest, CouplingGivesTheEffectiveLevelCentre) {
 // The simulator's drive (circles part only, to keep it fast), six consecutive seeds, against the
 // truth b. The VN-100's roll/pitch carries its accelerometer's x/y bias over g, which would leak
 // the vertical field into the centre (B_z x bias, 0.0024 / 0.0015 G for the default 0.05 /
-// -0.03 m/s^2); levelling by the gyro's turning axis removes it (seeds 1-12: 11 within 0.005 G,
-// against 9 when levelled by the VN-100's roll/pitch). The default soft iron has no
-// horizontal-vertical coupling (simulator.h). The rest of the error is the roadside field
-// (mag_environment_gauss), 0.0025 G RMS per axis.
+// -0.03 m/s^2); shifting it to the gyro (EstimateTiltCorrection) removes that. The default soft
+// iron has no horizontal-vertical coupling (simulator.h). The rest of the error is the roadside
+// field (mag_environment_gauss), 0.0025 G RMS per axis.
 TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
   double worst = 0;
   for (uint64_t seed = 1; seed <= 6; ++seed) {
@@ -275,13 +274,68 @@ TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
   std::printf("worst hard iron xy error: %.4f G vs truth b\n", worst);
 }
 
+// A drive of left and right turns with a rolling, pitching body: the IMU reports its roll/pitch
+// off by a constant (its accelerometer's bias) while the gyro measures the true body rates. The
+// shift back is recovered, with noise on both; turns of a single rate cannot separate the shift
+// from the gyro bias, and no shift is applied.
+TEST(TiltCorrectionTest, RecoversAConstantAttitudeBiasFromTheGyro) {
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n(0, 1);
+  const double bias_roll = 0.004, bias_pitch = -0.006;  // rad, in the reported attitude
+  auto make = [&](bool varied) {
+    std::vector<ImuSample> imu;
+    const double dt = 0.025;
+    for (int k = 0; k * dt < 600; ++k) {
+      const double t = k * dt;
+      const double yaw_rate = varied ? 0.3 * std::sin(t / 7.0) : 0.3;
+      // Body roll with the lateral acceleration, pitch from the road, with their rates.
+      const double roll = 0.02 * std::sin(t / 7.0) + 0.01,
+                   roll_rate = 0.02 / 7.0 * std::cos(t / 7.0);
+      const double pitch = 0.03 * std::sin(t / 23.0), pitch_rate = 0.03 / 23.0 * std::cos(t / 23.0);
+      ImuSample s;
+      s.t_s = 1.7e9 + t;
+      // Body rates from the Euler rates (ZYX).
+      s.gyro_rad_s = Eigen::Vector3d(
+          roll_rate - yaw_rate * std::sin(pitch),
+          pitch_rate * std::cos(roll) + yaw_rate * std::sin(roll) * std::cos(pitch),
+          yaw_rate * std::cos(roll) * std::cos(pitch) - pitch_rate * std::sin(roll));
+      s.gyro_rad_s += Eigen::Vector3d(0.0008, -0.0006, 0.0015) +
+                      0.003 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      s.roll_rad = roll + bias_roll + 0.0009 * n(rng);
+      s.pitch_rad = pitch + bias_pitch + 0.0009 * n(rng);
+      s.yaw_rad = 0;
+      s.accel_m_s2 = Eigen::Vector3d(0, 0, -9.81);
+      imu.push_back(s);
+    }
+    return imu;
+  };
+  const TiltCorrection c = EstimateTiltCorrection(make(true));
+  ASSERT_TRUE(c.applied) << c.note;
+  EXPECT_NEAR(c.roll_rad, -bias_roll, 0.02 * kDeg) << c.note;
+  EXPECT_NEAR(c.pitch_rad, -bias_pitch, 0.02 * kDeg) << c.note;
+  EXPECT_LT(c.sigma_pitch_rad, 0.02 * kDeg);
+  double roll, pitch;
+  ImuSample s;
+  s.roll_rad = 0.1;
+  s.pitch_rad = 0.2;
+  SampleTilt(s, c, &roll, &pitch);
+  EXPECT_DOUBLE_EQ(roll, 0.1 + c.roll_rad);
+  EXPECT_DOUBLE_EQ(pitch, 0.2 + c.pitch_rad);
+
+  const TiltCorrection one_rate = EstimateTiltCorrection(make(false));
+  EXPECT_FALSE(one_rate.applied);
+  EXPECT_EQ(one_rate.roll_rad, 0.0);
+  EXPECT_NE(one_rate.note.find("too uncertain"), std::string::npos) << one_rate.note;
+}
+
 // Noise-free circles, the VN-100 levelling with its (biased) accelerometer: levelled by its
 // roll/pitch the centre is off by the leak B_z x bias; levelled by the gyro it is not.
 TEST(CalibrateMagnetometerTest, GyroLevellingRemovesTheAccelerometerTiltLeak) {
   SimulatorOptions o = NoiseFreeOptions(SimulatorOptions());
   o.duration_s = 180;
   o.ahrs_tilt_from_accel = true;
-  o.accel_bias_x_m_s2 = 0.1;  // 0.58 deg of VN-100 pitch: 0.0048 G through B_z
+  o.accel_bias_x_m_s2 = 0.1;   // 0.58 deg of VN-100 pitch: 0.0048 G through B_z
+  o.accel_bias_y_m_s2 = -0.1;  // and of roll
   SimulatedDrive sim = Simulate(o);
   CalibrationOptions copt;
   copt.bootstrap_samples = 0;
@@ -293,10 +347,12 @@ TEST(CalibrateMagnetometerTest, GyroLevellingRemovesTheAccelerometerTiltLeak) {
   ASSERT_TRUE(CalibrateMagnetometer(sim.drive, copt, &by_gyro).ok());
   const Eigen::Vector3d& b = sim.calibration.hard_iron_gauss;
   EXPECT_GT(std::abs(by_imu.calibration.hard_iron_gauss.x() - b.x()), 0.004);
+  EXPECT_GT(std::abs(by_imu.calibration.hard_iron_gauss.y() - b.y()), 0.004);
   EXPECT_LT((by_gyro.calibration.hard_iron_gauss - b).head<2>().cwiseAbs().maxCoeff(), 6e-4);
   bool said = false;
   for (const std::string& n : by_gyro.notes)
-    said = said || n.find("levelled by the gyro's turning axis") != std::string::npos;
+    said =
+        said || n.find("levelled by the gyro: the IMU's roll/pitch shifted") != std::string::npos;
   EXPECT_TRUE(said);
 }
 
