@@ -364,6 +364,9 @@ TEST(RealDatasetTest, CalibrateOnCirclesFilterDrive) {
       {"nu-s19-makiseyuki",
        {"nu-s19-makiseyuki/testdrive_imu.mat", "nu-s19-makiseyuki/testdrive_gps.mat"},
        {"nu-s19-makiseyuki/testdrive_imu.mat", "nu-s19-makiseyuki/testdrive_gps.mat"}},
+      {"nu-f22-rahulkumar",
+       {"nu-f22-rahulkumar/imucircle1.mat"},
+       {"nu-f22-rahulkumar/imudriving1.mat", "nu-f22-rahulkumar/gpsdriving1.mat"}},
   };
   if (!testing::SharedDatasetsPresent()) GTEST_SKIP() << "../shared/datasets absent";
   int ran = 0;
@@ -376,15 +379,9 @@ TEST(RealDatasetTest, CalibrateOnCirclesFilterDrive) {
     };
     Drive circles, drive;
     Status st = ReadRecordings(full(c.circles), ReadOptions(), &circles);
-    if (!st.ok()) {
-      std::printf("%s: skipped, reader not in yet: %s\n", c.name, st.message().c_str());
-      continue;
-    }
+    ASSERT_TRUE(st.ok()) << st.message();
     st = ReadRecordings(full(c.drive), ReadOptions(), &drive);
-    if (!st.ok()) {
-      std::printf("%s: skipped, reader not in yet: %s\n", c.name, st.message().c_str());
-      continue;
-    }
+    ASSERT_TRUE(st.ok()) << st.message();
     CalibrationOptions copt;
     copt.bootstrap_samples = 40;
     MagCalibrationResult mr;
@@ -393,13 +390,8 @@ TEST(RealDatasetTest, CalibrateOnCirclesFilterDrive) {
     BaselineResult br;
     st = RunBaseline(drive, mr.calibration, FilterOptions(), &br);
     ASSERT_TRUE(st.ok()) << st.message();
-    if (br.course_turn_correlation < 0) {
-      std::printf(
-          "%s: skipped, the GPS track is mirrored (longitude sign not settled by the "
-          "reader yet)\n",
-          c.name);
-      continue;
-    }
+    // The readers settle a longitude sign a bare matrix lost: the GPS track turns with the gyro.
+    EXPECT_GT(br.course_turn_correlation, 0.5);
     const auto& e = br.heading_errors;
     ASSERT_TRUE(e.count("raw_mag") && e.count("calibrated_mag") && e.count("filter"));
     std::printf(
@@ -414,7 +406,7 @@ TEST(RealDatasetTest, CalibrateOnCirclesFilterDrive) {
     EXPECT_GT(br.lateral.correlation, 0.8);
     ++ran;
   }
-  if (ran == 0) GTEST_SKIP() << "no real dataset could be read yet";
+  EXPECT_EQ(ran, static_cast<int>(cases.size()));
 }
 
 }  // namespace
