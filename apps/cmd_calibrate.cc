@@ -34,7 +34,7 @@ void AddCalibrateCommand(CLI::App& app) {
                   "magnetic dip for b_z (deg); default: dipole model at the GPS position");
   sub->add_flag_callback(
       "--level-by-imu", [&o]() { o.level_from_gyro = false; },
-      "level the circles by the IMU's own roll/pitch, not by the gyro's turning axis");
+      "level the circles by the IMU's own roll/pitch, not shifted to agree with the gyro");
   sub->add_option("--bootstrap", o.bootstrap_samples, "bootstrap replicates for sigma")
       ->capture_default_str();
   sub->add_option("--seed", o.seed, "bootstrap random seed")->capture_default_str();
