@@ -574,8 +574,10 @@ Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder
     return Status::Error(path + ": MAT file of unknown version " + v);
   } else if (!marked) {
     good = CheckMatV4(bytes, &problem);
-    if (good == 0)
-      return Status::Error(path + ": not a readable MATLAB .mat file (" + problem + ")");
+    if (good == 0) {
+      return Status::Error(path + ": not a readable MATLAB .mat file (" +
+                           (problem.empty() ? std::string("empty") : problem) + ")");
+    }
   }
   TempCopy copy;
   if (!problem.empty()) {

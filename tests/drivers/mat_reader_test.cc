@@ -450,6 +450,19 @@ TEST(MatReader, MatV73FileIsRead) {
   EXPECT_NEAR(d.gps[2].lat_deg, 42.33712, 1e-9);
 }
 
+TEST(MatReader, EmptyOrTextFileNamedMatIsAnErrorNamingIt) {
+  TempDir tmp;
+  for (const std::string& text : {std::string(), std::string("time,lat,lon\n1,2,3\n")}) {
+    const std::string path = tmp.File("odd.mat");
+    std::ofstream(path, std::ios::binary) << text;
+    Drive d;
+    Status st = ReadRecordings({path}, ReadOptions{}, &d);
+    ASSERT_FALSE(st.ok());
+    EXPECT_NE(st.message().find(path + ": not a readable MATLAB .mat file ("), std::string::npos)
+        << st.message();
+  }
+}
+
 TEST(MatReader, BigEndianFileIsRefusedWithAReason) {
   TempDir tmp;
   const std::string path = tmp.File("be.mat");
