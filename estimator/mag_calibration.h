@@ -133,8 +133,8 @@ void SampleTilt(const ImuSample& s, const TiltCorrection& c, double* roll_rad, d
 // change, and the yaw rate through its tilt) are regressed on what a tilt shift would change,
 // with the gyro biases as intercepts. The VN-100 levels with its accelerometer, whose x/y bias
 // tilts it (0.29 deg of pitch for 0.05 m/s^2); the gyro knows the true vertical from every turn.
-// Measured on ../shared/datasets: pitch -0.38..-0.57 deg on the drives, -0.30..-0.55 on the
-// circles runs of the same recordings, roll within 0.15 deg. Not applied (zero, with the reason
+// Measured on ../shared/datasets: pitch -0.38..-0.56 deg on the drives, -0.27..-0.55 on the
+// circles runs, roll within 0.15 deg. Not applied (zero, with the reason
 // in note) with fewer than 60 windows, a standard error above 0.15 deg (turns of one rate only,
 // as a recording that is all circles) or a shift beyond 3 deg.
 TiltCorrection EstimateTiltCorrection(const std::vector<ImuSample>& imu);
