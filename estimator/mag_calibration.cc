@@ -473,36 +473,23 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   MagCalibrationResult out;
   Status st = FindCircles(drive.imu, options, &out.circles);
   if (!st.ok()) return st;
+  if (options.level_from_gyro) {
+    out.tilt_correction = EstimateTiltCorrection(drive.imu);
+    out.notes.push_back(out.tilt_correction.note);
+  }
   std::vector<Eigen::Vector3d> raw;
-  std::vector<double> roll, pitch;
+  std::vector<Eigen::Matrix3d> rot;
   double sum_roll = 0, sum_pitch = 0;
   for (size_t i = out.circles.begin; i < out.circles.end; ++i) {
     const ImuSample& s = drive.imu[i];
     if (!s.mag_gauss.allFinite()) continue;
     double r, p;
-    SampleTilt(s, &r, &p);
+    SampleTilt(s, out.tilt_correction, &r, &p);
     sum_roll += r;
     sum_pitch += p;
     raw.push_back(s.mag_gauss);
-    roll.push_back(r);
-    pitch.push_back(p);
+    rot.push_back(LevelRotation(r, p));
   }
-  double shift_roll = 0, shift_pitch = 0;
-  if (options.level_from_gyro) {
-    const TiltCorrection tc = EstimateTiltCorrection(drive.imu);
-    out.notes.push_back(tc.note);
-    out.tilt_correction = tc;
-    shift_roll = tc.applied ? tc.roll_rad : 0;
-    shift_pitch = tc.applied ? tc.pitch_rad : 0;
-  }
-  std::vector<Eigen::Matrix3d> rot;
-  for (size_t i = 0; i < raw.size(); ++i) {
-    roll[i] += shift_roll;
-    pitch[i] += shift_pitch;
-    rot.push_back(LevelRotation(roll[i], pitch[i]));
-  }
-  sum_roll += shift_roll * raw.size();
-  sum_pitch += shift_pitch * raw.size();
   if (raw.size() < 50) {
     return Status::Error("the circles (" + std::to_string(out.circles.end - out.circles.begin) +
                          " samples) have fewer than 50 magnetometer readings");
