@@ -1,5 +1,6 @@
 # navfuse::drivers — bytes to samples: sentence parsers, recording readers, serial devices.
 add_library(navfuse_drivers
+  format.cc
   sentences.cc
   drive.cc
   drive_builder.cc

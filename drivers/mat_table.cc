@@ -15,6 +15,8 @@
 #include <iterator>
 #include <map>
 
+#include "drivers/format.h"
+
 namespace navfuse {
 namespace {
 
@@ -669,12 +671,6 @@ std::string ZoneText(double offset_s) {
   return buf;
 }
 
-std::string Fmt(const char* format, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, x);
-  return buf;
-}
-
 // Turns date-time text columns into Unix seconds. The zone comes from header stamps in the same
 // table: Unix seconds, or UTC seconds of day; in the latter case the stamp is also given as a
 // "utc_time" text column (the fix time for the GGA written from the row).
@@ -743,8 +739,8 @@ void PrepareTimeAxis(const MatTableOptions& options, MatTable* t) {
     double m_wrapped = m > 14 * 3600.0 + kZoneStepS ? m - kSecondsPerDay : m;
     const double median_lag = m_wrapped - zone;
     if (!(std::fabs(median_lag) <= options.max_stamp_lag_s)) {
-      t->notes.push_back(where + " and the UTC-of-day header stamps differ by " + Fmt("%.0f", m) +
-                         " s, not a time zone; left as text");
+      t->notes.push_back(where + " and the UTC-of-day header stamps differ by " +
+                         Printf("%.0f", m) + " s, not a time zone; left as text");
       return;
     }
     MatTableColumn utc{"utc_time", {}, std::vector<std::string>(t->rows)};
@@ -758,12 +754,12 @@ void PrepareTimeAxis(const MatTableOptions& options, MatTable* t) {
       std::snprintf(buf, sizeof buf, "%02d:%02d:%06.3f", h, mi, std::fmod(s, 60.0));
       utc.texts[i] = buf;
     }
-    t->notes.push_back(t->var + ": header stamps '" + t->columns[sec_col].name +
-                       "' are UTC seconds of day (" + Fmt("%.0f", lo) + ".." + Fmt("%.0f", hi) +
-                       "), not Unix time: receive times taken from " + what + ", local time " +
-                       ZoneText(zone) + " found against those stamps; the stamps are kept as " +
-                       "the fix times (UTC of day), " + Fmt("%.2f", median_lag) +
-                       " s (median) before the receive time");
+    t->notes.push_back(
+        t->var + ": header stamps '" + t->columns[sec_col].name + "' are UTC seconds of day (" +
+        Printf("%.0f", lo) + ".." + Printf("%.0f", hi) +
+        "), not Unix time: receive times taken from " + what + ", local time " + ZoneText(zone) +
+        " found against those stamps; the stamps are kept as " + "the fix times (UTC of day), " +
+        Printf("%.2f", median_lag) + " s (median) before the receive time");
     t->columns.push_back(std::move(utc));
   } else {
     t->notes.push_back(where + " has no header stamps to find its time zone from; taken as UTC");

@@ -2,11 +2,12 @@
 
 #include <cctype>
 #include <cmath>
-#include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <vector>
+
+#include "drivers/format.h"
 
 namespace navfuse {
 namespace {
@@ -92,20 +93,6 @@ bool ParseLatLon(std::string_view value, std::string_view hemi, bool is_lat, dou
     return false;
   *out = d;
   return true;
-}
-
-// printf into a string of whatever length the values need (a fixed buffer would cut a huge
-// value short and leave a different number in the sentence).
-__attribute__((format(printf, 1, 2))) std::string Printf(const char* format, ...) {
-  va_list args, again;
-  va_start(args, format);
-  va_copy(again, args);
-  const int n = std::vsnprintf(nullptr, 0, format, args);
-  va_end(args);
-  std::string out(n > 0 ? static_cast<size_t>(n) : 0, '\0');
-  if (n > 0) std::vsnprintf(&out[0], out.size() + 1, format, again);
-  va_end(again);
-  return out;
 }
 
 SentenceResult Fail(std::string why) {

@@ -7,17 +7,13 @@
 #include <cstdio>
 #include <random>
 
+#include "drivers/format.h"
+
 namespace navfuse {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
-
-std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), format, a, b, c);
-  return buf;
-}
 
 double MedianDt(const std::vector<ImuSample>& imu) {
   std::vector<double> dt;
@@ -216,8 +212,8 @@ TiltCorrection EstimateTiltCorrection(const std::vector<ImuSample>& imu) {
   const bool sure = c.sigma_pitch_rad < kMaxSigma && c.sigma_roll_rad < kMaxSigma;
   const bool sane = std::fabs(c.pitch_rad) < kMaxShift && std::fabs(c.roll_rad) < kMaxShift;
   const std::string what =
-      Fmt("roll %+.2f +- %.2f deg, ", c.roll_rad / kDeg, c.sigma_roll_rad / kDeg) +
-      Fmt("pitch %+.2f +- %.2f deg from ", c.pitch_rad / kDeg, c.sigma_pitch_rad / kDeg) +
+      Printf("roll %+.2f +- %.2f deg, ", c.roll_rad / kDeg, c.sigma_roll_rad / kDeg) +
+      Printf("pitch %+.2f +- %.2f deg from ", c.pitch_rad / kDeg, c.sigma_pitch_rad / kDeg) +
       std::to_string(rows.size()) + " one-second windows";
   if (sure && sane) {
     c.applied = true;
@@ -315,10 +311,10 @@ Status FindCircles(const std::vector<ImuSample>& imu, const CalibrationOptions& 
   }
   if (best_sweep < options.min_turns * 2 * kPi) {
     return Status::Error(
-        Fmt("no circling found: the longest sustained turn covers %.2f turns "
-            "of heading; a calibration needs at least %.2f (drive 4-5 full "
-            "circles)",
-            best_sweep / (2 * kPi), options.min_turns));
+        Printf("no circling found: the longest sustained turn covers %.2f turns "
+               "of heading; a calibration needs at least %.2f (drive 4-5 full "
+               "circles)",
+               best_sweep / (2 * kPi), options.min_turns));
   }
   *segment = best;
   return Status::Ok();
@@ -514,22 +510,22 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   const EllipseFit& e = out.ellipse;
   if (e.field_gauss < options.min_field_gauss || e.field_gauss > options.max_field_gauss) {
     return Status::Error(
-        Fmt("the horizontal magnetic field on the circles is %.4g G, outside "
-            "%.3g-%.3g G: not the Earth's field (wrong units?)",
-            e.field_gauss, options.min_field_gauss, options.max_field_gauss));
+        Printf("the horizontal magnetic field on the circles is %.4g G, outside "
+               "%.3g-%.3g G: not the Earth's field (wrong units?)",
+               e.field_gauss, options.min_field_gauss, options.max_field_gauss));
   }
   double ratio = e.semi_minor_gauss / e.semi_major_gauss;
   if (ratio < options.min_axis_ratio) {
     return Status::Error(
-        Fmt("the magnetometer ellipse on the circles is too flat (short/long "
-            "axis %.2f < %.2f): the data cannot support a calibration",
-            ratio, options.min_axis_ratio));
+        Printf("the magnetometer ellipse on the circles is too flat (short/long "
+               "axis %.2f < %.2f): the data cannot support a calibration",
+               ratio, options.min_axis_ratio));
   }
   if (e.heading_sweep_turns < options.min_turns) {
     return Status::Error(
-        Fmt("the magnetometer heading on the circles sweeps only %.2f turns; "
-            "a calibration needs at least %.2f",
-            e.heading_sweep_turns, options.min_turns));
+        Printf("the magnetometer heading on the circles sweeps only %.2f turns; "
+               "a calibration needs at least %.2f",
+               e.heading_sweep_turns, options.min_turns));
   }
   FitEllipsoid(raw, &out.ellipsoid);
 
@@ -539,7 +535,7 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   } else if (!drive.gps.empty()) {
     const GpsFix& f = drive.gps[drive.gps.size() / 2];
     out.inclination_deg = DipoleInclinationDeg(f.lat_deg, f.lon_deg);
-    out.inclination_source = Fmt("dipole model at lat %.4f lon %.4f", f.lat_deg, f.lon_deg);
+    out.inclination_source = Printf("dipole model at lat %.4f lon %.4f", f.lat_deg, f.lon_deg);
   } else {
     out.inclination_deg = options.default_inclination_deg;
     out.inclination_source = "default (no GPS)";
@@ -630,19 +626,19 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
       "it shifts the circle by (S^-1)_hz B_z, a constant that looks like hard iron, so b_x, b_y "
       "are the effective level-ground centre, which is what heading needs. A bias of the roll/"
       "pitch used for levelling shifts it the same way, by B_z sin(bias) (" +
-      Fmt("%.4f", e.field_gauss * std::tan(out.inclination_deg * kDeg) * std::sin(kDeg)) +
+      Printf("%.4f", e.field_gauss * std::tan(out.inclination_deg * kDeg) * std::sin(kDeg)) +
       " G per degree here): hence the levelling by the gyro, which no accelerometer bias or "
       "sustained turn tilts");
-  out.notes.push_back("b_z assumes magnetic inclination " + Fmt("%.1f", out.inclination_deg) +
+  out.notes.push_back("b_z assumes magnetic inclination " + Printf("%.1f", out.inclination_deg) +
                       " deg (" + out.inclination_source + "); its sigma carries " +
-                      Fmt("%.1f", options.inclination_sigma_deg) + " deg of dip uncertainty");
+                      Printf("%.1f", options.inclination_sigma_deg) + " deg of dip uncertainty");
   out.notes.push_back("sigma: moving-block bootstrap, " + std::to_string(used) +
-                      " replicates, blocks of " + Fmt("%.1f", options.bootstrap_block_s) + " s");
+                      " replicates, blocks of " + Printf("%.1f", options.bootstrap_block_s) + " s");
   if (!out.ellipsoid.well_conditioned) {
     out.notes.push_back(
-        Fmt("3-D ellipsoid fit is ill-conditioned (condition %.2f): the circles "
-            "are nearly planar, its z parts are not usable",
-            out.ellipsoid.condition));
+        Printf("3-D ellipsoid fit is ill-conditioned (condition %.2f): the circles "
+               "are nearly planar, its z parts are not usable",
+               out.ellipsoid.condition));
   }
   *result = out;
   return Status::Ok();

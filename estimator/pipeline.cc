@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "drivers/format.h"
 #include "estimator/exports.h"
 #include "estimator/report.h"
 #include "estimator/screening.h"
@@ -22,12 +23,6 @@ double Wrap360(double deg) {
   if (!std::isfinite(deg)) return deg;
   double w = std::fmod(deg, 360.0);
   return w < 0 ? w + 360.0 : w;
-}
-
-std::string Printf(const char* format, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, format, v);
-  return buf;
 }
 
 Status MakeDir(const std::string& dir) {

@@ -9,17 +9,12 @@
 #include <utility>
 
 #include "drivers/drive_builder.h"
+#include "drivers/format.h"
 #include "estimator/local_frame.h"
 #include "estimator/mag_calibration.h"
 
 namespace navfuse {
 namespace {
-
-std::string Fmt(const char* fmt, double a, double b = 0, double c = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, fmt, a, b, c);
-  return buf;
-}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return kNaN;
@@ -76,10 +71,11 @@ bool RepairClock(Drive* d, const ScreeningOptions& o, std::vector<DataFlag>* fla
       const int64_t step =
           ref - l.t_ns + (l.stream == Stream::kImu ? static_cast<int64_t>(imu_dt * 1e9) : 0);
       const double at = ref * 1e-9;
-      AddFlag(flags, "time_backwards", l.t_ns * 1e-9, at,
-              Fmt("receive clock stepped back %.3f s at %.3f (the reader's notes name the line); "
-                  "later lines shifted forward by that step",
-                  step * 1e-9, at));
+      AddFlag(
+          flags, "time_backwards", l.t_ns * 1e-9, at,
+          Printf("receive clock stepped back %.3f s at %.3f (the reader's notes name the line); "
+                 "later lines shifted forward by that step",
+                 step * 1e-9, at));
       offset += step;
       l.t_ns += step;
       shifted = true;
@@ -95,10 +91,11 @@ bool RepairClock(Drive* d, const ScreeningOptions& o, std::vector<DataFlag>* fla
   for (const auto& [a, b] : Spans(small_back, 10.0)) {
     size_t n = 0;
     for (double t : small_back) n += t >= a && t <= b;
-    AddFlag(flags, "out_of_order", a, b,
-            Fmt("%.0f lines received with a time earlier than the line before (by under %.1f s); "
-                "samples re-ordered by time",
-                static_cast<double>(n), o.clock_jump_min_s));
+    AddFlag(
+        flags, "out_of_order", a, b,
+        Printf("%.0f lines received with a time earlier than the line before (by under %.1f s); "
+               "samples re-ordered by time",
+               static_cast<double>(n), o.clock_jump_min_s));
   }
   return shifted;
 }
@@ -389,9 +386,9 @@ void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFla
       ++n;
     }
     AddFlag(flags, "mag_disturbance", a, e,
-            Fmt("magnetic field off its local level by up to %+.3f G (threshold %.2f G) for "
-                "%.1f s; the magnetometer readings there are left out",
-                peak, thr, e - a) +
+            Printf("magnetic field off its local level by up to %+.3f G (threshold %.2f G) for "
+                   "%.1f s; the magnetometer readings there are left out",
+                   peak, thr, e - a) +
                 " (" + std::to_string(n) + " samples)");
   }
 }
@@ -458,7 +455,7 @@ Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* ou
       const double g = d.imu[i].t_s - d.imu[i - 1].t_s;
       if (g > gap)
         AddFlag(&flags, "imu_gap", d.imu[i - 1].t_s, d.imu[i].t_s,
-                Fmt("no IMU sample for %.2f s (median interval %.4f s)", g, med));
+                Printf("no IMU sample for %.2f s (median interval %.4f s)", g, med));
     }
   }
   const double t_first = d.imu.front().t_s, t_last = d.imu.back().t_s;
@@ -475,7 +472,8 @@ Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* ou
     for (size_t i = 1; i < gps.size(); ++i) {
       const double g = gps[i].t_s - gps[i - 1].t_s;
       if (g > o.gps_dropout_min_s)
-        AddFlag(&flags, "gps_dropout", gps[i - 1].t_s, gps[i].t_s, Fmt("no GPS fix for %.1f s", g));
+        AddFlag(&flags, "gps_dropout", gps[i - 1].t_s, gps[i].t_s,
+                Printf("no GPS fix for %.1f s", g));
     }
     // Frozen: runs of one position while the IMU says the car moves.
     std::vector<bool> drop(gps.size(), false);
@@ -505,10 +503,10 @@ Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* ou
         if (moved || speed > 2.0) {
           for (size_t k = i + 1; k < j; ++k) drop[k] = true;
           AddFlag(&flags, "gps_frozen", a, b,
-                  Fmt("the same GPS position %.0f times over %.0f s while the car moved (IMU: "
-                      "moving %.0f%% of the time",
-                      static_cast<double>(j - i), b - a, 100.0 * moving) +
-                      (std::isfinite(release_m) ? Fmt("; the next fix %.0f m on", release_m)
+                  Printf("the same GPS position %.0f times over %.0f s while the car moved (IMU: "
+                         "moving %.0f%% of the time",
+                         static_cast<double>(j - i), b - a, 100.0 * moving) +
+                      (std::isfinite(release_m) ? Printf("; the next fix %.0f m on", release_m)
                                                 : std::string()) +
                       "); the repeats are left out");
         }
@@ -561,9 +559,9 @@ Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* ou
           worst = std::max(worst, (f[i].p - ref).norm());
         }
         AddFlag(&flags, "gps_jump", a, b,
-                Fmt("%.0f GPS fixes up to %.0f m off the track the neighbouring fixes and the "
-                    "gyro give; left out",
-                    static_cast<double>(n), worst));
+                Printf("%.0f GPS fixes up to %.0f m off the track the neighbouring fixes and the "
+                       "gyro give; left out",
+                       static_cast<double>(n), worst));
       }
       std::vector<GpsFix> good;
       for (size_t i = 0; i < gps.size(); ++i)
@@ -594,11 +592,11 @@ Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* ou
   }
   const bool never_moves = moving < o.never_moves_fraction && extent < o.never_moves_gps_extent_m;
   if (never_moves) {
-    AddFlag(
-        &flags, "never_moves", t_first, t_last,
-        Fmt("the car never moves: the IMU says moving %.1f%% of the time", 100.0 * moving) +
-            (d.gps.empty() ? std::string() : Fmt(", 95%% of the GPS fixes within %.1f m", extent)) +
-            "; heading, iron, scale and lever arm cannot be estimated");
+    AddFlag(&flags, "never_moves", t_first, t_last,
+            Printf("the car never moves: the IMU says moving %.1f%% of the time", 100.0 * moving) +
+                (d.gps.empty() ? std::string()
+                               : Printf(", 95%% of the GPS fixes within %.1f m", extent)) +
+                "; heading, iron, scale and lever arm cannot be estimated");
   }
   if (o.check_circles && !never_moves) {
     CirclesSegment seg;
