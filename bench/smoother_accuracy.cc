@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "estimator/mag_calibration.h"
 #include "estimator/simulator.h"
 #include "estimator/smoother.h"
 
@@ -104,6 +105,8 @@ int main(int argc, char** argv) {
       sim_tilt_from_accel = std::atoi(v);
     else if (k == "--timeline")
       timeline = std::atoi(v) != 0;
+    else if (k == "--reject-transients")
+      so.reject_mag_transients = std::atoi(v) != 0;
     else if (k == "--baseline-init")
       so.initialise_from_baseline = std::atoi(v) != 0;
     else {
@@ -170,6 +173,20 @@ int main(int argc, char** argv) {
         {"tau_s", c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
         {"b_a", c.accel_bias_m_s2 - t.accel_bias_m_s2, s.accel_bias_m_s2},
     };
+    // What the field itself says of D: the distance-weighted mean of (psi - magnetic heading of
+    // the true levelled body field, environment and disturbances included) - D, i.e. the D error
+    // of an estimator that knew every other quantity (weights as the smoother's, floor 1 m/s).
+    double oracle_sum = 0, oracle_w = 0;
+    for (const TruthEpoch& e : sim.truth) {
+      if (!e.sent) continue;
+      const Eigen::Vector3d h = LevelRotation(e.roll_rad, e.pitch_rad) * e.mag_gauss;
+      const double d = std::remainder(
+          e.heading_rad - std::atan2(-h.y(), h.x()) - t.heading_offset_deg * kDeg, 2 * M_PI);
+      const double w = std::min(
+          1.0, std::max(so.mag_min_speed_m_s, std::fabs(e.speed_m_s)) / so.mag_reference_speed_m_s);
+      oracle_sum += w * d;
+      oracle_w += w;
+    }
     double h2 = 0, p2 = 0, g2 = 0;
     int n = 0, ng = 0;
     const double t_first = sim.truth.front().t_s;
@@ -234,6 +251,10 @@ int main(int argc, char** argv) {
         inside += std::fabs(z) < 3;
       }
     }
+    for (const std::string& note : r.notes)
+      if (note.rfind("magnetometer:", 0) == 0) std::printf("  %s\n", note.c_str());
+    std::printf("  D from the field alone (every other quantity known): err %+.3f deg\n",
+                oracle_sum / oracle_w / kDeg);
     std::fflush(stdout);
   }
   for (size_t i = 0; i < names.size(); ++i)

@@ -11,6 +11,7 @@
 #include <memory>
 #include <numeric>
 
+#include "drivers/format.h"
 #include "estimator/baseline.h"
 #include "estimator/mag_calibration.h"
 #include "factors/accel_velocity_factor.h"
@@ -993,6 +994,81 @@ double MeasuredLateralDensity(const Built& b, double density, int block_n) {
   return 1.4826 * a[a.size() / 2] * density;
 }
 
+// The magnetometer's field residual at every knot, gauss (NaN where it has no factor): the
+// tilt-compensated corrected field minus the Earth field the heading gives.
+std::vector<double> MagResidualGauss(const Prepared& p, const State& s) {
+  const double kscale =
+      std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
+  std::vector<double> r(p.num_knots, kNaN);
+  for (int k = 0; k < p.num_knots; ++k) {
+    if (!p.mag_ok[k]) continue;
+    const Eigen::Vector2d h = MagnetometerFactor::Horizontal(p.mag[k], s.hard_iron.data(),
+                                                             s.soft_h.data(), s.soft_v.data());
+    const double mh = s.heading[k] - s.heading_offset;
+    r[k] = Eigen::Vector2d(h[0] - std::cos(mh), h[1] + std::sin(mh)).norm() / kscale;
+  }
+  return r;
+}
+
+// Knots inside transient fields (SmootherOptions::reject_mag_transients): their magnetometer
+// factors are dropped from p. Returns a note, empty when nothing was dropped.
+std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepared* p) {
+  const std::vector<double> r = MagResidualGauss(*p, s);
+  std::vector<double> finite;
+  for (double v : r)
+    if (std::isfinite(v)) finite.push_back(v);
+  if (finite.size() < 100) return "";
+  std::nth_element(finite.begin(), finite.begin() + finite.size() / 2, finite.end());
+  // |r| of a 2-D normal error with sigma per axis has the median sigma sqrt(2 ln 2).
+  const double sigma = finite[finite.size() / 2] / std::sqrt(2.0 * std::log(2.0));
+  const double hi = o.mag_transient_reject_sigmas * sigma;
+  const double lo = o.mag_transient_extend_sigmas * sigma;
+  const int K = p->num_knots;
+  const int pad = static_cast<int>(std::lround(o.mag_transient_pad_s / p->dt));
+  std::vector<char> drop(K, 0);
+  int spans = 0, long_spans = 0;
+  double peak = 0;
+  for (int k = 0; k < K; ++k) {
+    if (!(r[k] > hi)) continue;
+    // Grow through the knots above `lo` (knots without a factor do not end the span).
+    int a = k, e = k;
+    while (a > 0 && !(r[a - 1] <= lo)) --a;
+    while (e + 1 < K && !(r[e + 1] <= lo)) ++e;
+    k = e;
+    if ((e - a + 1) * p->dt > o.mag_transient_max_s) {
+      ++long_spans;
+      continue;
+    }
+    for (int q = std::max(0, a - pad); q <= std::min(K - 1, e + pad); ++q) drop[q] = 1;
+    ++spans;
+    for (int q = a; q <= e; ++q)
+      if (std::isfinite(r[q])) peak = std::max(peak, r[q]);
+  }
+  std::string kept;
+  if (long_spans > 0)
+    kept = "; " + std::to_string(long_spans) + " longer than " +
+           Printf("%.0f s", o.mag_transient_max_s) + " kept (places, or the calibration)";
+  int n = 0;
+  for (int k = 0; k < K; ++k) n += drop[k] && p->mag_ok[k];
+  if (n == 0)
+    return long_spans == 0
+               ? ""
+               : Printf("magnetometer: no transient field (threshold %.4f G)", hi) + kept;
+  if (n > o.mag_transient_max_fraction * static_cast<double>(finite.size()))
+    return Printf(
+               "magnetometer: %d knots in %d spans are off the field by more than %.4f G, more "
+               "than %.0f%% of the drive: kept (the calibration, not transients)",
+               n, spans, hi, 100 * o.mag_transient_max_fraction) +
+           kept;
+  for (int k = 0; k < K; ++k)
+    if (drop[k]) p->mag_ok[k] = 0;
+  return Printf(
+             "magnetometer: %d spans of transient field (up to %.3f G; field residual scale "
+             "%.4f G, threshold %.4f G) left out, %.1f s in all",
+             spans, peak, sigma, hi, n * p->dt) +
+         kept;
+}
+
 }  // namespace
 
 Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherPrior* prior,
@@ -1071,6 +1147,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   const auto t_solve = Clock::now();
   SmootherOptions eff = o;  // o with the noise levels the data showed
   bool lateral_adapted = !o.adapt_lateral_noise;
+  bool transients_checked = !o.reject_mag_transients;
   for (int pass = 0; pass < 4; ++pass) {
     built = Build(p, eff, prior, tau_bracket, &s);
     if (built.gps_used == 0) return Status::Error("smoother: every GPS fix was left out");
@@ -1111,6 +1188,14 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
           again = true;
           eff.lateral_noise_m_s2_rts = d;
         }
+      }
+    }
+    if (!transients_checked) {
+      transients_checked = true;
+      const std::string note = RejectMagTransients(o, s, &p);
+      if (!note.empty()) {
+        result->notes.push_back(note);
+        again = again || note.find(" left out") != std::string::npos;
       }
     }
     if (std::abs(s.time_offset - tau_bracket) > 0.5 * p.dt) {

@@ -24,8 +24,9 @@
 // starts from its own de-biased gyro instead.
 //
 // Solve: Levenberg-Marquardt, then one re-weighted solve when the lateral residuals show a
-// clearly different noise level than the option (adapt_lateral_noise), and re-solves while
-// the GPS-IMU time offset moves the GPS brackets.
+// clearly different noise level than the option (adapt_lateral_noise) or the magnetometer
+// residuals show transient fields (reject_mag_transients), and re-solves while the GPS-IMU
+// time offset moves the GPS brackets.
 #pragma once
 
 #include <functional>
@@ -76,6 +77,19 @@ struct SmootherOptions {
   double mag_reference_speed_m_s = 8.0;  // m/s
   double mag_min_speed_m_s = 1.0;        // m/s
   double mag_cauchy_sigmas = 2.0;        // Cauchy scale on the whitened magnetometer residual
+  // Transient fields (a passing truck, a bridge, rails) last seconds and are far larger than
+  // the field's slow error, yet small against the weight that error gives each knot, so the
+  // Cauchy loss never sees them. After the first solve the field residual of every knot is
+  // measured in gauss; spans above reject_sigmas x its robust scale (grown while above
+  // extend_sigmas, widened by pad_s) lose their magnetometer factor and the drive is solved
+  // again. A span longer than max_s is not a transient (a place, or the calibration) and is
+  // kept; so is everything when more than max_fraction of the knots would go.
+  bool reject_mag_transients = true;
+  double mag_transient_reject_sigmas = 4.0;
+  double mag_transient_extend_sigmas = 2.0;
+  double mag_transient_pad_s = 0.5;
+  double mag_transient_max_s = 20.0;
+  double mag_transient_max_fraction = 0.1;
   // GPS error = white (per-axis sigma = gps_white_sigma_m * HDOP; HDOP missing:
   // default_hdop; Huber beyond huber_sigmas) + a Gauss-Markov wander (sigma, tau) on wander
   // knots: a puck's error lasts for minutes, and a white model would make the trajectory follow

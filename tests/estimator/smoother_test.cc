@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "drivers/recording.h"
 #include "estimator/baseline.h"
@@ -130,6 +131,42 @@ TEST(Smoother, LeverArmIsNotShrunkByGyroNoiseOnLongDrives) {
   EXPECT_NEAR(sum / 3, 0.0, 0.015);
 }
 
+// Transient fields (six 5 s, 0.08 G disturbances on the loop) are below the Cauchy scale of
+// the heavily de-weighted magnetometer and used to pull the hard iron; the residual check
+// after the first solve leaves them out. Without the urban field (which sets the floor with
+// it) seed 3 measured 0.0035 G (|b_xy| error) kept and 0.0004 G left out; with no
+// disturbances at all 0.0004 G.
+TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
+  SimulatorOptions so = ShortDrive(3, 600);
+  so.mag_environment_gauss = 0;
+  const SimulatedDrive sim = Simulate(so);
+  auto hard_iron_error = [&](bool reject, std::string* note) {
+    SmootherOptions o;
+    o.compute_trajectory_sigma = false;
+    o.compute_covariance = false;
+    o.reject_mag_transients = reject;
+    SmootherResult r;
+    EXPECT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+    for (const std::string& n : r.notes)
+      if (n.rfind("magnetometer:", 0) == 0) *note = n;
+    return (r.calibration.hard_iron_gauss - sim.calibration.hard_iron_gauss).head<2>().norm();
+  };
+  std::string kept_note, dropped_note;
+  const double kept = hard_iron_error(false, &kept_note);
+  const double dropped = hard_iron_error(true, &dropped_note);
+  std::printf("hard iron error: %.5f G kept, %.5f G left out (%s)\n", kept, dropped,
+              dropped_note.c_str());
+  EXPECT_TRUE(kept_note.empty()) << kept_note;
+  // Six disturbances; one can show as two spans where its field turns through the horizontal.
+  int spans = 0;
+  ASSERT_EQ(std::sscanf(dropped_note.c_str(), "magnetometer: %d spans of transient", &spans), 1)
+      << dropped_note;
+  EXPECT_GE(spans, 6);
+  EXPECT_LE(spans, 9);
+  EXPECT_GT(kept, 0.002);
+  EXPECT_LT(dropped, 0.001);
+}
+
 // Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
 struct SeedRun {
   SimulatedDrive sim;
@@ -155,14 +192,15 @@ const std::vector<SeedRun>& SeedRuns() {
 // (0.25-0.49%). Met on most, asserted as the RMS over the seeds (per seed in BENCHMARKS.md):
 // x_c 2 cm (5 of 6; 3.6 cm misses), position RMS 1.5 m (5 of 6; the miss, 1.66 m, is a drive
 // whose GPS good fixes are themselves 1.63 m RMS off), s_a 0.5% (5 of 6; 0.53% misses),
-// horizontal hard iron x 0.003 G (5 of 6). Not met, and not asserted beyond 3 sigma (next
-// test): D 0.5 deg (3 of 6, RMS over 12 seeds 0.72 deg: the simulated urban field, 0.01 G over
-// 40 m, averaged over one drive; 0.03-0.3 deg without it) and hard iron y (4 of 6): both
-// horizontal components carry the VN-100's tilt bias, its accelerometer's x/y bias over g,
-// times the vertical field (0.0024 / 0.0015 G; simulator.h), which no drive can separate.
+// horizontal hard iron 0.003 G (x 5 of 6, RMS 0.0017; y 5 of 6, RMS 0.0029). Not met, and
+// not asserted beyond 3 sigma (next test): D 0.5 deg (3 of 6, RMS over 12 seeds 0.72 deg).
+// That miss is the simulated urban field (0.01 G over 40 m) averaged over one drive: the D
+// that the true field itself gives, every other quantity known, is within 0.3 deg of the
+// smoother's on every seed (bench/smoother_accuracy prints both); without that field D is
+// 0.03-0.3 deg off.
 TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
   const auto& runs = SeedRuns();
-  double xc2 = 0, pos2 = 0, sa2 = 0, hx2 = 0;
+  double xc2 = 0, pos2 = 0, sa2 = 0, hx2 = 0, hy2 = 0;
   for (const SeedRun& run : runs) {
     ASSERT_FALSE(run.r.knots.empty());
     EXPECT_TRUE(run.r.converged) << run.r.termination;
@@ -179,12 +217,14 @@ TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
     pos2 += e.position_rms_m * e.position_rms_m;
     sa2 += std::pow(c.velocity_scale - t.velocity_scale, 2);
     hx2 += std::pow(c.hard_iron_gauss.x() - t.hard_iron_gauss.x(), 2);
+    hy2 += std::pow(c.hard_iron_gauss.y() - t.hard_iron_gauss.y(), 2);
   }
   const double n = runs.size();
   EXPECT_LT(std::sqrt(xc2 / n), 0.02);
   EXPECT_LT(std::sqrt(pos2 / n), 1.5);
   EXPECT_LT(std::sqrt(sa2 / n), 0.005);
   EXPECT_LT(std::sqrt(hx2 / n), 0.003);
+  EXPECT_LT(std::sqrt(hy2 / n), 0.003);
   // Trajectory sigma present and plausible.
   const SmootherKnot& mid = runs[0].r.knots[runs[0].r.knots.size() / 2];
   EXPECT_GT(mid.sigma_east_m, 0.01);
