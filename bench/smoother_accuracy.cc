@@ -3,6 +3,8 @@
 //                     [--timeline 1]  (per 60 s: smoother position RMS against truth, GPS error)
 // Prints per seed: estimate - truth and (estimate - truth) / sigma for every global parameter,
 // heading and position RMS against truth; then the coverage (|z| < 3) over all seeds.
+#include <ceres/ceres.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -16,6 +18,7 @@
 #include "estimator/mag_calibration.h"
 #include "estimator/simulator.h"
 #include "estimator/smoother.h"
+#include "factors/magnetometer_factor.h"
 
 using namespace navfuse;
 
@@ -26,6 +29,53 @@ Eigen::Matrix2d NormalisedH(const Eigen::Matrix3d& s) {
   Eigen::Matrix2d a = s.topLeftCorner<2, 2>();
   return a / std::sqrt(a.determinant());
 }
+// The calibration the field itself gives: hard iron (x, y), horizontal soft iron and D fitted
+// by the smoother's magnetometer factor, with the same weights, to noise-free raw samples of
+// the true field (environment included) at the true heading and tilt. What is left of its
+// error is what the drive's field cannot tell; the smoother's own is compared with it.
+struct FieldOnlyFit {
+  Eigen::Vector2d hard_iron_err = Eigen::Vector2d::Zero();
+  double heading_offset_err_deg = 0;
+};
+FieldOnlyFit FitFieldAlone(const SimulatedDrive& sim, const SmootherOptions& so) {
+  const Calibration& t = sim.calibration;
+  const Eigen::Matrix3d s_inv = t.soft_iron.inverse();
+  const double b_h =
+      sim.options.field_gauss * std::cos(sim.options.inclination_deg * kDeg);  // gauge B_h = 1
+  std::array<double, 3> hb = {t.hard_iron_gauss.x(), t.hard_iron_gauss.y(), t.hard_iron_gauss.z()};
+  const Eigen::Matrix3d sg = t.soft_iron / b_h;
+  std::array<double, 3> sh = {sg(0, 0), sg(0, 1), sg(1, 1)};
+  std::array<double, 3> sv = {sg(0, 2), sg(1, 2), sg(2, 2)};
+  double d = t.heading_offset_deg * kDeg;
+  ceres::Problem pr;
+  std::vector<double> heading;
+  heading.reserve(sim.truth.size() / 8 + 1);
+  for (size_t k = 0; k < sim.truth.size(); k += 8) {
+    const TruthEpoch& e = sim.truth[k];
+    MagnetometerSample m;
+    m.mag_gauss = s_inv * e.mag_gauss + t.hard_iron_gauss;
+    m.roll_rad = e.roll_rad;
+    m.pitch_rad = e.pitch_rad;
+    heading.push_back(e.heading_rad);
+    const double w = std::min(
+        1.0, std::max(so.mag_min_speed_m_s, std::fabs(e.speed_m_s)) / so.mag_reference_speed_m_s);
+    pr.AddResidualBlock(MagnetometerFactor::Create(m, 1.0, Eigen::Matrix2d::Identity() / w),
+                        nullptr, &heading.back(), hb.data(), sh.data(), sv.data(), &d);
+    pr.SetParameterBlockConstant(&heading.back());
+  }
+  pr.SetParameterBlockConstant(sv.data());
+  pr.SetManifold(hb.data(), new ceres::SubsetManifold(3, {2}));
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::DENSE_QR;
+  opt.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(opt, &pr, &summary);
+  FieldOnlyFit f;
+  f.hard_iron_err = Eigen::Vector2d(hb[0], hb[1]) - t.hard_iron_gauss.head<2>();
+  f.heading_offset_err_deg = std::remainder(d / kDeg - t.heading_offset_deg, 360.0);
+  return f;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,6 +155,12 @@ int main(int argc, char** argv) {
       sim_tilt_from_accel = std::atoi(v);
     else if (k == "--timeline")
       timeline = std::atoi(v) != 0;
+    else if (k == "--vertical-iron")
+      so.estimate_vertical_iron = std::atoi(v) != 0;
+    else if (k == "--vertical-coupling")
+      so.estimate_vertical_coupling = std::atoi(v) != 0;
+    else if (k == "--vertical-soft-prior")
+      so.vertical_soft_iron_prior_rel = std::atof(v);
     else if (k == "--reject-transients")
       so.reject_mag_transients = std::atoi(v) != 0;
     else if (k == "--baseline-init")
@@ -173,20 +229,11 @@ int main(int argc, char** argv) {
         {"tau_s", c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
         {"b_a", c.accel_bias_m_s2 - t.accel_bias_m_s2, s.accel_bias_m_s2},
     };
-    // What the field itself says of D: the distance-weighted mean of (psi - magnetic heading of
-    // the true levelled body field, environment and disturbances included) - D, i.e. the D error
-    // of an estimator that knew every other quantity (weights as the smoother's, floor 1 m/s).
-    double oracle_sum = 0, oracle_w = 0;
-    for (const TruthEpoch& e : sim.truth) {
-      if (!e.sent) continue;
-      const Eigen::Vector3d h = LevelRotation(e.roll_rad, e.pitch_rad) * e.mag_gauss;
-      const double d = std::remainder(
-          e.heading_rad - std::atan2(-h.y(), h.x()) - t.heading_offset_deg * kDeg, 2 * M_PI);
-      const double w = std::min(
-          1.0, std::max(so.mag_min_speed_m_s, std::fabs(e.speed_m_s)) / so.mag_reference_speed_m_s);
-      oracle_sum += w * d;
-      oracle_w += w;
-    }
+    // The field alone, without the transients the smoother leaves out (the other random
+    // streams do not change when one is turned off).
+    SimulatorOptions od = o;
+    od.mag_disturbances = 0;
+    const FieldOnlyFit field = FitFieldAlone(Simulate(od), so);
     double h2 = 0, p2 = 0, g2 = 0;
     int n = 0, ng = 0;
     const double t_first = sim.truth.front().t_s;
@@ -253,8 +300,8 @@ int main(int argc, char** argv) {
     }
     for (const std::string& note : r.notes)
       if (note.rfind("magnetometer:", 0) == 0) std::printf("  %s\n", note.c_str());
-    std::printf("  D from the field alone (every other quantity known): err %+.3f deg\n",
-                oracle_sum / oracle_w / kDeg);
+    std::printf("  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg\n",
+                field.hard_iron_err.x(), field.hard_iron_err.y(), field.heading_offset_err_deg);
     std::fflush(stdout);
   }
   for (size_t i = 0; i < names.size(); ++i)

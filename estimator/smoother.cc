@@ -878,6 +878,9 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
     pr.AddResidualBlock(PriorFactor<3>::Create(Eigen::Vector3d(0.0, 0.0, scale),
                                                Eigen::Matrix3d::Identity() * sv * sv),
                         nullptr, s->soft_v.data());
+    // S_xz, S_yz as initialised (0): see estimate_vertical_coupling.
+    if (!o.estimate_vertical_coupling)
+      pr.SetManifold(s->soft_v.data(), new ceres::SubsetManifold(3, {0, 1}));
   } else {
     pr.SetParameterBlockConstant(s->soft_v.data());
     pr.SetManifold(s->hard_iron.data(), new ceres::SubsetManifold(3, {2}));
@@ -1205,6 +1208,10 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     if (!again) break;
   }
   result->lateral_noise_m_s2_rts = eff.lateral_noise_m_s2_rts;
+  if (o.estimate_vertical_iron && !o.estimate_vertical_coupling)
+    result->notes.push_back(
+        "soft iron S_xz, S_yz held at 0 (sigma 0: not estimated): no drive tells them from the "
+        "horizontal hard iron, which is therefore the effective centre heading needs");
   result->solve_s = Seconds(t_solve);
   result->gps_used = built.gps_used;
   for (const FixPoint& f : p.fixes) result->gps_excluded += f.excluded;

@@ -10,11 +10,16 @@
 // Magnetometer scale gauge: inside the solve B_h = 1 (S carries the field strength, h is
 // dimensionless). On output S is renormalised to the project's convention (horizontal 2x2
 // block of determinant 1, as estimator/mag_calibration.h) and B_h is reported in gauss.
-// The horizontal block of S is symmetric (a rotation part would be the same thing as D). The
-// vertical parts (b_z, S_xz, S_yz, S_zz) are estimated under priors: b_z from the dipole
-// inclination at the first fix, S_xz = S_yz = 0, S_zz = the horizontal scale; a car tilts a
-// few degrees only, so their sigma stays close to the prior's (and b_xy, which trades against
-// S_xz, S_yz times the vertical field, carries that prior's sigma too).
+// The horizontal block of S is symmetric (a rotation part would be the same thing as D). b_z
+// and S_zz are estimated under priors: b_z from the dipole inclination at the first fix, S_zz
+// = the horizontal scale; a car tilts a few degrees only, so their sigma stays close to the
+// prior's. The coupling S_xz, S_yz is held at 0 (estimate_vertical_coupling): times the
+// vertical field it is a constant horizontal offset that no drive can tell from b_xy (on
+// 4-degree hills a 0.02 coupling moves the field by 0.0003 G), so b_xy is the effective centre
+// b_xy + (S^-1)_hz B_z, the one heading needs and the one the circles calibration reports.
+// Estimated under a 5% prior, the coupling let b_xy wander with the hills' few degrees of tilt
+// (simulated: twice the hard-iron error of a fit knowing every other quantity, and a sigma
+// of 0.025 G from that prior).
 //
 // Initial values come from the classical pipeline (RunBaseline on the same drive, with the
 // prior's calibration or the circles found in the drive): its complementary-filter heading,
@@ -145,7 +150,8 @@ struct SmootherOptions {
   // accelerometer's bias is in both and cancels.
   bool level_from_gyro = true;
   bool estimate_time_offset = true;
-  bool estimate_vertical_iron = true;  // b_z, S_xz, S_yz, S_zz under priors; else held
+  bool estimate_vertical_iron = true;       // b_z, S_xz, S_yz, S_zz under priors; else held
+  bool estimate_vertical_coupling = false;  // S_xz, S_yz under that prior too, else held at 0
 
   // --- priors (weak; explicit factors)
   double x_c_prior_m = 1.0;  // dashboard mount: about 1 m ahead of the rear axle

@@ -114,6 +114,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"level_from_gyro", o.level_from_gyro},
           {"estimate_time_offset", o.estimate_time_offset},
           {"estimate_vertical_iron", o.estimate_vertical_iron},
+          {"estimate_vertical_coupling", o.estimate_vertical_coupling},
           {"x_c_prior_m", o.x_c_prior_m},
           {"x_c_prior_sigma_m", o.x_c_prior_sigma_m},
           {"velocity_scale_prior_sigma", o.velocity_scale_prior_sigma},

@@ -132,39 +132,51 @@ TEST(Smoother, LeverArmIsNotShrunkByGyroNoiseOnLongDrives) {
 }
 
 // Transient fields (six 5 s, 0.08 G disturbances on the loop) are below the Cauchy scale of
-// the heavily de-weighted magnetometer and used to pull the hard iron; the residual check
-// after the first solve leaves them out. Without the urban field (which sets the floor with
-// it) seed 3 measured 0.0035 G (|b_xy| error) kept and 0.0004 G left out; with no
-// disturbances at all 0.0004 G.
+// the heavily de-weighted magnetometer, so they pulled D and the hard iron; the residual check
+// after the first solve leaves them out. Without the urban field (which otherwise sets the
+// floor), seeds 10-12 measured RMS D error 0.24 deg and |b_xy| error 0.0012 G with them kept,
+// 0.03 deg and 0.0006 G with them left out.
 TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
-  SimulatorOptions so = ShortDrive(3, 600);
-  so.mag_environment_gauss = 0;
-  const SimulatedDrive sim = Simulate(so);
-  auto hard_iron_error = [&](bool reject, std::string* note) {
-    SmootherOptions o;
-    o.compute_trajectory_sigma = false;
-    o.compute_covariance = false;
-    o.reject_mag_transients = reject;
-    SmootherResult r;
-    EXPECT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
-    for (const std::string& n : r.notes)
-      if (n.rfind("magnetometer:", 0) == 0) *note = n;
-    return (r.calibration.hard_iron_gauss - sim.calibration.hard_iron_gauss).head<2>().norm();
-  };
-  std::string kept_note, dropped_note;
-  const double kept = hard_iron_error(false, &kept_note);
-  const double dropped = hard_iron_error(true, &dropped_note);
-  std::printf("hard iron error: %.5f G kept, %.5f G left out (%s)\n", kept, dropped,
-              dropped_note.c_str());
-  EXPECT_TRUE(kept_note.empty()) << kept_note;
-  // Six disturbances; one can show as two spans where its field turns through the horizontal.
-  int spans = 0;
-  ASSERT_EQ(std::sscanf(dropped_note.c_str(), "magnetometer: %d spans of transient", &spans), 1)
-      << dropped_note;
-  EXPECT_GE(spans, 6);
-  EXPECT_LE(spans, 9);
-  EXPECT_GT(kept, 0.002);
-  EXPECT_LT(dropped, 0.001);
+  double kept_d2 = 0, kept_b2 = 0, left_d2 = 0, left_b2 = 0;
+  for (uint64_t seed = 10; seed <= 12; ++seed) {
+    SimulatorOptions so = ShortDrive(seed, 600);
+    so.mag_environment_gauss = 0;
+    const SimulatedDrive sim = Simulate(so);
+    for (bool reject : {false, true}) {
+      SmootherOptions o;
+      o.compute_trajectory_sigma = false;
+      o.compute_covariance = false;
+      o.reject_mag_transients = reject;
+      SmootherResult r;
+      ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+      std::string note;
+      for (const std::string& n : r.notes)
+        if (n.rfind("magnetometer:", 0) == 0) note = n;
+      const double d = std::remainder(
+          r.calibration.heading_offset_deg - sim.calibration.heading_offset_deg, 360.0);
+      const double b =
+          (r.calibration.hard_iron_gauss - sim.calibration.hard_iron_gauss).head<2>().norm();
+      std::printf("seed %d, transients %s: D error %+.3f deg, hard iron error %.5f G  %s\n",
+                  int(seed), reject ? "left out" : "kept", d, b, note.c_str());
+      (reject ? left_d2 : kept_d2) += d * d / 3;
+      (reject ? left_b2 : kept_b2) += b * b / 3;
+      if (!reject) {
+        EXPECT_TRUE(note.empty()) << note;
+        continue;
+      }
+      // Six disturbances; one can show as two or three spans where its field turns through
+      // the horizontal.
+      int spans = 0;
+      ASSERT_EQ(std::sscanf(note.c_str(), "magnetometer: %d spans of transient", &spans), 1)
+          << note;
+      EXPECT_GE(spans, 6);
+      EXPECT_LE(spans, 10);
+    }
+  }
+  EXPECT_GT(std::sqrt(kept_d2), 0.15);
+  EXPECT_LT(std::sqrt(left_d2), 0.08);
+  EXPECT_LT(std::sqrt(left_b2), 0.0008);
+  EXPECT_LT(std::sqrt(left_b2), std::sqrt(kept_b2));
 }
 
 // Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
@@ -189,18 +201,18 @@ const std::vector<SeedRun>& SeedRuns() {
 }
 
 // Issue 6's targets. Met on every seed: heading RMS <= 1 deg (0.13-0.23), soft iron <= 1%
-// (0.25-0.49%). Met on most, asserted as the RMS over the seeds (per seed in BENCHMARKS.md):
-// x_c 2 cm (5 of 6; 3.6 cm misses), position RMS 1.5 m (5 of 6; the miss, 1.66 m, is a drive
-// whose GPS good fixes are themselves 1.63 m RMS off), s_a 0.5% (5 of 6; 0.53% misses),
-// horizontal hard iron 0.003 G (x 5 of 6, RMS 0.0017; y 5 of 6, RMS 0.0029). Not met, and
-// not asserted beyond 3 sigma (next test): D 0.5 deg (3 of 6, RMS over 12 seeds 0.72 deg).
-// That miss is the simulated urban field (0.01 G over 40 m) averaged over one drive: the D
-// that the true field itself gives, every other quantity known, is within 0.3 deg of the
-// smoother's on every seed (bench/smoother_accuracy prints both); without that field D is
-// 0.03-0.3 deg off.
+// (0.25-0.49%), horizontal hard iron 0.003 G (x up to 0.0012 G, y up to 0.0027 G; over
+// seeds 1-12 x 12 of 12, y 11 of 12). Met on most, asserted as the RMS over the seeds (per
+// seed in BENCHMARKS.md): x_c 2 cm (5 of 6; 3.6 cm misses), position RMS 1.5 m (5 of 6; the
+// miss, 1.66 m, is a drive whose GPS good fixes are themselves 1.63 m RMS off), s_a 0.5% (5
+// of 6; 0.53% misses). Not met, and not asserted beyond 3 sigma (next test): D 0.5 deg (3 of
+// 6, RMS over 12 seeds 0.72 deg). That miss is the simulated urban field (0.01 G over 40 m)
+// averaged over one drive: D fitted to the true field itself, every other quantity known, is
+// within 0.35 deg of the smoother's on every seed (bench/smoother_accuracy prints both);
+// without that field D is 0.01-0.2 deg off.
 TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
   const auto& runs = SeedRuns();
-  double xc2 = 0, pos2 = 0, sa2 = 0, hx2 = 0, hy2 = 0;
+  double xc2 = 0, pos2 = 0, sa2 = 0;
   for (const SeedRun& run : runs) {
     ASSERT_FALSE(run.r.knots.empty());
     EXPECT_TRUE(run.r.converged) << run.r.termination;
@@ -209,6 +221,10 @@ TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
     const TruthErrors e = CompareWithTruth(run.r, run.sim);
     EXPECT_LT(e.heading_rms_deg, 1.0) << "seed " << run.sim.options.seed;
     EXPECT_LT(SoftIronError(c.soft_iron, t.soft_iron), 0.01) << "seed " << run.sim.options.seed;
+    EXPECT_NEAR(c.hard_iron_gauss.x(), t.hard_iron_gauss.x(), 0.003)
+        << "seed " << run.sim.options.seed;
+    EXPECT_NEAR(c.hard_iron_gauss.y(), t.hard_iron_gauss.y(), 0.003)
+        << "seed " << run.sim.options.seed;
     // Loose per-seed bounds: a gross failure of one seed must not hide in the RMS.
     EXPECT_LT(e.position_rms_m, 2.5);
     EXPECT_NEAR(c.x_c_m, t.x_c_m, 0.06);
@@ -216,15 +232,11 @@ TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
     xc2 += std::pow(c.x_c_m - t.x_c_m, 2);
     pos2 += e.position_rms_m * e.position_rms_m;
     sa2 += std::pow(c.velocity_scale - t.velocity_scale, 2);
-    hx2 += std::pow(c.hard_iron_gauss.x() - t.hard_iron_gauss.x(), 2);
-    hy2 += std::pow(c.hard_iron_gauss.y() - t.hard_iron_gauss.y(), 2);
   }
   const double n = runs.size();
   EXPECT_LT(std::sqrt(xc2 / n), 0.02);
   EXPECT_LT(std::sqrt(pos2 / n), 1.5);
   EXPECT_LT(std::sqrt(sa2 / n), 0.005);
-  EXPECT_LT(std::sqrt(hx2 / n), 0.003);
-  EXPECT_LT(std::sqrt(hy2 / n), 0.003);
   // Trajectory sigma present and plausible.
   const SmootherKnot& mid = runs[0].r.knots[runs[0].r.knots.size() / 2];
   EXPECT_GT(mid.sigma_east_m, 0.01);
@@ -234,7 +246,7 @@ TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
 
 // The reported 1-sigma is honest: truth inside 3 sigma for >= 95% of the parameters over the
 // seeds, and not blindly inflated either (the RMS of error / sigma of the well-determined
-// scalars stays above 0.25; measured 0.5-0.9).
+// scalars stays above 0.25; measured 0.60).
 TEST(Smoother, ReportedSigmaCoversTruthOverSeeds) {
   int inside = 0, total = 0;
   double z2 = 0;
@@ -264,13 +276,14 @@ TEST(Smoother, ReportedSigmaCoversTruthOverSeeds) {
       ASSERT_TRUE(std::isfinite(sigma) && sigma > 0) << "parameter " << i;
       ++total;
       inside += std::abs(err) < 3 * sigma;
-      if (i >= 5 && i != 8) {  // D, s_a, x_c, tau
+      if (i < 2 || (i >= 5 && i != 8)) {  // hard iron x, y, D, s_a, x_c, tau
         z2 += std::pow(err / sigma, 2);
         ++nz;
       }
     }
   }
   EXPECT_GE(inside, 0.95 * total) << inside << " of " << total;
+  std::printf("RMS error/sigma of hard iron x, y, D, s_a, x_c, tau: %.2f\n", std::sqrt(z2 / nz));
   EXPECT_GT(std::sqrt(z2 / nz), 0.25);
 }
 
