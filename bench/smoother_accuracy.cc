@@ -76,6 +76,40 @@ FieldOnlyFit FitFieldAlone(const SimulatedDrive& sim, const SmootherOptions& so)
   return f;
 }
 
+// x_c from the lateral accelerometer alone, every other quantity known: the measured a_y
+// minus the true specific force (x_c's part included) is bias + noise; regressed on the true
+// yaw acceleration (with an intercept), its slope is the error of an x_c fitted to this
+// drive's accelerometer with the truth for everything else. Unweighted (as the smoother) and
+// weighted by the simulated noise (optimal for it).
+struct LateralOnlyFit {
+  double x_c_err_m = 0, x_c_err_weighted_m = 0;
+};
+LateralOnlyFit FitLateralAlone(const SimulatedDrive& sim) {
+  const SimulatorOptions& o = sim.options;
+  const double accel_white = o.accel_noise_mg_rthz * 1e-3 * 9.80665 * std::sqrt(o.imu_rate_hz);
+  Eigen::Matrix3d a = Eigen::Matrix3d::Zero(), aw = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero(), bw = Eigen::Vector3d::Zero();
+  size_t i = 0;
+  for (const TruthEpoch& e : sim.truth) {
+    if (!e.sent) continue;
+    if (i >= sim.drive.imu.size()) break;
+    const double y = sim.drive.imu[i++].accel_m_s2.y() - e.force_m_s2.y();
+    if (std::fabs(e.speed_m_s) < 0.5) continue;  // the smoother's lateral factor too
+    const Eigen::Vector3d x(e.yaw_accel_rad_s2, 1.0, 0.0);
+    const double vib = o.vibration_idle_m_s2 + o.vibration_per_speed_m_s2 * e.speed_m_s;
+    const double w = 1.0 / (accel_white * accel_white + vib * vib);
+    a += x * x.transpose();
+    b += x * y;
+    aw += w * x * x.transpose();
+    bw += w * x * y;
+  }
+  a(2, 2) = aw(2, 2) = 1.0;
+  LateralOnlyFit f;
+  f.x_c_err_m = a.ldlt().solve(b)[0];
+  f.x_c_err_weighted_m = aw.ldlt().solve(bw)[0];
+  return f;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -234,7 +268,7 @@ int main(int argc, char** argv) {
     SimulatorOptions od = o;
     od.mag_disturbances = 0;
     const FieldOnlyFit field = FitFieldAlone(Simulate(od), so);
-    double h2 = 0, p2 = 0, g2 = 0;
+    double h2 = 0, p2 = 0, g2 = 0, wd2 = 0;
     int n = 0, ng = 0;
     const double t_first = sim.truth.front().t_s;
     const int bins = static_cast<int>(duration / 60.0) + 1;
@@ -260,6 +294,7 @@ int main(int argc, char** argv) {
     for (const TruthFix& f : sim.fixes) {
       if (f.kind != FixKind::kGood) continue;
       g2 += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
+      wd2 += f.wander_east_m * f.wander_east_m + f.wander_north_m * f.wander_north_m;
       ++ng;
       const int b = std::clamp(static_cast<int>((f.fix_utc_s - t_first) / 60.0), 0, bins - 1);
       bin_g2[b] += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
@@ -277,9 +312,10 @@ int main(int argc, char** argv) {
               std::sqrt(bin_w2[b] / std::max(1, bin_ng[b])), bin_ng[b]);
     std::printf(
         "seed %d  %s it=%d solve=%.2fs  heading_rms=%.3f deg  pos_rms=%.2f m  "
-        "(gps good-fix rms %.2f m)  soft iron rel Frobenius %.4f\n",
+        "(gps good-fix rms %.2f m, their wander %.2f m)  soft iron rel Frobenius %.4f\n",
         seed, r.termination.c_str(), r.iterations, r.solve_s, std::sqrt(h2 / n) / kDeg,
-        std::sqrt(p2 / n), std::sqrt(g2 / std::max(1, ng)), (eh - th).norm() / th.norm());
+        std::sqrt(p2 / n), std::sqrt(g2 / std::max(1, ng)), std::sqrt(wd2 / std::max(1, ng)),
+        (eh - th).norm() / th.norm());
     if (names.empty())
       for (const Row& row : rows) names.push_back(row.name);
     z2.resize(rows.size(), 0.0);
@@ -302,6 +338,9 @@ int main(int argc, char** argv) {
       if (note.rfind("magnetometer:", 0) == 0) std::printf("  %s\n", note.c_str());
     std::printf("  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg\n",
                 field.hard_iron_err.x(), field.hard_iron_err.y(), field.heading_offset_err_deg);
+    const LateralOnlyFit lateral = FitLateralAlone(sim);
+    std::printf("  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f)\n",
+                lateral.x_c_err_m, lateral.x_c_err_weighted_m);
     std::fflush(stdout);
   }
   for (size_t i = 0; i < names.size(); ++i)
