@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <limits>
 #include <string>
 #include <vector>
@@ -329,10 +328,8 @@ int main(int argc, char** argv) {
       const double z = row.err / row.sigma;
       std::printf("  %-9s err %+11.5f  sigma %10.5f  z %+6.2f%s\n", row.name, row.err, row.sigma, z,
                   std::fabs(z) < 3 ? "" : "  <-- outside 3 sigma");
-      if (std::strcmp(row.name, "b_a") != 0) {
-        ++total;
-        inside += std::fabs(z) < 3;
-      }
+      ++total;
+      inside += std::fabs(z) < 3;
     }
     for (const std::string& note : r.notes)
       if (note.rfind("magnetometer:", 0) == 0) std::printf("  %s\n", note.c_str());

@@ -80,6 +80,7 @@ struct Prepared {
   std::vector<char> stationary;
   double inclination_deg = 66.0;
   double mean_roll = 0, mean_pitch = 0;
+  TiltCorrection tilt;  // the IMU's roll/pitch against the gyro's (level_from_gyro)
   std::vector<std::string> notes;
 };
 
@@ -111,7 +112,7 @@ double InterpLinear(const std::vector<double>& t, const std::vector<double>& v, 
 
 Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // --- IMU
-  TiltCorrection tilt;
+  TiltCorrection& tilt = p->tilt;
   if (o.level_from_gyro) {
     tilt = EstimateTiltCorrection(drive.imu);
     p->notes.push_back(tilt.note);
@@ -1220,6 +1221,12 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   result->frame = p.frame;
   const int K = p.num_knots;
   result->knots.resize(K);
+  // b_a is solved against the IMU's own pitch, which carries the accelerometer's bias (its
+  // level is the accelerometer's): g sin(pitch) holds b_x in it. Reported against the gyro's
+  // level instead, where the correction found one: a pitch shift d (added to the IMU's) moves
+  // g sin(pitch) by g d, and b_a by -g d.
+  const bool ba_levelled = o.use_imu_attitude && p.tilt.applied;
+  const double ba_shift = ba_levelled ? -kGravity * p.tilt.pitch_rad : 0.0;
   for (int k = 0; k < K; ++k) {
     SmootherKnot& n = result->knots[k];
     n.t_s = p.t0_unix + k * p.dt;
@@ -1229,7 +1236,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     n.speed_m_s = s.speed[k];
     const int j = std::min(p.num_bias - 1, static_cast<int>(std::floor(k * p.dt / p.bias_dt)));
     n.gyro_bias_rad_s = s.gyro_bias[j];
-    n.accel_bias_m_s2 = s.accel_bias[j];
+    n.accel_bias_m_s2 = s.accel_bias[j] + ba_shift;
     n.stationary = p.stationary[k];
     result->stationary_knots += p.stationary[k];
   }
@@ -1250,7 +1257,8 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   c.x_c_m = s.x_c;
   c.gps_time_offset_s = s.time_offset;
   c.gyro_bias_rad_s = std::accumulate(s.gyro_bias.begin(), s.gyro_bias.end(), 0.0) / p.num_bias;
-  c.accel_bias_m_s2 = std::accumulate(s.accel_bias.begin(), s.accel_bias.end(), 0.0) / p.num_bias;
+  c.accel_bias_m_s2 =
+      std::accumulate(s.accel_bias.begin(), s.accel_bias.end(), 0.0) / p.num_bias + ba_shift;
   result->lateral_bias_m_s2 = s.lateral_bias;
 
   Calibration& sg = result->sigma;
@@ -1331,9 +1339,11 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
         va += var1(&s.accel_bias[j]);
       }
       sg.gyro_bias_rad_s = Sqrt0(vg / sample_j.size());
-      // b_a is relative to the IMU's own pitch: add that pitch's unknown bias (times g).
-      const double pitch_term =
-          o.use_imu_attitude ? kGravity * o.attitude_bias_sigma_deg * kDeg : 0;
+      // The level b_a is relative to: the gyro's, to the correction's sigma, else the IMU's
+      // own pitch, with its unknown bias (times g).
+      const double pitch_term = !o.use_imu_attitude ? 0.0
+                                : ba_levelled       ? kGravity * p.tilt.sigma_pitch_rad
+                                                    : kGravity * o.attitude_bias_sigma_deg * kDeg;
       sg.accel_bias_m_s2 = Sqrt0(va / sample_j.size() + pitch_term * pitch_term);
       result->sigma_method =
           "ceres::Covariance (SPARSE_QR) of the global blocks at the solution, robust weights "

@@ -107,8 +107,10 @@ struct SmootherOptions {
   double gps_wander_sigma_m = 2.0;
   double gps_wander_tau_s = 100.0;
   double gps_wander_knot_interval_s = 5.0;
-  // The accel bias is relative to the IMU's own pitch; its reported sigma includes this
-  // 1-sigma of that pitch's bias (times g), which no drive can separate from b_a.
+  // The accel bias is reported against the gyro's level (level_from_gyro, where the tilt
+  // correction is applied; its sigma times g is added), else against the IMU's own pitch, and
+  // its reported sigma then includes this 1-sigma of that pitch's bias (times g), which no
+  // drive can separate from b_a.
   double attitude_bias_sigma_deg = 0.3;
 
   // --- stationary detection (all, over a centred window)

@@ -270,6 +270,8 @@ TEST(Smoother, ReportedSigmaCoversTruthOverSeeds) {
         {c.x_c_m - t.x_c_m, s.x_c_m},
         {c.gyro_bias_rad_s - t.gyro_bias_rad_s, s.gyro_bias_rad_s},
         {c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
+        // Against the gyro's level: the VN-100's own pitch holds b_x / g (simulator.h).
+        {c.accel_bias_m_s2 - t.accel_bias_m_s2, s.accel_bias_m_s2},
     };
     for (size_t i = 0; i < err_sigma.size(); ++i) {
       const auto& [err, sigma] = err_sigma[i];
