@@ -35,6 +35,7 @@ Eigen::Matrix2d NormalisedH(const Eigen::Matrix3d& s) {
 struct FieldOnlyFit {
   Eigen::Vector2d hard_iron_err = Eigen::Vector2d::Zero();
   double heading_offset_err_deg = 0;
+  double soft_iron_rel = 0;  // relative Frobenius error of the normalised horizontal block
 };
 FieldOnlyFit FitFieldAlone(const SimulatedDrive& sim, const SmootherOptions& so) {
   const Calibration& t = sim.calibration;
@@ -72,6 +73,12 @@ FieldOnlyFit FitFieldAlone(const SimulatedDrive& sim, const SmootherOptions& so)
   FieldOnlyFit f;
   f.hard_iron_err = Eigen::Vector2d(hb[0], hb[1]) - t.hard_iron_gauss.head<2>();
   f.heading_offset_err_deg = std::remainder(d / kDeg - t.heading_offset_deg, 360.0);
+  Eigen::Matrix3d fitted = t.soft_iron;
+  fitted(0, 0) = sh[0];
+  fitted(0, 1) = fitted(1, 0) = sh[1];
+  fitted(1, 1) = sh[2];
+  const Eigen::Matrix2d th = NormalisedH(t.soft_iron);
+  f.soft_iron_rel = (NormalisedH(fitted) - th).norm() / th.norm();
   return f;
 }
 
@@ -194,6 +201,12 @@ int main(int argc, char** argv) {
       so.estimate_vertical_coupling = std::atoi(v) != 0;
     else if (k == "--vertical-soft-prior")
       so.vertical_soft_iron_prior_rel = std::atof(v);
+    else if (k == "--transient-sigmas")
+      so.mag_transient_reject_sigmas = std::atof(v);
+    else if (k == "--transient-extend")
+      so.mag_transient_extend_sigmas = std::atof(v);
+    else if (k == "--transient-pad")
+      so.mag_transient_pad_s = std::atof(v);
     else if (k == "--reject-transients")
       so.reject_mag_transients = std::atoi(v) != 0;
     else if (k == "--baseline-init")
@@ -333,8 +346,11 @@ int main(int argc, char** argv) {
     }
     for (const std::string& note : r.notes)
       if (note.rfind("magnetometer:", 0) == 0) std::printf("  %s\n", note.c_str());
-    std::printf("  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg\n",
-                field.hard_iron_err.x(), field.hard_iron_err.y(), field.heading_offset_err_deg);
+    std::printf(
+        "  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg  soft iron "
+        "%.4f\n",
+        field.hard_iron_err.x(), field.hard_iron_err.y(), field.heading_offset_err_deg,
+        field.soft_iron_rel);
     const LateralOnlyFit lateral = FitLateralAlone(sim);
     std::printf("  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f)\n",
                 lateral.x_c_err_m, lateral.x_c_err_weighted_m);
