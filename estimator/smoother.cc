@@ -1025,8 +1025,8 @@ std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepar
   std::nth_element(finite.begin(), finite.begin() + finite.size() / 2, finite.end());
   // |r| of a 2-D normal error with sigma per axis has the median sigma sqrt(2 ln 2).
   const double sigma = finite[finite.size() / 2] / std::sqrt(2.0 * std::log(2.0));
-  const double hi = o.mag_transient_reject_sigmas * sigma;
-  const double lo = o.mag_transient_extend_sigmas * sigma;
+  const double hi = std::max(o.mag_transient_min_gauss, o.mag_transient_reject_sigmas * sigma);
+  const double lo = hi * o.mag_transient_extend_sigmas / o.mag_transient_reject_sigmas;
   const int K = p->num_knots;
   const int pad = static_cast<int>(std::lround(o.mag_transient_pad_s / p->dt));
   std::vector<char> drop(K, 0);

@@ -86,14 +86,16 @@ struct SmootherOptions {
   // the field's slow error, yet small against the weight that error gives each knot, so the
   // Cauchy loss never sees them. After the first solve the field residual of every knot is
   // measured in gauss; spans above reject_sigmas x its robust scale (grown while above
-  // extend_sigmas, widened by pad_s) lose their magnetometer factor and the drive is solved
-  // again. A span longer than max_s is not a transient (a place, or the calibration) and is
-  // kept; so is everything when more than max_fraction of the knots would go.
+  // extend_sigmas, widened by pad_s; the threshold at least min_gauss) lose their magnetometer
+  // factor and the drive is solved again. A span longer than max_s is not a transient (a place, or
+  // the calibration) and is kept; so is everything when more than max_fraction of the knots would
+  // go.
   bool reject_mag_transients = true;
   double mag_transient_reject_sigmas = 4.0;
   double mag_transient_extend_sigmas = 2.0;
   double mag_transient_pad_s = 0.5;
   double mag_transient_max_s = 20.0;
+  double mag_transient_min_gauss = 0.005;  // the threshold never below this (noise-free data)
   double mag_transient_max_fraction = 0.1;
   // GPS error = white (per-axis sigma = gps_white_sigma_m * HDOP; HDOP missing:
   // default_hdop; Huber beyond huber_sigmas) + a Gauss-Markov wander (sigma, tau) on wander

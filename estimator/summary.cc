@@ -94,6 +94,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"mag_transient_extend_sigmas", o.mag_transient_extend_sigmas},
           {"mag_transient_pad_s", o.mag_transient_pad_s},
           {"mag_transient_max_s", o.mag_transient_max_s},
+          {"mag_transient_min_gauss", o.mag_transient_min_gauss},
           {"mag_transient_max_fraction", o.mag_transient_max_fraction},
           {"gps_white_sigma_m", o.gps_white_sigma_m},
           {"gps_wander_sigma_m", o.gps_wander_sigma_m},

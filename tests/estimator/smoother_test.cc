@@ -71,6 +71,9 @@ TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
   const TruthErrors e = CompareWithTruth(r, sim);
   EXPECT_LT(e.heading_rms_deg, 0.05);
   EXPECT_LT(e.position_rms_m, 0.05);
+  // A residual scale of ~0 must not make every knot a transient (the threshold's floor).
+  for (const std::string& n : r.notes)
+    EXPECT_EQ(n.rfind("magnetometer:", 0), std::string::npos) << n;
 }
 
 // The same with hills, road camber, mount tilt and body pitch/roll (the 3-D parts the planar
