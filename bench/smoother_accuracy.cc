@@ -345,7 +345,7 @@ int main(int argc, char** argv) {
       inside += std::fabs(z) < 3;
     }
     for (const std::string& note : r.notes)
-      if (note.rfind("magnetometer:", 0) == 0) std::printf("  %s\n", note.c_str());
+      if (note.find("magnetometer:") != std::string::npos) std::printf("  %s\n", note.c_str());
     std::printf(
         "  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg  soft iron "
         "%.4f\n",

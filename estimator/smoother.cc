@@ -1067,9 +1067,9 @@ std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepar
   for (int k = 0; k < K; ++k)
     if (drop[k]) p->mag_ok[k] = 0;
   return Printf(
-             "magnetometer: %d spans of transient field (up to %.3f G; field residual scale "
+             "magnetometer: %d span%s of transient field (up to %.3f G; field residual scale "
              "%.4f G, threshold %.4f G) left out, %.1f s in all",
-             spans, peak, sigma, hi, n * p->dt) +
+             spans, spans == 1 ? "" : "s", peak, sigma, hi, n * p->dt) +
          kept;
 }
 
@@ -1120,6 +1120,12 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   }
   State s;
   Initialise(p, o, prior, base.get(), &s, &result->notes);
+  if (o.reject_mag_transients) {
+    // Transients out before the first solve, against the initial values (the baseline's
+    // heading and the linear calibration): no solve of its own.
+    const std::string note = RejectMagTransients(o, s, &p);
+    if (!note.empty()) result->notes.push_back(note);
+  }
   base.reset();
   {
     Calibration& c = result->initial;
@@ -1194,17 +1200,16 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
         }
       }
     }
-    if (!transients_checked) {
-      transients_checked = true;
-      const std::string note = RejectMagTransients(o, s, &p);
-      if (!note.empty()) {
-        result->notes.push_back(note);
-        again = again || note.find(" left out") != std::string::npos;
-      }
-    }
     if (std::abs(s.time_offset - tau_bracket) > 0.5 * p.dt) {
       tau_bracket = s.time_offset;
       again = true;
+    }
+    if (again && !transients_checked) {
+      // Solved again anyway: look for transients once more, in the smaller residuals of the
+      // solution (the check before the solve had the initial values' larger ones).
+      transients_checked = true;
+      const std::string note = RejectMagTransients(o, s, &p);
+      if (!note.empty()) result->notes.push_back("after the first solve, " + note);
     }
     if (!again) break;
   }

@@ -84,12 +84,14 @@ struct SmootherOptions {
   double mag_cauchy_sigmas = 2.0;        // Cauchy scale on the whitened magnetometer residual
   // Transient fields (a passing truck, a bridge, rails) last seconds and are far larger than
   // the field's slow error, yet small against the weight that error gives each knot, so the
-  // Cauchy loss never sees them. After the first solve the field residual of every knot is
-  // measured in gauss; spans above reject_sigmas x its robust scale (grown while above
-  // extend_sigmas, widened by pad_s; the threshold at least min_gauss) lose their magnetometer
-  // factor and the drive is solved again. A span longer than max_s is not a transient (a place, or
-  // the calibration) and is kept; so is everything when more than max_fraction of the knots would
-  // go.
+  // Cauchy loss never sees them. The field residual of every knot is measured in gauss, at the
+  // initial values before the first solve and, when the drive is solved again anyway (the
+  // lateral noise, the time offset), once more at the solution; spans above reject_sigmas x
+  // its robust scale (grown while above extend_sigmas, widened by pad_s; the threshold at
+  // least min_gauss) lose their magnetometer factor. A span longer than max_s is not a
+  // transient (a place, or the calibration) and is kept; so is everything when more than
+  // max_fraction of the knots would go. The check costs no solve of its own (one cost 50% more
+  // time on the 1 h drive).
   bool reject_mag_transients = true;
   double mag_transient_reject_sigmas = 4.0;
   double mag_transient_extend_sigmas = 2.0;

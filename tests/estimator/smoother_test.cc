@@ -136,9 +136,9 @@ TEST(Smoother, LeverArmIsNotShrunkByGyroNoiseOnLongDrives) {
 
 // Transient fields (six 5 s, 0.08 G disturbances on the loop) are below the Cauchy scale of
 // the heavily de-weighted magnetometer, so they pulled D and the hard iron; the residual check
-// after the first solve leaves them out. Without the urban field (which otherwise sets the
-// floor), seeds 10-12 measured RMS D error 0.24 deg and |b_xy| error 0.0012 G with them kept,
-// 0.03 deg and 0.0006 G with them left out.
+// (before the first solve, and after it when the drive is solved again) leaves them out. Without
+// the urban field (which otherwise sets the floor), seeds 10-12 measured RMS D error 0.24 deg and
+// |b_xy| error 0.0012 G with them kept, 0.03 deg and 0.0006 G with them left out.
 TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
   double kept_d2 = 0, kept_b2 = 0, left_d2 = 0, left_b2 = 0;
   for (uint64_t seed = 10; seed <= 12; ++seed) {
@@ -152,9 +152,17 @@ TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
       o.reject_mag_transients = reject;
       SmootherResult r;
       ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+      // Spans left out before the first solve and, when the drive is solved again anyway,
+      // after it.
       std::string note;
-      for (const std::string& n : r.notes)
-        if (n.rfind("magnetometer:", 0) == 0) note = n;
+      int spans = 0;
+      for (const std::string& n : r.notes) {
+        const size_t at = n.find("magnetometer: ");
+        if (at == std::string::npos) continue;
+        note += n + "; ";
+        int k = 0;
+        if (std::sscanf(n.c_str() + at, "magnetometer: %d span", &k) == 1) spans += k;
+      }
       const double d = std::remainder(
           r.calibration.heading_offset_deg - sim.calibration.heading_offset_deg, 360.0);
       const double b =
@@ -167,13 +175,10 @@ TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
         EXPECT_TRUE(note.empty()) << note;
         continue;
       }
-      // Six disturbances; one can show as two or three spans where its field turns through
-      // the horizontal.
-      int spans = 0;
-      ASSERT_EQ(std::sscanf(note.c_str(), "magnetometer: %d spans of transient", &spans), 1)
-          << note;
-      EXPECT_GE(spans, 6);
-      EXPECT_LE(spans, 10);
+      // Six disturbances, each a span or two where its field turns through the horizontal; a
+      // mostly vertical one barely shows in the horizontal field (nor matters to it).
+      EXPECT_GE(spans, 5) << note;
+      EXPECT_LE(spans, 14) << note;
     }
   }
   EXPECT_GT(std::sqrt(kept_d2), 0.15);
