@@ -209,8 +209,8 @@ const std::vector<SeedRun>& SeedRuns() {
 }
 
 // Issue 6's targets. Met on every seed: heading RMS <= 1 deg (0.13-0.23), soft iron <= 1%
-// (0.04-0.68%), horizontal hard iron 0.003 G (x up to 0.0012 G, y up to 0.0027 G; over
-// seeds 1-12 x 12 of 12, y 11 of 12). Met on most, asserted as the RMS over the seeds (per
+// (0.07-0.68%), horizontal hard iron 0.003 G (x up to 0.0011 G, y up to 0.0026 G; over
+// seeds 1-12 both 12 of 12). Met on most, asserted as the RMS over the seeds (per
 // seed in BENCHMARKS.md): x_c 2 cm (5 of 6; 3.6 cm misses), position RMS 1.5 m (5 of 6; the
 // miss, 1.66 m, is a drive whose GPS good fixes are themselves 1.63 m RMS off), s_a 0.5% (5
 // of 6; 0.53% misses). Not met, and not asserted beyond 3 sigma (next test): D 0.5 deg (3 of
