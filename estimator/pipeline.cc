@@ -871,7 +871,8 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
   s.notes = notes;
   s.flags = FlagsToJson(flags);
   s.notes.insert(s.notes.end(), sm.notes.begin(), sm.notes.end());
-  if (have_baseline) s.notes.insert(s.notes.end(), baseline.notes.begin(), baseline.notes.end());
+  if (have_baseline)
+    for (const std::string& n : baseline.notes) s.notes.push_back("baseline: " + n);
   s.notes.push_back("baseline calibration: " + res.choice.source);
   if (!(st = WriteSummary(s, request, &files, out)).ok()) return st;
   if (!(st = WriteReport(request, res, out->summary, &comparison, &files, out)).ok()) return st;
