@@ -233,6 +233,9 @@ TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
         << "seed " << run.sim.options.seed;
     EXPECT_NEAR(c.hard_iron_gauss.y(), t.hard_iron_gauss.y(), 0.003)
         << "seed " << run.sim.options.seed;
+    // b_a against the gyro's level (measured within 0.0084 m/s^2 on seeds 1-12); against the
+    // VN-100's own pitch, which holds b_x / g, it came out 0.048 short on every seed.
+    EXPECT_NEAR(c.accel_bias_m_s2, t.accel_bias_m_s2, 0.02) << "seed " << run.sim.options.seed;
     // Loose per-seed bounds: a gross failure of one seed must not hide in the RMS.
     EXPECT_LT(e.position_rms_m, 2.5);
     EXPECT_NEAR(c.x_c_m, t.x_c_m, 0.06);
