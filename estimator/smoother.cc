@@ -1048,10 +1048,10 @@ std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepar
     for (int q = a; q <= e; ++q)
       if (std::isfinite(r[q])) peak = std::max(peak, r[q]);
   }
-  std::string kept;
-  if (long_spans > 0)
-    kept = "; " + std::to_string(long_spans) + " longer than " +
-           Printf("%.0f s", o.mag_transient_max_s) + " kept (places, or the calibration)";
+  const std::string kept = long_spans == 0
+                               ? ""
+                               : Printf("; %d longer than %.0f s kept (places, or the calibration)",
+                                        long_spans, o.mag_transient_max_s);
   int n = 0;
   for (int k = 0; k < K; ++k) n += drop[k] && p->mag_ok[k];
   if (n == 0)
