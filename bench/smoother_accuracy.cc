@@ -1,6 +1,7 @@
 // Accuracy and 1-sigma coverage of the smoother on simulated drives with known truth.
 //   smoother_accuracy [--seeds N] [--first S] [--duration S] [--noise default|free|planar]
 //                     [--timeline 1]  (per 60 s: smoother position RMS against truth, GPS error)
+//                     [--sim NAME=VALUE]...  (a SimulatorOptions field, SetSimulatorField's list)
 // Prints per seed: estimate - truth and (estimate - truth) / sigma for every global parameter,
 // heading and position RMS against truth; then the coverage (|z| < 3) over all seeds.
 #include <ceres/ceres.h>
@@ -87,14 +88,25 @@ FieldOnlyFit FitFieldAlone(const SimulatedDrive& sim, const SmootherOptions& so)
 // yaw acceleration (with an intercept), its slope is the error of an x_c fitted to this
 // drive's accelerometer with the truth for everything else. Unweighted (as the smoother) and
 // weighted by the simulated noise (optimal for it).
+// The smoother's speed at t_s, linear between its knots (clamped at the ends).
+double KnotSpeedAt(const SmootherResult& r, double t_s) {
+  const auto& k = r.knots;
+  const double u = (t_s - k.front().t_s) / (k[1].t_s - k[0].t_s);
+  const size_t j = std::min(k.size() - 2, static_cast<size_t>(std::max(0.0, u)));
+  const double f = std::clamp(u - j, 0.0, 1.0);
+  return k[j].speed_m_s + f * (k[j + 1].speed_m_s - k[j].speed_m_s);
+}
+
 struct LateralOnlyFit {
   double x_c_err_m = 0, x_c_err_weighted_m = 0;
+  double x_c_err_smoother_speed_m = kNaN;  // with the smoother's V in omega V (r given)
 };
-LateralOnlyFit FitLateralAlone(const SimulatedDrive& sim) {
+LateralOnlyFit FitLateralAlone(const SimulatedDrive& sim, const SmootherResult* r = nullptr) {
   const SimulatorOptions& o = sim.options;
-  const double accel_white = o.accel_noise_mg_rthz * 1e-3 * 9.80665 * std::sqrt(o.imu_rate_hz);
+  const double accel_white = o.accel_noise_mg_rthz * 1e-3 * kGravity * std::sqrt(o.imu_rate_hz);
   Eigen::Matrix3d a = Eigen::Matrix3d::Zero(), aw = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero(), bw = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero(), bw = Eigen::Vector3d::Zero(),
+                  bs = Eigen::Vector3d::Zero();
   size_t i = 0;
   for (const TruthEpoch& e : sim.truth) {
     if (!e.sent) continue;
@@ -108,12 +120,49 @@ LateralOnlyFit FitLateralAlone(const SimulatedDrive& sim) {
     b += x * y;
     aw += w * x * x.transpose();
     bw += w * x * y;
+    if (r != nullptr) bs += x * (y - e.rate_rad_s.z() * (KnotSpeedAt(*r, e.t_s) - e.speed_m_s));
   }
   a(2, 2) = aw(2, 2) = 1.0;
   LateralOnlyFit f;
   f.x_c_err_m = a.ldlt().solve(b)[0];
   f.x_c_err_weighted_m = aw.ldlt().solve(bw)[0];
+  if (r != nullptr) f.x_c_err_smoother_speed_m = a.ldlt().solve(bs)[0];
   return f;
+}
+
+// --sim NAME=VALUE: the simulator's double fields that the flags above do not reach.
+bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
+  const size_t eq = kv.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string name = kv.substr(0, eq);
+  const struct {
+    const char* name;
+    double* field;
+  } fields[] = {
+      {"accel_noise_mg_rthz", &o->accel_noise_mg_rthz},
+      {"vibration_idle_m_s2", &o->vibration_idle_m_s2},
+      {"vibration_per_speed_m_s2", &o->vibration_per_speed_m_s2},
+      {"accel_bias_walk_m_s2_rts", &o->accel_bias_walk_m_s2_rts},
+      {"gyro_bias_walk_rad_s_rts", &o->gyro_bias_walk_rad_s_rts},
+      {"road_camber_deg", &o->road_camber_deg},
+      {"hill_grade_deg", &o->hill_grade_deg},
+      {"roll_per_lateral_accel_deg", &o->roll_per_lateral_accel_deg},
+      {"pitch_per_accel_deg", &o->pitch_per_accel_deg},
+      {"mount_roll_deg", &o->mount_roll_deg},
+      {"mount_pitch_deg", &o->mount_pitch_deg},
+      {"mount_yaw_deg", &o->mount_yaw_deg},
+      {"x_c_m", &o->x_c_m},
+      {"velocity_scale", &o->velocity_scale},
+      {"gps_antenna_x_m", &o->gps_antenna_x_m},
+      {"lateral_accel_max_m_s2", &o->lateral_accel_max_m_s2},
+  };
+  for (const auto& f : fields)
+    if (name == f.name) {
+      char* end = nullptr;
+      *f.field = std::strtod(kv.c_str() + eq + 1, &end);
+      return end != kv.c_str() + eq + 1 && *end == '\0';
+    }
+  return false;
 }
 
 }  // namespace
@@ -129,7 +178,8 @@ int main(int argc, char** argv) {
   double sim_outliers = -1, sim_frozen = -1, sim_dropout = -2;
   double sim_ahrs_pitch = kNaN, sim_ahrs_roll = kNaN;
   int sim_tilt_from_accel = -1;
-  double sim_gyro_scale = -1;  // scales every simulated gyro noise (white and vibration)
+  double sim_gyro_scale = -1;        // scales every simulated gyro noise (white and vibration)
+  std::vector<std::string> sim_set;  // --sim NAME=VALUE, applied after the other flags
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
@@ -209,6 +259,8 @@ int main(int argc, char** argv) {
       so.mag_transient_pad_s = std::atof(v);
     else if (k == "--reject-transients")
       so.reject_mag_transients = std::atoi(v) != 0;
+    else if (k == "--sim")
+      sim_set.emplace_back(v);
     else if (k == "--baseline-init")
       so.initialise_from_baseline = std::atoi(v) != 0;
     else {
@@ -243,6 +295,11 @@ int main(int argc, char** argv) {
     }
     if (sim_frozen >= 0) o.gps_frozen_probability = sim_frozen;
     if (sim_dropout > -2) o.gps_dropout_start_fraction = sim_dropout;
+    for (const std::string& kv : sim_set)
+      if (!SetSimulatorField(kv, &o)) {
+        std::fprintf(stderr, "--sim %s: not NAME=VALUE with a known NAME\n", kv.c_str());
+        return 2;
+      }
     if (noise == "free") o = NoiseFreeOptions(o);
     if (noise == "planar") o = PlanarOptions(NoiseFreeOptions(o));
     if (noise == "planar-noisy") o = PlanarOptions(o);
@@ -280,8 +337,8 @@ int main(int argc, char** argv) {
     SimulatorOptions od = o;
     od.mag_disturbances = 0;
     const FieldOnlyFit field = FitFieldAlone(Simulate(od), so);
-    double h2 = 0, p2 = 0, g2 = 0, wd2 = 0;
-    int n = 0, ng = 0;
+    double h2 = 0, p2 = 0, g2 = 0, wd2 = 0, v2 = 0;
+    int n = 0, ng = 0, nv = 0;
     const double t_first = sim.truth.front().t_s;
     const int bins = static_cast<int>(duration / 60.0) + 1;
     std::vector<double> bin_p2(bins, 0.0), bin_g2(bins, 0.0), bin_w2(bins, 0.0);
@@ -294,6 +351,10 @@ int main(int argc, char** argv) {
       const double d2 = d.squaredNorm();
       h2 += dh * dh;
       p2 += d2;
+      if (e.speed_m_s > 0.5) {
+        v2 += std::pow(KnotSpeedAt(r, e.t_s) - e.speed_m_s, 2);
+        ++nv;
+      }
       ++n;
       const int b = std::clamp(static_cast<int>((e.t_s - t_first) / 60.0), 0, bins - 1);
       bin_p2[b] += d2;
@@ -324,10 +385,11 @@ int main(int argc, char** argv) {
               std::sqrt(bin_w2[b] / std::max(1, bin_ng[b])), bin_ng[b]);
     std::printf(
         "seed %d  %s it=%d solve=%.2fs  heading_rms=%.3f deg  pos_rms=%.2f m  "
-        "(gps good-fix rms %.2f m, their wander %.2f m)  soft iron rel Frobenius %.4f\n",
+        "(gps good-fix rms %.2f m, their wander %.2f m)  soft iron rel Frobenius %.4f  "
+        "speed_rms=%.3f m/s (moving)  lateral density %.3f m/s^2 s^1/2\n",
         seed, r.termination.c_str(), r.iterations, r.solve_s, std::sqrt(h2 / n) / kDeg,
         std::sqrt(p2 / n), std::sqrt(g2 / std::max(1, ng)), std::sqrt(wd2 / std::max(1, ng)),
-        (eh - th).norm() / th.norm());
+        (eh - th).norm() / th.norm(), std::sqrt(v2 / std::max(1, nv)), r.lateral_noise_m_s2_rts);
     if (names.empty())
       for (const Row& row : rows) names.push_back(row.name);
     z2.resize(rows.size(), 0.0);
@@ -351,9 +413,11 @@ int main(int argc, char** argv) {
         "%.4f\n",
         field.hard_iron_err.x(), field.hard_iron_err.y(), field.heading_offset_err_deg,
         field.soft_iron_rel);
-    const LateralOnlyFit lateral = FitLateralAlone(sim);
-    std::printf("  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f)\n",
-                lateral.x_c_err_m, lateral.x_c_err_weighted_m);
+    const LateralOnlyFit lateral = FitLateralAlone(sim, &r);
+    std::printf(
+        "  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f, with "
+        "the smoother's speed %+.4f)\n",
+        lateral.x_c_err_m, lateral.x_c_err_weighted_m, lateral.x_c_err_smoother_speed_m);
     std::fflush(stdout);
   }
   for (size_t i = 0; i < names.size(); ++i)
