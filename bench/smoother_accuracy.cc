@@ -88,15 +88,6 @@ FieldOnlyFit FitFieldAlone(const SimulatedDrive& sim, const SmootherOptions& so)
 // yaw acceleration (with an intercept), its slope is the error of an x_c fitted to this
 // drive's accelerometer with the truth for everything else. Unweighted (as the smoother) and
 // weighted by the simulated noise (optimal for it).
-// The smoother's speed at t_s, linear between its knots (clamped at the ends).
-double KnotSpeedAt(const SmootherResult& r, double t_s) {
-  const auto& k = r.knots;
-  const double u = (t_s - k.front().t_s) / (k[1].t_s - k[0].t_s);
-  const size_t j = std::min(k.size() - 2, static_cast<size_t>(std::max(0.0, u)));
-  const double f = std::clamp(u - j, 0.0, 1.0);
-  return k[j].speed_m_s + f * (k[j + 1].speed_m_s - k[j].speed_m_s);
-}
-
 struct LateralOnlyFit {
   double x_c_err_m = 0, x_c_err_weighted_m = 0;
   double x_c_err_smoother_speed_m = kNaN;  // with the smoother's V in omega V (r given)
@@ -120,7 +111,7 @@ LateralOnlyFit FitLateralAlone(const SimulatedDrive& sim, const SmootherResult* 
     b += x * y;
     aw += w * x * x.transpose();
     bw += w * x * y;
-    if (r != nullptr) bs += x * (y - e.rate_rad_s.z() * (KnotSpeedAt(*r, e.t_s) - e.speed_m_s));
+    if (r != nullptr) bs += x * (y - e.rate_rad_s.z() * (SpeedAt(*r, e.t_s) - e.speed_m_s));
   }
   a(2, 2) = aw(2, 2) = 1.0;
   LateralOnlyFit f;
@@ -178,7 +169,8 @@ int main(int argc, char** argv) {
   double sim_outliers = -1, sim_frozen = -1, sim_dropout = -2;
   double sim_ahrs_pitch = kNaN, sim_ahrs_roll = kNaN;
   int sim_tilt_from_accel = -1;
-  double sim_gyro_scale = -1;        // scales every simulated gyro noise (white and vibration)
+  int sim_rmc = -1;            // 0: GGA only (no receiver speed and course), like the recordings
+  double sim_gyro_scale = -1;  // scales every simulated gyro noise (white and vibration)
   std::vector<std::string> sim_set;  // --sim NAME=VALUE, applied after the other flags
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
@@ -259,6 +251,10 @@ int main(int argc, char** argv) {
       so.mag_transient_pad_s = std::atof(v);
     else if (k == "--reject-transients")
       so.reject_mag_transients = std::atoi(v) != 0;
+    else if (k == "--sim-rmc")
+      sim_rmc = std::atoi(v);
+    else if (k == "--gps-velocity")
+      so.use_gps_velocity = std::atoi(v) != 0;
     else if (k == "--sim")
       sim_set.emplace_back(v);
     else if (k == "--baseline-init")
@@ -286,6 +282,7 @@ int main(int argc, char** argv) {
     if (sim_outliers >= 0) o.gps_outlier_probability = sim_outliers;
     if (std::isfinite(sim_ahrs_pitch)) o.ahrs_pitch_bias_deg = sim_ahrs_pitch;
     if (std::isfinite(sim_ahrs_roll)) o.ahrs_roll_bias_deg = sim_ahrs_roll;
+    if (sim_rmc >= 0) o.gps_rmc = sim_rmc != 0;
     if (sim_tilt_from_accel >= 0) o.ahrs_tilt_from_accel = sim_tilt_from_accel != 0;
     if (sim_gyro_scale >= 0) {
       o.gyro_noise_deg_s_rthz *= sim_gyro_scale;
@@ -352,7 +349,7 @@ int main(int argc, char** argv) {
       h2 += dh * dh;
       p2 += d2;
       if (e.speed_m_s > 0.5) {
-        v2 += std::pow(KnotSpeedAt(r, e.t_s) - e.speed_m_s, 2);
+        v2 += std::pow(SpeedAt(r, e.t_s) - e.speed_m_s, 2);
         ++nv;
       }
       ++n;

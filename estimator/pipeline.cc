@@ -672,6 +672,7 @@ nlohmann::json SmootherSolverJson(const SmootherResult& r, const SmootherOptions
           {"residuals", r.num_residuals},
           {"knots", r.knots.size()},
           {"gps_fixes_used", r.gps_used},
+          {"gps_velocities_used", r.gps_velocity_used},
           {"sigma_method", r.sigma_method},
           {"lateral_noise_used_m_s2_rts", JsonNumber(r.lateral_noise_m_s2_rts)},
           {"scale_gauge",

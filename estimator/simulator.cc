@@ -971,6 +971,7 @@ SimulatedDrive Simulate(const SimulatorOptions& o) {
     last_rmc = EncodeRmc(fix);
     lines.push_back({gga_ns, Stream::kGps, last_gga});
     if (o.gps_rmc) lines.push_back({rmc_ns, Stream::kGps, last_rmc});
+    if (!o.gps_rmc) fix.speed_m_s = fix.course_deg = kNaN;  // as the log holds it: GGA only
     sim.drive.gps.push_back(fix);
     last_sent = fix;
     have_last = true;

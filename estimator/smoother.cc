@@ -17,6 +17,7 @@
 #include "factors/accel_velocity_factor.h"
 #include "factors/bias_random_walk_factor.h"
 #include "factors/gps_position_factor.h"
+#include "factors/gps_velocity_factor.h"
 #include "factors/gps_wander_factor.h"
 #include "factors/gyro_integration_factor.h"
 #include "factors/kinematics_factor.h"
@@ -55,6 +56,8 @@ struct FixPoint {
   Eigen::Vector2d en = Eigen::Vector2d::Zero();
   double sigma_m = 0;
   double speed = kNaN, course = kNaN;
+  double hdop = kNaN;
+  bool receiver_velocity = false;  // speed and course from the receiver, not differenced
   bool excluded = false;
 };
 
@@ -176,9 +179,11 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     x.en = p->frame.ToEnu(f.lat_deg, f.lon_deg, 0.0).head<2>();
     const double hdop = std::isfinite(f.hdop) && f.hdop > 0 ? f.hdop : o.gps_default_hdop;
     x.sigma_m = o.gps_white_sigma_m * hdop;
+    x.hdop = hdop;
     x.excluded = InAny(f.t_s, o.gps_excluded_s);
     if (f.has_speed()) x.speed = f.speed_m_s;
     if (f.has_course()) x.course = f.course_deg * kDeg;
+    x.receiver_velocity = f.has_speed() && f.has_course();
     p->fixes.push_back(x);
   }
   // Differenced speed and course where the receiver gave none (central, across short gaps).
@@ -715,7 +720,7 @@ class ProgressForwarder : public ceres::IterationCallback {
 
 struct Built {
   std::unique_ptr<ceres::Problem> problem;
-  size_t gps_used = 0;
+  size_t gps_used = 0, gps_velocity_used = 0;
   std::vector<ceres::ResidualBlockId> lateral;  // moving intervals only
   std::vector<int> lateral_index;               // their interval k
 };
@@ -811,6 +816,15 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
         gps_loss, s->position[k].data(), s->position[k + 1].data(), &s->time_offset,
         s->wander[i].data(), s->wander[i + 1].data());
     ++out.gps_used;
+    if (o.use_gps_velocity && f.receiver_velocity && f.speed >= o.gps_velocity_min_speed_m_s) {
+      const double sv = o.gps_velocity_sigma_m_s * f.hdop;
+      pr.AddResidualBlock(GpsVelocityFactor::Create(
+                              f.speed * Eigen::Vector2d(std::sin(f.course), std::cos(f.course)),
+                              f.t, k * dt, dt, Eigen::Matrix2d::Identity() * sv * sv),
+                          gps_loss, &s->heading[k], &s->heading[k + 1], &s->speed[k],
+                          &s->speed[k + 1], &s->time_offset);
+      ++out.gps_velocity_used;
+    }
   }
   for (int i = 0; i + 1 < num_wander; ++i)
     pr.AddResidualBlock(GpsWanderFactor::Create(o.gps_wander_sigma_m, o.gps_wander_tau_s, tw),
@@ -1220,6 +1234,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
         "horizontal hard iron, which is therefore the effective centre heading needs");
   result->solve_s = Seconds(t_solve);
   result->gps_used = built.gps_used;
+  result->gps_velocity_used = built.gps_velocity_used;
   for (const FixPoint& f : p.fixes) result->gps_excluded += f.excluded;
 
   // --- outputs
@@ -1451,6 +1466,13 @@ double HeadingAt(const SmootherResult& r, double t_s) {
   double f;
   KnotBracket(r, t_s, &i, &f);
   return r.knots[i].heading_rad + f * (r.knots[i + 1].heading_rad - r.knots[i].heading_rad);
+}
+
+double SpeedAt(const SmootherResult& r, double t_s) {
+  size_t i;
+  double f;
+  KnotBracket(r, t_s, &i, &f);
+  return r.knots[i].speed_m_s + f * (r.knots[i + 1].speed_m_s - r.knots[i].speed_m_s);
 }
 
 bool GpsLongitudeLooksFlipped(const Drive& drive) {

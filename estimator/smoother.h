@@ -111,6 +111,14 @@ struct SmootherOptions {
   double gps_wander_sigma_m = 2.0;
   double gps_wander_tau_s = 100.0;
   double gps_wander_knot_interval_s = 5.0;
+  // The receiver's own velocity ($GPRMC/$GPVTG speed and course: Doppler, free of the
+  // position's wander) where the drive has it: per-axis sigma = gps_velocity_sigma_m_s * HDOP,
+  // Huber beyond gps_huber_sigmas. Left out below gps_velocity_min_speed_m_s, where receivers
+  // hold the course or pin the speed to 0. Differenced fixes are never used this way (the
+  // positions already say it).
+  bool use_gps_velocity = true;
+  double gps_velocity_sigma_m_s = 0.1;
+  double gps_velocity_min_speed_m_s = 1.0;
   // The accel bias is reported against the gyro's level (level_from_gyro, where the tilt
   // correction is applied; its sigma times g is added), else against the IMU's own pitch, and
   // its reported sigma then includes this 1-sigma of that pitch's bias (times g), which no
@@ -225,6 +233,7 @@ struct SmootherResult {
   double initial_cost = 0, final_cost = 0;
   int num_parameters = 0, num_residuals = 0;
   size_t gps_used = 0, gps_excluded = 0, stationary_knots = 0;
+  size_t gps_velocity_used = 0;        // fixes whose receiver velocity entered (GpsVelocityFactor)
   std::string sigma_method;            // how the 1-sigma were obtained
   bool gps_longitude_flipped = false;  // the GPS track mirrored the gyro's turns: lon negated
   std::vector<std::string> notes;
@@ -242,6 +251,8 @@ Trajectory SmootherTrajectory(const SmootherResult& r);
 Eigen::Vector2d PositionAt(const SmootherResult& r, double t_s);
 // Heading (rad, unwrapped) at t.
 double HeadingAt(const SmootherResult& r, double t_s);
+// Forward speed at t_s (m/s), linear between knots, clamped to the ends.
+double SpeedAt(const SmootherResult& r, double t_s);
 
 // --- GPS-outage evaluation: re-solve with GPS removed in windows, compare with the removed
 // fixes.

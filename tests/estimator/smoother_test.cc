@@ -50,6 +50,14 @@ SimulatorOptions ShortDrive(uint64_t seed, double duration_s) {
   return o;
 }
 
+// Default options without the covariance (A/B comparisons of the estimates alone).
+SmootherOptions WithoutSigma() {
+  SmootherOptions o;
+  o.compute_trajectory_sigma = false;
+  o.compute_covariance = false;
+  return o;
+}
+
 // Without noise the model must come back exactly: any residual error here is a mismatch
 // between the simulator's physics and the factors (discretisation, lever arm, gravity, time).
 TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
@@ -146,9 +154,7 @@ TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
     so.mag_environment_gauss = 0;
     const SimulatedDrive sim = Simulate(so);
     for (bool reject : {false, true}) {
-      SmootherOptions o;
-      o.compute_trajectory_sigma = false;
-      o.compute_covariance = false;
+      SmootherOptions o = WithoutSigma();
       o.reject_mag_transients = reject;
       SmootherResult r;
       ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
@@ -187,6 +193,58 @@ TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
   EXPECT_LT(std::sqrt(left_b2), std::sqrt(kept_b2));
 }
 
+// The receiver's velocity ($GPRMC speed and course, Doppler: 0.1 m/s per axis in the
+// simulation) is free of the position's wander, so it pins the speed between fixes, and with it
+// the time offset and the heading. Seeds 7-9 measured speed RMS 0.049 -> 0.041 m/s, time
+// offset RMS error 0.018 -> 0.006 s and heading RMS 0.195 -> 0.147 deg with it used; a GGA-only
+// log (the recordings) uses none.
+TEST(Smoother, ReceiverVelocityPinsSpeedTimeOffsetAndHeading) {
+  double v2[2] = {0, 0}, tau2[2] = {0, 0}, h2[2] = {0, 0};
+  for (uint64_t seed = 7; seed <= 9; ++seed) {
+    const SimulatedDrive sim = Simulate(ShortDrive(seed, 600));
+    for (bool use : {false, true}) {
+      SmootherOptions o = WithoutSigma();
+      o.use_gps_velocity = use;
+      SmootherResult r;
+      ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+      if (use) {
+        // Every fix above 1 m/s (78%; the rest: the stops and the start).
+        EXPECT_GT(r.gps_velocity_used, 0.7 * r.gps_used);
+      } else {
+        EXPECT_EQ(r.gps_velocity_used, 0u);
+      }
+      double sv = 0;
+      int n = 0;
+      for (const TruthEpoch& e : sim.truth) {
+        if (e.speed_m_s < 0.5 || e.t_s < r.knots.front().t_s || e.t_s > r.knots.back().t_s)
+          continue;
+        sv += std::pow(SpeedAt(r, e.t_s) - e.speed_m_s, 2);
+        ++n;
+      }
+      const double speed_rms = std::sqrt(sv / n);
+      const double tau = r.calibration.gps_time_offset_s - sim.calibration.gps_time_offset_s;
+      const TruthErrors te = CompareWithTruth(r, sim);
+      std::printf(
+          "seed %d, receiver velocity %s: speed RMS %.4f m/s, tau error %+.4f s, heading "
+          "RMS %.3f deg\n",
+          int(seed), use ? "used" : "not used", speed_rms, tau, te.heading_rms_deg);
+      v2[use] += speed_rms * speed_rms / 3;
+      tau2[use] += tau * tau / 3;
+      h2[use] += te.heading_rms_deg * te.heading_rms_deg / 3;
+    }
+  }
+  EXPECT_LT(std::sqrt(v2[1]), 0.93 * std::sqrt(v2[0]));
+  EXPECT_LT(std::sqrt(tau2[1]), 0.5 * std::sqrt(tau2[0]));
+  EXPECT_LT(std::sqrt(h2[1]), 0.9 * std::sqrt(h2[0]));
+
+  SimulatorOptions gga_only = ShortDrive(7, 300);
+  gga_only.gps_rmc = false;
+  SmootherResult r;
+  ASSERT_TRUE(RunSmoother(Simulate(gga_only).drive, SmootherOptions(), nullptr, nullptr, &r).ok());
+  EXPECT_EQ(r.gps_velocity_used, 0u);
+  EXPECT_GT(r.gps_used, 250u);
+}
+
 // Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
 struct SeedRun {
   SimulatedDrive sim;
@@ -208,16 +266,16 @@ const std::vector<SeedRun>& SeedRuns() {
   return runs;
 }
 
-// Issue 6's targets. Met on every seed: heading RMS <= 1 deg (0.13-0.23), soft iron <= 1%
-// (0.07-0.68%), horizontal hard iron 0.003 G (x up to 0.0011 G, y up to 0.0026 G; over
-// seeds 1-12 both 12 of 12). Met on most, asserted as the RMS over the seeds (per
-// seed in BENCHMARKS.md): x_c 2 cm (5 of 6; 3.6 cm misses), position RMS 1.5 m (5 of 6; the
-// miss, 1.66 m, is a drive whose GPS good fixes are themselves 1.63 m RMS off), s_a 0.5% (5
-// of 6; 0.53% misses). Not met, and not asserted beyond 3 sigma (next test): D 0.5 deg (3 of
-// 6, RMS over 12 seeds 0.72 deg). That miss is the simulated urban field (0.01 G over 40 m)
-// averaged over one drive: D fitted to the true field itself, every other quantity known, is
-// within 0.35 deg of the smoother's on every seed (bench/smoother_accuracy prints both);
-// without that field D is 0.01-0.2 deg off.
+// Issue 6's targets. Met on every seed: heading RMS <= 1 deg (0.14-0.18), soft iron <= 1%
+// (0.09-0.71%), horizontal hard iron 0.003 G (x up to 0.0011 G, y up to 0.0026 G; over
+// seeds 1-12 both 12 of 12), s_a 0.5% (up to 0.40%; 9 of 12 over seeds 1-12). Met on most,
+// asserted as the RMS over the seeds (per seed in BENCHMARKS.md): x_c 2 cm (5 of 6; 3.2 cm
+// misses), position RMS 1.5 m (5 of 6; the miss, 1.62 m, is a drive whose GPS wander alone is
+// 1.60 m RMS). Not met, and not asserted beyond 3 sigma (next test): D 0.5 deg (1 of 6, RMS
+// over 12 seeds 0.73 deg). That miss is the simulated urban field (0.01 G over 40 m) averaged
+// over one drive: D fitted to the true field itself, every other quantity known, is within
+// 0.2 deg of the smoother's on every seed (bench/smoother_accuracy prints both); without that
+// field D is 0.01-0.2 deg off.
 TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
   const auto& runs = SeedRuns();
   double xc2 = 0, pos2 = 0, sa2 = 0;

@@ -7,6 +7,7 @@ navfuse_test_program(factors_tests
     lateral_accel_factor_test.cc
     kinematics_factor_test.cc
     gps_position_factor_test.cc
+    gps_velocity_factor_test.cc
     magnetometer_factor_test.cc
     prior_and_stationary_factors_test.cc
   LIBS navfuse::factors)
