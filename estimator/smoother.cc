@@ -1235,6 +1235,12 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   result->solve_s = Seconds(t_solve);
   result->gps_used = built.gps_used;
   result->gps_velocity_used = built.gps_velocity_used;
+  if (built.gps_velocity_used > 0)
+    result->notes.push_back(Printf(
+        "GPS: the receiver's speed and course used at %zu of %zu fixes (sigma %.2f m/s x HDOP "
+        "per axis; below %.1f m/s left out)",
+        built.gps_velocity_used, built.gps_used, o.gps_velocity_sigma_m_s,
+        o.gps_velocity_min_speed_m_s));
   for (const FixPoint& f : p.fixes) result->gps_excluded += f.excluded;
 
   // --- outputs
