@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <limits>
 #include <string>
 #include <vector>
@@ -49,8 +50,7 @@ FieldOnlyFit FitFieldAlone(const SimulatedDrive& sim, const SmootherOptions& so)
   std::array<double, 3> sv = {sg(0, 2), sg(1, 2), sg(2, 2)};
   double d = t.heading_offset_deg * kDeg;
   ceres::Problem pr;
-  std::vector<double> heading;
-  heading.reserve(sim.truth.size() / 8 + 1);
+  std::deque<double> heading;  // grows at the back without moving the blocks already added
   for (size_t k = 0; k < sim.truth.size(); k += 8) {
     const TruthEpoch& e = sim.truth[k];
     MagnetometerSample m;
@@ -58,9 +58,9 @@ FieldOnlyFit FitFieldAlone(const SimulatedDrive& sim, const SmootherOptions& so)
     m.roll_rad = e.roll_rad;
     m.pitch_rad = e.pitch_rad;
     heading.push_back(e.heading_rad);
-    const double w = std::min(
-        1.0, std::max(so.mag_min_speed_m_s, std::fabs(e.speed_m_s)) / so.mag_reference_speed_m_s);
-    pr.AddResidualBlock(MagnetometerFactor::Create(m, 1.0, Eigen::Matrix2d::Identity() / w),
+    // The smoother's weights (their common scale does not move this fit).
+    const double var = MagnetometerKnotVariance(so, e.speed_m_s, 1.0);
+    pr.AddResidualBlock(MagnetometerFactor::Create(m, 1.0, Eigen::Matrix2d::Identity() * var),
                         nullptr, &heading.back(), hb.data(), sh.data(), sv.data(), &d);
     pr.SetParameterBlockConstant(&heading.back());
   }

@@ -32,12 +32,13 @@ double PeakRssMb() {
   return u.ru_maxrss / 1024.0;
 }
 
-void BM_Smooth(benchmark::State& state, bool sigma) {
+void BM_Smooth(benchmark::State& state, bool sigma, bool receiver_velocity = true) {
   const double duration_s = static_cast<double>(state.range(0));
   const SimulatedDrive& sim = DriveOf(duration_s);
   SmootherOptions o;
   o.compute_covariance = sigma;
   o.compute_trajectory_sigma = sigma;
+  o.use_gps_velocity = receiver_velocity;
   SmootherResult r;
   for (auto _ : state) {
     Status st = RunSmoother(sim.drive, o, nullptr, nullptr, &r);
@@ -53,6 +54,8 @@ void BM_Smooth(benchmark::State& state, bool sigma) {
 
 void BM_SmoothWithSigma(benchmark::State& state) { BM_Smooth(state, true); }
 void BM_SmoothNoSigma(benchmark::State& state) { BM_Smooth(state, false); }
+// The same drive with its $GPRMC speed and course left out of the solve (as a GGA-only log).
+void BM_SmoothNoSigmaNoReceiverVelocity(benchmark::State& state) { BM_Smooth(state, false, false); }
 
 BENCHMARK(BM_SmoothNoSigma)
     ->Arg(600)
@@ -61,6 +64,7 @@ BENCHMARK(BM_SmoothNoSigma)
     ->Arg(7200)
     ->Unit(benchmark::kSecond)
     ->Iterations(1);
+BENCHMARK(BM_SmoothNoSigmaNoReceiverVelocity)->Arg(3600)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_SmoothWithSigma)
     ->Arg(600)
     ->Arg(1800)

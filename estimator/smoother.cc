@@ -793,9 +793,7 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
       pr.AddResidualBlock(ZeroVelocityFactor::Create(o.zero_velocity_sigma_m_s), nullptr,
                           &s->speed[k]);
     if (p.mag_ok[k]) {
-      const double speed = std::max(o.mag_min_speed_m_s, std::abs(s->speed[k]));
-      const double var = o.mag_sigma_1s_rad * o.mag_sigma_1s_rad * (1.0 / dt) *
-                         std::max(1.0, o.mag_reference_speed_m_s / speed);
+      const double var = MagnetometerKnotVariance(o, s->speed[k], dt);
       pr.AddResidualBlock(
           MagnetometerFactor::Create(p.mag[k], 1.0, Eigen::Matrix2d::Identity() * var), mag_loss,
           &s->heading[k], s->hard_iron.data(), s->soft_h.data(), s->soft_v.data(),
@@ -1472,6 +1470,12 @@ double HeadingAt(const SmootherResult& r, double t_s) {
   double f;
   KnotBracket(r, t_s, &i, &f);
   return r.knots[i].heading_rad + f * (r.knots[i + 1].heading_rad - r.knots[i].heading_rad);
+}
+
+double MagnetometerKnotVariance(const SmootherOptions& o, double speed_m_s, double dt_s) {
+  const double speed = std::max(o.mag_min_speed_m_s, std::abs(speed_m_s));
+  return o.mag_sigma_1s_rad * o.mag_sigma_1s_rad / dt_s *
+         std::max(1.0, o.mag_reference_speed_m_s / speed);
 }
 
 double SpeedAt(const SmootherResult& r, double t_s) {

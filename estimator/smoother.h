@@ -247,6 +247,11 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
 // sigma_heading_deg, sigma_speed_m_s, gyro_bias_rad_s, accel_bias_m_s2, stationary.
 Trajectory SmootherTrajectory(const SmootherResult& r);
 
+// The magnetometer factor's per-axis variance (gauge B_h = 1) for a knot interval of dt_s at
+// this speed: mag_sigma_1s_rad^2 / dt_s, times mag_reference_speed_m_s / max(mag_min_speed_m_s,
+// |speed|) below the reference speed (mag_reference_speed_m_s says why).
+double MagnetometerKnotVariance(const SmootherOptions& o, double speed_m_s, double dt_s);
+
 // Position of the solution at time t (Unix s, IMU axis), linear between knots.
 Eigen::Vector2d PositionAt(const SmootherResult& r, double t_s);
 // Heading (rad, unwrapped) at t.
