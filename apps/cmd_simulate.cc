@@ -35,6 +35,7 @@ void AddSimulateCommand(CLI::App& app) {
     std::string hard_iron, soft_iron, mount_tilt;
     bool noise_free = false, planar = false, no_outliers = false, no_dropout = false;
     bool no_frozen = false, no_hold = false, no_disturbances = false, left = false;
+    bool gga_only = false;
     bool no_lights = false, flat = false;
   };
   auto f = std::make_shared<Flags>();
@@ -136,6 +137,8 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_flag("--no-gps-dropout", f->no_dropout, "no GPS dropout");
   sub->add_flag("--no-gps-frozen", f->no_frozen, "no repeated (frozen) GPS fixes");
   sub->add_flag("--no-static-hold", f->no_hold, "the puck does not pin its position when stopped");
+  sub->add_flag("--gga-only", f->gga_only,
+                "no $GPRMC after each $GPGGA (no receiver speed or course, like the recordings)");
   sub->add_flag("--noise-free", f->noise_free,
                 "zero every random part (overrides the noise options); systematic truth stays");
   sub->add_flag("--planar", f->planar,
@@ -163,6 +166,7 @@ void AddSimulateCommand(CLI::App& app) {
     if (f->no_dropout) o.gps_dropout_start_fraction = -1;
     if (f->no_frozen) o.gps_frozen_probability = 0;
     if (f->no_hold) o.gps_static_hold = false;
+    if (f->gga_only) o.gps_rmc = false;
     if (f->no_disturbances) o.mag_disturbances = 0;
     if (f->noise_free) o = NoiseFreeOptions(o);
     if (f->planar) o = PlanarOptions(o);

@@ -411,6 +411,27 @@ TEST(SimulatorTest, SimulateCommandIsDeterministicAndInfoReadsIt) {
   EXPECT_NE(err.find("--hard-iron"), std::string::npos) << err;
 }
 
+// The drive handed back holds what its log holds: the receiver's speed and course only where
+// $GPRMC is sent (the smoother uses them as velocity), none on a GGA-only puck.
+TEST(SimulatorTest, GgaOnlyDriveHasNoReceiverVelocity) {
+  for (bool rmc : {true, false}) {
+    SimulatorOptions o = Short(120);
+    o.gps_rmc = rmc;
+    const SimulatedDrive sim = Simulate(o);
+    size_t rmc_lines = 0, with_velocity = 0;
+    for (const LogLine& l : sim.drive.lines) rmc_lines += l.text.find("RMC,") != std::string::npos;
+    for (const GpsFix& f : sim.drive.gps) with_velocity += f.has_speed() && f.has_course();
+    ASSERT_GT(sim.drive.gps.size(), 60u);
+    if (rmc) {
+      EXPECT_GE(rmc_lines, sim.drive.gps.size());
+      EXPECT_EQ(with_velocity, sim.drive.gps.size());
+    } else {
+      EXPECT_EQ(rmc_lines, 0u);
+      EXPECT_EQ(with_velocity, 0u);
+    }
+  }
+}
+
 TEST(SimulatorTest, ShortDurationCutsTheDrive) {
   const SimulatedDrive sim = Simulate(Short(60));
   EXPECT_FALSE(sim.summary.loop_complete);
