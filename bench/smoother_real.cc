@@ -2,7 +2,10 @@
 //   smoother_real RECORDING...
 // heading RMS against GPS course (smoother, complementary filter, gyro, VN-100's own yaw; the
 // filter is run with the circles calibration found in the recording, as `navfuse smooth` does)
-// and the 60 s every 180 s GPS-outage position RMS (smoother vs baseline dead reckoning).
+// and the 60 s every 180 s GPS-outage position RMS (smoother vs baseline dead reckoning);
+// then how far the GPS course leads the smoother's heading in turns (PrintAntennaLead).
+#include <Eigen/Dense>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -14,6 +17,61 @@
 #include "estimator/smoother.h"
 
 using namespace navfuse;
+
+namespace {
+
+// A GPS antenna x_a ahead of the rear axle moves along heading + atan(omega x_a / V): in turns
+// the GPS course leads the car's heading. Regressed over fixes above min_speed, the course
+// minus the smoother's heading at the fix time (t - tau) on omega / V (with an intercept)
+// gives x_a; a second fit adds omega itself (a heading lag, s), which a wrong time offset would
+// leave. The smoother itself models no antenna arm, so this is what the data says about one.
+void PrintAntennaLead(const SmootherResult& r, const GpsSeries& gps, double min_speed) {
+  const double tau = r.calibration.gps_time_offset_s;
+  Eigen::Matrix2d a2 = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d b2 = Eigen::Vector2d::Zero();
+  Eigen::Matrix3d a3 = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b3 = Eigen::Vector3d::Zero();
+  std::vector<double> ys, ws, om;
+  for (size_t i = 0; i < gps.t_s.size(); ++i) {
+    if (!(gps.speed_m_s[i] > min_speed) || !std::isfinite(gps.course_rad[i])) continue;
+    const double t = gps.t_s[i] - tau;
+    if (t < r.knots.front().t_s + 1 || t > r.knots.back().t_s - 1) continue;
+    const double w = (HeadingAt(r, t + 0.5) - HeadingAt(r, t - 0.5)) / 1.0;
+    const double v = std::max(1.0, SpeedAt(r, t));
+    const double y = std::remainder(gps.course_rad[i] - HeadingAt(r, t), 2 * M_PI);
+    ys.push_back(y);
+    ws.push_back(w / v);
+    om.push_back(w);
+  }
+  const size_t n = ys.size();
+  if (n < 20) return;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d x(ws[i], 1.0);
+    const Eigen::Vector3d x3(ws[i], om[i], 1.0);
+    a2 += x * x.transpose();
+    b2 += x * ys[i];
+    a3 += x3 * x3.transpose();
+    b3 += x3 * ys[i];
+  }
+  const Eigen::Vector2d s2 = a2.ldlt().solve(b2);
+  const Eigen::Vector3d s3 = a3.ldlt().solve(b3);
+  double r2 = 0, r3 = 0, y2 = 0, ym = 0;
+  for (double y : ys) ym += y / n;
+  for (size_t i = 0; i < n; ++i) {
+    r2 += std::pow(ys[i] - s2.dot(Eigen::Vector2d(ws[i], 1.0)), 2);
+    r3 += std::pow(ys[i] - s3.dot(Eigen::Vector3d(ws[i], om[i], 1.0)), 2);
+    y2 += std::pow(ys[i] - ym, 2);
+  }
+  const Eigen::Matrix2d c2 = a2.inverse() * r2 / (n - 2);
+  const Eigen::Matrix3d c3 = a3.inverse() * r3 / (n - 3);
+  std::printf(
+      "  GPS course against heading (%zu fixes): x_a %.2f +- %.2f m (RMS %.2f -> %.2f deg); "
+      "with a lag term x_a %.2f +- %.2f m, lag %+.3f +- %.3f s\n",
+      n, s2[0], std::sqrt(c2(0, 0)), std::sqrt(y2 / n) * 180 / M_PI, std::sqrt(r2 / n) * 180 / M_PI,
+      s3[0], std::sqrt(c3(0, 0)), s3[1], std::sqrt(c3(1, 1)));
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   SmootherOptions o;
@@ -40,6 +98,8 @@ int main(int argc, char** argv) {
         o.lateral_adapt_block_s = v;
       else if (a == "--lat-adapt")
         o.adapt_lateral_noise = v > 0;
+      else if (a == "--gps-velocity")
+        o.use_gps_velocity = v != 0;
       else if (a == "--mag-min-speed")
         o.mag_min_speed_m_s = v;
       else {
@@ -104,6 +164,8 @@ int main(int argc, char** argv) {
       r.termination.c_str(), r.iterations, r.solve_s, c.heading_offset_deg, s.heading_offset_deg,
       c.velocity_scale, s.velocity_scale, c.x_c_m, s.x_c_m, c.gps_time_offset_s,
       s.gps_time_offset_s);
+  if (have_base && base.has_gps)
+    PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
   for (const std::string& n : r.notes)
     if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
         n.find("baseline") != std::string::npos)
