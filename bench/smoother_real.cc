@@ -98,6 +98,10 @@ int main(int argc, char** argv) {
         o.lateral_adapt_block_s = v;
       else if (a == "--lat-adapt")
         o.adapt_lateral_noise = v > 0;
+      else if (a == "--antenna-arm")
+        o.estimate_antenna_arm = v != 0;
+      else if (a == "--antenna-prior-sigma")
+        o.antenna_x_prior_sigma_m = v;
       else if (a == "--gps-velocity")
         o.use_gps_velocity = v != 0;
       else if (a == "--mag-min-speed")
@@ -159,11 +163,11 @@ int main(int argc, char** argv) {
   std::printf(
       "heading RMS deg: smoother %.2f filter %.2f gyro %.2f vn100 %.2f | outage RMS %.2f m "
       "(max %.1f) vs DR %.1f m | %s it=%d %.2fs | D %.2f+-%.2f s_a %.4f+-%.4f x_c %.2f+-%.2f "
-      "tau %.3f+-%.3f\n",
+      "tau %.3f+-%.3f x_a %.2f+-%.2f\n",
       smoother_deg, he("filter"), he("gyro"), he("vn100_yaw"), out.rms_m, out.max_m, out.dr_rms_m,
       r.termination.c_str(), r.iterations, r.solve_s, c.heading_offset_deg, s.heading_offset_deg,
       c.velocity_scale, s.velocity_scale, c.x_c_m, s.x_c_m, c.gps_time_offset_s,
-      s.gps_time_offset_s);
+      s.gps_time_offset_s, c.gps_antenna_x_m, s.gps_antenna_x_m);
   if (have_base && base.has_gps)
     PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
   for (const std::string& n : r.notes)

@@ -18,7 +18,8 @@ nlohmann::json Flat(const Calibration& c) {
           {"accel_bias_m_s2", c.accel_bias_m_s2},
           {"velocity_scale", c.velocity_scale},
           {"x_c_m", c.x_c_m},
-          {"gps_time_offset_s", c.gps_time_offset_s}};
+          {"gps_time_offset_s", c.gps_time_offset_s},
+          {"gps_antenna_x_m", c.gps_antenna_x_m}};
 }
 
 std::string ReadFlat(const nlohmann::json& j, Calibration* c) {
@@ -45,6 +46,7 @@ std::string ReadFlat(const nlohmann::json& j, Calibration* c) {
     num("velocity_scale", &c->velocity_scale);
     num("x_c_m", &c->x_c_m);
     num("gps_time_offset_s", &c->gps_time_offset_s);
+    num("gps_antenna_x_m", &c->gps_antenna_x_m);
   } catch (const nlohmann::json::exception& e) {
     return e.what();
   }

@@ -17,6 +17,7 @@ struct Calibration {
   double velocity_scale = 1.0;      // s_a: accel scale
   double x_c_m = 0.0;               // IMU ahead of the centre of rotation (rear axle), m
   double gps_time_offset_s = 0.0;   // a fix logged at t was taken at t - tau on the IMU clock
+  double gps_antenna_x_m = 0.0;     // GPS antenna ahead of the rear axle, m
 };
 
 // {"hard_iron_gauss": [...], "soft_iron": [[...]...], ...}; with sigma given, a "sigma" object

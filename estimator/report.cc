@@ -195,6 +195,8 @@ ReportTable CalibrationTable(const Calibration& e, const Calibration* sigma,
   add("velocity scale s_a", e.velocity_scale, s.velocity_scale, tr.velocity_scale, "—");
   add("lever arm x_c", e.x_c_m, s.x_c_m, tr.x_c_m, "m");
   add("GPS time offset τ", e.gps_time_offset_s, s.gps_time_offset_s, tr.gps_time_offset_s, "s");
+  add("GPS antenna ahead of the axle", e.gps_antenna_x_m, s.gps_antenna_x_m, tr.gps_antenna_x_m,
+      "m");
   return t;
 }
 

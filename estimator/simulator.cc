@@ -991,6 +991,7 @@ SimulatedDrive Simulate(const SimulatorOptions& o) {
   c.velocity_scale = sa;
   c.x_c_m = o.x_c_m;
   c.gps_time_offset_s = o.gps_latency_s;
+  c.gps_antenna_x_m = o.gps_antenna_x_m;
 
   const TruthEpoch& last = sim.truth.back();
   sum.duration_s = last.t_s - sim.truth.front().t_s;

@@ -96,6 +96,7 @@ struct State {
   std::array<double, 3> soft_h{1, 0, 1};  // s_xx, s_xy, s_yy
   std::array<double, 3> soft_v{0, 0, 1};  // s_xz, s_yz, s_zz
   double heading_offset = 0, velocity_scale = 1, x_c = 1, time_offset = 0, lateral_bias = 0;
+  double antenna_x = 0;  // GPS antenna ahead of the rear axle, m
 };
 
 bool InAny(double t, const std::vector<std::pair<double, double>>& spans) {
@@ -811,8 +812,9 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
     pr.AddResidualBlock(
         GpsPositionFactor::Create(f.en, f.t, k * dt, dt, beta,
                                   Eigen::Matrix2d::Identity() * f.sigma_m * f.sigma_m),
-        gps_loss, s->position[k].data(), s->position[k + 1].data(), &s->time_offset,
-        s->wander[i].data(), s->wander[i + 1].data());
+        gps_loss, s->position[k].data(), s->position[k + 1].data(), &s->heading[k],
+        &s->heading[k + 1], &s->time_offset, &s->antenna_x, s->wander[i].data(),
+        s->wander[i + 1].data());
     ++out.gps_used;
     if (o.use_gps_velocity && f.receiver_velocity && f.speed >= o.gps_velocity_min_speed_m_s) {
       const double sv = o.gps_velocity_sigma_m_s * f.hdop;
@@ -820,7 +822,7 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
                               f.speed * Eigen::Vector2d(std::sin(f.course), std::cos(f.course)),
                               f.t, k * dt, dt, Eigen::Matrix2d::Identity() * sv * sv),
                           gps_loss, &s->heading[k], &s->heading[k + 1], &s->speed[k],
-                          &s->speed[k + 1], &s->time_offset);
+                          &s->speed[k + 1], &s->time_offset, &s->antenna_x);
       ++out.gps_velocity_used;
     }
   }
@@ -858,6 +860,14 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
                         &s->time_offset);
   } else {
     pr.SetParameterBlockConstant(&s->time_offset);
+  }
+  // x_a: a puck on the dashboard or the roof sits 0-2 m ahead of the rear axle; weak, the turns
+  // decide (in them the antenna's track and course lead the axle's).
+  if (o.estimate_antenna_arm) {
+    pr.AddResidualBlock(PriorFactor<1>::Create(o.antenna_x_prior_m, o.antenna_x_prior_sigma_m),
+                        nullptr, &s->antenna_x);
+  } else {
+    pr.SetParameterBlockConstant(&s->antenna_x);
   }
   // b_y: mounting roll and accel y offset, a fraction of a m/s^2.
   pr.AddResidualBlock(PriorFactor<1>::Create(0.0, o.lateral_bias_prior_sigma_m_s2), nullptr,
@@ -1280,6 +1290,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   c.velocity_scale = s.velocity_scale;
   c.x_c_m = s.x_c;
   c.gps_time_offset_s = s.time_offset;
+  c.gps_antenna_x_m = s.antenna_x;
   c.gyro_bias_rad_s = std::accumulate(s.gyro_bias.begin(), s.gyro_bias.end(), 0.0) / p.num_bias;
   c.accel_bias_m_s2 =
       std::accumulate(s.accel_bias.begin(), s.accel_bias.end(), 0.0) / p.num_bias + ba_shift;
@@ -1289,7 +1300,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   sg.hard_iron_gauss.setConstant(kNaN);
   sg.soft_iron.setConstant(kNaN);
   sg.heading_offset_deg = sg.gyro_bias_rad_s = sg.accel_bias_m_s2 = sg.velocity_scale = sg.x_c_m =
-      sg.gps_time_offset_s = kNaN;
+      sg.gps_time_offset_s = sg.gps_antenna_x_m = kNaN;
   const auto t_cov = Clock::now();
   if (o.compute_covariance) {
     if (progress)
@@ -1304,6 +1315,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
                                           &s.heading_offset,  &s.velocity_scale, &s.x_c,
                                           &s.lateral_bias};
     if (o.estimate_time_offset) globals.push_back(&s.time_offset);
+    if (o.estimate_antenna_arm) globals.push_back(&s.antenna_x);
     std::vector<std::pair<const double*, const double*>> pairs;
     for (size_t a = 0; a < globals.size(); ++a) pairs.emplace_back(globals[a], globals[a]);
     pairs.emplace_back(s.soft_h.data(), s.soft_v.data());
@@ -1357,6 +1369,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       sg.x_c_m = Sqrt0(var1(&s.x_c));
       result->lateral_bias_sigma_m_s2 = Sqrt0(var1(&s.lateral_bias));
       sg.gps_time_offset_s = o.estimate_time_offset ? Sqrt0(var1(&s.time_offset)) : 0.0;
+      sg.gps_antenna_x_m = o.estimate_antenna_arm ? Sqrt0(var1(&s.antenna_x)) : 0.0;
       double vg = 0, va = 0;
       for (int j : sample_j) {
         vg += var1(&s.gyro_bias[j]);
@@ -1394,6 +1407,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       blocks.push_back(b);
     if (o.estimate_vertical_iron) blocks.push_back(s.soft_v.data());
     if (o.estimate_time_offset) blocks.push_back(&s.time_offset);
+    if (o.estimate_antenna_arm) blocks.push_back(&s.antenna_x);
     std::vector<double> var;
     // The hard iron block with a subset manifold has a constant column: skip the inversion then.
     if (o.estimate_vertical_iron && MarginalVariances(*built.problem, blocks, &var) &&
@@ -1470,6 +1484,12 @@ double HeadingAt(const SmootherResult& r, double t_s) {
   double f;
   KnotBracket(r, t_s, &i, &f);
   return r.knots[i].heading_rad + f * (r.knots[i + 1].heading_rad - r.knots[i].heading_rad);
+}
+
+Eigen::Vector2d AntennaPositionAt(const SmootherResult& r, double t_s) {
+  const double h = HeadingAt(r, t_s);
+  return PositionAt(r, t_s) +
+         r.calibration.gps_antenna_x_m * Eigen::Vector2d(std::sin(h), std::cos(h));
 }
 
 double MagnetometerKnotVariance(const SmootherOptions& o, double speed_m_s, double dt_s) {
@@ -1564,7 +1584,7 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
     double s2 = 0, ds2 = 0, mx = 0, dmx = 0;
     size_t dcount = 0;
     Eigen::Vector2d prev = Eigen::Vector2d::Constant(kNaN);
-    const Eigen::Vector2d start = PositionAt(sol, w.first - tau);
+    const Eigen::Vector2d start = AntennaPositionAt(sol, w.first - tau);
     Eigen::Vector2d dr0;
     const bool have_dr = dr_at(w.first - tau, &dr0);
     for (const GpsFix& f : fixes_from->gps) {
@@ -1572,7 +1592,7 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
       const Eigen::Vector2d z = frame.ToEnu(f.lat_deg, f.lon_deg, 0.0).head<2>();
       if (std::isfinite(prev.x())) ow.distance_m += (z - prev).norm();
       prev = z;
-      const double e = (PositionAt(sol, f.t_s - tau) - z).norm();
+      const double e = (AntennaPositionAt(sol, f.t_s - tau) - z).norm();
       s2 += e * e;
       mx = std::max(mx, e);
       ++ow.fixes;

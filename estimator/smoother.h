@@ -117,6 +117,12 @@ struct SmootherOptions {
   // hold the course or pin the speed to 0. Differenced fixes are never used this way (the
   // positions already say it).
   bool use_gps_velocity = true;
+  // The GPS antenna's distance x_a ahead of the rear axle (GpsPositionFactor,
+  // GpsVelocityFactor): the recordings' pucks sat 1.3-1.6 m ahead (bench/smoother_real). Under
+  // a weak prior; false: held at 0, the antenna over the axle.
+  bool estimate_antenna_arm = true;
+  double antenna_x_prior_m = 1.0;
+  double antenna_x_prior_sigma_m = 2.0;
   double gps_velocity_sigma_m_s = 0.1;
   double gps_velocity_min_speed_m_s = 1.0;
   // The accel bias is reported against the gyro's level (level_from_gyro, where the tilt
@@ -256,6 +262,9 @@ double MagnetometerKnotVariance(const SmootherOptions& o, double speed_m_s, doub
 Eigen::Vector2d PositionAt(const SmootherResult& r, double t_s);
 // Heading (rad, unwrapped) at t.
 double HeadingAt(const SmootherResult& r, double t_s);
+// Where the GPS antenna was at t_s: PositionAt plus calibration.gps_antenna_x_m along the
+// heading.
+Eigen::Vector2d AntennaPositionAt(const SmootherResult& r, double t_s);
 // Forward speed at t_s (m/s), linear between knots, clamped to the ends.
 double SpeedAt(const SmootherResult& r, double t_s);
 

@@ -182,7 +182,7 @@ TEST(ReportTest, Tables) {
   e.x_c_m = 1.234;
   s.x_c_m = 0.15;
   const ReportTable t = CalibrationTable(e, &s);
-  ASSERT_EQ(t.rows.size(), 18u);
+  ASSERT_EQ(t.rows.size(), 19u);
   EXPECT_EQ(t.rows[16], (std::vector<std::string>{"lever arm x_c", "1.23 ± 0.15", "m"}));
   const ReportTable m = JsonColumnsTable(
       "metrics", "Metrics",

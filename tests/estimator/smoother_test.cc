@@ -245,6 +245,36 @@ TEST(Smoother, ReceiverVelocityPinsSpeedTimeOffsetAndHeading) {
   EXPECT_GT(r.gps_used, 250u);
 }
 
+// A puck 1.5 m ahead of the rear axle: in turns its track and course lead the axle's. Held at
+// the axle, the smoother took the lead for a time offset: tau came out 0.15-0.17 s short on
+// seeds 1-6 (z up to 21) and x_c 2.6 cm RMS off. Estimated: x_a within 0.09 m (seeds 1-12)
+// and tau within 0.008 s.
+TEST(Smoother, GpsAntennaAheadOfTheAxleIsEstimatedNotTakenForATimeOffset) {
+  SimulatorOptions so = ShortDrive(2, 600);
+  so.gps_antenna_x_m = 1.5;
+  const SimulatedDrive sim = Simulate(so);
+  ASSERT_DOUBLE_EQ(sim.calibration.gps_antenna_x_m, 1.5);
+  for (bool estimate : {false, true}) {
+    SmootherOptions o = WithoutSigma();
+    o.compute_covariance = estimate;
+    o.estimate_antenna_arm = estimate;
+    SmootherResult r;
+    ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+    const double tau = r.calibration.gps_time_offset_s - sim.calibration.gps_time_offset_s;
+    std::printf("antenna arm %s: x_a %.3f m (sigma %.3f), tau error %+.4f s\n",
+                estimate ? "estimated" : "held at 0", r.calibration.gps_antenna_x_m,
+                r.sigma.gps_antenna_x_m, tau);
+    if (!estimate) {
+      EXPECT_EQ(r.calibration.gps_antenna_x_m, 0.0);
+      EXPECT_LT(tau, -0.08);
+      continue;
+    }
+    EXPECT_NEAR(r.calibration.gps_antenna_x_m, 1.5, 0.2);
+    EXPECT_LT(std::abs(r.calibration.gps_antenna_x_m - 1.5), 3 * r.sigma.gps_antenna_x_m + 0.02);
+    EXPECT_NEAR(tau, 0.0, 0.02);
+  }
+}
+
 // Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
 struct SeedRun {
   SimulatedDrive sim;
@@ -341,20 +371,22 @@ TEST(Smoother, ReportedSigmaCoversTruthOverSeeds) {
         {c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
         // Against the gyro's level: the VN-100's own pitch holds b_x / g (simulator.h).
         {c.accel_bias_m_s2 - t.accel_bias_m_s2, s.accel_bias_m_s2},
+        {c.gps_antenna_x_m - t.gps_antenna_x_m, s.gps_antenna_x_m},
     };
     for (size_t i = 0; i < err_sigma.size(); ++i) {
       const auto& [err, sigma] = err_sigma[i];
       ASSERT_TRUE(std::isfinite(sigma) && sigma > 0) << "parameter " << i;
       ++total;
       inside += std::abs(err) < 3 * sigma;
-      if (i < 2 || (i >= 5 && i != 8)) {  // hard iron x, y, D, s_a, x_c, tau
+      if (i < 2 || (i >= 5 && i != 8)) {  // hard iron x, y, D, s_a, x_c, tau, b_a, x_a
         z2 += std::pow(err / sigma, 2);
         ++nz;
       }
     }
   }
   EXPECT_GE(inside, 0.95 * total) << inside << " of " << total;
-  std::printf("RMS error/sigma of hard iron x, y, D, s_a, x_c, tau: %.2f\n", std::sqrt(z2 / nz));
+  std::printf("RMS error/sigma of hard iron x, y, D, s_a, x_c, tau, b_a, x_a: %.2f\n",
+              std::sqrt(z2 / nz));
   EXPECT_GT(std::sqrt(z2 / nz), 0.25);
 }
 

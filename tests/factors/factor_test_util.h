@@ -16,6 +16,12 @@ namespace navfuse::testing {
 // Parameter blocks as vectors; Evaluate returns the residual vector.
 inline Eigen::VectorXd Evaluate(const ceres::CostFunction& f,
                                 const std::vector<std::vector<double>>& blocks) {
+  // A wrong block count or size would read past the vectors: fail instead.
+  bool layout_ok = f.parameter_block_sizes().size() == blocks.size();
+  for (size_t i = 0; layout_ok && i < blocks.size(); ++i)
+    layout_ok = static_cast<size_t>(f.parameter_block_sizes()[i]) == blocks[i].size();
+  EXPECT_TRUE(layout_ok) << "parameter blocks do not match the cost function's layout";
+  if (!layout_ok) return Eigen::VectorXd::Constant(f.num_residuals(), 1e300);
   std::vector<const double*> ptrs;
   for (const auto& b : blocks) ptrs.push_back(b.data());
   Eigen::VectorXd r(f.num_residuals());
