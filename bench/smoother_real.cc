@@ -24,7 +24,9 @@ namespace {
 // the GPS course leads the car's heading. Regressed over fixes above min_speed, the course
 // minus the smoother's heading at the fix time (t - tau) on omega / V (with an intercept)
 // gives x_a; a second fit adds omega itself (a heading lag, s), which a wrong time offset would
-// leave. The smoother itself models no antenna arm, so this is what the data says about one.
+// leave. The smoother's heading is the car's, so with its antenna arm estimated this reads
+// about that arm (gps_antenna_x_m); with it held at 0 (--antenna-arm 0), what the data says
+// about one.
 void PrintAntennaLead(const SmootherResult& r, const GpsSeries& gps, double min_speed) {
   const double tau = r.calibration.gps_time_offset_s;
   Eigen::Matrix2d a2 = Eigen::Matrix2d::Zero();

@@ -117,14 +117,15 @@ struct SmootherOptions {
   // hold the course or pin the speed to 0. Differenced fixes are never used this way (the
   // positions already say it).
   bool use_gps_velocity = true;
+  double gps_velocity_sigma_m_s = 0.1;
+  double gps_velocity_min_speed_m_s = 1.0;
   // The GPS antenna's distance x_a ahead of the rear axle (GpsPositionFactor,
-  // GpsVelocityFactor): the recordings' pucks sat 1.3-1.6 m ahead (bench/smoother_real). Under
-  // a weak prior; false: held at 0, the antenna over the axle.
+  // GpsVelocityFactor): on the recordings the GPS course leads the heading in turns as an
+  // antenna 1.3-1.6 m ahead would (bench/smoother_real). Under a weak prior; false: held at 0,
+  // the antenna over the axle.
   bool estimate_antenna_arm = true;
   double antenna_x_prior_m = 1.0;
   double antenna_x_prior_sigma_m = 2.0;
-  double gps_velocity_sigma_m_s = 0.1;
-  double gps_velocity_min_speed_m_s = 1.0;
   // The accel bias is reported against the gyro's level (level_from_gyro, where the tilt
   // correction is applied; its sigma times g is added), else against the IMU's own pitch, and
   // its reported sigma then includes this 1-sigma of that pitch's bias (times g), which no
