@@ -3,8 +3,10 @@
 // heading RMS against GPS course (smoother, complementary filter, gyro, VN-100's own yaw; the
 // filter is run with the circles calibration found in the recording, as `navfuse smooth` does)
 // and the 60 s every 180 s GPS-outage position RMS (smoother vs baseline dead reckoning);
-// then how far the GPS course leads the smoother's heading in turns (PrintAntennaLead).
+// then how far the GPS course leads the smoother's heading in turns (PrintAntennaLead), and
+// with --halves 1 how the two halves of the drive, smoothed alone, agree (PrintHalves).
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -73,11 +75,65 @@ void PrintAntennaLead(const SmootherResult& r, const GpsSeries& gps, double min_
       s3[0], std::sqrt(c3(0, 0)), s3[1], std::sqrt(c3(1, 1)));
 }
 
+// The drive cut in two at its middle and each half smoothed alone: for each global parameter
+// the whole drive's value, each half's, and z = (A - B) / sqrt(sigma_A^2 + sigma_B^2). Where the
+// reported sigmas are honest, |z| stays under 2 about 19 times in 20; a parameter with larger
+// z on a real drive is not constant over it, or its sigma is too small there.
+void PrintHalves(const Drive& drive, const SmootherOptions& o, const SmootherResult& whole) {
+  const double mid = 0.5 * (drive.imu.front().t_s + drive.imu.back().t_s);
+  SmootherResult half[2];
+  for (int h = 0; h < 2; ++h) {
+    Drive d = drive;
+    auto outside = [&](double t) { return (t < mid) != (h == 0); };
+    d.imu.erase(std::remove_if(d.imu.begin(), d.imu.end(),
+                               [&](const ImuSample& x) { return outside(x.t_s); }),
+                d.imu.end());
+    d.gps.erase(
+        std::remove_if(d.gps.begin(), d.gps.end(), [&](const GpsFix& x) { return outside(x.t_s); }),
+        d.gps.end());
+    d.lines.clear();
+    const Status st = RunSmoother(d, o, nullptr, nullptr, &half[h]);
+    if (!st.ok()) {
+      std::printf("  halves: half %d: %s\n", h + 1, st.message().c_str());
+      return;
+    }
+  }
+  struct Row {
+    const char* name;
+    double scale;
+    double (*get)(const Calibration&);
+  };
+  const Row rows[] = {
+      {"D deg", 1, [](const Calibration& c) { return c.heading_offset_deg; }},
+      {"hard x G", 1, [](const Calibration& c) { return c.hard_iron_gauss.x(); }},
+      {"hard y G", 1, [](const Calibration& c) { return c.hard_iron_gauss.y(); }},
+      {"s_a %", 100, [](const Calibration& c) { return c.velocity_scale; }},
+      {"x_c m", 1, [](const Calibration& c) { return c.x_c_m; }},
+      {"tau s", 1, [](const Calibration& c) { return c.gps_time_offset_s; }},
+      {"x_a m", 1, [](const Calibration& c) { return c.gps_antenna_x_m; }},
+      {"b_a m/s^2", 1, [](const Calibration& c) { return c.accel_bias_m_s2; }},
+  };
+  std::printf("  halves (split at %.0f s of %.0f):\n", mid - drive.imu.front().t_s,
+              drive.imu.back().t_s - drive.imu.front().t_s);
+  for (const Row& w : rows) {
+    double v[3], sg[3];
+    const SmootherResult* rs[3] = {&whole, &half[0], &half[1]};
+    for (int i = 0; i < 3; ++i) {
+      v[i] = w.scale * w.get(rs[i]->calibration);
+      sg[i] = w.scale * w.get(rs[i]->sigma);
+    }
+    std::printf(
+        "    %-10s whole %9.4f +- %.4f | first %9.4f +- %.4f | second %9.4f +- %.4f | z %+.1f\n",
+        w.name, v[0], sg[0], v[1], sg[1], v[2], sg[2], (v[1] - v[2]) / std::hypot(sg[1], sg[2]));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   SmootherOptions o;
   std::vector<std::string> paths;
+  bool halves = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--", 0) == 0 && i + 1 < argc) {
@@ -106,6 +162,10 @@ int main(int argc, char** argv) {
         o.antenna_x_prior_sigma_m = v;
       else if (a == "--gps-velocity")
         o.use_gps_velocity = v != 0;
+      else if (a == "--accel-arm-is-x-c")
+        o.accel_x_arm_is_x_c = v != 0;
+      else if (a == "--halves")
+        halves = v != 0;
       else if (a == "--mag-min-speed")
         o.mag_min_speed_m_s = v;
       else {
@@ -165,13 +225,15 @@ int main(int argc, char** argv) {
   std::printf(
       "heading RMS deg: smoother %.2f filter %.2f gyro %.2f vn100 %.2f | outage RMS %.2f m "
       "(max %.1f) vs DR %.1f m | %s it=%d %.2fs | D %.2f+-%.2f s_a %.4f+-%.4f x_c %.2f+-%.2f "
-      "tau %.3f+-%.3f x_a %.2f+-%.2f\n",
+      "tau %.3f+-%.3f x_a %.2f+-%.2f accel-x arm %.2f+-%.2f\n",
       smoother_deg, he("filter"), he("gyro"), he("vn100_yaw"), out.rms_m, out.max_m, out.dr_rms_m,
       r.termination.c_str(), r.iterations, r.solve_s, c.heading_offset_deg, s.heading_offset_deg,
       c.velocity_scale, s.velocity_scale, c.x_c_m, s.x_c_m, c.gps_time_offset_s,
-      s.gps_time_offset_s, c.gps_antenna_x_m, s.gps_antenna_x_m);
+      s.gps_time_offset_s, c.gps_antenna_x_m, s.gps_antenna_x_m, r.accel_x_arm_m,
+      r.accel_x_arm_sigma_m);
   if (have_base && base.has_gps)
     PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
+  if (halves) PrintHalves(drive, o, r);
   for (const std::string& n : r.notes)
     if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
         n.find("baseline") != std::string::npos)

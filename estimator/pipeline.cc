@@ -652,6 +652,8 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
   }
   metrics["lateral_bias_m_s2"] = {{"value", r.lateral_bias_m_s2},
                                   {"sigma", JsonNumber(r.lateral_bias_sigma_m_s2)}};
+  metrics["accel_x_arm_m"] = {{"value", JsonNumber(r.accel_x_arm_m)},
+                              {"sigma", JsonNumber(r.accel_x_arm_sigma_m)}};
   metrics["horizontal_field_gauss"] = JsonNumber(r.horizontal_field_gauss);
   metrics["stationary_knots"] = r.stationary_knots;
   return metrics;

@@ -96,7 +96,8 @@ struct State {
   std::array<double, 3> soft_h{1, 0, 1};  // s_xx, s_xy, s_yy
   std::array<double, 3> soft_v{0, 0, 1};  // s_xz, s_yz, s_zz
   double heading_offset = 0, velocity_scale = 1, x_c = 1, time_offset = 0, lateral_bias = 0;
-  double antenna_x = 0;  // GPS antenna ahead of the rear axle, m
+  double accel_x_arm = 1;  // accel x's centripetal arm (accel_x_arm_is_x_c false), m
+  double antenna_x = 0;    // GPS antenna ahead of the rear axle, m
 };
 
 bool InAny(double t, const std::vector<std::pair<double, double>>& spans) {
@@ -699,6 +700,7 @@ void Initialise(const Prepared& p, const SmootherOptions& o, const SmootherPrior
   if (base && std::isfinite(base->calibration.x_c_m) &&
       std::abs(base->calibration.x_c_m - o.x_c_prior_m) < 2.0 * o.x_c_prior_sigma_m)
     s->x_c = base->calibration.x_c_m;
+  s->accel_x_arm = s->x_c;
   s->velocity_scale = 1.0;
   s->time_offset = 0.0;
   s->lateral_bias = 0.0;
@@ -775,7 +777,8 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
       // While the car stands accel x is idle vibration: it would pull the scale towards 0.
       pr.AddResidualBlock(
           AccelVelocityFactor::Create(p.accel[k], o.accel_noise_m_s_rts * std::sqrt(c)), nullptr,
-          &s->speed[k], &s->speed[k + 1], &s->accel_bias[j], &s->velocity_scale, &s->x_c);
+          &s->speed[k], &s->speed[k + 1], &s->accel_bias[j], &s->velocity_scale,
+          o.accel_x_arm_is_x_c ? &s->x_c : &s->accel_x_arm);
     } else {
       pr.AddResidualBlock(StationaryHeadingFactor::Create(o.stationary_heading_sigma_rad), nullptr,
                           &s->heading[k], &s->heading[k + 1]);
@@ -851,6 +854,10 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
   // x_c: a dashboard mount sits about a metre ahead of the rear axle; weak, the lateral factor
   // decides where the drive has turns.
   pr.AddResidualBlock(PriorFactor<1>::Create(o.x_c_prior_m, o.x_c_prior_sigma_m), nullptr, &s->x_c);
+  // accel x's own arm, where it has one: the same prior (a drive without turns leaves it there).
+  if (!o.accel_x_arm_is_x_c)
+    pr.AddResidualBlock(PriorFactor<1>::Create(o.x_c_prior_m, o.x_c_prior_sigma_m), nullptr,
+                        &s->accel_x_arm);
   // s_a: an accelerometer's scale is within a few percent of 1.
   pr.AddResidualBlock(PriorFactor<1>::Create(1.0, o.velocity_scale_prior_sigma), nullptr,
                       &s->velocity_scale);
@@ -1295,6 +1302,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   c.accel_bias_m_s2 =
       std::accumulate(s.accel_bias.begin(), s.accel_bias.end(), 0.0) / p.num_bias + ba_shift;
   result->lateral_bias_m_s2 = s.lateral_bias;
+  result->accel_x_arm_m = o.accel_x_arm_is_x_c ? s.x_c : s.accel_x_arm;
 
   Calibration& sg = result->sigma;
   sg.hard_iron_gauss.setConstant(kNaN);
@@ -1316,6 +1324,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
                                           &s.lateral_bias};
     if (o.estimate_time_offset) globals.push_back(&s.time_offset);
     if (o.estimate_antenna_arm) globals.push_back(&s.antenna_x);
+    if (!o.accel_x_arm_is_x_c) globals.push_back(&s.accel_x_arm);
     std::vector<std::pair<const double*, const double*>> pairs;
     for (size_t a = 0; a < globals.size(); ++a) pairs.emplace_back(globals[a], globals[a]);
     pairs.emplace_back(s.soft_h.data(), s.soft_v.data());
@@ -1368,6 +1377,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       sg.velocity_scale = Sqrt0(var1(&s.velocity_scale));
       sg.x_c_m = Sqrt0(var1(&s.x_c));
       result->lateral_bias_sigma_m_s2 = Sqrt0(var1(&s.lateral_bias));
+      result->accel_x_arm_sigma_m = Sqrt0(var1(o.accel_x_arm_is_x_c ? &s.x_c : &s.accel_x_arm));
       sg.gps_time_offset_s = o.estimate_time_offset ? Sqrt0(var1(&s.time_offset)) : 0.0;
       sg.gps_antenna_x_m = o.estimate_antenna_arm ? Sqrt0(var1(&s.antenna_x)) : 0.0;
       double vg = 0, va = 0;
@@ -1385,6 +1395,14 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       result->sigma_method =
           "ceres::Covariance (SPARSE_QR) of the global blocks at the solution, robust weights "
           "applied; formal, from the white-noise model";
+      const double d_arm = result->accel_x_arm_m - s.x_c;
+      if (!o.accel_x_arm_is_x_c &&
+          std::abs(d_arm) > 3.0 * std::hypot(result->accel_x_arm_sigma_m, sg.x_c_m))
+        result->notes.push_back(Printf(
+            "accel x: its turn term (omega^2) has an arm of %.2f +- %.2f m against x_c %.2f +- "
+            "%.2f m from the lateral factor; the car is not the rigid planar model in turns "
+            "(rear-axle slip, pitch), and x_c is the lateral factor's",
+            result->accel_x_arm_m, result->accel_x_arm_sigma_m, s.x_c, sg.x_c_m));
     } else {
       result->notes.push_back("covariance: the problem is rank deficient at the solution");
     }
@@ -1408,6 +1426,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     if (o.estimate_vertical_iron) blocks.push_back(s.soft_v.data());
     if (o.estimate_time_offset) blocks.push_back(&s.time_offset);
     if (o.estimate_antenna_arm) blocks.push_back(&s.antenna_x);
+    if (!o.accel_x_arm_is_x_c) blocks.push_back(&s.accel_x_arm);
     std::vector<double> var;
     // The hard iron block with a subset manifold has a constant column: skip the inversion then.
     if (o.estimate_vertical_iron && MarginalVariances(*built.problem, blocks, &var) &&

@@ -177,6 +177,13 @@ struct SmootherOptions {
   // --- priors (weak; explicit factors)
   double x_c_prior_m = 1.0;  // dashboard mount: about 1 m ahead of the rear axle
   double x_c_prior_sigma_m = 2.0;
+  // The centripetal term of accel x (the accel-velocity factor's omega^2 arm): the rigid planar
+  // car has x_c there too (DESIGN.md), and true holds it to x_c. On the recordings that term's
+  // arm came out -0.2..4.2 m between the halves of one drive, where the lateral factor's x_c
+  // agreed (rear-axle slip and pitch in turns also reach accel x in step with omega^2), and tied
+  // to it pulled x_c by up to 0.6 m; on simulated drives accel x adds nothing to x_c
+  // (bench/smoother_accuracy: 1.45 against 1.49 cm RMS). false: its own arm, under the x_c prior.
+  bool accel_x_arm_is_x_c = false;
   double velocity_scale_prior_sigma = 0.1;
   double time_offset_prior_sigma_s = 1.0;
   double lateral_bias_prior_sigma_m_s2 = 0.5;
@@ -230,6 +237,8 @@ struct SmootherResult {
   Calibration sigma;                     // 1-sigma (NaN where not computed)
   double horizontal_field_gauss = kNaN;  // B_h in the normalised gauge
   double lateral_bias_m_s2 = 0, lateral_bias_sigma_m_s2 = kNaN;
+  // accel x's centripetal arm (options.accel_x_arm_is_x_c false; else x_c), m
+  double accel_x_arm_m = kNaN, accel_x_arm_sigma_m = kNaN;
   double lateral_noise_m_s2_rts = kNaN;  // the lateral density used (after adaptation)
   Calibration initial;                   // the initial values (classical pipeline)
   // Solver report.

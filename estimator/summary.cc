@@ -124,6 +124,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"estimate_vertical_coupling", o.estimate_vertical_coupling},
           {"x_c_prior_m", o.x_c_prior_m},
           {"x_c_prior_sigma_m", o.x_c_prior_sigma_m},
+          {"accel_x_arm_is_x_c", o.accel_x_arm_is_x_c},
           {"velocity_scale_prior_sigma", o.velocity_scale_prior_sigma},
           {"time_offset_prior_sigma_s", o.time_offset_prior_sigma_s},
           {"lateral_bias_prior_sigma_m_s2", o.lateral_bias_prior_sigma_m_s2},

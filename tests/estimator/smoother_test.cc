@@ -275,6 +275,40 @@ TEST(Smoother, GpsAntennaAheadOfTheAxleIsEstimatedNotTakenForATimeOffset) {
   }
 }
 
+// Accel x of a real car also sees turns through things the rigid planar model leaves out (the
+// rear axle's slip, pitch in turns): on the recordings its omega^2 arm came out between -0.2
+// and 4.2 m across halves of one drive while the lateral x_c agreed. Here accel x carries
+// 0.8 m less arm than x_c (a_x + 0.8 omega^2). Held to x_c, the term moves x_c (here from +1.7
+// to +4.3 cm off: the speed in turns takes the misfit to the lateral factor); with its own arm
+// (the default), x_c stays where the lateral factor puts it and the arm comes out x_c - 0.8.
+TEST(Smoother, AccelXTurnTermOfItsOwnLeavesXcToTheLateralFactor) {
+  SimulatedDrive sim = Simulate(ShortDrive(3, 600));
+  const double shift_m = 0.8;
+  for (ImuSample& s : sim.drive.imu)
+    s.accel_m_s2.x() += shift_m * s.gyro_rad_s.z() * s.gyro_rad_s.z();
+  double err[2] = {0, 0};
+  for (bool tied : {true, false}) {
+    SmootherOptions o = WithoutSigma();
+    o.compute_covariance = !tied;
+    o.accel_x_arm_is_x_c = tied;
+    SmootherResult r;
+    ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+    err[tied] = r.calibration.x_c_m - sim.calibration.x_c_m;
+    std::printf("accel x arm %s: x_c error %+.3f m, accel x arm %.3f m (sigma %.3f)\n",
+                tied ? "held to x_c" : "of its own", err[tied], r.accel_x_arm_m,
+                r.accel_x_arm_sigma_m);
+    if (tied) {
+      EXPECT_EQ(r.accel_x_arm_m, r.calibration.x_c_m);
+      continue;
+    }
+    EXPECT_NEAR(r.accel_x_arm_m, sim.calibration.x_c_m - shift_m, 0.3);
+    EXPECT_LT(std::abs(r.accel_x_arm_m - (sim.calibration.x_c_m - shift_m)),
+              3 * r.accel_x_arm_sigma_m);
+  }
+  EXPECT_LT(std::abs(err[0]), 0.03);
+  EXPECT_GT(std::abs(err[1]), std::abs(err[0]) + 0.01);
+}
+
 // Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
 struct SeedRun {
   SimulatedDrive sim;
