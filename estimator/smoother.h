@@ -180,8 +180,8 @@ struct SmootherOptions {
   // The centripetal term of accel x (the accel-velocity factor's omega^2 arm): the rigid planar
   // car has x_c there too (DESIGN.md), and true holds it to x_c. On the recordings that term's
   // arm came out -0.2..4.2 m between the halves of one drive, where the lateral factor's x_c
-  // agreed (rear-axle slip and pitch in turns also reach accel x in step with omega^2), and tied
-  // to it pulled x_c by up to 0.6 m; on simulated drives accel x adds nothing to x_c
+  // agreed (something else in accel x moves with omega^2: rear-axle slip, pitch in turns?), and
+  // tied to it pulled x_c by up to 0.6 m; on simulated drives accel x adds nothing to x_c
   // (bench/smoother_accuracy: 1.45 against 1.49 cm RMS). false: its own arm, under the x_c prior.
   bool accel_x_arm_is_x_c = false;
   double velocity_scale_prior_sigma = 0.1;
