@@ -221,6 +221,8 @@ int main(int argc, char** argv) {
       so.yaw_rate_fit_half_window_s = std::atof(v);
     else if (k == "--lat-adapt")
       so.adapt_lateral_noise = std::atoi(v) != 0;
+    else if (k == "--walk-adapt")
+      so.adapt_accel_bias_walk = std::atoi(v) != 0;
     else if (k == "--accel-arm-is-x-c")
       so.accel_x_arm_is_x_c = std::atoi(v) != 0;
     else if (k == "--sim-gps-outliers")

@@ -726,6 +726,8 @@ struct Built {
   size_t gps_used = 0, gps_velocity_used = 0;
   std::vector<ceres::ResidualBlockId> lateral;  // moving intervals only
   std::vector<int> lateral_index;               // their interval k
+  std::vector<ceres::ResidualBlockId> accel;
+  std::vector<int> accel_index;
 };
 
 // Builds the problem over state s. The GPS brackets are chosen with tau_bracket.
@@ -775,10 +777,15 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
     const bool stopped = p.stationary[k] && p.stationary[k + 1];
     if (!stopped) {
       // While the car stands accel x is idle vibration: it would pull the scale towards 0.
-      pr.AddResidualBlock(
+      const ceres::ResidualBlockId aid = pr.AddResidualBlock(
           AccelVelocityFactor::Create(p.accel[k], o.accel_noise_m_s_rts * std::sqrt(c)), nullptr,
           &s->speed[k], &s->speed[k + 1], &s->accel_bias[j], &s->velocity_scale,
           o.accel_x_arm_is_x_c ? &s->x_c : &s->accel_x_arm);
+      // The walk's check looks where GPS holds the speed (not in outage windows).
+      if (c > 0.9 * dt && !InAny(p.t0_unix + (k + 0.5) * dt, o.gps_excluded_s)) {
+        out.accel.push_back(aid);
+        out.accel_index.push_back(k);
+      }
     } else {
       pr.AddResidualBlock(StationaryHeadingFactor::Create(o.stationary_heading_sigma_rad), nullptr,
                           &s->heading[k], &s->heading[k + 1]);
@@ -995,22 +1002,25 @@ bool MarginalVariances(ceres::Problem& problem, const std::vector<double*>& bloc
 
 double Sqrt0(double v) { return v >= 0 ? std::sqrt(v) : kNaN; }
 
-// The lateral noise density the residuals at the solution show: the robust (MAD) scale of the
-// whitened lateral residuals times the density they were whitened with. NaN if too few.
+// The noise density the residuals ids (of intervals index) show at the solution: the robust
+// (MAD) scale of the whitened residuals times the density they were whitened with. NaN with
+// fewer than min_blocks blocks.
 // The errors are correlated over seconds (slip, body roll, road), so the scale is taken of means
 // over block_n consecutive intervals: a density is sigma(mean over T) * sqrt(T), which for white
 // noise is the same at every T and for correlated noise grows with T.
-double MeasuredLateralDensity(const Built& b, double density, int block_n) {
+double MeasuredDensity(const Built& b, const std::vector<ceres::ResidualBlockId>& ids,
+                       const std::vector<int>& index, double density, int block_n,
+                       size_t min_blocks = 30) {
   std::vector<double> a;
-  a.reserve(b.lateral.size() / block_n + 1);
+  a.reserve(ids.size() / block_n + 1);
   double sum = 0;
   int n = 0;
-  for (size_t i = 0; i < b.lateral.size(); ++i) {
+  for (size_t i = 0; i < ids.size(); ++i) {
     double r = 0, cost = 0;
-    if (!b.problem->EvaluateResidualBlock(b.lateral[i], false, &cost, &r, nullptr)) continue;
+    if (!b.problem->EvaluateResidualBlock(ids[i], false, &cost, &r, nullptr)) continue;
     // whitened r = e / (density / sqrt(c)): the mean of r over a block of equal c, divided by
     // sqrt(block_n), has the density's scale when the noise is white.
-    if (b.lateral_index[i] != b.lateral_index[i > 0 ? i - 1 : 0] + (i > 0 ? 1 : 0)) {
+    if (index[i] != index[i > 0 ? i - 1 : 0] + (i > 0 ? 1 : 0)) {
       sum = 0;
       n = 0;
     }
@@ -1022,7 +1032,7 @@ double MeasuredLateralDensity(const Built& b, double density, int block_n) {
       n = 0;
     }
   }
-  if (a.size() < 30) return kNaN;
+  if (a.size() < min_blocks) return kNaN;
   std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
   return 1.4826 * a[a.size() / 2] * density;
 }
@@ -1186,6 +1196,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   const auto t_solve = Clock::now();
   SmootherOptions eff = o;  // o with the noise levels the data showed
   bool lateral_adapted = !o.adapt_lateral_noise;
+  bool walk_adapted = !o.adapt_accel_bias_walk;
   bool transients_checked = !o.reject_mag_transients;
   for (int pass = 0; pass < 4; ++pass) {
     built = Build(p, eff, prior, tau_bracket, &s);
@@ -1211,7 +1222,9 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       lateral_adapted = true;
       const int block_n =
           std::max(1, static_cast<int>(std::lround(o.lateral_adapt_block_s / p.dt)));
-      const double measured = MeasuredLateralDensity(built, eff.lateral_noise_m_s2_rts, block_n);
+      const double measured = MeasuredDensity(built, built.lateral, built.lateral_index,
+                                              eff.lateral_noise_m_s2_rts, block_n);
+
       if (std::isfinite(measured)) {
         const double d = std::clamp(measured, o.lateral_noise_m_s2_rts * o.lateral_adapt_min,
                                     o.lateral_noise_m_s2_rts * o.lateral_adapt_max);
@@ -1229,6 +1242,28 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
         }
       }
     }
+    if (!walk_adapted) {
+      // The slow part of the accel error, which the bias walk should carry: one raise of the
+      // walk where the residuals' means over a long block show more than the white density
+      // allows for (smoother.h).
+      walk_adapted = true;
+      const int block_n =
+          std::max(1, static_cast<int>(std::lround(o.accel_walk_adapt_block_s / p.dt)));
+      const double ratio = MeasuredDensity(built, built.accel, built.accel_index,
+                                           eff.accel_noise_m_s_rts, block_n, 10) /
+                           eff.accel_noise_m_s_rts;
+      if (std::isfinite(ratio) && ratio > o.accel_walk_adapt_ratio) {
+        const double f =
+            std::min(std::pow(ratio / o.accel_walk_adapt_ratio, 2.0), o.accel_walk_adapt_max);
+        result->notes.push_back(
+            Printf("accel: residual means over %.0f s at %.2f x the white density (slow error: "
+                   "pitch, grade); bias walk raised from %.4f to %.4f m/s^2 sqrt(s)",
+                   o.accel_walk_adapt_block_s, ratio, eff.accel_bias_walk_m_s2_rts,
+                   f * eff.accel_bias_walk_m_s2_rts));
+        eff.accel_bias_walk_m_s2_rts *= f;
+        again = true;
+      }
+    }
     if (std::abs(s.time_offset - tau_bracket) > 0.5 * p.dt) {
       tau_bracket = s.time_offset;
       again = true;
@@ -1243,6 +1278,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     if (!again) break;
   }
   result->lateral_noise_m_s2_rts = eff.lateral_noise_m_s2_rts;
+  result->accel_bias_walk_m_s2_rts = eff.accel_bias_walk_m_s2_rts;
   if (o.estimate_vertical_iron && !o.estimate_vertical_coupling)
     result->notes.push_back(
         "soft iron S_xz, S_yz held at 0 (sigma 0: not estimated): no drive tells them from the "

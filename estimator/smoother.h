@@ -72,6 +72,19 @@ struct SmootherOptions {
   double kinematics_noise_m_rts = 0.1;     // position increment (slip, knot midpoint), m/sqrt(s)
   double gyro_bias_walk_rad_s_rts = 2e-4;  // rad/s per sqrt(s)
   double accel_bias_walk_m_s2_rts = 5e-3;  // m/s^2 per sqrt(s) (grade when pitch unused)
+  // After the first solve the accel-velocity residuals, as means over accel_walk_adapt_block_s,
+  // show how much slow error (the VN-100's pitch, grade) the bias walk left in them: their
+  // density there over accel_noise_m_s_rts is the ratio R. Simulated drives give R = 0.3-0.45
+  // (their accel has no slow error beyond the bias walk); the four recordings 1.0-1.3, and
+  // their speed scale then differed between the halves of a drive by 2-3.5% against a sigma
+  // of about 1% (bench/smoother_real --halves). Above accel_walk_adapt_ratio the walk is raised
+  // by (R / ratio)^2, at most accel_walk_adapt_max times, and the drive solved again: on the
+  // recordings 0.021-0.032 m/s^2 sqrt(s), which took the outage RMS from 4.4-5.3 m to
+  // 3.1-4.6 m and the halves' s_a to within 1.5 sigma (BENCHMARKS.md).
+  bool adapt_accel_bias_walk = true;
+  double accel_walk_adapt_block_s = 10.0;
+  double accel_walk_adapt_ratio = 0.5;
+  double accel_walk_adapt_max = 8.0;
   // Magnetometer: its errors last for minutes, so it is weighted for its correlated error:
   // heading-equivalent 1-sigma of one second of data (rad), scaled to the knot interval.
   double mag_sigma_1s_rad = 0.3;
@@ -239,8 +252,9 @@ struct SmootherResult {
   double lateral_bias_m_s2 = 0, lateral_bias_sigma_m_s2 = kNaN;
   // accel x's centripetal arm (options.accel_x_arm_is_x_c false; else x_c), m
   double accel_x_arm_m = kNaN, accel_x_arm_sigma_m = kNaN;
-  double lateral_noise_m_s2_rts = kNaN;  // the lateral density used (after adaptation)
-  Calibration initial;                   // the initial values (classical pipeline)
+  double lateral_noise_m_s2_rts = kNaN;    // the lateral density used (after adaptation)
+  double accel_bias_walk_m_s2_rts = kNaN;  // the accel bias walk used (after adaptation)
+  Calibration initial;                     // the initial values (classical pipeline)
   // Solver report.
   int iterations = 0;
   double wall_s = 0, solve_s = 0, covariance_s = 0;

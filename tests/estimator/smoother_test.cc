@@ -309,6 +309,44 @@ TEST(Smoother, AccelXTurnTermOfItsOwnLeavesXcToTheLateralFactor) {
   EXPECT_GT(std::abs(err[1]), std::abs(err[0]) + 0.01);
 }
 
+// A slow error in accel x (the VN-100's pitch wanders by tenths of a degree over tens of
+// seconds on the recordings; 0.3 deg is 0.05 m/s^2) is more than the default bias walk
+// carries: the residual check raises the walk, the speed scale's sigma grows to cover its
+// error, and GPS outages are bridged better. A drive without it keeps the default walk.
+TEST(Smoother, SlowAccelErrorRaisesTheBiasWalk) {
+  const SimulatedDrive clean = Simulate(ShortDrive(4, 600));
+  SimulatedDrive slow = clean;
+  const double t0 = slow.drive.imu.front().t_s;
+  for (ImuSample& s : slow.drive.imu) {
+    const double t = s.t_s - t0;
+    s.accel_m_s2.x() +=
+        0.06 * std::sin(2 * M_PI * t / 120) + 0.04 * std::sin(2 * M_PI * t / 45 + 1);
+  }
+  const SmootherOptions defaults;
+  SmootherResult r;
+  ASSERT_TRUE(RunSmoother(clean.drive, WithoutSigma(), nullptr, nullptr, &r).ok());
+  EXPECT_EQ(r.accel_bias_walk_m_s2_rts, defaults.accel_bias_walk_m_s2_rts);
+  double outage[2] = {0, 0};
+  for (bool adapt : {false, true}) {
+    SmootherOptions o;
+    o.compute_trajectory_sigma = false;
+    o.adapt_accel_bias_walk = adapt;
+    ASSERT_TRUE(RunSmoother(slow.drive, o, nullptr, nullptr, &r).ok());
+    const double err = r.calibration.velocity_scale - slow.calibration.velocity_scale;
+    OutageResult out;
+    ASSERT_TRUE(EvaluateOutages(slow.drive, o, nullptr, OutageOptions(), {}, nullptr, &out).ok());
+    outage[adapt] = out.rms_m;
+    std::printf("walk %s: %.4f, s_a error %+.4f (sigma %.4f), outage RMS %.2f m\n",
+                adapt ? "adapted" : "default", r.accel_bias_walk_m_s2_rts, err,
+                r.sigma.velocity_scale, out.rms_m);
+    if (adapt) {
+      EXPECT_GT(r.accel_bias_walk_m_s2_rts, 2 * defaults.accel_bias_walk_m_s2_rts);
+      EXPECT_LT(std::abs(err), 3 * r.sigma.velocity_scale);
+    }
+  }
+  EXPECT_LT(outage[1], 0.9 * outage[0]);
+}
+
 // Six default-noise 600 s drives, solved once and shared by the accuracy and coverage tests.
 struct SeedRun {
   SimulatedDrive sim;
