@@ -74,13 +74,15 @@ struct SmootherOptions {
   double accel_bias_walk_m_s2_rts = 5e-3;  // m/s^2 per sqrt(s) (grade when pitch unused)
   // After the first solve the accel-velocity residuals, as means over accel_walk_adapt_block_s,
   // show how much slow error (the VN-100's pitch, grade) the bias walk left in them: their
-  // density there over accel_noise_m_s_rts is the ratio R. Simulated drives give R = 0.3-0.45
-  // (their accel has no slow error beyond the bias walk); the four recordings 1.0-1.3, and
-  // their speed scale then differed between the halves of a drive by 2-3.5% against a sigma
-  // of about 1% (bench/smoother_real --halves). Above accel_walk_adapt_ratio the walk is raised
-  // by (R / ratio)^2, at most accel_walk_adapt_max times, and the drive solved again: on the
-  // recordings 0.021-0.032 m/s^2 sqrt(s), which took the outage RMS from 4.4-5.3 m to
-  // 3.1-4.6 m and the halves' s_a to within 1.5 sigma (BENCHMARKS.md).
+  // density there over accel_noise_m_s_rts is the ratio R. Simulated drives stay below 0.5
+  // (0.3-0.45 where printed; their accel has no slow error beyond the bias walk); the four
+  // recordings give 1.0-1.3, and their speed scale differed between the halves of a drive by
+  // 2-3.5% against a sigma of about 1% (bench/smoother_real --halves). Above
+  // accel_walk_adapt_ratio the walk is raised by (R / ratio)^2, at most accel_walk_adapt_max
+  // times, and the drive solved again. The square is a choice: it puts the recordings at
+  // 0.021-0.032 m/s^2 sqrt(s), where a scan of fixed walks (0.005-0.1) had their best outages
+  // (0.05 and up lost shrirag10). The outage RMS went from 4.4-5.3 m to 3.1-4.9 m and the
+  // halves' s_a to within 2 sigma (BENCHMARKS.md).
   bool adapt_accel_bias_walk = true;
   double accel_walk_adapt_block_s = 10.0;
   double accel_walk_adapt_ratio = 0.5;
@@ -191,11 +193,13 @@ struct SmootherOptions {
   double x_c_prior_m = 1.0;  // dashboard mount: about 1 m ahead of the rear axle
   double x_c_prior_sigma_m = 2.0;
   // The centripetal term of accel x (the accel-velocity factor's omega^2 arm): the rigid planar
-  // car has x_c there too (DESIGN.md), and true holds it to x_c. On the recordings that term's
-  // arm came out -0.2..4.2 m between the halves of one drive, where the lateral factor's x_c
-  // agreed (something else in accel x moves with omega^2: rear-axle slip, pitch in turns?), and
-  // tied to it pulled x_c by up to 0.6 m; on simulated drives accel x adds nothing to x_c
-  // (bench/smoother_accuracy: 1.45 against 1.49 cm RMS). false: its own arm, under the x_c prior.
+  // car has x_c there too (DESIGN.md), and true holds it to x_c. On the recordings, with the
+  // default bias walk, that term's arm came out -0.2..4.2 m between the halves of one drive
+  // where the lateral factor's x_c agreed, and tied to it pulled x_c by up to 0.6 m. Most of
+  // that was slow accel error the walk could not carry (adapt_accel_bias_walk); with the
+  // walk raised the arm is within 1-3 sigma of x_c and tying it moves x_c by 0.02 m, the
+  // outage RMS by 0.05-0.17 m. On simulated drives accel x adds nothing to x_c (1.45 against
+  // 1.49 cm RMS). false: its own arm, under the x_c prior.
   bool accel_x_arm_is_x_c = false;
   double velocity_scale_prior_sigma = 0.1;
   double time_offset_prior_sigma_s = 1.0;
