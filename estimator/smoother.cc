@@ -721,6 +721,25 @@ class ProgressForwarder : public ceres::IterationCallback {
   Clock::time_point t0_;
 };
 
+// Stops the solve when a successful step lowered the cost by less than tolerance (absolute:
+// SmootherOptions::cost_tolerance).
+class CostChangeConvergence : public ceres::IterationCallback {
+ public:
+  explicit CostChangeConvergence(double tolerance) : tolerance_(tolerance) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (s.iteration > 0 && s.step_is_successful && s.cost_change < tolerance_) {
+      converged_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+  bool converged() const { return converged_; }
+
+ private:
+  double tolerance_;
+  bool converged_ = false;
+};
+
 struct Built {
   std::unique_ptr<ceres::Problem> problem;
   size_t gps_used = 0, gps_velocity_used = 0;
@@ -1202,15 +1221,19 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     built = Build(p, eff, prior, tau_bracket, &s);
     if (built.gps_used == 0) return Status::Error("smoother: every GPS fix was left out");
     ProgressForwarder fwd(progress, pass == 0 ? "solve" : "re-solve", t_start);
-    so.callbacks = {&fwd};
+    CostChangeConvergence cost_test(o.cost_tolerance);
+    so.callbacks = {&fwd, &cost_test};
     ceres::Solver::Summary summary;
     ceres::Solve(so, built.problem.get(), &summary);
     so.callbacks.clear();
     if (pass == 0) result->initial_cost = summary.initial_cost;
     result->iterations += static_cast<int>(summary.iterations.size()) - 1;
     result->final_cost = summary.final_cost;
-    result->termination = ceres::TerminationTypeToString(summary.termination_type);
-    result->converged = summary.termination_type == ceres::CONVERGENCE;
+    // Stopped by the cost test: Ceres says USER_SUCCESS; it is our convergence criterion.
+    result->converged = summary.termination_type == ceres::CONVERGENCE || cost_test.converged();
+    result->termination = cost_test.converged()
+                              ? std::string("CONVERGENCE")
+                              : ceres::TerminationTypeToString(summary.termination_type);
     result->num_parameters = summary.num_effective_parameters;
     result->num_residuals = summary.num_residuals;
     if (summary.termination_type == ceres::FAILURE)

@@ -214,6 +214,14 @@ struct SmootherOptions {
   int max_iterations = 60;
   int num_threads = 2;
   double function_tolerance = 1e-9;
+  // Converged, too, once a step lowers the cost (half the sum of squared whitened residuals)
+  // by less than this. Near the optimum the receiver velocity's time offset converges only
+  // linearly (its product with the speed change across a knot interval is curvature that
+  // Gauss-Newton leaves out), more slowly the longer a drive is against its turns; a relative
+  // test then spends iterations on cost changes of 1e-5. The changes shrink by 2.5x or more per
+  // step there, so what is left to gain is below this too: every parameter is within
+  // sqrt(2 x 0.001) = 0.045 sigma of the optimum.
+  double cost_tolerance = 1e-3;
   bool compute_covariance = true;        // marginal 1-sigma of the global parameters
   bool compute_trajectory_sigma = true;  // per-knot 1-sigma (selected inversion)
 

@@ -138,6 +138,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"max_iterations", o.max_iterations},
           {"num_threads", o.num_threads},
           {"function_tolerance", o.function_tolerance},
+          {"cost_tolerance", o.cost_tolerance},
           {"compute_covariance", o.compute_covariance},
           {"compute_trajectory_sigma", o.compute_trajectory_sigma}};
 }
