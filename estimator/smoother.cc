@@ -1204,6 +1204,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   so.max_num_iterations = o.max_iterations;
   so.num_threads = o.num_threads;
   so.function_tolerance = o.function_tolerance;
+  so.initial_trust_region_radius = o.initial_trust_region_radius;
   so.gradient_tolerance = 1e-12;
   so.parameter_tolerance = 1e-10;
   so.logging_type = ceres::SILENT;

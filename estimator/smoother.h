@@ -222,6 +222,11 @@ struct SmootherOptions {
   // step there, so what is left to gain is below this too: every parameter is within
   // sqrt(2 x 0.001) = 0.045 sigma of the optimum.
   double cost_tolerance = 1e-3;
+  // Levenberg-Marquardt's first trust region (Ceres' default 1e4). Its damping, diag(J^T J) /
+  // radius, held back the first steps of each solve along the poorly determined directions
+  // (time offset and antenna arm, GPS wander), most in the re-solve, which starts near the
+  // optimum: 7-9 iterations there against 3-8. The radius still shrinks where a step fails.
+  double initial_trust_region_radius = 1e8;
   bool compute_covariance = true;        // marginal 1-sigma of the global parameters
   bool compute_trajectory_sigma = true;  // per-knot 1-sigma (selected inversion)
 
