@@ -727,7 +727,10 @@ class CostChangeConvergence : public ceres::IterationCallback {
  public:
   explicit CostChangeConvergence(double tolerance) : tolerance_(tolerance) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    if (s.iteration > 0 && s.step_is_successful && s.cost_change < tolerance_) {
+    // Not while the trust region is small: a step held back by damping gains little for that
+    // reason, not because the optimum is near.
+    if (s.iteration > 0 && s.step_is_successful && s.cost_change < tolerance_ &&
+        s.trust_region_radius >= 1e4) {
       converged_ = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
