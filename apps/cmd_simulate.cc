@@ -53,6 +53,10 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_option("--duration", o.duration_s,
                   "drive length (s): circles first, the loop sized to fit")
       ->capture_default_str();
+  sub->add_option("--laps", o.laps,
+                  "times round the city loop, the loop sized so that they fill the duration")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->add_option("--start-time", o.start_unix_s, "first IMU epoch, Unix s")->capture_default_str();
   sub->add_option("--imu-rate", o.imu_rate_hz, "IMU output rate (Hz)")->capture_default_str();
   sub->add_option("--gps-rate", o.gps_rate_hz, "GPS fix rate (Hz)")->capture_default_str();

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
+#include <cmath>
 #include <map>
 
 #include "estimator/simulator.h"
@@ -13,15 +14,19 @@
 namespace navfuse {
 namespace {
 
-const SimulatedDrive& DriveOf(double duration_s) {
-  static std::map<double, SimulatedDrive> cache;
-  auto it = cache.find(duration_s);
+// laps 0: one loop stretched to the duration (its 11 turns and 4 stops stay, the straights
+// grow); else that many laps of a loop sized to fit (turns and stops grow with the drive).
+const SimulatedDrive& DriveOf(double duration_s, int laps = 0) {
+  static std::map<std::pair<double, int>, SimulatedDrive> cache;
+  const std::pair<double, int> key{duration_s, laps};
+  auto it = cache.find(key);
   if (it == cache.end()) {
     cache.clear();  // keep one drive in memory at a time
     SimulatorOptions o;
     o.duration_s = duration_s;
+    o.laps = std::max(1, laps);
     o.seed = 1;
-    it = cache.emplace(duration_s, Simulate(o)).first;
+    it = cache.emplace(key, Simulate(o)).first;
   }
   return it->second;
 }
@@ -32,9 +37,12 @@ double PeakRssMb() {
   return u.ru_maxrss / 1024.0;
 }
 
-void BM_Smooth(benchmark::State& state, bool sigma, bool receiver_velocity = true) {
+void BM_Smooth(benchmark::State& state, bool sigma, bool receiver_velocity = true,
+               bool laps = false) {
   const double duration_s = static_cast<double>(state.range(0));
-  const SimulatedDrive& sim = DriveOf(duration_s);
+  // A lap of the 10-minute drive's loop every 10 minutes.
+  const SimulatedDrive& sim =
+      DriveOf(duration_s, laps ? std::max(1, static_cast<int>(std::lround(duration_s / 600))) : 0);
   SmootherOptions o;
   o.compute_covariance = sigma;
   o.compute_trajectory_sigma = sigma;
@@ -56,8 +64,17 @@ void BM_SmoothWithSigma(benchmark::State& state) { BM_Smooth(state, true); }
 void BM_SmoothNoSigma(benchmark::State& state) { BM_Smooth(state, false); }
 // The same drive with its $GPRMC speed and course left out of the solve (as a GGA-only log).
 void BM_SmoothNoSigmaNoReceiverVelocity(benchmark::State& state) { BM_Smooth(state, false, false); }
+// Laps of the city loop instead of one stretched loop: the turns grow with the drive.
+void BM_SmoothNoSigmaLaps(benchmark::State& state) { BM_Smooth(state, false, true, true); }
 
 BENCHMARK(BM_SmoothNoSigma)
+    ->Arg(600)
+    ->Arg(1800)
+    ->Arg(3600)
+    ->Arg(7200)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+BENCHMARK(BM_SmoothNoSigmaLaps)
     ->Arg(600)
     ->Arg(1800)
     ->Arg(3600)

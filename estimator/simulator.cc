@@ -468,35 +468,54 @@ Route BuildRoute(const SimulatorOptions& o, double scale) {
   r.loop_s0 = r.path.length();
   r.loop_t0 = r.speed.end_time();
   const LoopGeometry g = Geometry(o, scale, PathEnd(r.path));
-  for (int e = 0; e < kLoopEdges; ++e) {
-    const bool corner_next = e + 1 < kLoopEdges;
-    const Corner& c = g.corner[e + 1];
-    const double straight = std::max(0.0, g.straight[e]);
-    const double v_out = corner_next ? c.speed : 0.0;
-    const double cruise = std::min(kLoop[e].cruise_m_s, o.max_speed_m_s);
-    r.path.Straight(straight);
-    if (o.light_stops && kLoop[e].light_stop_s > 0) {
-      r.speed.Straight(kLightStopAt * straight, 0.0, cruise);
-      r.light_t.push_back(r.speed.end_time());
-      r.speed.Hold(kLoop[e].light_stop_s);
-      r.speed.Straight((1.0 - kLightStopAt) * straight, v_out, cruise);
-    } else {
-      r.speed.Straight(straight, v_out, cruise);
+  // Between laps the car turns from the last edge into the first at the start corner, as
+  // sharp as the loop's corners. The corner's tangent is not taken off the straights, so each
+  // lap's track lies beside the one before (44 m on at the 30-minute loop's scale): a loop of
+  // the same shape on parallel streets, new ground for the roadside field.
+  const std::vector<Eigen::Vector2d> v = LoopVertices(scale, PathEnd(r.path));
+  Corner lap_corner;
+  {
+    const Eigen::Vector2d a = v[kLoopEdges] - v[kLoopEdges - 1], b = v[1] - v[0];
+    lap_corner.angle = WrapPi(std::atan2(b.x(), b.y()) - std::atan2(a.x(), a.y()));
+    lap_corner.len = 2.0 * std::fabs(lap_corner.angle) * o.turn_radius_m;
+    lap_corner.speed =
+        std::min({std::sqrt(o.lateral_accel_max_m_s2 * o.turn_radius_m),
+                  kLoop[kLoopEdges - 1].cruise_m_s, kLoop[0].cruise_m_s, o.max_speed_m_s});
+  }
+  const int laps = std::max(1, o.laps);
+  for (int lap = 0; lap < laps; ++lap) {
+    const double lap_s0 = r.path.length();
+    for (int e = 0; e < kLoopEdges; ++e) {
+      const bool last_lap = lap + 1 == laps;
+      const bool corner_next = e + 1 < kLoopEdges || !last_lap;
+      const Corner& c = e + 1 < kLoopEdges ? g.corner[e + 1] : lap_corner;
+      const double straight = std::max(0.0, g.straight[e]);
+      const double v_out = corner_next ? c.speed : 0.0;
+      const double cruise = std::min(kLoop[e].cruise_m_s, o.max_speed_m_s);
+      r.path.Straight(straight);
+      if (o.light_stops && kLoop[e].light_stop_s > 0) {
+        r.speed.Straight(kLightStopAt * straight, 0.0, cruise);
+        r.light_t.push_back(r.speed.end_time());
+        r.speed.Hold(kLoop[e].light_stop_s);
+        r.speed.Straight((1.0 - kLightStopAt) * straight, v_out, cruise);
+      } else {
+        r.speed.Straight(straight, v_out, cruise);
+      }
+      if (corner_next) {
+        r.path.Hann(c.angle, c.len);
+        r.corner_t.push_back(r.speed.end_time() + 0.5 * c.len / c.speed);
+        r.speed.HoldDistance(c.len);
+      }
     }
-    if (corner_next) {
-      r.path.Hann(c.angle, c.len);
-      r.corner_t.push_back(r.speed.end_time() + 0.5 * c.len / c.speed);
-      r.speed.HoldDistance(c.len);
+    const double lap_len = r.path.length() - lap_s0;
+    if (o.hill_grade_deg != 0.0) {
+      for (const auto& h : kHills) {
+        r.hills.push_back({lap_s0 + (h[0] - 0.5 * h[1]) * lap_len, h[1] * lap_len,
+                           h[2] * o.hill_grade_deg * kDeg});
+      }
     }
   }
   r.speed.Hold(o.end_rest_s);
-  const double loop_len = r.path.length() - r.loop_s0;
-  if (o.hill_grade_deg != 0.0) {
-    for (const auto& h : kHills) {
-      r.hills.push_back({r.loop_s0 + (h[0] - 0.5 * h[1]) * loop_len, h[1] * loop_len,
-                         h[2] * o.hill_grade_deg * kDeg});
-    }
-  }
   return r;
 }
 
@@ -1107,6 +1126,7 @@ nlohmann::json OptionsJson(const SimulatorOptions& o) {
   return {
       {"seed", o.seed},
       {"duration_s", o.duration_s},
+      {"laps", o.laps},
       {"start_unix_s", o.start_unix_s},
       {"imu_rate_hz", o.imu_rate_hz},
       {"gps_rate_hz", o.gps_rate_hz},

@@ -66,7 +66,10 @@ namespace navfuse {
 struct SimulatorOptions {
   // --- run
   uint64_t seed = 1;
-  double duration_s = 600.0;           // whole drive, s
+  double duration_s = 600.0;  // whole drive, s
+  // Times round the city loop (its corners, lights and hills each lap); the loop is scaled so
+  // that the laps fill duration_s. 1: one loop whose straights stretch with the duration.
+  int laps = 1;
   double start_unix_s = 1711303200.0;  // first IMU epoch (2024-03-24 18:00:00 UTC), s
   double imu_rate_hz = 40.0;           // $VNYMR output rate
   double gps_rate_hz = 1.0;            // GGA+RMC rate

@@ -322,6 +322,20 @@ TEST(SimulatorTest, GpsErrorsHaveTheConfiguredStatistics) {
   EXPECT_NEAR(n_out, 0.05 * out.fixes.size(), 0.3 * 0.05 * out.fixes.size());
 }
 
+// Laps repeat the loop's corners, lights and hills, the loop sized to fill the duration.
+TEST(SimulatorTest, LapsRepeatTheLoop) {
+  SimulatorOptions one, three;
+  one.duration_s = three.duration_s = 1800;
+  three.laps = 3;
+  const SimulationSummary a = Simulate(one).summary, b = Simulate(three).summary;
+  EXPECT_TRUE(b.loop_complete);
+  EXPECT_NEAR(b.duration_s, 1800.0, 1e-6);
+  EXPECT_EQ(b.loop_turns, 3 * a.loop_turns + 2);  // and the two corners between laps
+  EXPECT_EQ(b.light_stops, 3 * a.light_stops);
+  EXPECT_LT(b.loop_scale, 0.5 * a.loop_scale);
+  EXPECT_GT(b.max_grade_deg, 3.0);
+}
+
 TEST(SimulatorTest, DefaultDriveHasTheRequestedShape) {
   const SimulatedDrive sim = Simulate(SimulatorOptions{});
   const SimulationSummary& s = sim.summary;
