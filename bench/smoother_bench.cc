@@ -67,28 +67,15 @@ void BM_SmoothNoSigmaNoReceiverVelocity(benchmark::State& state) { BM_Smooth(sta
 // Laps of the city loop instead of one stretched loop: the turns grow with the drive.
 void BM_SmoothNoSigmaLaps(benchmark::State& state) { BM_Smooth(state, false, true, true); }
 
-BENCHMARK(BM_SmoothNoSigma)
-    ->Arg(600)
-    ->Arg(1800)
-    ->Arg(3600)
-    ->Arg(7200)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1);
-BENCHMARK(BM_SmoothNoSigmaLaps)
-    ->Arg(600)
-    ->Arg(1800)
-    ->Arg(3600)
-    ->Arg(7200)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1);
+// 10 min, 30 min, 1 h and 2 h of driving, one run each (a run is seconds).
+void DriveLengths(benchmark::internal::Benchmark* b) {
+  b->Arg(600)->Arg(1800)->Arg(3600)->Arg(7200)->Unit(benchmark::kSecond)->Iterations(1);
+}
+
+BENCHMARK(BM_SmoothNoSigma)->Apply(DriveLengths);
+BENCHMARK(BM_SmoothNoSigmaLaps)->Apply(DriveLengths);
 BENCHMARK(BM_SmoothNoSigmaNoReceiverVelocity)->Arg(3600)->Unit(benchmark::kSecond)->Iterations(1);
-BENCHMARK(BM_SmoothWithSigma)
-    ->Arg(600)
-    ->Arg(1800)
-    ->Arg(3600)
-    ->Arg(7200)
-    ->Unit(benchmark::kSecond)
-    ->Iterations(1);
+BENCHMARK(BM_SmoothWithSigma)->Apply(DriveLengths);
 
 }  // namespace
 }  // namespace navfuse
