@@ -1251,7 +1251,6 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
           std::max(1, static_cast<int>(std::lround(o.lateral_adapt_block_s / p.dt)));
       const double measured = MeasuredDensity(built, built.lateral, built.lateral_index,
                                               eff.lateral_noise_m_s2_rts, block_n);
-
       if (std::isfinite(measured)) {
         const double d = std::clamp(measured, o.lateral_noise_m_s2_rts * o.lateral_adapt_min,
                                     o.lateral_noise_m_s2_rts * o.lateral_adapt_max);
@@ -1463,8 +1462,9 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
           std::abs(d_arm) > 3.0 * std::hypot(result->accel_x_arm_sigma_m, sg.x_c_m))
         result->notes.push_back(Printf(
             "accel x: its turn term (omega^2) has an arm of %.2f +- %.2f m against x_c %.2f +- "
-            "%.2f m from the lateral factor; the car is not the rigid planar model in turns "
-            "(rear-axle slip, pitch), and x_c is the lateral factor's",
+            "%.2f m from the lateral factor: accel x sees turns through more than the rigid "
+            "planar car (rear-axle slip and pitch in turns, perhaps); x_c is the lateral "
+            "factor's",
             result->accel_x_arm_m, result->accel_x_arm_sigma_m, s.x_c, sg.x_c_m));
     } else {
       result->notes.push_back("covariance: the problem is rank deficient at the solution");
