@@ -6,10 +6,10 @@
 // then how far the GPS course leads the smoother's heading in turns (PrintAntennaLead), and
 // with --halves 1 how the two halves of the drive, smoothed alone, agree (PrintHalves).
 #include <Eigen/Dense>
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -83,15 +83,8 @@ void PrintHalves(const Drive& drive, const SmootherOptions& o, const SmootherRes
   const double mid = 0.5 * (drive.imu.front().t_s + drive.imu.back().t_s);
   SmootherResult half[2];
   for (int h = 0; h < 2; ++h) {
-    Drive d = drive;
-    auto outside = [&](double t) { return (t < mid) != (h == 0); };
-    d.imu.erase(std::remove_if(d.imu.begin(), d.imu.end(),
-                               [&](const ImuSample& x) { return outside(x.t_s); }),
-                d.imu.end());
-    d.gps.erase(
-        std::remove_if(d.gps.begin(), d.gps.end(), [&](const GpsFix& x) { return outside(x.t_s); }),
-        d.gps.end());
-    d.lines.clear();
+    const double inf = std::numeric_limits<double>::infinity();
+    const Drive d = h == 0 ? DriveWindow(drive, -inf, mid) : DriveWindow(drive, mid, inf);
     const Status st = RunSmoother(d, o, nullptr, nullptr, &half[h]);
     if (!st.ok()) {
       std::printf("  halves: half %d: %s\n", h + 1, st.message().c_str());

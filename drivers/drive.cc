@@ -6,6 +6,23 @@ namespace navfuse {
 
 const char* StreamName(Stream s) { return s == Stream::kImu ? "imu" : "gps"; }
 
+Drive DriveWindow(const Drive& d, double t0_s, double t1_s) {
+  Drive w;
+  w.sources = d.sources;
+  w.origin = d.origin;
+  w.notes = d.notes;
+  w.mag_units_found = d.mag_units_found;
+  w.reencoded = d.reencoded;
+  auto in = [&](double t) { return t >= t0_s && t < t1_s; };
+  for (const ImuSample& x : d.imu)
+    if (in(x.t_s)) w.imu.push_back(x);
+  for (const GpsFix& f : d.gps)
+    if (in(f.t_s)) w.gps.push_back(f);
+  for (const LogLine& l : d.lines)
+    if (in(l.t_ns * 1e-9)) w.lines.push_back(l);
+  return w;
+}
+
 StreamStats ComputeStats(const std::vector<double>& times_s, double gap_threshold_s) {
   StreamStats st;
   st.count = times_s.size();

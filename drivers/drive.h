@@ -64,6 +64,11 @@ struct Drive {
   size_t time_backwards = 0;       // samples whose receive time went backwards in the input
 };
 
+// The part of a drive received in [t0_s, t1_s): its samples, fixes and log lines (the comments
+// and rejects are left out; they point into the whole). For cutting a drive into pieces that
+// are solved alone (bench/smoother_real --halves).
+Drive DriveWindow(const Drive& d, double t0_s, double t1_s);
+
 StreamStats ComputeStats(const std::vector<double>& times_s, double gap_threshold_s = 0.5);
 StreamStats ImuStats(const Drive& d, double gap_threshold_s = 0.5);
 StreamStats GpsStats(const Drive& d, double gap_threshold_s = 0.5);

@@ -344,5 +344,31 @@ TEST(FieldPicker, ColumnMapForAnUnknownDialect) {
   EXPECT_EQ(unknown.kind(), FieldPicker::Kind::kNothing);
 }
 
+// A window keeps what was received in [t0, t1): samples, fixes and lines alike.
+TEST(DriveWindow, KeepsWhatWasReceivedInTheWindow) {
+  Drive d;
+  for (int i = 0; i < 10; ++i) {
+    ImuSample x;
+    x.t_s = 100.0 + i;
+    d.imu.push_back(x);
+    GpsFix f;
+    f.t_s = 100.5 + i;
+    d.gps.push_back(f);
+    d.lines.push_back({static_cast<int64_t>((100.0 + i) * 1e9), Stream::kImu, "imu"});
+    d.lines.push_back({static_cast<int64_t>((100.5 + i) * 1e9), Stream::kGps, "gps"});
+  }
+  d.sources = {"a.log"};
+  const Drive w = DriveWindow(d, 103.0, 106.0);
+  ASSERT_EQ(w.imu.size(), 3u);
+  EXPECT_EQ(w.imu.front().t_s, 103.0);
+  EXPECT_EQ(w.imu.back().t_s, 105.0);
+  ASSERT_EQ(w.gps.size(), 3u);
+  EXPECT_EQ(w.gps.front().t_s, 103.5);
+  EXPECT_EQ(w.gps.back().t_s, 105.5);
+  EXPECT_EQ(w.lines.size(), 6u);
+  EXPECT_EQ(w.sources, d.sources);
+  EXPECT_TRUE(DriveWindow(d, 200.0, 300.0).imu.empty());
+}
+
 }  // namespace
 }  // namespace navfuse

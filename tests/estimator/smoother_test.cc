@@ -500,13 +500,17 @@ TEST(Smoother, RejectsDriveWithoutGps) {
   EXPECT_NE(st.message().find("GPS"), std::string::npos);
 }
 
+bool ReadFreecode23Drive(Drive* drive) {
+  return ReadRecordings({testing::SharedDataset("nu-s24-freecode23/first_test/town_imu.csv"),
+                         testing::SharedDataset("nu-s24-freecode23/first_test/town_gps.csv")},
+                        ReadOptions(), drive)
+      .ok();
+}
+
 TEST(Smoother, RealDriveFreecode23ConvergesAndBridgesOutages) {
   NAVFUSE_REQUIRE_DATASET("nu-s24-freecode23/first_test/town_imu.csv");
   Drive drive;
-  ASSERT_TRUE(ReadRecordings({testing::SharedDataset("nu-s24-freecode23/first_test/town_imu.csv"),
-                              testing::SharedDataset("nu-s24-freecode23/first_test/town_gps.csv")},
-                             ReadOptions(), &drive)
-                  .ok());
+  ASSERT_TRUE(ReadFreecode23Drive(&drive));
   SmootherOptions o;
   o.compute_trajectory_sigma = false;
   SmootherResult r;
@@ -516,9 +520,9 @@ TEST(Smoother, RealDriveFreecode23ConvergesAndBridgesOutages) {
   EXPECT_LT(r.calibration.velocity_scale, 1.2);
   OutageResult out;
   ASSERT_TRUE(EvaluateOutages(drive, o, nullptr, OutageOptions(), {}, nullptr, &out).ok());
-  EXPECT_LT(out.rms_m, 10.0);  // measured 4.75 m
+  EXPECT_LT(out.rms_m, 10.0);  // measured 3.78 m
   // Heading against GPS course below the complementary filter's and the VN-100's own yaw
-  // (measured 3.16, 3.27-5.09 and 3.57 deg).
+  // (measured 2.97, 3.26 and 3.57 deg).
   Calibration mag_cal;
   MagCalibrationResult mr;
   if (CalibrateMagnetometer(drive, CalibrationOptions(), &mr).ok()) mag_cal = mr.calibration;
@@ -533,6 +537,35 @@ TEST(Smoother, RealDriveFreecode23ConvergesAndBridgesOutages) {
       HeadingErrorAgainstCourse(t, h, base.gps, FilterOptions().min_course_speed_m_s).rms_deg;
   EXPECT_LT(smoother_deg, base.heading_errors.at("filter").rms_deg);
   EXPECT_LT(smoother_deg, base.heading_errors.at("vn100_yaw").rms_deg);
+}
+
+// The one check of the sigmas a recording allows: its halves, solved alone, agree within
+// them. At session 6's head freecode23's x_c differed by 3.8 sigma and its s_a by 2.0 (a
+// speed scale that moved with slow accel error the bias walk could not carry); now the walk is
+// raised from the residuals and the halves agree (measured |z| 0.1-0.9).
+TEST(Smoother, RealDriveHalvesAgreeWithinTheirSigma) {
+  NAVFUSE_REQUIRE_DATASET("nu-s24-freecode23/first_test/town_imu.csv");
+  Drive drive;
+  ASSERT_TRUE(ReadFreecode23Drive(&drive));
+  const double mid = 0.5 * (drive.imu.front().t_s + drive.imu.back().t_s);
+  SmootherOptions o;
+  o.compute_trajectory_sigma = false;
+  SmootherResult half[2];
+  ASSERT_TRUE(RunSmoother(DriveWindow(drive, 0, mid), o, nullptr, nullptr, &half[0]).ok());
+  ASSERT_TRUE(RunSmoother(DriveWindow(drive, mid, 1e18), o, nullptr, nullptr, &half[1]).ok());
+  auto z = [&](double (*get)(const Calibration&)) {
+    return (get(half[0].calibration) - get(half[1].calibration)) /
+           std::hypot(get(half[0].sigma), get(half[1].sigma));
+  };
+  const double z_sa = z([](const Calibration& c) { return c.velocity_scale; });
+  const double z_xc = z([](const Calibration& c) { return c.x_c_m; });
+  const double z_d = z([](const Calibration& c) { return c.heading_offset_deg; });
+  std::printf("halves: z s_a %+.2f, x_c %+.2f, D %+.2f; bias walk %.4f / %.4f\n", z_sa, z_xc, z_d,
+              half[0].accel_bias_walk_m_s2_rts, half[1].accel_bias_walk_m_s2_rts);
+  EXPECT_LT(std::abs(z_sa), 2.0);
+  EXPECT_LT(std::abs(z_xc), 2.0);
+  EXPECT_LT(std::abs(z_d), 2.0);
+  EXPECT_GT(half[0].accel_bias_walk_m_s2_rts, 2 * o.accel_bias_walk_m_s2_rts);
 }
 
 }  // namespace
