@@ -407,6 +407,7 @@ struct Corner {
 struct LoopGeometry {
   std::vector<double> straight;  // per edge, between the turns
   std::vector<Corner> corner;    // per vertex; [0] and the end stay empty
+  Corner lap_corner;             // from the last edge into the first, between laps
 };
 
 LoopGeometry Geometry(const SimulatorOptions& o, double scale, const Eigen::Vector2d& start) {
@@ -415,16 +416,20 @@ LoopGeometry Geometry(const SimulatorOptions& o, double scale, const Eigen::Vect
     const Eigen::Vector2d d = v[e + 1] - v[e];
     return std::atan2(d.x(), d.y());
   };
-  LoopGeometry g;
-  g.corner.resize(kLoopEdges + 1);
-  for (int i = 1; i < kLoopEdges; ++i) {
-    Corner& k = g.corner[i];
-    k.angle = WrapPi(heading(i) - heading(i - 1));
+  // The corner from edge `in` into edge `out`.
+  auto corner = [&](int in, int out) {
+    Corner k;
+    k.angle = WrapPi(heading(out) - heading(in));
     k.len = 2.0 * std::fabs(k.angle) * o.turn_radius_m;
     k.tangent = TangentDistance(k.angle, k.len);
-    k.speed = std::min({std::sqrt(o.lateral_accel_max_m_s2 * o.turn_radius_m),
-                        kLoop[i - 1].cruise_m_s, kLoop[i].cruise_m_s, o.max_speed_m_s});
-  }
+    k.speed = std::min({std::sqrt(o.lateral_accel_max_m_s2 * o.turn_radius_m), kLoop[in].cruise_m_s,
+                        kLoop[out].cruise_m_s, o.max_speed_m_s});
+    return k;
+  };
+  LoopGeometry g;
+  g.corner.resize(kLoopEdges + 1);
+  for (int i = 1; i < kLoopEdges; ++i) g.corner[i] = corner(i - 1, i);
+  g.lap_corner = corner(kLoopEdges - 1, 0);
   for (int e = 0; e < kLoopEdges; ++e) {
     g.straight.push_back((v[e + 1] - v[e]).norm() - g.corner[e].tangent - g.corner[e + 1].tangent);
   }
@@ -472,23 +477,13 @@ Route BuildRoute(const SimulatorOptions& o, double scale) {
   // sharp as the loop's corners. The corner's tangent is not taken off the straights, so each
   // lap's track lies beside the one before (44 m on at the 30-minute loop's scale): a loop of
   // the same shape on parallel streets, new ground for the roadside field.
-  const std::vector<Eigen::Vector2d> v = LoopVertices(scale, PathEnd(r.path));
-  Corner lap_corner;
-  {
-    const Eigen::Vector2d a = v[kLoopEdges] - v[kLoopEdges - 1], b = v[1] - v[0];
-    lap_corner.angle = WrapPi(std::atan2(b.x(), b.y()) - std::atan2(a.x(), a.y()));
-    lap_corner.len = 2.0 * std::fabs(lap_corner.angle) * o.turn_radius_m;
-    lap_corner.speed =
-        std::min({std::sqrt(o.lateral_accel_max_m_s2 * o.turn_radius_m),
-                  kLoop[kLoopEdges - 1].cruise_m_s, kLoop[0].cruise_m_s, o.max_speed_m_s});
-  }
   const int laps = std::max(1, o.laps);
   for (int lap = 0; lap < laps; ++lap) {
     const double lap_s0 = r.path.length();
     for (int e = 0; e < kLoopEdges; ++e) {
       const bool last_lap = lap + 1 == laps;
       const bool corner_next = e + 1 < kLoopEdges || !last_lap;
-      const Corner& c = e + 1 < kLoopEdges ? g.corner[e + 1] : lap_corner;
+      const Corner& c = e + 1 < kLoopEdges ? g.corner[e + 1] : g.lap_corner;
       const double straight = std::max(0.0, g.straight[e]);
       const double v_out = corner_next ? c.speed : 0.0;
       const double cruise = std::min(kLoop[e].cruise_m_s, o.max_speed_m_s);
