@@ -475,7 +475,7 @@ Route BuildRoute(const SimulatorOptions& o, double scale) {
   const LoopGeometry g = Geometry(o, scale, PathEnd(r.path));
   // Between laps the car turns from the last edge into the first at the start corner, as
   // sharp as the loop's corners. The corner's tangent is not taken off the straights, so each
-  // lap's track lies beside the one before (44 m on at the 30-minute loop's scale): a loop of
+  // lap's track lies beside the one before (44 m over at the 30-minute loop's scale): a loop of
   // the same shape on parallel streets, new ground for the roadside field.
   const int laps = std::max(1, o.laps);
   for (int lap = 0; lap < laps; ++lap) {

@@ -100,6 +100,10 @@ struct State {
   double antenna_x = 0;    // GPS antenna ahead of the rear axle, m
 };
 
+// The block accel x's centripetal term uses: x_c, or its own arm (accel_x_arm_is_x_c false).
+double* AccelXArm(State* s, bool is_x_c) { return is_x_c ? &s->x_c : &s->accel_x_arm; }
+const double* AccelXArm(const State& s, bool is_x_c) { return is_x_c ? &s.x_c : &s.accel_x_arm; }
+
 bool InAny(double t, const std::vector<std::pair<double, double>>& spans) {
   for (const auto& s : spans)
     if (t >= s.first && t <= s.second) return true;
@@ -802,7 +806,7 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
       const ceres::ResidualBlockId aid = pr.AddResidualBlock(
           AccelVelocityFactor::Create(p.accel[k], o.accel_noise_m_s_rts * std::sqrt(c)), nullptr,
           &s->speed[k], &s->speed[k + 1], &s->accel_bias[j], &s->velocity_scale,
-          o.accel_x_arm_is_x_c ? &s->x_c : &s->accel_x_arm);
+          AccelXArm(s, o.accel_x_arm_is_x_c));
       // The walk's check looks where GPS holds the speed (not in outage windows).
       if (c > 0.9 * dt && !InAny(p.t0_unix + (k + 0.5) * dt, o.gps_excluded_s)) {
         out.accel.push_back(aid);
@@ -1023,6 +1027,11 @@ bool MarginalVariances(ceres::Problem& problem, const std::vector<double*>& bloc
 }
 
 double Sqrt0(double v) { return v >= 0 ? std::sqrt(v) : kNaN; }
+
+// How many knot intervals make span_s (at least one).
+int KnotIntervals(const Prepared& p, double span_s) {
+  return std::max(1, static_cast<int>(std::lround(span_s / p.dt)));
+}
 
 // The noise density the residuals ids (of intervals index) show at the solution: the robust
 // (MAD) scale of the whitened residuals times the density they were whitened with. NaN with
@@ -1247,10 +1256,9 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       // Vehicles and mounts differ most in this residual (vibration, slip, body roll): one
       // re-weighting to the level the drive shows, within [min, max] of the option.
       lateral_adapted = true;
-      const int block_n =
-          std::max(1, static_cast<int>(std::lround(o.lateral_adapt_block_s / p.dt)));
-      const double measured = MeasuredDensity(built, built.lateral, built.lateral_index,
-                                              eff.lateral_noise_m_s2_rts, block_n);
+      const double measured =
+          MeasuredDensity(built, built.lateral, built.lateral_index, eff.lateral_noise_m_s2_rts,
+                          KnotIntervals(p, o.lateral_adapt_block_s));
       if (std::isfinite(measured)) {
         const double d = std::clamp(measured, o.lateral_noise_m_s2_rts * o.lateral_adapt_min,
                                     o.lateral_noise_m_s2_rts * o.lateral_adapt_max);
@@ -1273,11 +1281,10 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       // walk where the residuals' means over a long block show more than the white density
       // allows for (smoother.h).
       walk_adapted = true;
-      const int block_n =
-          std::max(1, static_cast<int>(std::lround(o.accel_walk_adapt_block_s / p.dt)));
-      const double ratio = MeasuredDensity(built, built.accel, built.accel_index,
-                                           eff.accel_noise_m_s_rts, block_n, 10) /
-                           eff.accel_noise_m_s_rts;
+      const double ratio =
+          MeasuredDensity(built, built.accel, built.accel_index, eff.accel_noise_m_s_rts,
+                          KnotIntervals(p, o.accel_walk_adapt_block_s), 10) /
+          eff.accel_noise_m_s_rts;
       if (std::isfinite(ratio) && ratio > o.accel_walk_adapt_ratio) {
         const double f =
             std::min(std::pow(ratio / o.accel_walk_adapt_ratio, 2.0), o.accel_walk_adapt_max);
@@ -1364,7 +1371,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   c.accel_bias_m_s2 =
       std::accumulate(s.accel_bias.begin(), s.accel_bias.end(), 0.0) / p.num_bias + ba_shift;
   result->lateral_bias_m_s2 = s.lateral_bias;
-  result->accel_x_arm_m = o.accel_x_arm_is_x_c ? s.x_c : s.accel_x_arm;
+  result->accel_x_arm_m = *AccelXArm(s, o.accel_x_arm_is_x_c);
 
   Calibration& sg = result->sigma;
   sg.hard_iron_gauss.setConstant(kNaN);
@@ -1439,7 +1446,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       sg.velocity_scale = Sqrt0(var1(&s.velocity_scale));
       sg.x_c_m = Sqrt0(var1(&s.x_c));
       result->lateral_bias_sigma_m_s2 = Sqrt0(var1(&s.lateral_bias));
-      result->accel_x_arm_sigma_m = Sqrt0(var1(o.accel_x_arm_is_x_c ? &s.x_c : &s.accel_x_arm));
+      result->accel_x_arm_sigma_m = Sqrt0(var1(AccelXArm(s, o.accel_x_arm_is_x_c)));
       sg.gps_time_offset_s = o.estimate_time_offset ? Sqrt0(var1(&s.time_offset)) : 0.0;
       sg.gps_antenna_x_m = o.estimate_antenna_arm ? Sqrt0(var1(&s.antenna_x)) : 0.0;
       double vg = 0, va = 0;
