@@ -1230,11 +1230,16 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   bool lateral_adapted = !o.adapt_lateral_noise;
   bool walk_adapted = !o.adapt_accel_bias_walk;
   bool transients_checked = !o.reject_mag_transients;
-  for (int pass = 0; pass < 4; ++pass) {
-    built = Build(p, eff, prior, tau_bracket, &s);
+  bool rebuild = true;
+  for (int pass = 0; pass < 5; ++pass) {
+    if (rebuild) built = Build(p, eff, prior, tau_bracket, &s);
     if (built.gps_used == 0) return Status::Error("smoother: every GPS fix was left out");
     ProgressForwarder fwd(progress, pass == 0 ? "solve" : "re-solve", t_start);
-    CostChangeConvergence cost_test(o.cost_tolerance);
+    // A solve whose residuals set the noise levels stops early (smoother.h): the solve that
+    // follows, on the levels found, is the one that converges.
+    const bool adapting = !lateral_adapted || !walk_adapted;
+    CostChangeConvergence cost_test(adapting ? std::max(o.cost_tolerance, o.adapt_cost_tolerance)
+                                             : o.cost_tolerance);
     so.callbacks = {&fwd, &cost_test};
     ceres::Solver::Summary summary;
     ceres::Solve(so, built.problem.get(), &summary);
@@ -1301,14 +1306,18 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       tau_bracket = s.time_offset;
       again = true;
     }
-    if (again && !transients_checked) {
+    if (!transients_checked && (again || adapting)) {
       // Solved again anyway: look for transients once more, in the smaller residuals of the
       // solution (the check before the solve had the initial values' larger ones).
       transients_checked = true;
+      const auto mag_kept = std::count(p.mag_ok.begin(), p.mag_ok.end(), 1);
       const std::string note = RejectMagTransients(o, s, &p);
       if (!note.empty()) result->notes.push_back("after the first solve, " + note);
+      if (std::count(p.mag_ok.begin(), p.mag_ok.end(), 1) != mag_kept) again = true;
     }
-    if (!again) break;
+    // The early-stopped solve's problem is unchanged: it goes on to the full tolerance.
+    rebuild = again;
+    if (!again && !adapting) break;
   }
   result->lateral_noise_m_s2_rts = eff.lateral_noise_m_s2_rts;
   result->accel_bias_walk_m_s2_rts = eff.accel_bias_walk_m_s2_rts;

@@ -222,6 +222,12 @@ struct SmootherOptions {
   // step there, so what is left to gain is below this too: every parameter is within
   // sqrt(2 x 0.001) = 0.045 sigma of the optimum.
   double cost_tolerance = 1e-3;
+  // The first solve stops at this cost change when its residuals are to set the lateral noise
+  // and the accel bias walk (adapt_*). The levels they give move by under 0.3% from there to
+  // the optimum (simulated 1 h and 2 h drives); the next solve, on those levels, starts where
+  // it stopped and converges to cost_tolerance (on the same problem when neither level
+  // changed). It saved 5-7 of 18-24 iterations.
+  double adapt_cost_tolerance = 1.0;
   // Levenberg-Marquardt's first trust region (Ceres' default 1e4). Its damping, diag(J^T J) /
   // radius, held back the first steps of each solve along the poorly determined directions
   // (time offset and antenna arm, GPS wander), most in the re-solve, which starts near the

@@ -139,6 +139,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"num_threads", o.num_threads},
           {"function_tolerance", o.function_tolerance},
           {"cost_tolerance", o.cost_tolerance},
+          {"adapt_cost_tolerance", o.adapt_cost_tolerance},
           {"initial_trust_region_radius", o.initial_trust_region_radius},
           {"compute_covariance", o.compute_covariance},
           {"compute_trajectory_sigma", o.compute_trajectory_sigma}};
