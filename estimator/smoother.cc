@@ -852,13 +852,21 @@ Built Build(const Prepared& p, const SmootherOptions& o, const SmootherPrior* pr
         &s->heading[k + 1], &s->time_offset, &s->antenna_x, s->wander[i].data(),
         s->wander[i + 1].data());
     ++out.gps_used;
-    if (o.use_gps_velocity && f.receiver_velocity && f.speed >= o.gps_velocity_min_speed_m_s) {
+    // The acceleration's span: gps_velocity_span_knots (at least 1: the span's knots are other
+    // blocks than the bracket's) either side of the bracket. A fix too near the drive's ends
+    // for one goes without its velocity.
+    const int span = std::max(1, o.gps_velocity_span_knots);
+    const int a = k - span, b = k + 1 + span;
+    if (o.use_gps_velocity && f.receiver_velocity && f.speed >= o.gps_velocity_min_speed_m_s &&
+        a >= 0 && b < K) {
       const double sv = o.gps_velocity_sigma_m_s * f.hdop;
-      pr.AddResidualBlock(GpsVelocityFactor::Create(
-                              f.speed * Eigen::Vector2d(std::sin(f.course), std::cos(f.course)),
-                              f.t, k * dt, dt, Eigen::Matrix2d::Identity() * sv * sv),
-                          gps_loss, &s->heading[k], &s->heading[k + 1], &s->speed[k],
-                          &s->speed[k + 1], &s->time_offset, &s->antenna_x);
+      pr.AddResidualBlock(
+          GpsVelocityFactor::Create(
+              f.speed * Eigen::Vector2d(std::sin(f.course), std::cos(f.course)), f.t, tau_bracket,
+              k * dt, dt, a * dt, b * dt, Eigen::Matrix2d::Identity() * sv * sv),
+          gps_loss, &s->heading[k], &s->heading[k + 1], &s->speed[k], &s->speed[k + 1],
+          &s->time_offset, &s->antenna_x, &s->heading[a], &s->heading[b], &s->speed[a],
+          &s->speed[b]);
       ++out.gps_velocity_used;
     }
   }
@@ -1302,10 +1310,10 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
         again = true;
       }
     }
-    if (std::abs(s.time_offset - tau_bracket) > 0.5 * p.dt) {
-      tau_bracket = s.time_offset;
-      again = true;
-    }
+    // The receiver velocity's time-offset step is first order (GpsVelocityFactor): re-bracket
+    // where tau moved further than the option from the brackets, and at every re-solve.
+    if (std::abs(s.time_offset - tau_bracket) > o.time_offset_rebracket_s) again = true;
+    if (again) tau_bracket = s.time_offset;
     if (!transients_checked && (again || adapting)) {
       // Solved again anyway: look for transients once more, in the smaller residuals of the
       // solution (the check before the solve had the initial values' larger ones).

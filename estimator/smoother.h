@@ -134,6 +134,14 @@ struct SmootherOptions {
   bool use_gps_velocity = true;
   double gps_velocity_sigma_m_s = 0.1;
   double gps_velocity_min_speed_m_s = 1.0;
+  // The time offset moves the receiver velocity's fix time along the trajectory's acceleration
+  // over this many knot intervals either side of the fix's bracket (GpsVelocityFactor). With
+  // the slope between the bracket's two knots tau converged only linearly: 13 and 18
+  // iterations on the simulated 1 h and 2 h drives, against 10 and 11. The brackets follow tau
+  // at every re-solve, and force one where tau is further than time_offset_rebracket_s from
+  // them (the step is first order).
+  int gps_velocity_span_knots = 1;
+  double time_offset_rebracket_s = 0.05;
   // The GPS antenna's distance x_a ahead of the rear axle (GpsPositionFactor,
   // GpsVelocityFactor): on the recordings the GPS course leads the heading in turns as an
   // antenna 1.3-1.6 m ahead would (bench/smoother_real). Under a weak prior; false: held at 0,
@@ -215,12 +223,10 @@ struct SmootherOptions {
   int num_threads = 2;
   double function_tolerance = 1e-9;
   // Converged, too, once a step lowers the cost (half the sum of squared whitened residuals)
-  // by less than this. Near the optimum the receiver velocity's time offset converges only
-  // linearly (its product with the speed change across a knot interval is curvature that
-  // Gauss-Newton leaves out), more slowly the longer a drive is against its turns; a relative
-  // test then spends iterations on cost changes of 1e-5. The changes shrink by 2.5x or more per
-  // step there, so what is left to gain is below this too: every parameter is within
-  // sqrt(2 x 0.001) = 0.045 sigma of the optimum.
+  // by less than this: every parameter is then within about sqrt(2 x 0.001) = 0.045 sigma of
+  // the optimum, however long the drive (a relative test asks more of a longer one). It came
+  // in while the time offset converged only linearly (before gps_velocity_span_knots) and
+  // still ends each solve's last small steps.
   double cost_tolerance = 1e-3;
   // The first solve stops at this cost change when its residuals are to set the lateral noise
   // and the accel bias walk (adapt_*). The levels they give move by under 0.3% from there to

@@ -110,6 +110,8 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"use_gps_velocity", o.use_gps_velocity},
           {"gps_velocity_sigma_m_s", o.gps_velocity_sigma_m_s},
           {"gps_velocity_min_speed_m_s", o.gps_velocity_min_speed_m_s},
+          {"gps_velocity_span_knots", o.gps_velocity_span_knots},
+          {"time_offset_rebracket_s", o.time_offset_rebracket_s},
           {"estimate_antenna_arm", o.estimate_antenna_arm},
           {"antenna_x_prior_m", o.antenna_x_prior_m},
           {"antenna_x_prior_sigma_m", o.antenna_x_prior_sigma_m},
