@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 #include <numeric>
+#include <utility>
 
 #include "estimator/mag_calibration.h"
 
@@ -217,16 +218,17 @@ GpsSeries MakeGpsSeries(const std::vector<GpsFix>& fixes, const LocalFrame& fram
   return g;
 }
 
-HeadingError HeadingErrorAgainstCourse(const std::vector<double>& t_s,
-                                       const std::vector<double>& heading_rad, const GpsSeries& gps,
-                                       double min_speed_m_s) {
+namespace {
+
+// RMS of (heading at t - course) over the pairs, one constant offset removed.
+HeadingError HeadingErrorOver(const std::vector<double>& t_s,
+                              const std::vector<double>& heading_rad,
+                              const std::vector<std::pair<double, double>>& time_course) {
   HeadingError e;
   std::vector<double> d;
-  for (size_t i = 0; i < gps.t_s.size(); ++i) {
-    if (!(gps.speed_m_s[i] > min_speed_m_s) || !std::isfinite(gps.course_rad[i])) continue;
-    double h = InterpAngle(t_s, heading_rad, gps.t_s[i]);
-    if (!std::isfinite(h)) continue;
-    d.push_back(WrapAngle(h - gps.course_rad[i]));
+  for (const auto& [t, course] : time_course) {
+    const double h = InterpAngle(t_s, heading_rad, t);
+    if (std::isfinite(h) && std::isfinite(course)) d.push_back(WrapAngle(h - course));
   }
   e.count = d.size();
   if (d.empty()) return e;
@@ -241,6 +243,34 @@ HeadingError HeadingErrorAgainstCourse(const std::vector<double>& t_s,
   e.rms_deg = std::sqrt(sum2 / d.size()) / kDeg;
   e.max_abs_deg = mx / kDeg;
   return e;
+}
+
+}  // namespace
+
+HeadingError HeadingErrorAgainstCourse(const std::vector<double>& t_s,
+                                       const std::vector<double>& heading_rad, const GpsSeries& gps,
+                                       double min_speed_m_s) {
+  std::vector<std::pair<double, double>> tc;
+  for (size_t i = 0; i < gps.t_s.size(); ++i)
+    if (gps.speed_m_s[i] > min_speed_m_s && std::isfinite(gps.course_rad[i]))
+      tc.emplace_back(gps.t_s[i], gps.course_rad[i]);
+  return HeadingErrorOver(t_s, heading_rad, tc);
+}
+
+HeadingError HeadingErrorAgainstAxleCourse(const std::vector<double>& t_s,
+                                           const std::vector<double>& heading_rad,
+                                           const GpsSeries& gps, double min_speed_m_s,
+                                           const AxleCourse& axle) {
+  std::vector<std::pair<double, double>> tc;
+  for (size_t i = 0; i < gps.t_s.size(); ++i) {
+    const double v = gps.speed_m_s[i];
+    if (!(v > min_speed_m_s) || !std::isfinite(gps.course_rad[i])) continue;
+    const double t = gps.t_s[i] - axle.time_offset_s;
+    const double omega = InterpLinear(axle.rate_t_s, axle.rate_rad_s, t);
+    if (!std::isfinite(omega)) continue;
+    tc.emplace_back(t, gps.course_rad[i] - std::atan2(omega * axle.antenna_x_m, v));
+  }
+  return HeadingErrorOver(t_s, heading_rad, tc);
 }
 
 DeadReckoningError DeadReckoningErrorAgainstGps(const std::vector<double>& t_s,

@@ -153,6 +153,22 @@ GpsSeries MakeGpsSeries(const std::vector<GpsFix>& fixes, const LocalFrame& fram
 HeadingError HeadingErrorAgainstCourse(const std::vector<double>& t_s,
                                        const std::vector<double>& heading_rad, const GpsSeries& gps,
                                        double min_speed_m_s);
+// Where the GPS course says the rear axle pointed: a fix received at t was taken at
+// t - time_offset_s on the IMU clock, and an antenna antenna_x_m ahead of the axle moves
+// atan(omega x_a / V) off the car's heading in a turn at yaw rate omega (rate_rad_s at
+// rate_t_s, interpolated).
+struct AxleCourse {
+  double time_offset_s = 0.0;
+  double antenna_x_m = 0.0;
+  std::vector<double> rate_t_s, rate_rad_s;
+};
+// HeadingErrorAgainstCourse against that course: the fix at t - time_offset_s, its course
+// less the antenna's lead. With the smoother's offset, arm and yaw rate it leaves what no
+// heading estimate could remove (the car's, not the antenna's).
+HeadingError HeadingErrorAgainstAxleCourse(const std::vector<double>& t_s,
+                                           const std::vector<double>& heading_rad,
+                                           const GpsSeries& gps, double min_speed_m_s,
+                                           const AxleCourse& axle);
 // Error of a track (t, east, north) against the GPS fixes, from start_s on.
 DeadReckoningError DeadReckoningErrorAgainstGps(const std::vector<double>& t_s,
                                                 const std::vector<double>& east_m,

@@ -363,6 +363,11 @@ nlohmann::json ComparisonJson(const nlohmann::json& metrics) {
     }
   row("heading_rms_deg", "heading RMS vs GPS course (deg)", rms);
   row("heading_offset_deg", "  constant offset removed (deg)", offset);
+  nlohmann::json at_axle = nlohmann::json::object();
+  if (metrics.contains("heading_error_at_axle_deg"))
+    for (const auto& [name, e] : metrics["heading_error_at_axle_deg"].items())
+      at_axle[name] = e.value("rms_deg", nlohmann::json());
+  row("heading_at_axle_rms_deg", "  the same vs the rear axle's course (deg)", at_axle);
   if (metrics.contains("gps_outage")) {
     const auto& o = metrics["gps_outage"];
     const std::string what = "GPS outage " + Printf("%.0f", o.value("length_s", 0.0)) + " s/" +
@@ -599,8 +604,39 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
       t.push_back(k.t_s);
       h.push_back(k.heading_rad);
     }
-    metrics["heading_error_deg"]["smoother"] = HeadingErrorToJson(HeadingErrorAgainstCourse(
-        t, h, baseline->gps, request.filter_options.min_course_speed_m_s));
+    const double vmin = request.filter_options.min_course_speed_m_s;
+    metrics["heading_error_deg"]["smoother"] =
+        HeadingErrorToJson(HeadingErrorAgainstCourse(t, h, baseline->gps, vmin));
+    // The same against the course moved to the rear axle with the smoother's time offset,
+    // antenna arm and yaw rate: the column above keeps the antenna's lead in turns in it.
+    AxleCourse axle;
+    const Calibration& c = r.calibration;
+    axle.time_offset_s = std::isfinite(c.gps_time_offset_s) ? c.gps_time_offset_s : 0.0;
+    axle.antenna_x_m = std::isfinite(c.gps_antenna_x_m) ? c.gps_antenna_x_m : 0.0;
+    for (size_t k = 0; k + 1 < t.size(); ++k) {
+      axle.rate_t_s.push_back(0.5 * (t[k] + t[k + 1]));
+      axle.rate_rad_s.push_back((h[k + 1] - h[k]) / (t[k + 1] - t[k]));
+    }
+    const BaselineSeries& b = baseline->series;
+    nlohmann::json& at_axle = metrics["heading_error_at_axle_deg"];
+    const std::pair<const char*, const std::vector<double>*> series[] = {
+        {"raw_mag", &b.mag_heading_raw_rad},
+        {"calibrated_mag", &b.mag_heading_cal_rad},
+        {"gyro", &b.gyro_heading_rad},
+        {"filter", &b.filter_heading_rad},
+        {"vn100_yaw", &b.vn_yaw_rad}};
+    for (const auto& [name, heading] : series)
+      if (baseline->heading_errors.count(name))
+        at_axle[name] = HeadingErrorToJson(
+            HeadingErrorAgainstAxleCourse(b.t_s, *heading, baseline->gps, vmin, axle));
+    at_axle["smoother"] =
+        HeadingErrorToJson(HeadingErrorAgainstAxleCourse(t, h, baseline->gps, vmin, axle));
+    metrics["heading_error_at_axle_note"] = Printf(
+        "heading against the GPS course of the rear axle: each fix at t - %.3f s (the time "
+        "offset), its course less the lead of the antenna %.2f m ahead in turns, atan(omega "
+        "x_a / V), with the smoother's offset, arm and yaw rate; one constant offset removed "
+        "per estimator",
+        axle.time_offset_s, axle.antenna_x_m);
   }
   nlohmann::json rts = {{"smoother_m", JsonNumber(ReturnToStartError(r))}};
   if (baseline && !baseline->series.dr_east_m.empty()) {
@@ -891,11 +927,20 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
     t << "\n" << ComparisonText(comparison) << "\n";
   } else {
     if (s.metrics.contains("heading_error_deg")) {
-      t << "heading error against GPS course (RMS deg):\n";
+      // Against the GPS course, and against that course moved to the rear axle.
+      const nlohmann::json none = nlohmann::json::object();
+      const nlohmann::json& axle = s.metrics.contains("heading_error_at_axle_deg")
+                                       ? s.metrics["heading_error_at_axle_deg"]
+                                       : none;
+      t << "heading error against GPS course (RMS deg; at the rear axle):\n";
       for (const auto& [name, e] : s.metrics["heading_error_deg"].items())
         if (e.contains("rms_deg") && e["rms_deg"].is_number()) {
-          std::snprintf(buf, sizeof buf, "  %-15s %7.2f\n", name.c_str(),
-                        e["rms_deg"].get<double>());
+          const double at = axle.contains(name) && axle[name].contains("rms_deg") &&
+                                    axle[name]["rms_deg"].is_number()
+                                ? axle[name]["rms_deg"].get<double>()
+                                : kNaN;
+          std::snprintf(buf, sizeof buf, "  %-15s %7.2f %7.2f\n", name.c_str(),
+                        e["rms_deg"].get<double>(), at);
           t << buf;
         }
     }

@@ -276,6 +276,44 @@ TEST(BaselineTest, RejectsTooShortInput) {
   EXPECT_FALSE(RunBaseline(d, Calibration(), FilterOptions(), &r).ok());
 }
 
+TEST(HeadingErrorTest, AxleCourseRemovesTheAntennaLeadAndTheTimeOffset) {
+  // A car weaving at 10 m/s: heading 0.3 sin(0.2 t) rad, yaw rate 0.06 cos(0.2 t). Its
+  // antenna 1.5 m ahead moves atan(omega x_a / V) right of the heading, and each fix is logged
+  // 0.4 s after it was taken. Against that course the true heading is off by up to 1.6 deg;
+  // with the lead and the offset taken out, by nothing.
+  const double x_a = 1.5, tau = 0.4, v = 10.0;
+  auto psi = [](double t) { return 0.3 * std::sin(0.2 * t); };
+  auto omega = [](double t) { return 0.06 * std::cos(0.2 * t); };
+  std::vector<double> t_s, heading;
+  AxleCourse axle;
+  axle.time_offset_s = tau;
+  axle.antenna_x_m = x_a;
+  for (double t = 0; t <= 120.0; t += 0.05) {
+    t_s.push_back(t);
+    heading.push_back(psi(t));
+    axle.rate_t_s.push_back(t);
+    axle.rate_rad_s.push_back(omega(t));
+  }
+  GpsSeries gps;
+  for (double t = 2.0; t <= 118.0; t += 1.0) {
+    gps.t_s.push_back(t);
+    gps.speed_m_s.push_back(v);
+    gps.course_rad.push_back(psi(t - tau) + std::atan2(omega(t - tau) * x_a, v));
+  }
+  const HeadingError plain = HeadingErrorAgainstCourse(t_s, heading, gps, 1.0);
+  const HeadingError at_axle = HeadingErrorAgainstAxleCourse(t_s, heading, gps, 1.0, axle);
+  EXPECT_EQ(plain.count, gps.t_s.size());
+  EXPECT_EQ(at_axle.count, gps.t_s.size());
+  EXPECT_GT(plain.rms_deg, 0.5);
+  EXPECT_LT(at_axle.rms_deg, 0.01);
+  // Only the lead, or only the offset, taken out: each leaves part.
+  AxleCourse no_arm = axle, no_offset = axle;
+  no_arm.antenna_x_m = 0.0;
+  no_offset.time_offset_s = 0.0;
+  EXPECT_GT(HeadingErrorAgainstAxleCourse(t_s, heading, gps, 1.0, no_arm).rms_deg, 0.2);
+  EXPECT_GT(HeadingErrorAgainstAxleCourse(t_s, heading, gps, 1.0, no_offset).rms_deg, 0.2);
+}
+
 // Relative Frobenius error of the horizontal 2x2 blocks, each normalised to det 1.
 double HorizontalSoftIronError(const Eigen::Matrix3d& est, const Eigen::Matrix3d& truth) {
   Eigen::Matrix2d a = est.topLeftCorner<2, 2>(), b = truth.topLeftCorner<2, 2>();
