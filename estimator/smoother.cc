@@ -1311,7 +1311,8 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
       }
     }
     // The receiver velocity's time-offset step is first order (GpsVelocityFactor): re-bracket
-    // where tau moved further than the option from the brackets, and at every re-solve.
+    // where tau moved further than the option from the brackets, and whenever the noise levels
+    // call for a re-solve anyway.
     if (std::abs(s.time_offset - tau_bracket) > o.time_offset_rebracket_s) again = true;
     if (again) tau_bracket = s.time_offset;
     if (!transients_checked && (again || adapting)) {
