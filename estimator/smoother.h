@@ -138,8 +138,8 @@ struct SmootherOptions {
   // over this many knot intervals either side of the fix's bracket (GpsVelocityFactor). With
   // the slope between the bracket's two knots tau converged only linearly: 13 and 18
   // iterations on the simulated 1 h and 2 h drives, against 10 and 11. The brackets follow tau
-  // at every re-solve, and force one where tau is further than time_offset_rebracket_s from
-  // them (the step is first order).
+  // at every re-solve for the noise levels, and force one where tau is further than
+  // time_offset_rebracket_s from them (the step is first order).
   int gps_velocity_span_knots = 1;
   double time_offset_rebracket_s = 0.05;
   // The GPS antenna's distance x_a ahead of the rear axle (GpsPositionFactor,
