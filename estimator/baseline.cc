@@ -218,6 +218,19 @@ GpsSeries MakeGpsSeries(const std::vector<GpsFix>& fixes, const LocalFrame& fram
   return g;
 }
 
+std::vector<std::pair<std::string, const std::vector<double>*>> HeadingEstimates(
+    const BaselineSeries& s) {
+  std::vector<std::pair<std::string, const std::vector<double>*>> out = {
+      {"raw_mag", &s.mag_heading_raw_rad},
+      {"calibrated_mag", &s.mag_heading_cal_rad},
+      {"gyro", &s.gyro_heading_rad},
+      {"filter", &s.filter_heading_rad}};
+  if (std::any_of(s.vn_yaw_rad.begin(), s.vn_yaw_rad.end(),
+                  [](double x) { return std::isfinite(x); }))
+    out.emplace_back("vn100_yaw", &s.vn_yaw_rad);
+  return out;
+}
+
 namespace {
 
 // RMS of (heading at t - course) over the pairs, one constant offset removed.
@@ -716,17 +729,8 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   out.sigma.gps_time_offset_s = kNaN;
   if (out.has_gps) {
     const double vmin = options.min_course_speed_m_s;
-    out.heading_errors["raw_mag"] =
-        HeadingErrorAgainstCourse(s.t_s, s.mag_heading_raw_rad, gps, vmin);
-    out.heading_errors["calibrated_mag"] =
-        HeadingErrorAgainstCourse(s.t_s, s.mag_heading_cal_rad, gps, vmin);
-    out.heading_errors["gyro"] = HeadingErrorAgainstCourse(s.t_s, s.gyro_heading_rad, gps, vmin);
-    out.heading_errors["filter"] =
-        HeadingErrorAgainstCourse(s.t_s, s.filter_heading_rad, gps, vmin);
-    if (std::any_of(s.vn_yaw_rad.begin(), s.vn_yaw_rad.end(),
-                    [](double x) { return std::isfinite(x); })) {
-      out.heading_errors["vn100_yaw"] = HeadingErrorAgainstCourse(s.t_s, s.vn_yaw_rad, gps, vmin);
-    }
+    for (const auto& [name, heading] : HeadingEstimates(s))
+      out.heading_errors[name] = HeadingErrorAgainstCourse(s.t_s, *heading, gps, vmin);
     // Course changes against gyro turns: a mirrored track (a longitude that lost its sign).
     double sxy = 0, sxx = 0, syy = 0;
     for (size_t i = 1; i + 1 < gps.t_s.size(); ++i) {

@@ -10,6 +10,7 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drivers/drive.h"
@@ -148,6 +149,10 @@ std::vector<double> ComplementaryFilter(const std::vector<double>& t_s,
 // GPS speed and course: RMC where present, else central differences of the ENU fixes.
 GpsSeries MakeGpsSeries(const std::vector<GpsFix>& fixes, const LocalFrame& frame,
                         double max_gap_s);
+// The baseline's heading estimates, by the names BaselineResult::heading_errors uses
+// (vn100_yaw only where the recording has the VN-100's yaw).
+std::vector<std::pair<std::string, const std::vector<double>*>> HeadingEstimates(
+    const BaselineSeries& s);
 // Heading error against GPS course at fixes faster than min_speed, one constant offset
 // removed. heading is sampled at t_s (interpolated with wrap).
 HeadingError HeadingErrorAgainstCourse(const std::vector<double>& t_s,

@@ -619,16 +619,9 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
     }
     const BaselineSeries& b = baseline->series;
     nlohmann::json& at_axle = metrics["heading_error_at_axle_deg"];
-    const std::pair<const char*, const std::vector<double>*> series[] = {
-        {"raw_mag", &b.mag_heading_raw_rad},
-        {"calibrated_mag", &b.mag_heading_cal_rad},
-        {"gyro", &b.gyro_heading_rad},
-        {"filter", &b.filter_heading_rad},
-        {"vn100_yaw", &b.vn_yaw_rad}};
-    for (const auto& [name, heading] : series)
-      if (baseline->heading_errors.count(name))
-        at_axle[name] = HeadingErrorToJson(
-            HeadingErrorAgainstAxleCourse(b.t_s, *heading, baseline->gps, vmin, axle));
+    for (const auto& [name, heading] : HeadingEstimates(b))
+      at_axle[name] = HeadingErrorToJson(
+          HeadingErrorAgainstAxleCourse(b.t_s, *heading, baseline->gps, vmin, axle));
     at_axle["smoother"] =
         HeadingErrorToJson(HeadingErrorAgainstAxleCourse(t, h, baseline->gps, vmin, axle));
     metrics["heading_error_at_axle_note"] = Printf(
