@@ -3,7 +3,8 @@
 //                     [--timeline 1]  (per 60 s: smoother position RMS against truth, GPS error)
 //                     [--sim NAME=VALUE]...  (a SimulatorOptions field, SetSimulatorField's list)
 // Prints per seed: estimate - truth and (estimate - truth) / sigma for every global parameter,
-// heading and position RMS against truth; then the coverage (|z| < 3) over all seeds.
+// heading and position RMS against truth; then the coverage (|z| < 3) over all seeds and how
+// many seeds meet each of issue 6's targets (and the all-else-known fits' count beside them).
 #include <ceres/ceres.h>
 
 #include <Eigen/Dense>
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <vector>
@@ -121,11 +123,16 @@ LateralOnlyFit FitLateralAlone(const SimulatedDrive& sim, const SmootherResult* 
   return f;
 }
 
-// --sim NAME=VALUE: the simulator's double fields that the flags above do not reach.
+// --sim NAME=VALUE: the simulator's double fields that the flags above do not reach, and laps.
 bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
   const size_t eq = kv.find('=');
   if (eq == std::string::npos) return false;
   const std::string name = kv.substr(0, eq);
+  if (name == "laps") {  // the one int field: times round the city loop
+    char* end = nullptr;
+    o->laps = static_cast<int>(std::strtol(kv.c_str() + eq + 1, &end, 10));
+    return end != kv.c_str() + eq + 1 && *end == '\0' && o->laps >= 1;
+  }
   const struct {
     const char* name;
     double* field;
@@ -221,6 +228,8 @@ int main(int argc, char** argv) {
       so.yaw_rate_fit_half_window_s = std::atof(v);
     else if (k == "--lat-adapt")
       so.adapt_lateral_noise = std::atoi(v) != 0;
+    else if (k == "--lat-adapt-min")
+      so.lateral_adapt_min = std::atof(v);
     else if (k == "--walk-adapt")
       so.adapt_accel_bias_walk = std::atoi(v) != 0;
     else if (k == "--accel-arm-is-x-c")
@@ -273,6 +282,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> names;
   std::vector<double> z2, e2;
   int runs = 0;
+  // Issue 6's targets, per seed: the smoother's, and the all-else-known fits' (the field alone,
+  // the lateral accel alone with the true speed), which say what the data itself allows.
+  struct Targets {
+    int heading = 0, position = 0, soft = 0, hard_x = 0, hard_y = 0, d = 0, s_a = 0, x_c = 0;
+    int all = 0;
+  } met, fit;
   for (int seed = first; seed < first + seeds; ++seed) {
     SimulatorOptions o;
     o.seed = seed;
@@ -420,6 +435,30 @@ int main(int argc, char** argv) {
         "  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f, with "
         "the smoother's speed %+.4f)\n",
         lateral.x_c_err_m, lateral.x_c_err_weighted_m, lateral.x_c_err_smoother_speed_m);
+    const double soft_rel = (eh - th).norm() / th.norm();
+    const bool ok[] = {
+        std::sqrt(h2 / n) / kDeg <= 1.0,
+        std::sqrt(p2 / n) <= 1.5,
+        soft_rel <= 0.01,
+        std::fabs(rows[0].err) <= 0.003,
+        std::fabs(rows[1].err) <= 0.003,
+        std::fabs(rows[5].err) <= 0.5,
+        std::fabs(rows[6].err) <= 0.005,
+        std::fabs(rows[7].err) <= 0.02,
+    };
+    int* const counts[] = {&met.heading, &met.position, &met.soft, &met.hard_x,
+                           &met.hard_y,  &met.d,        &met.s_a,  &met.x_c};
+    bool all = true;
+    for (size_t i = 0; i < std::size(ok); ++i) {
+      *counts[i] += ok[i];
+      all = all && ok[i];
+    }
+    met.all += all;
+    fit.soft += field.soft_iron_rel <= 0.01;
+    fit.hard_x += std::fabs(field.hard_iron_err.x()) <= 0.003;
+    fit.hard_y += std::fabs(field.hard_iron_err.y()) <= 0.003;
+    fit.d += std::fabs(field.heading_offset_err_deg) <= 0.5;
+    fit.x_c += std::fabs(lateral.x_c_err_m) <= 0.02;
     std::fflush(stdout);
   }
   for (size_t i = 0; i < names.size(); ++i)
@@ -427,5 +466,14 @@ int main(int argc, char** argv) {
                 std::sqrt(z2[i] / runs));
   std::printf("coverage: %d / %d inside 3 sigma (%.1f%%)\n", inside, total,
               100.0 * inside / std::max(1, total));
+  std::printf(
+      "issue 6 targets met, seeds of %d: heading %d  position %d  soft iron %d  hard x %d  hard "
+      "y %d  D %d  s_a %d  x_c %d  (every target: %d)\n",
+      runs, met.heading, met.position, met.soft, met.hard_x, met.hard_y, met.d, met.s_a, met.x_c,
+      met.all);
+  std::printf(
+      "  the all-else-known fits (what the data allows): soft iron %d  hard x %d  hard y %d  D "
+      "%d  x_c %d\n",
+      fit.soft, fit.hard_x, fit.hard_y, fit.d, fit.x_c);
   return 0;
 }

@@ -368,16 +368,17 @@ const std::vector<SeedRun>& SeedRuns() {
   return runs;
 }
 
-// Issue 6's targets. Met on every seed: heading RMS <= 1 deg (0.14-0.18), soft iron <= 1%
-// (0.09-0.71%), horizontal hard iron 0.003 G (x up to 0.0011 G, y up to 0.0026 G; over
-// seeds 1-12 both 12 of 12), s_a 0.5% (up to 0.40%; 9 of 12 over seeds 1-12). Met on most,
-// asserted as the RMS over the seeds (per seed in BENCHMARKS.md): x_c 2 cm (5 of 6; 3.2 cm
-// misses), position RMS 1.5 m (5 of 6; the miss, 1.62 m, is a drive whose GPS wander alone is
-// 1.60 m RMS). Not met, and not asserted beyond 3 sigma (next test): D 0.5 deg (1 of 6, RMS
-// over 12 seeds 0.73 deg). That miss is the simulated urban field (0.01 G over 40 m) averaged
-// over one drive: D fitted to the true field itself, every other quantity known, is within
-// 0.2 deg of the smoother's on every seed (bench/smoother_accuracy prints both); without that
-// field D is 0.01-0.2 deg off.
+// Issue 6's targets on 10-minute drives. Met on every seed: heading RMS <= 1 deg (0.14-0.19),
+// soft iron <= 1% (0.09-0.71%), horizontal hard iron 0.003 G (x up to 0.0011 G, y up to
+// 0.0026 G; over seeds 1-12 both 12 of 12), s_a 0.5% (up to 0.40%; 8 of 12 over seeds 1-12).
+// Met on most, asserted as the RMS over the seeds (per seed in BENCHMARKS.md): x_c 2 cm (5 of
+// 6; the miss, 3.1 cm, is where the lateral accel alone, all else known, gives 3.0 cm),
+// position RMS 1.5 m (5 of 6; the miss, 1.62 m, is a drive whose GPS wander alone is 1.60 m
+// RMS). Not met, and not asserted beyond 3 sigma (next test): D 0.5 deg (1 of 6, RMS over 12
+// seeds 0.73 deg). That miss is the simulated urban field (0.01 G over 40 m) averaged over one
+// drive: D fitted to the true field itself, every other quantity known, is within 0.2 deg of
+// the smoother's on every seed (bench/smoother_accuracy prints both); without that field D is
+// 0.01-0.2 deg off. On 40-minute drives every target is met (FortyMinuteTownDrives... below).
 TEST(Smoother, SeveralDefaultNoiseDrivesMeetTheAccuracyTargets) {
   const auto& runs = SeedRuns();
   double xc2 = 0, pos2 = 0, sa2 = 0;
@@ -460,6 +461,53 @@ TEST(Smoother, ReportedSigmaCoversTruthOverSeeds) {
   std::printf("RMS error/sigma of hard iron x, y, D, s_a, x_c, tau, b_a, x_a: %.2f\n",
               std::sqrt(z2 / nz));
   EXPECT_GT(std::sqrt(z2 / nz), 0.25);
+}
+
+// What the 10-minute drive cannot show, a longer one does: four laps of the town loop on
+// parallel streets in 40 minutes (44 turns and new ground for the urban field, as a drive
+// through town would give) carry the information that D, x_c and s_a need, and the smoother
+// then meets every one of issue 6's targets on each seed, as it did on 35 of seeds 1-36 in
+// bench/smoother_accuracy (--duration 2400 --sim laps=4; the 36th, seed 23, has x_c 2.04 cm
+// off, where the lateral accel alone with the true speed gives 1.6 cm). Measured here, seeds
+// 1-3: D within 0.14 deg, x_c 0.5 cm, s_a 0.10%, position RMS 0.92-1.21 m.
+TEST(Smoother, FortyMinuteTownDrivesMeetEveryTarget) {
+  int inside = 0, total = 0;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    SimulatorOptions so = ShortDrive(seed, 2400);
+    so.laps = 4;
+    const SimulatedDrive sim = Simulate(so);
+    SmootherOptions o;
+    o.compute_trajectory_sigma = false;
+    SmootherResult r;
+    ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+    EXPECT_TRUE(r.converged) << r.termination;
+    const Calibration& t = sim.calibration;
+    const Calibration& c = r.calibration;
+    const Calibration& s = r.sigma;
+    const TruthErrors e = CompareWithTruth(r, sim);
+    const double d_err = std::remainder(c.heading_offset_deg - t.heading_offset_deg, 360.0);
+    EXPECT_LT(e.heading_rms_deg, 1.0) << "seed " << seed;
+    EXPECT_LT(e.position_rms_m, 1.5) << "seed " << seed;
+    EXPECT_LT(SoftIronError(c.soft_iron, t.soft_iron), 0.01) << "seed " << seed;
+    EXPECT_NEAR(c.hard_iron_gauss.x(), t.hard_iron_gauss.x(), 0.003) << "seed " << seed;
+    EXPECT_NEAR(c.hard_iron_gauss.y(), t.hard_iron_gauss.y(), 0.003) << "seed " << seed;
+    EXPECT_LT(std::abs(d_err), 0.5) << "seed " << seed;
+    EXPECT_NEAR(c.velocity_scale, t.velocity_scale, 0.005) << "seed " << seed;
+    EXPECT_NEAR(c.x_c_m, t.x_c_m, 0.02) << "seed " << seed;
+    const std::pair<double, double> err_sigma[] = {
+        {c.hard_iron_gauss.x() - t.hard_iron_gauss.x(), s.hard_iron_gauss.x()},
+        {c.hard_iron_gauss.y() - t.hard_iron_gauss.y(), s.hard_iron_gauss.y()},
+        {d_err, s.heading_offset_deg},
+        {c.velocity_scale - t.velocity_scale, s.velocity_scale},
+        {c.x_c_m - t.x_c_m, s.x_c_m},
+        {c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
+    };
+    for (const auto& [err, sigma] : err_sigma) {
+      ++total;
+      inside += std::isfinite(sigma) && std::abs(err) < 3 * sigma;
+    }
+  }
+  EXPECT_GE(inside, 0.95 * total) << inside << " of " << total;
 }
 
 TEST(Smoother, OutageEvaluationBridgesGapsFarBetterThanNothing) {
