@@ -153,6 +153,9 @@ bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
       {"velocity_scale", &o->velocity_scale},
       {"gps_antenna_x_m", &o->gps_antenna_x_m},
       {"lateral_accel_max_m_s2", &o->lateral_accel_max_m_s2},
+      {"gps_speed_sigma_m_s", &o->gps_speed_sigma_m_s},
+      {"gps_latency_jitter_s", &o->gps_latency_jitter_s},
+      {"max_speed_m_s", &o->max_speed_m_s},
   };
   for (const auto& f : fields)
     if (name == f.name) {
@@ -228,6 +231,10 @@ int main(int argc, char** argv) {
       so.yaw_rate_fit_half_window_s = std::atof(v);
     else if (k == "--lat-adapt")
       so.adapt_lateral_noise = std::atoi(v) != 0;
+    else if (k == "--eiv-ratio")
+      so.yaw_accel_ratio_from_samples = std::atoi(v) != 0;
+    else if (k == "--accel-s-a")
+      so.accel_noise_scales_with_s_a = std::atoi(v) != 0;
     else if (k == "--lat-adapt-min")
       so.lateral_adapt_min = std::atof(v);
     else if (k == "--walk-adapt")

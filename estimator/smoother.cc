@@ -323,29 +323,52 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // differences over +-yaw_rate_noise_window_s, / sqrt(6) (first differences would count the
   // turn itself: 0.3 rad/s^2 is 0.0075 rad/s per sample, twice the noise). Vibration makes it
   // grow with speed.
-  std::vector<double> rate_noise(K, 0.0);
-  if (o.yaw_accel_errors_in_variables) {
+  // The same for a_y (the ratio of the two in the lateral factor, yaw_accel_ratio_from_samples)
+  // and a_x (its share of the accel-velocity factor's noise, accel_noise_scales_with_s_a).
+  std::vector<double> rate_noise(K, 0.0), ay_noise(K, 0.0), ax_noise(K, 0.0);
+  if (o.yaw_accel_errors_in_variables || o.accel_noise_scales_with_s_a) {
     const size_t m = p->imu.size();
-    std::vector<double> diff(m > 2 ? m - 2 : 0);  // diff[i]: about sample i + 1
-    for (size_t i = 0; i + 2 < m; ++i)
+    std::vector<double> diff(m > 2 ? m - 2 : 0), diff_ay(diff.size()),
+        diff_ax(diff.size());  // [i]: about sample i + 1
+    for (size_t i = 0; i + 2 < m; ++i) {
       diff[i] = p->imu[i + 2].yaw_rate - 2 * p->imu[i + 1].yaw_rate + p->imu[i].yaw_rate;
+      diff_ay[i] = p->imu[i + 2].ay - 2 * p->imu[i + 1].ay + p->imu[i].ay;
+      diff_ax[i] = p->imu[i + 2].ax - 2 * p->imu[i + 1].ax + p->imu[i].ax;
+    }
     const double half = o.yaw_rate_noise_window_s;
     size_t lo = 0, hi = 0;
     std::vector<double> a;
+    auto robust_sd = [&a](const std::vector<double>& d, size_t from, size_t to) {
+      a.clear();
+      for (size_t i = from; i < to; ++i) a.push_back(std::abs(d[i]));
+      std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+      return 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
+    };
     for (int k = 0; k < K; ++k) {
       const double tk = k * dt;
       while (lo < diff.size() && p->imu[lo].t < tk - half) ++lo;
       hi = std::max(hi, lo);
       while (hi < diff.size() && p->imu[hi + 2].t <= tk + half) ++hi;
       if (hi - lo < 8) continue;
-      a.clear();
-      for (size_t i = lo; i < hi; ++i) a.push_back(std::abs(diff[i]));
-      std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-      rate_noise[k] = 1.4826 * a[a.size() / 2] / std::sqrt(6.0);
+      rate_noise[k] = robust_sd(diff, lo, hi);
+      if (o.yaw_accel_ratio_from_samples) ay_noise[k] = robust_sd(diff_ay, lo, hi);
+      if (o.accel_noise_scales_with_s_a) ax_noise[k] = robust_sd(diff_ax, lo, hi);
     }
+  }
+  // Samples per knot interval (the a_y mean's variance is the samples' over their count).
+  std::vector<int> samples_in(K - 1, 0);
+  for (const ImuPoint& q : p->imu) {
+    const int k = static_cast<int>(std::floor(q.t / dt));
+    if (k >= 0 && k < K - 1) ++samples_in[k];
   }
   for (int k = 0; k + 1 < K; ++k) {
     const double c = p->covered_s[k];
+    // A = sum a_x h over n samples of about c / n each: its noise variance sd^2 c^2 / n, as a
+    // share of the factor's sigma^2 = accel_noise^2 c.
+    const double ax = 0.5 * (ax_noise[k] + ax_noise[k + 1]);
+    if (ax > 0 && samples_in[k] > 0 && c > 0)
+      p->accel[k].accel_noise_fraction = std::min(
+          1.0, ax * ax * c / (samples_in[k] * o.accel_noise_m_s_rts * o.accel_noise_m_s_rts));
     LateralIncrement& l = p->lateral[k];
     if (c > 0) {
       l.accel_y_mean_m_s2 = lat_sum[k][0] / c;
@@ -378,6 +401,8 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
       }
       const double noise = 0.5 * (rate_noise[k] + rate_noise[k + 1]);
       l.omega_dot_variance_rad2_s4 = noise * noise * sum / (dt * dt);
+      const double ay = 0.5 * (ay_noise[k] + ay_noise[k + 1]);
+      if (ay > 0 && samples_in[k] > 0) l.accel_y_mean_variance_m2_s4 = ay * ay / samples_in[k];
     }
   }
 
@@ -1076,6 +1101,33 @@ double MeasuredDensity(const Built& b, const std::vector<ceres::ResidualBlockId>
   return 1.4826 * a[a.size() / 2] * density;
 }
 
+// The lateral factor's error at the solution, knot by knot, against the samples' white noise
+// in it (LateralIncrement::accel_y_mean_variance): the robust variance of the errors, less
+// their yaw-acceleration part (x_c^2 s_w^2), over the median white variance. Slow errors (the
+// speed's, body roll, camber) are in the knot's error as much as the white noise is, and the
+// errors-in-variables ratio needs all of it; NaN with too few knots.
+double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<int>& knots) {
+  std::vector<double> e, white, eiv;
+  for (int k : knots) {
+    const LateralIncrement& l = p.lateral[k];
+    if (!(l.accel_y_mean_variance_m2_s4 > 0)) continue;
+    const double bg = s.gyro_bias[p.bias_index[k]];
+    const double centripetal = s.speed[k] * (l.omega_w0_rad_s - bg * l.weight_c0) +
+                               s.speed[k + 1] * (l.omega_w1_rad_s - bg * l.weight_c1);
+    e.push_back(std::abs(l.accel_y_mean_m_s2 - s.lateral_bias - centripetal -
+                         s.x_c * l.omega_dot_mean_rad_s2));
+    white.push_back(l.accel_y_mean_variance_m2_s4);
+    eiv.push_back(s.x_c * s.x_c * l.omega_dot_variance_rad2_s4);
+  }
+  if (e.size() < 100) return kNaN;
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double sd = 1.4826 * median(e);
+  return (sd * sd - median(eiv)) / median(white);
+}
+
 // The magnetometer's field residual at every knot, gauss (NaN where it has no factor): the
 // tilt-compensated corrected field minus the Earth field the heading gives.
 std::vector<double> MagResidualGauss(const Prepared& p, const State& s) {
@@ -1286,6 +1338,17 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
         if (std::abs(d / eff.lateral_noise_m_s2_rts - 1.0) > o.lateral_adapt_deadband) {
           again = true;
           eff.lateral_noise_m_s2_rts = d;
+        }
+      }
+      if (o.yaw_accel_errors_in_variables && o.yaw_accel_ratio_from_samples) {
+        const double f = KnotErrorOverWhite(p, s, built.lateral_index);
+        if (std::isfinite(f) && f > 1.0) {
+          for (LateralIncrement& l : p.lateral) l.accel_y_mean_variance_m2_s4 *= f;
+          result->notes.push_back(
+              Printf("lateral: the knots' a_y error variance is %.2f x the samples' white noise "
+                     "(slow errors); the errors-in-variables ratio takes it",
+                     f));
+          if (f > 1.1) again = true;
         }
       }
     }

@@ -182,6 +182,20 @@ struct SmootherOptions {
   // latent variable (Deming regression), consistent where the plain form is not.
   bool yaw_accel_errors_in_variables = true;
   double yaw_rate_noise_window_s = 2.0;  // s
+  // The two variances' ratio from the samples: a_y's white noise measured as the yaw rate's
+  // (second differences over the same window), not the lateral density, which weighs the
+  // factor and is a floor on simulated drives (lateral_accel_factor.h). After the first solve
+  // the knots' error variance is compared with it and, where larger (slow errors: the
+  // recordings show 1.9-4.7x), the ratio takes the knots' own. On simulated 40-minute drives
+  // with half the road vibration x_c was 3.8 cm short on average without it (seeds 2-5), 1.5
+  // with it; on the recordings it moves x_c by 0.2-3 cm.
+  bool yaw_accel_ratio_from_samples = true;
+  // Much of the accel-velocity factor's noise is accel x's own (vibration), which s_a scales:
+  // its share rho of sigma^2, measured from the samples' scatter like a_y's, goes into the
+  // factor (accel_velocity_factor.h). Without it s_a is short by var(noise) / var(A) (errors in
+  // variables): by 0.49% on average on simulated 40-minute drives with long straights at
+  // 15 m/s, 0.16% with it; 0.13% and 0.07% on the 10-minute drives (seeds 1-12).
+  bool accel_noise_scales_with_s_a = true;
   // Across an IMU gap (no samples for most of a knot interval) heading and speed follow loose
   // random walks: a car turns at up to ~0.5 rad/s and changes speed by ~2 m/s in a few seconds.
   double gap_heading_walk_rad_rts = 0.3;  // rad/sqrt(s)

@@ -82,6 +82,8 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"yaw_rate_fit_half_window_s", o.yaw_rate_fit_half_window_s},
           {"yaw_accel_errors_in_variables", o.yaw_accel_errors_in_variables},
           {"yaw_rate_noise_window_s", o.yaw_rate_noise_window_s},
+          {"yaw_accel_ratio_from_samples", o.yaw_accel_ratio_from_samples},
+          {"accel_noise_scales_with_s_a", o.accel_noise_scales_with_s_a},
           {"mag_reference_speed_m_s", o.mag_reference_speed_m_s},
           {"mag_min_speed_m_s", o.mag_min_speed_m_s},
           {"initialise_from_baseline", o.initialise_from_baseline},

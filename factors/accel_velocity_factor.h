@@ -9,6 +9,13 @@
 // G  = sum_i g sin(theta_i) dt_i   (m/s; gravity along x, theta pitch nose-up positive)
 // s_a: accel ("velocity") scale, b_a: accel x bias (m/s^2, after scaling), x_c: IMU ahead of
 // the rear axle (m). sigma: velocity random walk * sqrt(dt), m/s.
+// Much of the noise is accel x's own (vibration), which s_a scales with A: regressed on a noisy
+// A, s_a comes out short by var(noise) / var(A) (errors in variables; on simulated 40-minute
+// drives with long straights at 15 m/s, by 0.5% on average). With rho the share of sigma^2
+// that is A's own noise (accel_noise_fraction, from the samples' scatter), the residual is
+// whitened by sigma sqrt(1 - rho + rho s_a^2): the least-squares profile with the true A a
+// latent variable (the Deming form), which is consistent. rho = 0 is the plain form, rho = 1
+// whitening by s_a sigma.
 // Blocks: speed_k [1], speed_k1 [1], accel_bias [1], velocity_scale [1], x_c [1]. Residual: 1.
 #pragma once
 
@@ -21,6 +28,7 @@ struct AccelIncrement {
   double omega_sq_dt_rad2_s = 0;  // W2
   double gravity_dt_m_s = 0;      // G
   double dt_s = 0;
+  double accel_noise_fraction = 0;  // rho, in [0, 1]
 };
 
 class AccelVelocityFactor {
@@ -40,6 +48,11 @@ class AccelVelocityFactor {
     const T predicted = velocity_scale[0] * inc_.accel_dt_m_s - accel_bias[0] * inc_.dt_s +
                         x_c[0] * inc_.omega_sq_dt_rad2_s - inc_.gravity_dt_m_s;
     residual[0] = (speed_k1[0] - speed_k[0] - predicted) * inv_sigma_;
+    const double rho = inc_.accel_noise_fraction;
+    if (rho > 0) {
+      using std::sqrt;
+      residual[0] /= sqrt((1.0 - rho) + rho * velocity_scale[0] * velocity_scale[0]);
+    }
     return true;
   }
 

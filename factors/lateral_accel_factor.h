@@ -19,6 +19,12 @@
 // in variables). The residual is therefore whitened by sqrt(sigma^2 + x_c^2 s_w^2), which is
 // the least-squares profile of the same factor with the true wdot as a latent variable:
 // minimising it gives the consistent (Deming) estimate. s_w = 0 is the plain form.
+// That estimate is consistent only with the right ratio of the two variances. sigma is the
+// noise level the drive's residuals show over seconds (it weighs the factor against the
+// others); where the knot's own a_y noise variance v is known (accel_y_mean_variance, from
+// the samples' scatter), the ratio is taken from it instead: sigma sqrt(1 + x_c^2 s_w^2 / v).
+// With sigma above that noise (a floor, slow errors) the plain ratio shrinks x_c (by 3 cm on
+// simulated 40-minute drives with half the road vibration), below it x_c overshoots.
 // Blocks: speed_k [1], speed_k1 [1], gyro_bias [1], x_c [1], lateral_bias [1]. Residual: 1.
 #pragma once
 
@@ -35,7 +41,8 @@ struct LateralIncrement {
   double weight_c0 = 0.5;        // c0
   double weight_c1 = 0.5;        // c1
   double omega_dot_mean_rad_s2 = 0;
-  double omega_dot_variance_rad2_s4 = 0;  // s_w^2, noise variance of omega_dot_mean
+  double omega_dot_variance_rad2_s4 = 0;   // s_w^2, noise variance of omega_dot_mean
+  double accel_y_mean_variance_m2_s4 = 0;  // v, noise variance of accel_y_mean; 0: unknown
 };
 
 class LateralAccelFactor {
@@ -55,7 +62,9 @@ class LateralAccelFactor {
     const T centripetal = speed_k[0] * (inc_.omega_w0_rad_s - gyro_bias[0] * inc_.weight_c0) +
                           speed_k1[0] * (inc_.omega_w1_rad_s - gyro_bias[0] * inc_.weight_c1);
     using std::sqrt;
-    const T scale = sqrt(sigma2_ + x_c[0] * x_c[0] * inc_.omega_dot_variance_rad2_s4);
+    const double ratio =
+        inc_.accel_y_mean_variance_m2_s4 > 0 ? sigma2_ / inc_.accel_y_mean_variance_m2_s4 : 1.0;
+    const T scale = sqrt(sigma2_ + x_c[0] * x_c[0] * (inc_.omega_dot_variance_rad2_s4 * ratio));
     residual[0] = (inc_.accel_y_mean_m_s2 - lateral_bias[0] - centripetal -
                    x_c[0] * inc_.omega_dot_mean_rad_s2) /
                   scale;

@@ -126,7 +126,10 @@ TEST(Smoother, BaselineHeadingIsUnwrappedBeforeInterpolation) {
 
 // Regression: the yaw acceleration in the lateral factor is differenced from the measured rate,
 // and its gyro noise shrank x_c on 20-minute drives: -4.0, -3.1, -4.2 cm on these seeds
-// (mean -3.8). With the noise variance in the factor (errors in variables): -0.8, +0.7, -1.1 cm.
+// (mean -3.8). With the noise variance in the factor (errors in variables): -0.8, +0.7, -1.1 cm;
+// with its ratio from the samples' a_y noise (session 9) -1.3, -0.3, -2.2 cm, which is what the
+// lateral accel alone gives with the smoother's speed (-1.3, -0.2, -2.2; bench
+// smoother_accuracy): what is left is the speed's error.
 TEST(Smoother, LeverArmIsNotShrunkByGyroNoiseOnLongDrives) {
   double sum = 0;
   for (uint64_t seed = 2; seed <= 4; ++seed) {
@@ -140,6 +143,27 @@ TEST(Smoother, LeverArmIsNotShrunkByGyroNoiseOnLongDrives) {
     sum += r.calibration.x_c_m - sim.calibration.x_c_m;
   }
   EXPECT_NEAR(sum / 3, 0.0, 0.015);
+}
+
+// Regression: on a quieter road (half the simulated vibration per m/s) the lateral density
+// stays at its floor, above the a_y noise, and the errors-in-variables correction took its
+// ratio from it: x_c came out -3.3, -3.6, -4.2 cm on these seeds of a 40-minute drive. With
+// the ratio from the samples' own a_y noise (yaw_accel_ratio_from_samples): -0.9, -1.3,
+// -1.9 cm.
+TEST(Smoother, LeverArmIsNotShrunkOnAQuietRoad) {
+  double sum = 0;
+  for (uint64_t seed = 2; seed <= 4; ++seed) {
+    SimulatorOptions so = ShortDrive(seed, 2400);
+    so.vibration_per_speed_m_s2 *= 0.5;
+    const SimulatedDrive sim = Simulate(so);
+    SmootherOptions o = WithoutSigma();
+    SmootherResult r;
+    ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+    std::printf("seed %d: x_c error %+.4f m\n", int(seed),
+                r.calibration.x_c_m - sim.calibration.x_c_m);
+    sum += r.calibration.x_c_m - sim.calibration.x_c_m;
+  }
+  EXPECT_NEAR(sum / 3, 0.0, 0.02);
 }
 
 // Transient fields (six 5 s, 0.08 G disturbances on the loop) are below the Cauchy scale of
@@ -370,9 +394,9 @@ const std::vector<SeedRun>& SeedRuns() {
 
 // Issue 6's targets on 10-minute drives. Met on every seed: heading RMS <= 1 deg (0.14-0.19),
 // soft iron <= 1% (0.09-0.71%), horizontal hard iron 0.003 G (x up to 0.0011 G, y up to
-// 0.0026 G; over seeds 1-12 both 12 of 12), s_a 0.5% (up to 0.40%; 8 of 12 over seeds 1-12).
+// 0.0026 G; over seeds 1-12 both 12 of 12), s_a 0.5% (up to 0.33%; 9 of 12 over seeds 1-12).
 // Met on most, asserted as the RMS over the seeds (per seed in BENCHMARKS.md): x_c 2 cm (5 of
-// 6; the miss, 3.1 cm, is where the lateral accel alone, all else known, gives 3.0 cm),
+// 6; the miss, 3.0 cm, is where the lateral accel alone, all else known, gives 3.0 cm),
 // position RMS 1.5 m (5 of 6; the miss, 1.62 m, is a drive whose GPS wander alone is 1.60 m
 // RMS). Not met, and not asserted beyond 3 sigma (next test): D 0.5 deg (1 of 6, RMS over 12
 // seeds 0.73 deg). That miss is the simulated urban field (0.01 G over 40 m) averaged over one
@@ -467,9 +491,9 @@ TEST(Smoother, ReportedSigmaCoversTruthOverSeeds) {
 // parallel streets in 40 minutes (44 turns and new ground for the urban field, as a drive
 // through town would give) carry the information that D, x_c and s_a need, and the smoother
 // then meets every one of issue 6's targets on each seed, as it did on 35 of seeds 1-36 in
-// bench/smoother_accuracy (--duration 2400 --sim laps=4; the 36th, seed 23, has x_c 2.04 cm
+// bench/smoother_accuracy (--duration 2400 --sim laps=4; the 36th, seed 23, has x_c 2.3 cm
 // off, where the lateral accel alone with the true speed gives 1.6 cm). Measured here, seeds
-// 1-3: D within 0.14 deg, x_c 0.5 cm, s_a 0.10%, position RMS 0.92-1.21 m.
+// 1-3: D within 0.14 deg, x_c 0.5 cm, s_a 0.18%, position RMS 0.92-1.21 m.
 TEST(Smoother, FortyMinuteTownDrivesMeetEveryTarget) {
   int inside = 0, total = 0;
   for (uint64_t seed = 1; seed <= 3; ++seed) {

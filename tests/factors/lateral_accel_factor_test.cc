@@ -64,39 +64,80 @@ TEST(LateralAccelFactor, JacobiansMatchNumericWithYawAccelNoise) {
   testing::ExpectGradientsMatch(*f, {{6.1}, {6.3}, {0.02}, {0.7}, {0.08}});
 }
 
-// Errors in variables: x_c regressed on a yaw acceleration with noise of 70% of its own spread
-// comes out short by var(noise) / var(measured) (a third here) in the plain form; with the
-// noise variance in the factor the estimate is consistent.
-TEST(LateralAccelFactor, NoisyYawAccelerationDoesNotShrinkTheLeverArm) {
-  const double x_c = 1.2, sd_wdot = 0.1, sd_noise = 0.07, sd_ay = 0.05;
-  std::mt19937_64 rng(7);
+TEST(LateralAccelFactor, JacobiansMatchNumericWithBothNoiseVariances) {
+  LateralIncrement inc = Simulate(6.0, 6.4, 0.2, -0.1, 0.01, 1.0, 0.1, 8);
+  inc.omega_dot_variance_rad2_s4 = 0.02;
+  inc.accel_y_mean_variance_m2_s4 = 0.01;
+  std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, 0.2));
+  testing::ExpectGradientsMatch(*f, {{6.1}, {6.3}, {0.02}, {0.7}, {0.08}});
+}
+
+// The knot's own a_y variance sets the ratio, sigma only the weight: sigma(1 + x_c^2 s_w^2/v).
+TEST(LateralAccelFactor, SampleVarianceSetsTheRatioSigmaTheWeight) {
+  LateralIncrement inc = Simulate(8.0, 8.0, 0.0, 0.2, 0.0, 1.0, 0.0, 8);  // wdot = 1
+  inc.omega_dot_variance_rad2_s4 = 0.03;
+  inc.accel_y_mean_variance_m2_s4 = 0.01;
+  const double sigma = 0.2, x_c = 0.5;
+  std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, sigma));
+  const Eigen::VectorXd r = testing::Evaluate(*f, {{8.0}, {8.0}, {0.0}, {x_c}, {0.0}});
+  const double scale = sigma * std::sqrt(1.0 + x_c * x_c * 0.03 / 0.01);
+  EXPECT_NEAR(r[0], (1.0 - x_c) / scale, 1e-12);
+}
+
+// x_c regressed on a measured yaw acceleration: a_y = x_c wdot + noise (sd_ay), the regressor
+// wdot + noise (sd_noise), over 4000 intervals with the speeds, gyro bias and lateral bias
+// held; the factor given sigma and the two noise variances.
+constexpr double kXc = 1.2, kSdWdot = 0.1, kSdNoise = 0.07, kSdAy = 0.05;
+std::vector<LateralIncrement> Regression(uint64_t seed) {
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
   std::vector<LateralIncrement> incs;
   for (int i = 0; i < 4000; ++i) {
-    const double wdot = sd_wdot * normal(rng);
+    const double wdot = kSdWdot * normal(rng);
     LateralIncrement inc{};
     inc.weight_c0 = inc.weight_c1 = 0.5;
-    inc.accel_y_mean_m_s2 = x_c * wdot + sd_ay * normal(rng);
-    inc.omega_dot_mean_rad_s2 = wdot + sd_noise * normal(rng);
+    inc.accel_y_mean_m_s2 = kXc * wdot + kSdAy * normal(rng);
+    inc.omega_dot_mean_rad_s2 = wdot + kSdNoise * normal(rng);
     incs.push_back(inc);
   }
-  auto solve = [&](bool with_noise) {
-    double v0 = 0, v1 = 0, bg = 0, by = 0, xc = 1.0;
-    ceres::Problem problem;
-    for (LateralIncrement inc : incs) {
-      inc.omega_dot_variance_rad2_s4 = with_noise ? sd_noise * sd_noise : 0.0;
-      problem.AddResidualBlock(LateralAccelFactor::Create(inc, sd_ay), nullptr, &v0, &v1, &bg, &xc,
-                               &by);
-    }
-    for (double* b : {&v0, &v1, &bg, &by}) problem.SetParameterBlockConstant(b);
-    ceres::Solver::Options options;
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    return xc;
-  };
-  const double attenuation = sd_wdot * sd_wdot / (sd_wdot * sd_wdot + sd_noise * sd_noise);
-  EXPECT_NEAR(solve(false), x_c * attenuation, 0.05);  // 0.81: the plain form is short
-  EXPECT_NEAR(solve(true), x_c, 0.05);
+  return incs;
+}
+double FittedXc(std::vector<LateralIncrement> incs, double sigma, double wdot_variance,
+                double ay_variance) {
+  double v0 = 0, v1 = 0, bg = 0, by = 0, xc = 1.0;
+  ceres::Problem problem;
+  for (LateralIncrement& inc : incs) {
+    inc.omega_dot_variance_rad2_s4 = wdot_variance;
+    inc.accel_y_mean_variance_m2_s4 = ay_variance;
+    problem.AddResidualBlock(LateralAccelFactor::Create(inc, sigma), nullptr, &v0, &v1, &bg, &xc,
+                             &by);
+  }
+  for (double* b : {&v0, &v1, &bg, &by}) problem.SetParameterBlockConstant(b);
+  ceres::Solver::Options options;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  return xc;
+}
+
+// Errors in variables: with yaw-acceleration noise of 70% of its own spread, x_c comes out
+// short by var(noise) / var(measured) (a third here) in the plain form; with the noise
+// variance in the factor the estimate is consistent.
+TEST(LateralAccelFactor, NoisyYawAccelerationDoesNotShrinkTheLeverArm) {
+  const std::vector<LateralIncrement> incs = Regression(7);
+  const double attenuation = kSdWdot * kSdWdot / (kSdWdot * kSdWdot + kSdNoise * kSdNoise);
+  EXPECT_NEAR(FittedXc(incs, kSdAy, 0.0, 0.0), kXc * attenuation, 0.05);  // 0.81: short
+  EXPECT_NEAR(FittedXc(incs, kSdAy, kSdNoise * kSdNoise, 0.0), kXc, 0.05);
+}
+
+// The same data weighed with sigma three times the a_y noise (the smoother's lateral density
+// is a floor on quiet drives and carries slow errors on real ones): with sigma's ratio the
+// correction is a ninth as strong and x_c is short again; with the samples' variance v in
+// the factor the estimate stays consistent.
+TEST(LateralAccelFactor, SigmaAboveTheNoiseKeepsTheLeverArmWithTheSampleVariance) {
+  const std::vector<LateralIncrement> incs = Regression(11);
+  const double wdot_variance = kSdNoise * kSdNoise;
+  EXPECT_LT(FittedXc(incs, 3.0 * kSdAy, wdot_variance, 0.0), kXc - 0.1);
+  EXPECT_NEAR(FittedXc(incs, 3.0 * kSdAy, wdot_variance, kSdAy * kSdAy), kXc, 0.05);
 }
 
 }  // namespace
