@@ -119,6 +119,56 @@ double InterpLinear(const std::vector<double>& t, const std::vector<double>& v, 
   return v[i] + f * (v[i + 1] - v[i]);
 }
 
+// Per knot where no fix is near (gps_slow -1): the speed accel x (less gravity along it)
+// integrates to from the last fix with a speed before the gap and, backwards, from the first
+// after it; the smaller of the two in magnitude (its drift grows with the distance from the
+// fix). 0 elsewhere, and from the drive's ends, where the car stands.
+std::vector<double> GapSpeedFromAccel(const Prepared& p, const std::vector<int>& gps_slow) {
+  const int K = p.num_knots;
+  const double dt = p.dt;
+  std::vector<double> out(K, 0.0);
+  auto increment = [&p](int k) {  // the speed change over knot interval k, m/s
+    return k >= 0 && k + 1 < p.num_knots ? p.accel[k].accel_dt_m_s - p.accel[k].gravity_dt_m_s
+                                         : 0.0;
+  };
+  for (int k = 0; k < K;) {
+    if (gps_slow[k] != -1) {
+      ++k;
+      continue;
+    }
+    int e = k;
+    while (e < K && gps_slow[e] == -1) ++e;
+    const double t_start = k * dt, t_end = (e - 1) * dt;
+    const FixPoint* before = nullptr;
+    const FixPoint* after = nullptr;
+    for (const FixPoint& f : p.fixes) {
+      if (f.excluded || !std::isfinite(f.speed)) continue;
+      if (f.t <= t_start) before = &f;
+      if (f.t >= t_end && after == nullptr) after = &f;
+    }
+    std::vector<double> fwd(e - k, 0.0), bwd(e - k, 0.0);
+    double v = before != nullptr ? before->speed : 0.0;
+    for (int i = before != nullptr ? static_cast<int>(std::floor(before->t / dt)) : 0; i < k; ++i)
+      v += increment(i);
+    for (int i = k; i < e; ++i) {
+      fwd[i - k] = v;
+      v += increment(i);
+    }
+    v = after != nullptr ? after->speed : 0.0;
+    for (int i = after != nullptr ? std::min(K - 1, static_cast<int>(std::ceil(after->t / dt)))
+                                  : K - 1;
+         i >= e; --i)
+      v -= increment(i - 1);
+    for (int i = e - 1; i >= k; --i) {
+      bwd[i - k] = v;
+      v -= increment(i - 1);
+    }
+    for (int i = k; i < e; ++i) out[i] = std::min(std::abs(fwd[i - k]), std::abs(bwd[i - k]));
+    k = e;
+  }
+  return out;
+}
+
 Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // --- IMU
   TiltCorrection& tilt = p->tilt;
@@ -504,8 +554,21 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
       std::nth_element(idle.begin(), idle.begin() + idle.size() / 2, idle.end());
       tight = std::min(tight, 2.0 * idle[idle.size() / 2]);
     }
-    for (int k = 0; k < K; ++k)
-      still[k] = imu_still[k] && (gps_slow[k] == 1 || (gps_slow[k] == -1 && vib[k] < tight));
+    // ...and, on a smooth road, even that can be cruising: there the speed accel x integrates
+    // to from the fixes on either side of the gap must have come down to a stop as well.
+    const std::vector<double> gap_speed = GapSpeedFromAccel(*p, gps_slow);
+    int cruising = 0;
+    for (int k = 0; k < K; ++k) {
+      const bool quiet = gps_slow[k] == -1 && vib[k] < tight;
+      const bool slow = gap_speed[k] < o.stationary_gap_speed_m_s;
+      cruising += imu_still[k] && quiet && !slow;
+      still[k] = imu_still[k] && (gps_slow[k] == 1 || (quiet && slow));
+    }
+    if (cruising > 0)
+      p->notes.push_back(
+          Printf("stationary detection: %d knots without a fix near as still as idling, yet by the "
+                 "accel's count from the fixes either side moving at %.1f m/s or more: not stops",
+                 cruising, o.stationary_gap_speed_m_s));
     int n_imu = 0, n_slow = 0;
     for (int k = 0; k < K; ++k) {
       n_imu += imu_still[k];

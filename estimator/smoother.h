@@ -156,12 +156,15 @@ struct SmootherOptions {
   double attitude_bias_sigma_deg = 0.3;
 
   // --- stationary detection (all, over a centred window)
-  double stationary_window_s = 1.0;            // s
-  double stationary_gyro_rad_s = 0.02;         // |mean yaw rate| below, rad/s
-  double stationary_gyro_std_rad_s = 0.01;     // std of yaw rate below, rad/s
-  double stationary_accel_std_m_s2 = 0.2;      // std of accel x and y below, m/s^2
-  double stationary_gps_speed_m_s = 0.5;       // GPS speed below (where a fix is near), m/s
-  double min_stationary_s = 2.0;               // shorter still stretches are not stops, s
+  double stationary_window_s = 1.0;         // s
+  double stationary_gyro_rad_s = 0.02;      // |mean yaw rate| below, rad/s
+  double stationary_gyro_std_rad_s = 0.01;  // std of yaw rate below, rad/s
+  double stationary_accel_std_m_s2 = 0.2;   // std of accel x and y below, m/s^2
+  double stationary_gps_speed_m_s = 0.5;    // GPS speed below (where a fix is near), m/s
+  double min_stationary_s = 2.0;            // shorter still stretches are not stops, s
+  // Where no fix is near, a still knot must also have slowed to below this by accel x's count
+  // from the fixes either side (a smooth road at cruise can be as quiet as idling), m/s.
+  double stationary_gap_speed_m_s = 3.0;
   double zero_velocity_sigma_m_s = 0.01;       // tight V = 0 at stationary knots, m/s
   double stationary_heading_sigma_rad = 1e-4;  // heading held per knot interval, rad
 

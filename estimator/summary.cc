@@ -123,6 +123,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"stationary_accel_std_m_s2", o.stationary_accel_std_m_s2},
           {"stationary_gps_speed_m_s", o.stationary_gps_speed_m_s},
           {"min_stationary_s", o.min_stationary_s},
+          {"stationary_gap_speed_m_s", o.stationary_gap_speed_m_s},
           {"zero_velocity_sigma_m_s", o.zero_velocity_sigma_m_s},
           {"stationary_heading_sigma_rad", o.stationary_heading_sigma_rad},
           {"use_imu_attitude", o.use_imu_attitude},

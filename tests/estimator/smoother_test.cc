@@ -166,6 +166,22 @@ TEST(Smoother, LeverArmIsNotShrunkOnAQuietRoad) {
   EXPECT_NEAR(sum / 3, 0.0, 0.02);
 }
 
+// Regression: on a road with no vibration from speed, cruising through the GPS dropout was as
+// quiet as the stops and its knots were held at zero speed: position RMS 45.9 m on this drive
+// (seed 1, 10 minutes). The speed accel x integrates to from the fixes either side of the gap
+// says the car is moving; 1.63 m with that check.
+TEST(Smoother, QuietCruiseThroughAGpsDropoutIsNotAStop) {
+  SimulatorOptions so = ShortDrive(1, 600);
+  so.vibration_per_speed_m_s2 = 0.0;
+  const SimulatedDrive sim = Simulate(so);
+  SmootherResult r;
+  ASSERT_TRUE(RunSmoother(sim.drive, WithoutSigma(), nullptr, nullptr, &r).ok());
+  EXPECT_LT(CompareWithTruth(r, sim).position_rms_m, 2.5);
+  bool noted = false;
+  for (const std::string& n : r.notes) noted = noted || n.find("not stops") != std::string::npos;
+  EXPECT_TRUE(noted);
+}
+
 // Transient fields (six 5 s, 0.08 G disturbances on the loop) are below the Cauchy scale of
 // the heavily de-weighted magnetometer, so they pulled D and the hard iron; the residual check
 // (before the first solve, and after it when the drive is solved again) leaves them out. Without
