@@ -1174,11 +1174,8 @@ double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<i
   for (int k : knots) {
     const LateralIncrement& l = p.lateral[k];
     if (!(l.accel_y_mean_variance_m2_s4 > 0)) continue;
-    const double bg = s.gyro_bias[p.bias_index[k]];
-    const double centripetal = s.speed[k] * (l.omega_w0_rad_s - bg * l.weight_c0) +
-                               s.speed[k + 1] * (l.omega_w1_rad_s - bg * l.weight_c1);
-    e.push_back(std::abs(l.accel_y_mean_m_s2 - s.lateral_bias - centripetal -
-                         s.x_c * l.omega_dot_mean_rad_s2));
+    e.push_back(std::abs(LateralAccelFactor::Error(
+        l, s.speed[k], s.speed[k + 1], s.gyro_bias[p.bias_index[k]], s.x_c, s.lateral_bias)));
     white.push_back(l.accel_y_mean_variance_m2_s4);
     eiv.push_back(s.x_c * s.x_c * l.omega_dot_variance_rad2_s4);
   }

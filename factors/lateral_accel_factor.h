@@ -56,18 +56,24 @@ class LateralAccelFactor {
   LateralAccelFactor(const LateralIncrement& inc, double sigma_m_s2)
       : inc_(inc), sigma2_(sigma_m_s2 * sigma_m_s2) {}
 
+  // The error before whitening, m/s^2: measured a_y minus the model.
+  template <typename T>
+  static T Error(const LateralIncrement& inc, const T& speed_k, const T& speed_k1,
+                 const T& gyro_bias, const T& x_c, const T& lateral_bias) {
+    const T centripetal = speed_k * (inc.omega_w0_rad_s - gyro_bias * inc.weight_c0) +
+                          speed_k1 * (inc.omega_w1_rad_s - gyro_bias * inc.weight_c1);
+    return inc.accel_y_mean_m_s2 - lateral_bias - centripetal - x_c * inc.omega_dot_mean_rad_s2;
+  }
+
   template <typename T>
   bool operator()(const T* speed_k, const T* speed_k1, const T* gyro_bias, const T* x_c,
                   const T* lateral_bias, T* residual) const {
-    const T centripetal = speed_k[0] * (inc_.omega_w0_rad_s - gyro_bias[0] * inc_.weight_c0) +
-                          speed_k1[0] * (inc_.omega_w1_rad_s - gyro_bias[0] * inc_.weight_c1);
     using std::sqrt;
     const double ratio =
         inc_.accel_y_mean_variance_m2_s4 > 0 ? sigma2_ / inc_.accel_y_mean_variance_m2_s4 : 1.0;
     const T scale = sqrt(sigma2_ + x_c[0] * x_c[0] * (inc_.omega_dot_variance_rad2_s4 * ratio));
-    residual[0] = (inc_.accel_y_mean_m_s2 - lateral_bias[0] - centripetal -
-                   x_c[0] * inc_.omega_dot_mean_rad_s2) /
-                  scale;
+    residual[0] =
+        Error(inc_, speed_k[0], speed_k1[0], gyro_bias[0], x_c[0], lateral_bias[0]) / scale;
     return true;
   }
 
