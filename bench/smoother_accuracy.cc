@@ -156,6 +156,7 @@ bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
       {"gps_speed_sigma_m_s", &o->gps_speed_sigma_m_s},
       {"gps_latency_jitter_s", &o->gps_latency_jitter_s},
       {"max_speed_m_s", &o->max_speed_m_s},
+      {"mag_environment_length_m", &o->mag_environment_length_m},
   };
   for (const auto& f : fields)
     if (name == f.name) {
@@ -437,6 +438,12 @@ int main(int argc, char** argv) {
         "%.4f\n",
         field.hard_iron_err.x(), field.hard_iron_err.y(), field.heading_offset_err_deg,
         field.soft_iron_rel);
+    const FieldResidualStats& fr = r.field_residual;
+    std::printf(
+        "  the field residual: %.4f G along, %.4f G across magnetic north (sill %.4f G, "
+        "nugget %.4f G), correlated over %.0f m of road\n",
+        fr.sd_along_gauss, fr.sd_across_gauss, std::sqrt(fr.sill_gauss2),
+        std::sqrt(fr.nugget_gauss2), fr.correlation_m);
     const LateralOnlyFit lateral = FitLateralAlone(sim, &r);
     std::printf(
         "  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f, with "

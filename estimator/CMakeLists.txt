@@ -8,6 +8,7 @@ add_library(navfuse_estimator
   summary.cc
   simulator.cc
   smoother.cc
+  field_residual.cc
   exports.cc
   svg_plot.cc
   report.cc

@@ -311,6 +311,21 @@ ReportData MakeReportData(const Results& r) {
     if (!t.empty())
       d.x_c_m.push_back(Constant("smoother", t.front(), t.back(), sm->calibration.x_c_m));
     d.tracks.push_back(SmootherEnu("smoother", *sm));
+    TimeSeries along{"along magnetic north", t, {}, "#1f77b4"};
+    TimeSeries across{"across (east of magnetic north)", t, {}, "#ff7f0e"};
+    TimeSeries left_out{"left out (transient field): magnitude", t, {}, "#9467bd"};
+    left_out.markers = true;
+    bool any_left_out = false;
+    for (const SmootherKnot& k : sm->knots) {
+      along.value.push_back(k.mag_used ? k.field_along_gauss : kNaN);
+      across.value.push_back(k.mag_used ? k.field_across_gauss : kNaN);
+      const bool out = !k.mag_used && std::isfinite(k.field_along_gauss);
+      left_out.value.push_back(out ? std::hypot(k.field_along_gauss, k.field_across_gauss) : kNaN);
+      any_left_out = any_left_out || out;
+    }
+    d.field_residual_gauss.push_back(std::move(along));
+    d.field_residual_gauss.push_back(std::move(across));
+    if (any_left_out) d.field_residual_gauss.push_back(std::move(left_out));
     if (r.outage && !r.outage->solution.knots.empty())
       d.tracks.push_back(
           SmootherEnu("smoother, GPS removed in the outage windows", r.outage->solution));
@@ -543,9 +558,25 @@ Report BuildReport(const JobRequest& request, const Results& r, const nlohmann::
           " The unadjusted integral is cut off where it leaves the range of the measured "
           "speeds.";
     }
+  if (r.smoother) {
+    const FieldResidualStats& fr = r.smoother->field_residual;
+    for (ReportFigure& f : figs)
+      if (f.plot.id == "fig-field-residual" && std::isfinite(fr.sd_across_gauss))
+        f.caption += Printf(
+            " Robust spread %.4f G along, %.4f G across; %s.", fr.sd_along_gauss,
+            fr.sd_across_gauss,
+            std::isfinite(fr.correlation_m)
+                ? Printf("along the road it holds for about %.0f m (semivariogram on straights)",
+                         fr.correlation_m)
+                      .c_str()
+                : Printf("no along-road correlation length found within %.0f m of straight road",
+                         FieldResidualOptions{}.max_length_m)
+                      .c_str());
+  }
   ReportSection mag{"magnetometer", "Magnetometer", {}};
   AddFigure(&mag, figs, "fig-mag-xy", "");
   AddFigure(&mag, figs, "fig-mag-time", "");
+  AddFigure(&mag, figs, "fig-field-residual", "");
   ReportSection heading{"heading", "Heading", {}};
   AddFigure(&heading, figs, "fig-heading", "");
   ReportSection velocity{"velocity", "Forward velocity", {}};
@@ -684,6 +715,20 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
   metrics["accel_x_arm_m"] = {{"value", JsonNumber(r.accel_x_arm_m)},
                               {"sigma", JsonNumber(r.accel_x_arm_sigma_m)}};
   metrics["horizontal_field_gauss"] = JsonNumber(r.horizontal_field_gauss);
+  const FieldResidualStats& fr = r.field_residual;
+  metrics["field_residual"] = {
+      {"knots", fr.samples},
+      {"sd_along_gauss", JsonNumber(fr.sd_along_gauss)},
+      {"sd_across_gauss", JsonNumber(fr.sd_across_gauss)},
+      {"correlation_m", JsonNumber(fr.correlation_m)},
+      {"sill_gauss", JsonNumber(std::sqrt(fr.sill_gauss2))},
+      {"nugget_gauss", JsonNumber(std::sqrt(fr.nugget_gauss2))},
+      {"note",
+       "the magnetometer's corrected, levelled field minus the Earth field the smoothed heading "
+       "gives, along magnetic north and across it, at the knots whose factor was used (robust sd, "
+       "gauss); its along-road correlation from the across component's semivariogram on "
+       "straights, fitted as nugget + sill (1 - exp(-d / correlation_m)); per knot in "
+       "trajectory.csv"}};
   metrics["stationary_knots"] = r.stationary_knots;
   return metrics;
 }

@@ -293,7 +293,8 @@ std::vector<ReportFigure> BuildStandardFigures(const ReportData& d) {
     }
   };
   see(d.mag_t_s);
-  for (const auto* group : {&d.heading_deg, &d.speed_m_s, &d.lateral_m_s2, &d.x_c_m})
+  for (const auto* group :
+       {&d.heading_deg, &d.speed_m_s, &d.lateral_m_s2, &d.x_c_m, &d.field_residual_gauss})
     for (const TimeSeries& s : *group) see(s.t_s);
   for (const EnuTrack& tr : d.tracks) see(tr.t_s);
   TimeAxis ax;
@@ -382,6 +383,12 @@ std::vector<ReportFigure> BuildStandardFigures(const ReportData& d) {
             "Yaw rate times forward speed against the measured lateral acceleration.", 0);
   time_plot(d.x_c_m, "fig-xc", "Lever arm x_c", "x_c (m)",
             "IMU position ahead of the centre of rotation.", 0);
+  time_plot(d.field_residual_gauss, "fig-field-residual",
+            "Magnetometer: the field against the smoothed heading", "field residual (gauss)",
+            "The corrected, levelled horizontal field minus the Earth field the smoother's heading "
+            "and calibration give, along magnetic north and across it (east of it): the fields "
+            "fixed to places along the road, and the transients left out of the solve.",
+            0);
 
   if (!d.tracks.empty()) {
     ReportFigure f;

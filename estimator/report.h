@@ -113,6 +113,7 @@ struct ReportData {
   std::vector<TimeSeries> speed_m_s;                     // GPS, IMU raw, IMU adjusted, smoother
   std::vector<TimeSeries> lateral_m_s2;                  // omega * V and measured a_y
   std::vector<TimeSeries> x_c_m;                         // x_c estimates (windowed, least squares)
+  std::vector<TimeSeries> field_residual_gauss;          // the smoother's magnetometer residual
   std::vector<EnuTrack> tracks;                          // GPS, dead reckoning, smoother
   std::vector<TimeWindow> gps_outages;                   // marked on time plots and on the map
   std::vector<TimeWindow> flagged;  // data screening flagged (marked on time plots)

@@ -79,7 +79,8 @@ struct Prepared {
   std::vector<int> bias_index;
   // Per knot.
   std::vector<MagnetometerSample> mag;
-  std::vector<char> mag_ok;
+  std::vector<char> mag_measured;  // the knot has magnetometer samples
+  std::vector<char> mag_ok;        // ...and its factor is used (not a transient)
   std::vector<char> stationary;
   double inclination_deg = 66.0;
   double mean_roll = 0, mean_pitch = 0;
@@ -459,6 +460,7 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // --- per knot: magnetometer mean and stationary test
   p->mag.assign(K, MagnetometerSample{});
   p->mag_ok.assign(K, 0);
+  p->mag_measured.assign(K, 0);
   p->stationary.assign(K, 0);
   {
     size_t lo = 0;
@@ -479,7 +481,7 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
         p->mag[k].mag_gauss = m / n;
         p->mag[k].roll_rad = roll / n;
         p->mag[k].pitch_rad = pitch / n;
-        p->mag_ok[k] = 1;
+        p->mag_ok[k] = p->mag_measured[k] = 1;
       }
     }
   }
@@ -1494,6 +1496,32 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   Calibration& c = result->calibration;
   const double det = s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1];
   const double kscale = std::sqrt(std::max(1e-12, det));
+  std::vector<FieldResidualSample> field(K);
+  {
+    double road = 0;
+    for (int k = 0; k < K; ++k) {
+      if (k > 0) road += 0.5 * (std::fabs(s.speed[k - 1]) + std::fabs(s.speed[k])) * p.dt;
+      FieldResidualSample& f = field[k];
+      f.distance_m = road;
+      f.heading_rad = s.heading[k];
+      f.speed_m_s = s.speed[k];
+      f.used = p.mag_ok[k];
+      SmootherKnot& n = result->knots[k];
+      n.mag_used = p.mag_ok[k];
+      if (!p.mag_measured[k]) {
+        f.along_gauss = f.across_gauss = kNaN;
+        continue;
+      }
+      // The residual in gauss, turned from the body axes to magnetic north and east of it.
+      const Eigen::Vector2d h = MagnetometerFactor::Horizontal(p.mag[k], s.hard_iron.data(),
+                                                               s.soft_h.data(), s.soft_v.data());
+      const double mh = s.heading[k] - s.heading_offset;
+      const Eigen::Vector2d e = (h - Eigen::Vector2d(std::cos(mh), -std::sin(mh))) / kscale;
+      n.field_along_gauss = f.along_gauss = e.dot(Eigen::Vector2d(std::cos(mh), -std::sin(mh)));
+      n.field_across_gauss = f.across_gauss = e.dot(Eigen::Vector2d(std::sin(mh), std::cos(mh)));
+    }
+  }
+  result->field_residual = AnalyseFieldResidual(field);
   auto normalised = [](const std::array<double, 3>& h, const std::array<double, 3>& v) {
     Eigen::Matrix3d m;
     m << h[0], h[1], v[0], h[1], h[2], v[1], v[0], v[1], v[2];
@@ -1658,8 +1686,10 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
 
 Trajectory SmootherTrajectory(const SmootherResult& r) {
   Trajectory t;
-  t.extra_columns = {"sigma_east_m",    "sigma_north_m",   "sigma_heading_deg", "sigma_speed_m_s",
-                     "gyro_bias_rad_s", "accel_bias_m_s2", "stationary"};
+  t.extra_columns = {"sigma_east_m",    "sigma_north_m",     "sigma_heading_deg",
+                     "sigma_speed_m_s", "gyro_bias_rad_s",   "accel_bias_m_s2",
+                     "stationary",      "field_along_gauss", "field_across_gauss",
+                     "mag_used"};
   t.rows.reserve(r.knots.size());
   for (const SmootherKnot& k : r.knots) {
     TrajectoryRow row;
@@ -1671,9 +1701,10 @@ Trajectory SmootherTrajectory(const SmootherResult& r) {
     row.north_m = k.north_m;
     row.heading_deg = k.heading_rad / kDeg;
     row.speed_m_s = k.speed_m_s;
-    row.extra = {k.sigma_east_m,          k.sigma_north_m,   k.sigma_heading_rad / kDeg,
-                 k.sigma_speed_m_s,       k.gyro_bias_rad_s, k.accel_bias_m_s2,
-                 k.stationary ? 1.0 : 0.0};
+    row.extra = {k.sigma_east_m,           k.sigma_north_m,     k.sigma_heading_rad / kDeg,
+                 k.sigma_speed_m_s,        k.gyro_bias_rad_s,   k.accel_bias_m_s2,
+                 k.stationary ? 1.0 : 0.0, k.field_along_gauss, k.field_across_gauss,
+                 k.mag_used ? 1.0 : 0.0};
     t.rows.push_back(row);
   }
   return t;

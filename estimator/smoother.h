@@ -42,6 +42,7 @@
 #include "drivers/drive.h"
 #include "drivers/status.h"
 #include "estimator/calibration.h"
+#include "estimator/field_residual.h"
 #include "estimator/local_frame.h"
 #include "estimator/trajectory.h"
 
@@ -285,6 +286,11 @@ struct SmootherKnot {
   double speed_m_s = 0;
   double gyro_bias_rad_s = 0, accel_bias_m_s2 = 0;
   bool stationary = false;
+  // The magnetometer's field residual at the solution, along magnetic north and 90 deg
+  // clockwise of it (gauss; NaN without magnetometer data), and whether its factor was used
+  // (false where left out as a transient field).
+  double field_along_gauss = kNaN, field_across_gauss = kNaN;
+  bool mag_used = false;
   double sigma_east_m = kNaN, sigma_north_m = kNaN, sigma_heading_rad = kNaN,
          sigma_speed_m_s = kNaN;
 };
@@ -292,6 +298,7 @@ struct SmootherKnot {
 struct SmootherResult {
   LocalFrame frame{0.0, 0.0};
   std::vector<SmootherKnot> knots;
+  FieldResidualStats field_residual;     // the magnetometer's residual along the road
   Calibration calibration;               // S normalised (horizontal det 1)
   Calibration sigma;                     // 1-sigma (NaN where not computed)
   double horizontal_field_gauss = kNaN;  // B_h in the normalised gauge
@@ -320,7 +327,8 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
                    const SmootherProgressCallback& progress, SmootherResult* result);
 
 // The solution as trajectory.csv rows: DESIGN columns, then sigma_east_m, sigma_north_m,
-// sigma_heading_deg, sigma_speed_m_s, gyro_bias_rad_s, accel_bias_m_s2, stationary.
+// sigma_heading_deg, sigma_speed_m_s, gyro_bias_rad_s, accel_bias_m_s2, stationary,
+// field_along_gauss, field_across_gauss, mag_used (SmootherKnot).
 Trajectory SmootherTrajectory(const SmootherResult& r);
 
 // The magnetometer factor's per-axis variance (gauge B_h = 1) for a knot interval of dt_s at

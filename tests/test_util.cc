@@ -79,17 +79,19 @@ int DumpDomWithChromium(const std::string& html_path, const std::string& work_di
   return rc;
 }
 
-std::string CheckReportFigures(const std::string& dom) {
+std::string CheckReportFigures(const std::string& dom, const std::vector<std::string>& also) {
   if (dom.find("</html>") == std::string::npos) return "no complete page: " + dom.substr(0, 300);
-  for (const char* id : kReportFigureIds) {
+  std::vector<std::string> ids(std::begin(kReportFigureIds), std::end(kReportFigureIds));
+  ids.insert(ids.end(), also.begin(), also.end());
+  for (const std::string& id : ids) {
     const size_t at = dom.find(std::string("<svg id=\"") + id + "\"");
-    if (at == std::string::npos) return std::string(id) + " missing from the rendered DOM";
+    if (at == std::string::npos) return id + " missing from the rendered DOM";
     const size_t end = dom.find("</svg>", at);
-    if (end == std::string::npos) return std::string(id) + " not closed";
+    if (end == std::string::npos) return id + " not closed";
     const auto points = SvgDataPoints(dom.substr(at, end - at));
-    if (points.empty()) return std::string(id) + " has no series";
+    if (points.empty()) return id + " has no series";
     for (int n : points)
-      if (n <= 0) return std::string(id) + " has an empty series";
+      if (n <= 0) return id + " has an empty series";
   }
   return "";
 }

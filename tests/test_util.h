@@ -51,9 +51,9 @@ std::vector<int> SvgDataPoints(const std::string& text);
 // into *dom. Returns chromium's exit status; its log goes to *log. work_dir holds its profile.
 int DumpDomWithChromium(const std::string& html_path, const std::string& work_dir, std::string* dom,
                         std::string* log);
-// Checks, in a DOM from DumpDomWithChromium, that every figure is present with every series
-// non-empty; "" when all are, else what is wrong.
-std::string CheckReportFigures(const std::string& dom);
+// Checks, in a DOM from DumpDomWithChromium, that every figure (kReportFigureIds and `also`) is
+// present with every series non-empty; "" when all are, else what is wrong.
+std::string CheckReportFigures(const std::string& dom, const std::vector<std::string>& also = {});
 
 }  // namespace navfuse::testing
 

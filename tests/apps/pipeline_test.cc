@@ -138,6 +138,15 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
     }
   }
   EXPECT_GE(numbers, 10u);
+  // The magnetometer's field residual: its spread in summary.json (the simulated town's field is
+  // 0.01 G per axis), per knot in trajectory.csv.
+  const auto& fr = s["metrics"]["field_residual"];
+  EXPECT_GT(fr["knots"].get<int>(), 1000);
+  EXPECT_GT(fr["sd_across_gauss"].get<double>(), 0.004);
+  EXPECT_LT(fr["sd_across_gauss"].get<double>(), 0.015);
+  const std::string traj = Slurp(out_dir + "/trajectory.csv");
+  EXPECT_NE(traj.substr(0, traj.find('\n')).find(",field_along_gauss,field_across_gauss,mag_used"),
+            std::string::npos);
   // The smoother beats dead reckoning through the outages on this drive.
   const auto& o = s["metrics"]["gps_outage"];
   EXPECT_LT(o["smoother"]["rms_m"].get<double>(), o["dead_reckoning"]["rms_m"].get<double>());
@@ -161,7 +170,7 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
   std::string dom, log;
   ASSERT_EQ(DumpDomWithChromium(out_dir + "/report.html", work.path().string(), &dom, &log), 0)
       << log.substr(0, 2000);
-  EXPECT_EQ(CheckReportFigures(dom), "");
+  EXPECT_EQ(CheckReportFigures(dom, {"fig-field-residual"}), "");
   EXPECT_NE(dom.find("id=\"comparison\""), std::string::npos);
 }
 

@@ -8,5 +8,6 @@ navfuse_test_program(estimator_tests
     exports_test.cc
     report_test.cc
     smoother_test.cc
+    field_residual_test.cc
     faults_test.cc
   LIBS navfuse::estimator)

@@ -233,6 +233,65 @@ TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
   EXPECT_LT(std::sqrt(left_b2), std::sqrt(kept_b2));
 }
 
+// The field residual per knot is the simulated town's field (0.01 G per axis, correlated over
+// 40 m of road) as the magnetometer sees it against the heading: its across-north component
+// follows the truth's, less the mean over the drive (which D takes up). Seed 3 measured a
+// correlation of 0.97 with the truth, spreads of 0.0081 G both, a length of 20 m and a sill of
+// 0.0083 G; 194 knots left out, 91 of them more than 0.03 G off (the transients).
+TEST(Smoother, FieldResidualIsTheTownsFieldAlongTheRoad) {
+  const SimulatedDrive sim = Simulate(ShortDrive(3, 600));
+  SmootherResult r;
+  ASSERT_TRUE(RunSmoother(sim.drive, WithoutSigma(), nullptr, nullptr, &r).ok());
+  const SimulatorOptions& o = sim.options;
+  const double dec = o.declination_deg * kDeg, inc = o.inclination_deg * kDeg;
+  const Eigen::Vector3d earth =
+      o.field_gauss *
+      Eigen::Vector3d(std::cos(inc) * std::cos(dec), std::cos(inc) * std::sin(dec), std::sin(inc));
+  const Eigen::Vector3d across_north(-std::sin(dec), std::cos(dec), 0.0);
+  // Knot and truth epoch pairs, used knots only (the truth's transients are then out too).
+  std::vector<double> est, tru;
+  size_t e = 0, left_out = 0, big_left_out = 0;
+  for (const SmootherKnot& k : r.knots) {
+    while (e + 1 < sim.truth.size() && sim.truth[e + 1].t_s <= k.t_s) ++e;
+    if (!std::isfinite(k.field_across_gauss)) continue;
+    if (!k.mag_used) {
+      ++left_out;
+      big_left_out += std::hypot(k.field_along_gauss, k.field_across_gauss) > 0.03;
+      continue;
+    }
+    const TruthEpoch& t = sim.truth[e];
+    const Eigen::Matrix3d nav_imu = (Eigen::AngleAxisd(t.heading_rad, Eigen::Vector3d::UnitZ()) *
+                                     Eigen::AngleAxisd(t.pitch_rad, Eigen::Vector3d::UnitY()) *
+                                     Eigen::AngleAxisd(t.roll_rad, Eigen::Vector3d::UnitX()))
+                                        .toRotationMatrix();
+    est.push_back(k.field_across_gauss);
+    tru.push_back((nav_imu * t.mag_gauss - earth).dot(across_north));
+  }
+  ASSERT_GT(est.size(), 2000u);
+  auto centred = [](std::vector<double> v) {
+    double m = 0;
+    for (double x : v) m += x / v.size();
+    for (double& x : v) x -= m;
+    return v;
+  };
+  const std::vector<double> a = centred(est), b = centred(tru);
+  double ab = 0, aa = 0, bb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ab += a[i] * b[i];
+    aa += a[i] * a[i];
+    bb += b[i] * b[i];
+  }
+  EXPECT_GT(ab / std::sqrt(aa * bb), 0.9);
+  EXPECT_NEAR(std::sqrt(aa / bb), 1.0, 0.15);
+  const FieldResidualStats& fr = r.field_residual;
+  EXPECT_EQ(fr.samples, est.size());
+  EXPECT_GT(fr.correlation_m, 10.0);
+  EXPECT_LT(fr.correlation_m, 80.0);
+  EXPECT_NEAR(std::sqrt(fr.sill_gauss2), 0.01, 0.003);
+  EXPECT_GT(big_left_out, 10u);  // the transient fields (0.08 G)
+  EXPECT_GE(left_out, big_left_out);
+}
+
 // The receiver's velocity ($GPRMC speed and course, Doppler: 0.1 m/s per axis in the
 // simulation) is free of the position's wander, so it pins the speed between fixes, and with it
 // the time offset and the heading. Seeds 7-9 measured speed RMS 0.049 -> 0.041 m/s, time
