@@ -229,6 +229,12 @@ int main(int argc, char** argv) {
       r.accel_x_arm_sigma_m, r.accel_bias_walk_m_s2_rts, out.solution.accel_bias_walk_m_s2_rts);
   if (have_base && base.has_gps)
     PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
+  const FieldResidualStats& fr = r.field_residual;
+  std::printf(
+      "  field residual: %.4f G along, %.4f G across magnetic north (B_h %.4f G; sill %.4f G, "
+      "nugget %.4f G), correlated over %.0f m of road\n",
+      fr.sd_along_gauss, fr.sd_across_gauss, r.horizontal_field_gauss, std::sqrt(fr.sill_gauss2),
+      std::sqrt(fr.nugget_gauss2), fr.correlation_m);
   if (halves) PrintHalves(drive, o, r);
   for (const std::string& n : r.notes)
     if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
