@@ -1190,19 +1190,22 @@ double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<i
   return (sd * sd - median(eiv)) / median(white);
 }
 
-// The magnetometer's field residual at every knot, gauss (NaN where it has no factor): the
-// tilt-compensated corrected field minus the Earth field the heading gives.
-std::vector<double> MagResidualGauss(const Prepared& p, const State& s) {
+// The magnetometer's field residual at knot k (it must have magnetometer samples), gauss, body
+// axes: the tilt-compensated corrected field minus the Earth field the heading gives.
+Eigen::Vector2d KnotFieldResidual(const Prepared& p, const State& s, int k) {
   const double kscale =
       std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
+  const Eigen::Vector2d h = MagnetometerFactor::Horizontal(p.mag[k], s.hard_iron.data(),
+                                                           s.soft_h.data(), s.soft_v.data());
+  const double mh = s.heading[k] - s.heading_offset;
+  return (h - Eigen::Vector2d(std::cos(mh), -std::sin(mh))) / kscale;
+}
+
+// Its size at every knot, gauss (NaN where the knot has no factor).
+std::vector<double> MagResidualGauss(const Prepared& p, const State& s) {
   std::vector<double> r(p.num_knots, kNaN);
-  for (int k = 0; k < p.num_knots; ++k) {
-    if (!p.mag_ok[k]) continue;
-    const Eigen::Vector2d h = MagnetometerFactor::Horizontal(p.mag[k], s.hard_iron.data(),
-                                                             s.soft_h.data(), s.soft_v.data());
-    const double mh = s.heading[k] - s.heading_offset;
-    r[k] = Eigen::Vector2d(h[0] - std::cos(mh), h[1] + std::sin(mh)).norm() / kscale;
-  }
+  for (int k = 0; k < p.num_knots; ++k)
+    if (p.mag_ok[k]) r[k] = KnotFieldResidual(p, s, k).norm();
   return r;
 }
 
@@ -1512,11 +1515,9 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
         f.along_gauss = f.across_gauss = kNaN;
         continue;
       }
-      // The residual in gauss, turned from the body axes to magnetic north and east of it.
-      const Eigen::Vector2d h = MagnetometerFactor::Horizontal(p.mag[k], s.hard_iron.data(),
-                                                               s.soft_h.data(), s.soft_v.data());
+      // Turned from the body axes to magnetic north and east of it.
+      const Eigen::Vector2d e = KnotFieldResidual(p, s, k);
       const double mh = s.heading[k] - s.heading_offset;
-      const Eigen::Vector2d e = (h - Eigen::Vector2d(std::cos(mh), -std::sin(mh))) / kscale;
       n.field_along_gauss = f.along_gauss = e.dot(Eigen::Vector2d(std::cos(mh), -std::sin(mh)));
       n.field_across_gauss = f.across_gauss = e.dot(Eigen::Vector2d(std::sin(mh), std::cos(mh)));
     }
