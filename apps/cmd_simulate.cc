@@ -119,6 +119,10 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_option("--ahrs-yaw-offset", o.ahrs_yaw_offset_deg,
                   "VN-100 yaw field minus true heading (deg)")
       ->capture_default_str();
+  sub->add_option("--ahrs-pitch-per-accel", o.ahrs_pitch_per_accel_deg,
+                  "VN-100 pitch error per m/s^2 of forward acceleration (deg; the recordings "
+                  "show about 0.1)")
+      ->capture_default_str();
   // GPS.
   sub->add_option("--gps-sigma,--gps-white-sigma", o.gps_white_sigma_m,
                   "GPS white error per axis at HDOP 1 (m), scaled by HDOP")

@@ -157,6 +157,8 @@ bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
       {"gps_latency_jitter_s", &o->gps_latency_jitter_s},
       {"max_speed_m_s", &o->max_speed_m_s},
       {"mag_environment_length_m", &o->mag_environment_length_m},
+      {"ahrs_pitch_per_accel_deg", &o->ahrs_pitch_per_accel_deg},
+      {"gyro_vibration_per_speed", &o->gyro_vibration_per_speed},
   };
   for (const auto& f : fields)
     if (name == f.name) {
@@ -278,6 +280,8 @@ int main(int argc, char** argv) {
       so.use_gps_velocity = std::atoi(v) != 0;
     else if (k == "--sim")
       sim_set.emplace_back(v);
+    else if (k == "--gravity-pitch-tau")
+      so.gravity_pitch_gyro_tau_s = std::atof(v);
     else if (k == "--baseline-init")
       so.initialise_from_baseline = std::atoi(v) != 0;
     else {

@@ -163,6 +163,10 @@ int main(int argc, char** argv) {
         halves = v != 0;
       else if (a == "--mag-min-speed")
         o.mag_min_speed_m_s = v;
+      else if (a == "--imu-attitude")
+        o.use_imu_attitude = v != 0;
+      else if (a == "--gravity-pitch-tau")
+        o.gravity_pitch_gyro_tau_s = v;
       else {
         std::fprintf(stderr, "unknown option %s\n", a.c_str());
         return 2;

@@ -838,8 +838,8 @@ SimulatedDrive Simulate(const SimulatorOptions& o) {
     // Levelled by its own accelerometer: the x bias as the scaled reading shows it.
     const double tilt_bx = o.ahrs_tilt_from_accel ? ba / sa / kGravity : 0.0;
     const double tilt_by = o.ahrs_tilt_from_accel ? -o.accel_bias_y_m_s2 / kGravity : 0.0;
-    s.pitch_rad =
-        tr.pitch_rad + tilt_bx + o.ahrs_pitch_bias_deg * kDeg + ahrs_noise * ahrs_rng.Normal();
+    s.pitch_rad = tr.pitch_rad + tilt_bx + o.ahrs_pitch_bias_deg * kDeg +
+                  o.ahrs_pitch_per_accel_deg * kDeg * vdot + ahrs_noise * ahrs_rng.Normal();
     s.roll_rad =
         tr.roll_rad + tilt_by + o.ahrs_roll_bias_deg * kDeg + ahrs_noise * ahrs_rng.Normal();
     const double jitter = time_rng.Clipped(o.imu_jitter_s);
@@ -1162,6 +1162,7 @@ nlohmann::json OptionsJson(const SimulatorOptions& o) {
       {"ahrs_yaw_error_amplitude_deg", o.ahrs_yaw_error_amplitude_deg},
       {"ahrs_tilt_from_accel", o.ahrs_tilt_from_accel},
       {"ahrs_pitch_bias_deg", o.ahrs_pitch_bias_deg},
+      {"ahrs_pitch_per_accel_deg", o.ahrs_pitch_per_accel_deg},
       {"ahrs_roll_bias_deg", o.ahrs_roll_bias_deg},
       {"gps_latency_s", o.gps_latency_s},
       {"gps_rmc", o.gps_rmc},

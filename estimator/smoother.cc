@@ -46,6 +46,7 @@ struct ImuPoint {
   double ax = 0, ay = 0;   // m/s^2 (ay with gravity from roll removed when attitude is used)
   double g_sin_pitch = 0;  // m/s^2
   double roll = 0, pitch = 0;
+  double pitch_rate = kNaN;  // Euler pitch rate from the gyro, rad/s (NaN: no gyro x/y)
   Eigen::Vector3d mag = Eigen::Vector3d::Zero();
   bool mag_ok = false;
 };
@@ -170,6 +171,36 @@ std::vector<double> GapSpeedFromAccel(const Prepared& p, const std::vector<int>&
   return out;
 }
 
+// The pitch that removes gravity from accel x, from the gyro (SmootherOptions::
+// gravity_pitch_gyro_tau_s): theta = theta_g + LP(theta_imu - theta_g), theta_g the Euler pitch
+// rate integrated, LP a first-order low pass run forwards and then backwards (zero phase, so a
+// constant gyro bias, a ramp in theta_g, passes through unchanged). Across a gap longer than
+// max_gap_s theta_g is held; the IMU's pitch then carries the change, over tau.
+void GyroAidedGravityPitch(double tau_s, double max_gap_s, std::vector<ImuPoint>* imu) {
+  std::vector<ImuPoint>& v = *imu;
+  const size_t n = v.size();
+  std::vector<double> gyro(n, 0.0), low(n);
+  for (size_t i = 1; i < n; ++i) {
+    const double dt = v[i].t - v[i - 1].t;
+    const double r0 = v[i - 1].pitch_rate, r1 = v[i].pitch_rate;
+    const bool step = std::isfinite(r0) && std::isfinite(r1) && dt <= max_gap_s;
+    gyro[i] = gyro[i - 1] + (step ? 0.5 * (r0 + r1) * dt : 0.0);
+  }
+  auto imu_pitch = [&](size_t i) {
+    return std::asin(std::clamp(v[i].g_sin_pitch / kGravity, -1.0, 1.0));
+  };
+  low[0] = imu_pitch(0) - gyro[0];
+  for (size_t i = 1; i < n; ++i) {
+    const double a = std::exp(-(v[i].t - v[i - 1].t) / tau_s);
+    low[i] = a * low[i - 1] + (1.0 - a) * (imu_pitch(i) - gyro[i]);
+  }
+  for (size_t i = n - 1; i-- > 0;) {
+    const double a = std::exp(-(v[i + 1].t - v[i].t) / tau_s);
+    low[i] = a * low[i + 1] + (1.0 - a) * low[i];
+  }
+  for (size_t i = 0; i < n; ++i) v[i].g_sin_pitch = kGravity * std::sin(gyro[i] + low[i]);
+}
+
 Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // --- IMU
   TiltCorrection& tilt = p->tilt;
@@ -199,6 +230,9 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
         q.yaw_rate = (s.gyro_rad_s.y() * std::sin(q.roll) + s.gyro_rad_s.z() * std::cos(q.roll)) /
                      std::cos(q.pitch);
       q.g_sin_pitch = kGravity * std::sin(pitch);
+      // Euler pitch rate (ZYX): theta_dot = q cos(roll) - r sin(roll).
+      if (std::isfinite(s.gyro_rad_s.y()))
+        q.pitch_rate = s.gyro_rad_s.y() * std::cos(q.roll) - s.gyro_rad_s.z() * std::sin(q.roll);
       q.ay += kGravity * std::sin(roll) * std::cos(pitch);
     }
     q.mag_ok = s.mag_gauss.allFinite();
@@ -207,6 +241,8 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     p->imu.push_back(q);
   }
   if (p->imu.size() < 100) return Status::Error("smoother: fewer than 100 usable IMU samples");
+  if (o.use_imu_attitude && o.gravity_pitch_gyro_tau_s > 0)
+    GyroAidedGravityPitch(o.gravity_pitch_gyro_tau_s, 2.0 * o.max_sample_hold_s, &p->imu);
   p->t0_unix = p->imu.front().t;
   for (ImuPoint& q : p->imu) q.t -= p->t0_unix;
   const double t_end = p->imu.back().t;

@@ -207,6 +207,18 @@ struct SmootherOptions {
   // A sample stands for at most this long on each side (real stamps jitter up to ~0.15 s).
   double max_sample_hold_s = 0.25;  // s
   bool use_imu_attitude = true;     // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
+  // Gravity in a_x with the gyro's pitch instead of the IMU's (0: the IMU's own): the Euler
+  // pitch rate integrated, held to the IMU's pitch over this time constant (a zero-phase
+  // complementary filter), s. The VN-100's pitch follows the car's acceleration in part (its
+  // accelerometer is its gravity reference): on the four recordings it is 0.05-0.11 deg per
+  // m/s^2 above the gyro's, and s_a absorbs it. With 30 s their s_a came out 1.005-1.012
+  // instead of 1.019-1.035, nearer the accelerometer's own scale, and the accel residuals were
+  // quieter (the adapted bias walk 0.009-0.024 against 0.021-0.031); the outage RMS was the
+  // same at equal walks (mean 3.65 against 3.70 m). Off by default: the adapted walk then
+  // falls below what the outages like (mean 4.11 against 3.78 m), and on the simulated
+  // drives, whose AHRS pitch is the truth's, the integrated gyro y vibration costs s_a (0.35
+  // -> 0.51% RMS, seeds 1-12). BENCHMARKS.md, "The VN-100's pitch under acceleration".
+  double gravity_pitch_gyro_tau_s = 0.0;
   // The magnetometer levelled, and the Euler yaw rate taken, with the IMU's roll/pitch shifted to
   // the gyro's (EstimateTiltCorrection). Gravity is removed with the IMU's own roll/pitch: its
   // accelerometer's bias is in both and cancels.

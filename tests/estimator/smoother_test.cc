@@ -105,6 +105,59 @@ TEST(Smoother, NoiseFreeHillyDriveRecoversTheModel) {
   EXPECT_LT(e.position_rms_m, 0.1);
 }
 
+// The gyro's pitch for gravity (gravity_pitch_gyro_tau_s) on the noise-free hilly drive, whose
+// AHRS pitch follows the acceleration by 0.1 deg per m/s^2 as the recordings' VN-100 does: the
+// IMU's pitch puts g x 0.1 deg = 1.7% into s_a; the gyro's pitch, integrated through the
+// hills, squat and dive, keeps s_a to the noise-free accuracy. Measured: s_a error +0.0169
+// with the IMU's pitch, +0.0001 with the gyro's (time offset error 1.2 and 3.3 ms).
+TEST(Smoother, GyroPitchOnANoiseFreeDriveKeepsTheAhrsAccelResponseOutOfSa) {
+  SimulatorOptions so = NoiseFreeOptions(ShortDrive(1, 400));
+  so.ahrs_pitch_per_accel_deg = 0.1;
+  const SimulatedDrive sim = Simulate(so);
+  const Calibration& t = sim.calibration;
+  for (double tau : {0.0, 30.0}) {
+    SmootherOptions o = WithoutSigma();
+    o.gravity_pitch_gyro_tau_s = tau;
+    SmootherResult r;
+    ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+    const double err = r.calibration.velocity_scale - t.velocity_scale;
+    std::printf("pitch tau %.0f s: s_a error %+.4f, time offset error %+.4f s\n", tau, err,
+                r.calibration.gps_time_offset_s - t.gps_time_offset_s);
+    if (tau == 0) {
+      EXPECT_GT(err, 0.012);
+    } else {
+      EXPECT_NEAR(err, 0.0, 0.001);
+      EXPECT_NEAR(r.calibration.gps_time_offset_s, t.gps_time_offset_s, 0.005);
+    }
+  }
+}
+
+// The same on default-noise drives (seeds 1-3): with the IMU's pitch s_a is 1.5-1.9% high,
+// 3-4 sigma; with the gyro's within 0.5-0.7% and 1.1 sigma (bench/smoother_accuracy --sim
+// ahrs_pitch_per_accel_deg=0.1 [--gravity-pitch-tau 30], seeds 1-12: 1.59% against 0.50% RMS).
+TEST(Smoother, GyroPitchKeepsTheAhrsAccelResponseOutOfSa) {
+  double mean[2] = {0, 0};
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    SimulatorOptions so = ShortDrive(seed, 600);
+    so.ahrs_pitch_per_accel_deg = 0.1;
+    const SimulatedDrive sim = Simulate(so);
+    for (int gyro = 0; gyro < 2; ++gyro) {
+      SmootherOptions o;
+      o.compute_trajectory_sigma = false;
+      o.gravity_pitch_gyro_tau_s = gyro ? 30.0 : 0.0;
+      SmootherResult r;
+      ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
+      const double err = r.calibration.velocity_scale - sim.calibration.velocity_scale;
+      std::printf("seed %d, %s pitch: s_a error %+.4f (sigma %.4f)\n", int(seed),
+                  gyro ? "gyro's" : "IMU's", err, r.sigma.velocity_scale);
+      mean[gyro] += err / 3;
+      if (gyro) EXPECT_LT(std::abs(err), 3 * r.sigma.velocity_scale);
+    }
+  }
+  EXPECT_GT(mean[0], 0.012);
+  EXPECT_LT(std::abs(mean[1]), 0.005);
+}
+
 // Regression: the baseline's filter heading is wrapped to +-180 deg; interpolated to the knots
 // before unwrapping, a knot between two samples either side of the wrap got ~0 deg and the
 // smoother started (and converged) 360 deg off over half the drive: heading RMS 35.8 deg,
