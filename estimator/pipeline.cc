@@ -496,6 +496,25 @@ Calibration ZeroSigma() {
   return s;
 }
 
+// What the smoother's s_a is on this drive: it scales accel x after gravity is taken out, and
+// takes up whatever in that pitch follows the acceleration.
+std::string VelocityScaleNote(const Drive& drive, const SmootherOptions& o) {
+  const bool attitude = std::any_of(drive.imu.begin(), drive.imu.end(),
+                                    [](const ImuSample& s) { return s.has_attitude(); });
+  if (!o.use_imu_attitude || !attitude)
+    return "The velocity scale s_a scales accel x with no pitch taken out: the car's squat and "
+           "dive under acceleration tilt accel x and are part of it (3-7% below 1 on four "
+           "VN-100 car recordings).";
+  if (o.gravity_pitch_gyro_tau_s > 0)
+    return "Gravity was taken out of accel x with the gyro's pitch, held to the IMU's over " +
+           Printf("%g", o.gravity_pitch_gyro_tau_s) +
+           " s: the velocity scale s_a is close to the accelerometer's own scale.";
+  return "The velocity scale s_a scales accel x after gravity is taken out with the IMU's own "
+         "pitch. A VN-100's pitch follows the car's acceleration in part, and s_a takes that up "
+         "as well (1.02-1.035 on four VN-100 car recordings); with --gravity-pitch-tau 30 the "
+         "gyro's pitch is used and s_a is close to the accelerometer's own scale.";
+}
+
 Report BuildReport(const JobRequest& request, const Results& r, const nlohmann::json& summary,
                    const nlohmann::json* comparison) {
   Report rep;
@@ -526,6 +545,7 @@ Report BuildReport(const JobRequest& request, const Results& r, const nlohmann::
                                      "estimates-smoother");
     t.caption = "smoother";
     est.items.push_back(t);
+    est.items.push_back(ReportText{VelocityScaleNote(drive, request.smoother_options)});
   }
   if (r.baseline) {
     ReportTable t = CalibrationTable(r.baseline->calibration, &r.baseline->sigma, nullptr,

@@ -172,6 +172,8 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
       << log.substr(0, 2000);
   EXPECT_EQ(CheckReportFigures(dom, {"fig-field-residual"}), "");
   EXPECT_NE(dom.find("id=\"comparison\""), std::string::npos);
+  // What s_a is here: the simulated VN-100's pitch, gravity taken out with it.
+  EXPECT_NE(dom.find("s_a takes that up as well"), std::string::npos);
 }
 
 TEST_F(PipelineTest, SmoothTakesACalibrationFileAsPrior) {
