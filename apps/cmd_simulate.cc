@@ -120,8 +120,12 @@ void AddSimulateCommand(CLI::App& app) {
                   "VN-100 yaw field minus true heading (deg)")
       ->capture_default_str();
   sub->add_option("--ahrs-pitch-per-accel", o.ahrs_pitch_per_accel_deg,
-                  "VN-100 pitch error per m/s^2 of forward acceleration (deg; the recordings "
-                  "show about 0.1)")
+                  "VN-100 pitch error per m/s^2 of forward acceleration, low-passed over "
+                  "--ahrs-pitch-accel-time (deg; the recordings show about 2 over 16 s)")
+      ->capture_default_str();
+  sub->add_option("--ahrs-pitch-accel-time", o.ahrs_pitch_accel_time_s,
+                  "time constant of that pitch error (s; 0: instantaneous)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   // GPS.
   sub->add_option("--gps-sigma,--gps-white-sigma", o.gps_white_sigma_m,

@@ -33,10 +33,11 @@ void AddSmootherCommand(CLI::App& app, const std::string& name, const std::strin
       ->capture_default_str();
   sub->add_option("--max-iterations", o.max_iterations, "Levenberg-Marquardt iterations")
       ->capture_default_str();
-  sub->add_option("--gravity-pitch-tau", o.gravity_pitch_gyro_tau_s,
-                  "remove gravity from accel x with the gyro's pitch, held to the IMU's over this "
-                  "time constant (s; e.g. 30): s_a is then the accelerometer's scale, not also "
-                  "the IMU pitch's response to acceleration; 0: the IMU's own pitch")
+  sub->add_option("--gyro-pitch-tau", o.gyro_pitch_tau_s,
+                  "take gravity out of accel x, and level the magnetometer, with the gyro's pitch "
+                  "held to the IMU's over this time constant (s; e.g. 30): s_a, the GPS time "
+                  "offset and the antenna arm then do not take up the IMU pitch's response to "
+                  "acceleration; 0: the IMU's own pitch")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   sub->add_option("--crossover", args->filter.crossover_hz,

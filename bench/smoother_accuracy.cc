@@ -158,6 +158,7 @@ bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
       {"max_speed_m_s", &o->max_speed_m_s},
       {"mag_environment_length_m", &o->mag_environment_length_m},
       {"ahrs_pitch_per_accel_deg", &o->ahrs_pitch_per_accel_deg},
+      {"ahrs_pitch_accel_time_s", &o->ahrs_pitch_accel_time_s},
       {"gyro_vibration_per_speed", &o->gyro_vibration_per_speed},
   };
   for (const auto& f : fields)
@@ -280,8 +281,8 @@ int main(int argc, char** argv) {
       so.use_gps_velocity = std::atoi(v) != 0;
     else if (k == "--sim")
       sim_set.emplace_back(v);
-    else if (k == "--gravity-pitch-tau")
-      so.gravity_pitch_gyro_tau_s = std::atof(v);
+    else if (k == "--gyro-pitch-tau")
+      so.gyro_pitch_tau_s = std::atof(v);
     else if (k == "--baseline-init")
       so.initialise_from_baseline = std::atoi(v) != 0;
     else {
@@ -436,7 +437,8 @@ int main(int argc, char** argv) {
       inside += std::fabs(z) < 3;
     }
     for (const std::string& note : r.notes)
-      if (note.find("magnetometer:") != std::string::npos) std::printf("  %s\n", note.c_str());
+      if (note.find("magnetometer:") != std::string::npos || note.find("accel:") == 0)
+        std::printf("  %s\n", note.c_str());
     std::printf(
         "  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg  soft iron "
         "%.4f\n",

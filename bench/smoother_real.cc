@@ -165,8 +165,10 @@ int main(int argc, char** argv) {
         o.mag_min_speed_m_s = v;
       else if (a == "--imu-attitude")
         o.use_imu_attitude = v != 0;
-      else if (a == "--gravity-pitch-tau")
-        o.gravity_pitch_gyro_tau_s = v;
+      else if (a == "--gyro-pitch-tau")
+        o.gyro_pitch_tau_s = v;
+      else if (a == "--walk-ratio")
+        o.accel_walk_adapt_ratio = v;
       else {
         std::fprintf(stderr, "unknown option %s\n", a.c_str());
         return 2;

@@ -505,14 +505,16 @@ std::string VelocityScaleNote(const Drive& drive, const SmootherOptions& o) {
     return "The velocity scale s_a scales accel x with no pitch taken out: the car's squat and "
            "dive under acceleration tilt accel x and are part of it (3-7% below 1 on four "
            "VN-100 car recordings).";
-  if (o.gravity_pitch_gyro_tau_s > 0)
-    return "Gravity was taken out of accel x with the gyro's pitch, held to the IMU's over " +
-           Printf("%g", o.gravity_pitch_gyro_tau_s) +
+  if (o.gyro_pitch_tau_s > 0)
+    return "Gravity was taken out of accel x, and the magnetometer levelled, with the gyro's "
+           "pitch held to the IMU's over " +
+           Printf("%g", o.gyro_pitch_tau_s) +
            " s: the velocity scale s_a is close to the accelerometer's own scale.";
   return "The velocity scale s_a scales accel x after gravity is taken out with the IMU's own "
          "pitch. A VN-100's pitch follows the car's acceleration in part, and s_a takes that up "
-         "as well (1.02-1.035 on four VN-100 car recordings); with --gravity-pitch-tau 30 the "
-         "gyro's pitch is used and s_a is close to the accelerometer's own scale.";
+         "as well (1.02-1.035 on four VN-100 car recordings), as do the GPS time offset and the "
+         "antenna arm (by 0.15-0.2 s and 0.6-0.85 m there); with --gyro-pitch-tau 30 the gyro's "
+         "pitch is used and s_a is close to the accelerometer's own scale.";
 }
 
 Report BuildReport(const JobRequest& request, const Results& r, const nlohmann::json& summary,

@@ -714,6 +714,7 @@ SimulatedDrive Simulate(const SimulatorOptions& o) {
   const double kp = o.pitch_per_accel_deg * kDeg, kr = o.roll_per_lateral_accel_deg * kDeg;
   const Eigen::Vector3d gyro_bias_xy(o.gyro_bias_x_rad_s, o.gyro_bias_y_rad_s, 0.0);
   double bg = o.gyro_bias_z_rad_s, ba = o.accel_bias_x_m_s2, ahrs_drift = 0.0;
+  double ahrs_accel = 0.0;  // V_dot low-passed over ahrs_pitch_accel_time_s (the AHRS's pitch)
   double bg_sum = 0, ba_sum = 0;
 
   sim.truth.resize(n);
@@ -801,6 +802,10 @@ SimulatedDrive Simulate(const SimulatorOptions& o) {
     tr.mag_gauss = r_nav_imu.transpose() * field_nav;
 
     // Slow errors.
+    ahrs_accel =
+        o.ahrs_pitch_accel_time_s > 0
+            ? ahrs_accel + (1.0 - std::exp(-dt / o.ahrs_pitch_accel_time_s)) * (vdot - ahrs_accel)
+            : vdot;
     if (k > 0) {
       bg += o.gyro_bias_walk_rad_s_rts * std::sqrt(dt) * bias_rng.Normal();
       ba += o.accel_bias_walk_m_s2_rts * std::sqrt(dt) * bias_rng.Normal();
@@ -839,7 +844,7 @@ SimulatedDrive Simulate(const SimulatorOptions& o) {
     const double tilt_bx = o.ahrs_tilt_from_accel ? ba / sa / kGravity : 0.0;
     const double tilt_by = o.ahrs_tilt_from_accel ? -o.accel_bias_y_m_s2 / kGravity : 0.0;
     s.pitch_rad = tr.pitch_rad + tilt_bx + o.ahrs_pitch_bias_deg * kDeg +
-                  o.ahrs_pitch_per_accel_deg * kDeg * vdot + ahrs_noise * ahrs_rng.Normal();
+                  o.ahrs_pitch_per_accel_deg * kDeg * ahrs_accel + ahrs_noise * ahrs_rng.Normal();
     s.roll_rad =
         tr.roll_rad + tilt_by + o.ahrs_roll_bias_deg * kDeg + ahrs_noise * ahrs_rng.Normal();
     const double jitter = time_rng.Clipped(o.imu_jitter_s);
@@ -1163,6 +1168,7 @@ nlohmann::json OptionsJson(const SimulatorOptions& o) {
       {"ahrs_tilt_from_accel", o.ahrs_tilt_from_accel},
       {"ahrs_pitch_bias_deg", o.ahrs_pitch_bias_deg},
       {"ahrs_pitch_per_accel_deg", o.ahrs_pitch_per_accel_deg},
+      {"ahrs_pitch_accel_time_s", o.ahrs_pitch_accel_time_s},
       {"ahrs_roll_bias_deg", o.ahrs_roll_bias_deg},
       {"gps_latency_s", o.gps_latency_s},
       {"gps_rmc", o.gps_rmc},

@@ -36,7 +36,7 @@
 //             heading_offset_deg D = declination + mount_yaw: magnetic heading = psi - D.
 //   yaw/pitch/roll fields: an uncalibrated onboard AHRS: yaw = psi + ahrs_yaw_offset +
 //             A sin(psi + 40 deg) + random-walk drift + white; pitch/roll = truth + bias + white
-//             (pitch + ahrs_pitch_per_accel_deg x V_dot, 0 by default).
+//             (pitch + ahrs_pitch_per_accel_deg x V_dot low-passed, 0 by default).
 //   GPS (antenna gps_antenna_x_m ahead of the rear axle): fix at whole seconds of UTC, received
 //             gps_latency_s later (TRUTH.json gps_time_offset_s = gps_latency_s, the IMU being
 //             stamped without latency). Error = Gauss-Markov wander (sigma, tau) + white
@@ -175,11 +175,14 @@ struct SimulatorOptions {
   bool ahrs_tilt_from_accel = true;
   double ahrs_pitch_bias_deg = 0.0;  // further bias on top of that
   double ahrs_roll_bias_deg = 0.0;
-  // The AHRS's pitch error per m/s^2 of V_dot: its accelerometer, taken as the gravity
-  // reference, sees the apparent gravity tilt back under acceleration and the filter follows
-  // it in part. On the four recordings the VN-100's pitch is 0.05-0.11 deg per m/s^2 above the
-  // gyro's (BENCHMARKS.md, "The VN-100's pitch under acceleration"). 0: the truth's pitch.
+  // The AHRS's pitch error per m/s^2 of V_dot low-passed over ahrs_pitch_accel_time_s (0:
+  // instantaneous): its accelerometer, its gravity reference, sees the apparent gravity tilt
+  // back under acceleration, and its filter follows that in part and slowly. On the four
+  // recordings the VN-100's pitch minus the gyro's follows V_dot low-passed over 12-32 s best
+  // (R^2 0.57-0.80), at 1.7-2.3 deg per m/s^2 over 16 s (BENCHMARKS.md, "The VN-100's pitch
+  // under acceleration"). 0: the truth's pitch.
   double ahrs_pitch_per_accel_deg = 0.0;
+  double ahrs_pitch_accel_time_s = 16.0;
 
   // --- IMU timing
   double imu_jitter_s = 0.001;         // receive-time jitter sigma (clipped at 3 sigma)

@@ -171,12 +171,12 @@ std::vector<double> GapSpeedFromAccel(const Prepared& p, const std::vector<int>&
   return out;
 }
 
-// The pitch that removes gravity from accel x, from the gyro (SmootherOptions::
-// gravity_pitch_gyro_tau_s): theta = theta_g + LP(theta_imu - theta_g), theta_g the Euler pitch
+// The pitch from the gyro (SmootherOptions::gyro_pitch_tau_s), for gravity in accel x and for
+// levelling the magnetometer: theta = theta_g + LP(theta_imu - theta_g), theta_g the Euler pitch
 // rate integrated, LP a first-order low pass run forwards and then backwards (zero phase, so a
 // constant gyro bias, a ramp in theta_g, passes through unchanged). Across a gap longer than
 // max_gap_s theta_g is held; the IMU's pitch then carries the change, over tau.
-void GyroAidedGravityPitch(double tau_s, double max_gap_s, std::vector<ImuPoint>* imu) {
+void GyroAidedPitch(double tau_s, double max_gap_s, std::vector<ImuPoint>* imu) {
   std::vector<ImuPoint>& v = *imu;
   const size_t n = v.size();
   std::vector<double> gyro(n, 0.0), low(n);
@@ -198,7 +198,11 @@ void GyroAidedGravityPitch(double tau_s, double max_gap_s, std::vector<ImuPoint>
     const double a = std::exp(-(v[i + 1].t - v[i].t) / tau_s);
     low[i] = a * low[i + 1] + (1.0 - a) * low[i];
   }
-  for (size_t i = 0; i < n; ++i) v[i].g_sin_pitch = kGravity * std::sin(gyro[i] + low[i]);
+  for (size_t i = 0; i < n; ++i) {
+    const double pitch = gyro[i] + low[i];
+    v[i].pitch += pitch - imu_pitch(i);  // the levelling pitch, shifted as the IMU's was
+    v[i].g_sin_pitch = kGravity * std::sin(pitch);
+  }
 }
 
 Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
@@ -241,8 +245,8 @@ Status Prepare(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     p->imu.push_back(q);
   }
   if (p->imu.size() < 100) return Status::Error("smoother: fewer than 100 usable IMU samples");
-  if (o.use_imu_attitude && o.gravity_pitch_gyro_tau_s > 0)
-    GyroAidedGravityPitch(o.gravity_pitch_gyro_tau_s, 2.0 * o.max_sample_hold_s, &p->imu);
+  if (o.use_imu_attitude && o.gyro_pitch_tau_s > 0)
+    GyroAidedPitch(o.gyro_pitch_tau_s, 2.0 * o.max_sample_hold_s, &p->imu);
   p->t0_unix = p->imu.front().t;
   for (ImuPoint& q : p->imu) q.t -= p->t0_unix;
   const double t_end = p->imu.back().t;

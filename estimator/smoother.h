@@ -207,18 +207,23 @@ struct SmootherOptions {
   // A sample stands for at most this long on each side (real stamps jitter up to ~0.15 s).
   double max_sample_hold_s = 0.25;  // s
   bool use_imu_attitude = true;     // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
-  // Gravity in a_x with the gyro's pitch instead of the IMU's (0: the IMU's own): the Euler
-  // pitch rate integrated, held to the IMU's pitch over this time constant (a zero-phase
-  // complementary filter), s. The VN-100's pitch follows the car's acceleration in part (its
-  // accelerometer is its gravity reference): on the four recordings it is 0.05-0.11 deg per
-  // m/s^2 above the gyro's, and s_a absorbs it. With 30 s their s_a came out 1.005-1.012
-  // instead of 1.019-1.035, nearer the accelerometer's own scale, and the accel residuals were
-  // quieter (the adapted bias walk 0.009-0.024 against 0.021-0.031); the outage RMS was the
-  // same at equal walks (mean 3.65 against 3.70 m). Off by default: the adapted walk then
-  // falls below what the outages like (mean 4.11 against 3.78 m), and on the simulated
-  // drives, whose AHRS pitch is the truth's, the integrated gyro y vibration costs s_a (0.35
-  // -> 0.51% RMS, seeds 1-12). BENCHMARKS.md, "The VN-100's pitch under acceleration".
-  double gravity_pitch_gyro_tau_s = 0.0;
+  // The gyro's pitch instead of the IMU's, for gravity in a_x and for levelling the
+  // magnetometer (0: the IMU's own): the Euler pitch rate integrated, held to the IMU's pitch
+  // over this time constant (a zero-phase complementary filter), s. The VN-100's pitch follows
+  // the car's acceleration in part (its accelerometer is its gravity reference; the four
+  // recordings' pitch minus the gyro's follows V_dot low-passed over 12-32 s, at about 2 deg
+  // per m/s^2), and s_a, the time offset and the antenna arm absorb it. With 30 s the
+  // recordings' s_a came out 1.005-1.012 instead of 1.019-1.035, tau 0.15-0.2 s and x_a 0.6-0.85
+  // m lower, and the accel residuals quieter (the adapted bias walk 0.009-0.024 against
+  // 0.021-0.031); the outage RMS the same at equal walks (mean 3.65 against 3.70 m). A
+  // simulated VN-100 with that pitch (SimulatorOptions::ahrs_pitch_per_accel_deg 2) shows the
+  // same with the IMU's pitch: s_a 1.9% RMS high, tau 0.10 s and x_a 0.52 m off (6-8 sigma),
+  // hard x 0.002 G; with the gyro's, s_a 0.49% RMS, tau 0.006 s, x_a 0.04 m, hard x 0.0013 G.
+  // Off by default: the adapted walk then falls below what the recordings' outages like (mean
+  // 4.11 against 3.78 m; accel_walk_adapt_ratio 0.35 gave 3.67), and on the default simulated
+  // drives, whose AHRS pitch is the truth's, the integrated gyro y vibration costs s_a (0.35 ->
+  // 0.51% RMS, seeds 1-12). BENCHMARKS.md, "The VN-100's pitch under acceleration".
+  double gyro_pitch_tau_s = 0.0;
   // The magnetometer levelled, and the Euler yaw rate taken, with the IMU's roll/pitch shifted to
   // the gyro's (EstimateTiltCorrection). Gravity is removed with the IMU's own roll/pitch: its
   // accelerometer's bias is in both and cancels.

@@ -127,7 +127,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"zero_velocity_sigma_m_s", o.zero_velocity_sigma_m_s},
           {"stationary_heading_sigma_rad", o.stationary_heading_sigma_rad},
           {"use_imu_attitude", o.use_imu_attitude},
-          {"gravity_pitch_gyro_tau_s", o.gravity_pitch_gyro_tau_s},
+          {"gyro_pitch_tau_s", o.gyro_pitch_tau_s},
           {"level_from_gyro", o.level_from_gyro},
           {"estimate_time_offset", o.estimate_time_offset},
           {"estimate_vertical_iron", o.estimate_vertical_iron},

@@ -105,57 +105,69 @@ TEST(Smoother, NoiseFreeHillyDriveRecoversTheModel) {
   EXPECT_LT(e.position_rms_m, 0.1);
 }
 
-// The gyro's pitch for gravity (gravity_pitch_gyro_tau_s) on the noise-free hilly drive, whose
-// AHRS pitch follows the acceleration by 0.1 deg per m/s^2 as the recordings' VN-100 does: the
-// IMU's pitch puts g x 0.1 deg = 1.7% into s_a; the gyro's pitch, integrated through the
-// hills, squat and dive, keeps s_a to the noise-free accuracy. Measured: s_a error +0.0169
-// with the IMU's pitch, +0.0001 with the gyro's (time offset error 1.2 and 3.3 ms).
+// The gyro's pitch (gyro_pitch_tau_s) on the noise-free hilly drive, whose AHRS pitch follows
+// the acceleration as the recordings' VN-100 does (2 deg per m/s^2 of V_dot low-passed over
+// 16 s): with the IMU's pitch s_a, the time offset and the antenna arm take it up (measured
+// +0.0203, +0.118 s, +0.61 m); with the gyro's, integrated through the hills, squat and dive,
+// a twentieth of that is left (+0.0010, +0.0069 s, +0.039 m): the part of the AHRS's error
+// slower than the 30 s the complementary filter holds the gyro's pitch to the IMU's over.
 TEST(Smoother, GyroPitchOnANoiseFreeDriveKeepsTheAhrsAccelResponseOutOfSa) {
   SimulatorOptions so = NoiseFreeOptions(ShortDrive(1, 400));
-  so.ahrs_pitch_per_accel_deg = 0.1;
+  so.ahrs_pitch_per_accel_deg = 2.0;
   const SimulatedDrive sim = Simulate(so);
   const Calibration& t = sim.calibration;
-  for (double tau : {0.0, 30.0}) {
+  Eigen::Vector3d err[2];  // s_a, time offset, antenna arm
+  for (int gyro = 0; gyro < 2; ++gyro) {
     SmootherOptions o = WithoutSigma();
-    o.gravity_pitch_gyro_tau_s = tau;
+    o.gyro_pitch_tau_s = gyro ? 30.0 : 0.0;
     SmootherResult r;
     ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
-    const double err = r.calibration.velocity_scale - t.velocity_scale;
-    std::printf("pitch tau %.0f s: s_a error %+.4f, time offset error %+.4f s\n", tau, err,
-                r.calibration.gps_time_offset_s - t.gps_time_offset_s);
-    if (tau == 0) {
-      EXPECT_GT(err, 0.012);
-    } else {
-      EXPECT_NEAR(err, 0.0, 0.001);
-      EXPECT_NEAR(r.calibration.gps_time_offset_s, t.gps_time_offset_s, 0.005);
-    }
+    const Calibration& c = r.calibration;
+    err[gyro] = Eigen::Vector3d(c.velocity_scale - t.velocity_scale,
+                                c.gps_time_offset_s - t.gps_time_offset_s,
+                                c.gps_antenna_x_m - t.gps_antenna_x_m);
+    std::printf("%s pitch: s_a error %+.4f, time offset error %+.4f s, x_a error %+.3f m\n",
+                gyro ? "gyro's" : "IMU's", err[gyro][0], err[gyro][1], err[gyro][2]);
   }
+  EXPECT_GT(err[0][0], 0.015);
+  EXPECT_GT(err[0][1], 0.08);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(err[1][i]), 0.1 * std::abs(err[0][i])) << i;
 }
 
-// The same on default-noise drives (seeds 1-3): with the IMU's pitch s_a is 1.5-1.9% high,
-// 3-4 sigma; with the gyro's within 0.5-0.7% and 1.1 sigma (bench/smoother_accuracy --sim
-// ahrs_pitch_per_accel_deg=0.1 [--gravity-pitch-tau 30], seeds 1-12: 1.59% against 0.50% RMS).
+// The same on default-noise drives (seeds 1-3, bench/smoother_accuracy --sim
+// ahrs_pitch_per_accel_deg=2 [--gyro-pitch-tau 30] over seeds 1-12: s_a 1.90% against 0.49% RMS,
+// tau 0.102 against 0.006 s, x_a 0.52 against 0.04 m, truth inside 3 sigma 78.5% against 100%).
 TEST(Smoother, GyroPitchKeepsTheAhrsAccelResponseOutOfSa) {
-  double mean[2] = {0, 0};
+  double mean[2] = {0, 0}, tau_rms[2] = {0, 0};
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     SimulatorOptions so = ShortDrive(seed, 600);
-    so.ahrs_pitch_per_accel_deg = 0.1;
+    so.ahrs_pitch_per_accel_deg = 2.0;
     const SimulatedDrive sim = Simulate(so);
     for (int gyro = 0; gyro < 2; ++gyro) {
       SmootherOptions o;
       o.compute_trajectory_sigma = false;
-      o.gravity_pitch_gyro_tau_s = gyro ? 30.0 : 0.0;
+      o.gyro_pitch_tau_s = gyro ? 30.0 : 0.0;
       SmootherResult r;
       ASSERT_TRUE(RunSmoother(sim.drive, o, nullptr, nullptr, &r).ok());
-      const double err = r.calibration.velocity_scale - sim.calibration.velocity_scale;
-      std::printf("seed %d, %s pitch: s_a error %+.4f (sigma %.4f)\n", int(seed),
-                  gyro ? "gyro's" : "IMU's", err, r.sigma.velocity_scale);
+      const Calibration& c = r.calibration;
+      const double err = c.velocity_scale - sim.calibration.velocity_scale;
+      const double tau_err = c.gps_time_offset_s - sim.calibration.gps_time_offset_s;
+      std::printf(
+          "seed %d, %s pitch: s_a error %+.4f (sigma %.4f), tau error %+.4f s (sigma %.4f)\n",
+          int(seed), gyro ? "gyro's" : "IMU's", err, r.sigma.velocity_scale, tau_err,
+          r.sigma.gps_time_offset_s);
       mean[gyro] += err / 3;
-      if (gyro) EXPECT_LT(std::abs(err), 3 * r.sigma.velocity_scale);
+      tau_rms[gyro] += tau_err * tau_err / 3;
+      if (gyro) {
+        EXPECT_LT(std::abs(err), 3 * r.sigma.velocity_scale);
+        EXPECT_LT(std::abs(tau_err), 3 * r.sigma.gps_time_offset_s);
+      }
     }
   }
   EXPECT_GT(mean[0], 0.012);
   EXPECT_LT(std::abs(mean[1]), 0.005);
+  EXPECT_GT(std::sqrt(tau_rms[0]), 0.05);
+  EXPECT_LT(std::sqrt(tau_rms[1]), 0.02);
 }
 
 // Regression: the baseline's filter heading is wrapped to +-180 deg; interpolated to the knots
