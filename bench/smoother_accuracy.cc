@@ -281,6 +281,8 @@ int main(int argc, char** argv) {
       so.use_gps_velocity = std::atoi(v) != 0;
     else if (k == "--sim")
       sim_set.emplace_back(v);
+    else if (k == "--walk-ratio")
+      so.accel_walk_adapt_ratio = std::atof(v);
     else if (k == "--gyro-pitch-tau")
       so.gyro_pitch_tau_s = std::atof(v);
     else if (k == "--baseline-init")
