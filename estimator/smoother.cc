@@ -46,7 +46,7 @@ struct ImuPoint {
   double ax = 0, ay = 0;   // m/s^2 (ay with gravity from roll removed when attitude is used)
   double g_sin_pitch = 0;  // m/s^2
   double roll = 0, pitch = 0;
-  double pitch_rate = kNaN;  // Euler pitch rate from the gyro, rad/s (NaN: no gyro x/y)
+  double pitch_rate = kNaN;  // Euler pitch rate from the gyro, rad/s (NaN: no gyro y)
   Eigen::Vector3d mag = Eigen::Vector3d::Zero();
   bool mag_ok = false;
 };

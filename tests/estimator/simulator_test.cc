@@ -184,6 +184,38 @@ TEST(SimulatorTest, AccelerometerFollowsTheVehicleModel) {
   EXPECT_GT(Std(gravity), 0.05);  // the coupling is there to be modelled
 }
 
+// The AHRS pitch that follows the acceleration (ahrs_pitch_per_accel_deg): reported pitch minus
+// the truth's is that many degrees per m/s^2 of V_dot low-passed over ahrs_pitch_accel_time_s,
+// on top of the constant tilt bias; 0 leaves the truth's pitch.
+TEST(SimulatorTest, AhrsPitchFollowsTheLowPassedAcceleration) {
+  SimulatorOptions o = NoiseFreeOptions(Short(400));
+  o.ahrs_pitch_per_accel_deg = 2.0;
+  o.ahrs_pitch_accel_time_s = 16.0;
+  const SimulatedDrive leak = Simulate(o);
+  o.ahrs_pitch_per_accel_deg = 0.0;
+  const SimulatedDrive exact = Simulate(o);
+  ASSERT_EQ(leak.drive.imu.size(), leak.truth.size());
+  ASSERT_EQ(exact.drive.imu.size(), leak.truth.size());
+  double lp = 0, max_err = 0, max_leak = 0;
+  for (size_t k = 0; k < leak.truth.size(); ++k) {
+    const double dt = k ? leak.truth[k].t_s - leak.truth[k - 1].t_s : 0.0;
+    lp += (1.0 - std::exp(-dt / o.ahrs_pitch_accel_time_s)) * (leak.truth[k].accel_m_s2 - lp);
+    const double d = leak.drive.imu[k].pitch_rad - exact.drive.imu[k].pitch_rad;
+    max_err = std::max(max_err, std::fabs(d - 2.0 * kDeg * lp));
+    max_leak = std::max(max_leak, std::fabs(d));
+  }
+  EXPECT_LT(max_err, 1e-9);
+  EXPECT_GT(max_leak, 0.5 * kDeg);  // a noticeable error after the accelerations
+  // The exact drive's AHRS pitch is the truth's plus its constant tilt bias.
+  double lo = 1e9, hi = -1e9;
+  for (size_t k = 0; k < exact.truth.size(); ++k) {
+    const double b = exact.drive.imu[k].pitch_rad - exact.truth[k].pitch_rad;
+    lo = std::min(lo, b);
+    hi = std::max(hi, b);
+  }
+  EXPECT_LT(hi - lo, 1e-9);
+}
+
 // The raw magnetometer lies on the ellipsoid |S (m - b)| = field; tilt-compensated magnetic
 // heading = psi - D.
 TEST(SimulatorTest, MagnetometerLiesOnTheTruthEllipsoid) {
