@@ -14,5 +14,5 @@ add_executable(navfuse
 )
 target_compile_features(navfuse PRIVATE cxx_std_17)
 target_include_directories(navfuse PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(navfuse PRIVATE navfuse::drivers navfuse::estimator CLI11::CLI11
+target_link_libraries(navfuse PRIVATE navfuse::drivers navfuse::jobs navfuse::simulation CLI11::CLI11
                       nlohmann_json::nlohmann_json navfuse::build_flags)

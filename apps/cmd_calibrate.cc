@@ -5,7 +5,7 @@
 
 #include "apps/commands.h"
 #include "apps/vn100_send.h"
-#include "estimator/exports.h"
+#include "estimator/outputs/exports.h"
 
 namespace navfuse::apps {
 

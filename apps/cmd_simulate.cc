@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "apps/commands.h"
-#include "estimator/simulator.h"
+#include "estimator/simulation/simulator.h"
 
 namespace navfuse::apps {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "drivers/drive.h"
 #include "drivers/recording.h"
-#include "estimator/pipeline.h"
+#include "estimator/jobs/pipeline.h"
 
 namespace navfuse::apps {
 

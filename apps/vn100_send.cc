@@ -12,7 +12,7 @@
 #include "apps/commands.h"
 #include "drivers/serial_port.h"
 #include "drivers/vn100_driver.h"
-#include "estimator/exports.h"
+#include "estimator/outputs/exports.h"
 
 namespace navfuse::apps {
 

@@ -18,9 +18,10 @@
 #include <string>
 #include <vector>
 
-#include "estimator/mag_calibration.h"
-#include "estimator/simulator.h"
-#include "estimator/smoother.h"
+#include "estimator/classical/mag_calibration.h"
+#include "estimator/jobs/initial_values.h"
+#include "estimator/simulation/simulator.h"
+#include "estimator/smoother/smoother.h"
 #include "factors/magnetometer_factor.h"
 
 using namespace navfuse;
@@ -336,7 +337,7 @@ int main(int argc, char** argv) {
     if (noise == "planar-noisy") o = PlanarOptions(o);
     const SimulatedDrive sim = Simulate(o);
     SmootherResult r;
-    const Status st = RunSmoother(sim.drive, so, nullptr, nullptr, &r);
+    const Status st = SmoothDrive(sim.drive, so, nullptr, nullptr, &r);
     if (!st.ok()) {
       std::printf("seed %d: %s\n", seed, st.message().c_str());
       continue;

@@ -8,8 +8,9 @@
 #include <cmath>
 #include <map>
 
-#include "estimator/simulator.h"
-#include "estimator/smoother.h"
+#include "estimator/jobs/initial_values.h"
+#include "estimator/simulation/simulator.h"
+#include "estimator/smoother/smoother.h"
 
 namespace navfuse {
 namespace {
@@ -49,7 +50,7 @@ void BM_Smooth(benchmark::State& state, bool sigma, bool receiver_velocity = tru
   o.use_gps_velocity = receiver_velocity;
   SmootherResult r;
   for (auto _ : state) {
-    Status st = RunSmoother(sim.drive, o, nullptr, nullptr, &r);
+    Status st = SmoothDrive(sim.drive, o, nullptr, nullptr, &r);
     if (!st.ok()) state.SkipWithError(st.message().c_str());
   }
   state.counters["drive_min"] = duration_s / 60.0;

@@ -14,9 +14,10 @@
 #include <vector>
 
 #include "drivers/recording.h"
-#include "estimator/baseline.h"
-#include "estimator/mag_calibration.h"
-#include "estimator/smoother.h"
+#include "estimator/classical/baseline.h"
+#include "estimator/classical/mag_calibration.h"
+#include "estimator/jobs/initial_values.h"
+#include "estimator/smoother/smoother.h"
 
 using namespace navfuse;
 
@@ -85,7 +86,7 @@ void PrintHalves(const Drive& drive, const SmootherOptions& o, const SmootherRes
   for (int h = 0; h < 2; ++h) {
     const double inf = std::numeric_limits<double>::infinity();
     const Drive d = h == 0 ? DriveWindow(drive, -inf, mid) : DriveWindow(drive, mid, inf);
-    const Status st = RunSmoother(d, o, nullptr, nullptr, &half[h]);
+    const Status st = SmoothDrive(d, o, nullptr, nullptr, &half[h]);
     if (!st.ok()) {
       std::printf("  halves: half %d: %s\n", h + 1, st.message().c_str());
       return;
@@ -194,7 +195,7 @@ int main(int argc, char** argv) {
   const bool have_base = RunBaseline(drive, mag_cal, FilterOptions(), &base).ok();
   o.compute_trajectory_sigma = false;
   SmootherResult r;
-  st = RunSmoother(drive, o, nullptr, nullptr, &r);
+  st = SmoothDrive(drive, o, nullptr, nullptr, &r);
   if (!st.ok()) {
     std::fprintf(stderr, "smoother: %s\n", st.message().c_str());
     return 1;
@@ -220,7 +221,7 @@ int main(int argc, char** argv) {
     dr.north_m = base.series.dr_north_m;
   }
   OutageResult out;
-  st = EvaluateOutages(drive, o, nullptr, OutageOptions(), dr, nullptr, &out);
+  st = SmoothDriveOutages(drive, o, nullptr, OutageOptions(), dr, nullptr, &out);
   const Calibration& c = r.calibration;
   const Calibration& s = r.sigma;
   std::printf(

@@ -1,0 +1,74 @@
+// The jobs behind calibrate, filter, smooth and compare: run the estimators on a Drive and write
+// everything a user takes away into one output folder. The commands in apps/ only parse
+// arguments, read the recordings and print JobOutput::text.
+//
+// What each job writes into out_dir:
+//
+//   calibrate  calibration.json/.yaml, vn100_mag_compensation.txt, ardupilot.param, px4.params,
+//              magcal.m (the circles' calibration), summary.json, report.html
+//   filter     trajectory.csv (filter heading, dead-reckoned track), headings.csv, velocity.csv,
+//              lateral.csv, tracks.{geojson,kml,gpx,csv} (GPS, dead reckoning), summary.json,
+//              report.html
+//   smooth     trajectory.csv (smoother, with sigma), outage/trajectory.csv, the calibration
+//              exports of the smoother's estimate, tracks.* (GPS, dead reckoning, smoother),
+//              baseline/ (the filter's files), summary.json, report.html
+//   compare    as smooth, plus circles/ (the calibration exports of the circles found in the
+//              drive, when no --calibration was given); summary.json "metrics.comparison" holds
+//              the side-by-side table that is printed and shown in the report
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drivers/drive.h"
+#include "drivers/status.h"
+#include "estimator/classical/baseline.h"
+#include "estimator/classical/mag_calibration.h"
+#include "estimator/common/calibration.h"
+#include "estimator/smoother/smoother.h"
+
+namespace navfuse {
+
+// A calibration read from a file the user gave (calibration.json or a summary.json).
+struct CalibrationFile {
+  std::string path;
+  Calibration calibration;
+  Calibration sigma;  // zero where the file has none
+};
+// Reads calibration.json, calibration.yaml or summary.json; errors name the file.
+Status ReadCalibrationFile(const std::string& path, CalibrationFile* out);
+
+struct JobRequest {
+  std::string command;              // "calibrate", "filter", "smooth", "compare"
+  std::vector<std::string> inputs;  // the recordings as given
+  std::string command_line;         // shown in the report
+  std::string out_dir;
+  std::optional<CalibrationFile> calibration;  // --calibration; none: circles in the drive
+  CalibrationOptions calibration_options;
+  FilterOptions filter_options;
+  SmootherOptions smoother_options;
+  bool outage_enabled = true;  // smooth/compare: the GPS-outage re-solve
+  OutageOptions outage;
+  std::string outage_text = "60:180";  // as given, for summary.json options
+  SmootherProgressCallback progress;   // may be empty
+};
+
+struct JobOutput {
+  std::vector<std::string> files;  // written, relative to out_dir
+  std::string text;                // the terminal summary (ends with the report's path)
+  std::string report_path;         // empty when no report was written
+  nlohmann::json summary;          // what summary.json holds
+};
+
+// "60:180" -> length 60 s, period 180 s; "off"/"none"/"0" -> *enabled = false.
+bool ParseOutageSpec(const std::string& text, OutageOptions* outage, bool* enabled);
+
+// Each job: an error Status (message without the file name; the caller adds it) when the data
+// cannot give the result, else everything above written and *out filled.
+Status RunCalibrateJob(const Drive& drive, const JobRequest& request, JobOutput* out);
+Status RunFilterJob(const Drive& drive, const JobRequest& request, JobOutput* out);
+Status RunSmoothJob(const Drive& drive, const JobRequest& request, JobOutput* out);
+Status RunCompareJob(const Drive& drive, const JobRequest& request, JobOutput* out);
+
+}  // namespace navfuse

@@ -1,0 +1,746 @@
+#include "estimator/outputs/exports.h"
+
+#include <Eigen/Dense>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "drivers/sentences.h"
+#include "estimator/outputs/summary.h"
+#include "estimator/outputs/svg_plot.h"
+
+namespace navfuse {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRadToDeg = 180.0 / kPi;
+constexpr double kDegToRad = kPi / 180.0;
+
+// Fixed-point text (no exponent: the VN-100 and xsd:decimal want plain decimals).
+std::string Fixed(double v, int decimals) {
+  if (v == 0) v = 0;  // no "-0.000"
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+// Shortest text that reads back to the same double ("0.03", not "0.029999999999999999").
+std::string Exact(double v) {
+  if (v == 0) v = 0;  // no "-0"
+  char buf[64];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+std::vector<std::string> SplitLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::istringstream in(text);
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+std::string Trim(const std::string& s) {
+  size_t a = s.find_first_not_of(" \t\r\n");
+  if (a == std::string::npos) return {};
+  size_t b = s.find_last_not_of(" \t\r\n");
+  return s.substr(a, b - a + 1);
+}
+
+bool ParseDouble(const std::string& s, double* v) {
+  std::string t = Trim(s);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  *v = std::strtod(t.c_str(), &end);
+  return end == t.c_str() + t.size() && std::isfinite(*v);
+}
+
+std::vector<std::string> SplitAny(const std::string& s, const std::string& seps) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char ch : s) {
+    if (seps.find(ch) != std::string::npos) {
+      if (!cur.empty()) out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+nlohmann::json MatJson(const Eigen::Matrix3d& m) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back({m(r, 0), m(r, 1), m(r, 2)});
+  return rows;
+}
+
+// The comment lines ArduPilot and PX4 files carry for the part of S they cannot hold.
+std::string PolarComments(const SoftIronPolar& polar) {
+  std::string s;
+  s += "# navfuse: soft iron S = k R M with M the symmetric matrix written here (trace 3).\n";
+  s += "# navfuse: S (m - b) = k R (this tool's corrected field), so heading is unchanged when\n";
+  s += "# navfuse: the misalignment R is small or is set as the compass orientation separately.\n";
+  s += "# navfuse_scale_k " + Exact(polar.scale) + "\n";
+  s += "# navfuse_misalignment_rpy_deg " + Exact(polar.roll_deg) + " " + Exact(polar.pitch_deg) +
+       " " + Exact(polar.yaw_deg) + "\n";
+  return s;
+}
+
+// Reads the navfuse comment lines back (absent: k = 1, R = I).
+void ParsePolarComments(const std::vector<std::string>& lines, double* k, Eigen::Matrix3d* r) {
+  *k = 1.0;
+  *r = Eigen::Matrix3d::Identity();
+  for (const std::string& line : lines) {
+    auto words = SplitAny(line, " \t#");
+    if (words.size() == 2 && words[0] == "navfuse_scale_k") ParseDouble(words[1], k);
+    if (words.size() == 4 && words[0] == "navfuse_misalignment_rpy_deg") {
+      double rpy[3];
+      if (ParseDouble(words[1], &rpy[0]) && ParseDouble(words[2], &rpy[1]) &&
+          ParseDouble(words[3], &rpy[2]))
+        *r = RotationFromRpyDeg(rpy[0], rpy[1], rpy[2]);
+    }
+  }
+}
+
+void EmitYaml(const nlohmann::json& j, int indent, std::string* out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    std::string key = it.key();
+    bool plain =
+        !key.empty() && (std::isalpha(static_cast<unsigned char>(key[0])) || key[0] == '_');
+    for (char ch : key)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_')) plain = false;
+    out->append(indent, ' ');
+    *out += plain ? key : nlohmann::json(key).dump();
+    *out += ":";
+    if (it.value().is_object() && !it.value().empty()) {
+      *out += "\n";
+      EmitYaml(it.value(), indent + 2, out);
+    } else {
+      // JSON's flow values (numbers, "strings", [..], null, true) are YAML flow values too.
+      *out += " " + it.value().dump() + "\n";
+    }
+  }
+}
+
+bool IsGap(const TrackPoint& p) { return !std::isfinite(p.lat_deg) || !std::isfinite(p.lon_deg); }
+
+// Runs of consecutive valid points.
+std::vector<std::vector<TrackPoint>> Segments(const Track& t) {
+  std::vector<std::vector<TrackPoint>> segs;
+  std::vector<TrackPoint> cur;
+  for (const TrackPoint& p : t.points) {
+    if (IsGap(p)) {
+      if (!cur.empty()) segs.push_back(std::move(cur));
+      cur.clear();
+    } else {
+      cur.push_back(p);
+    }
+  }
+  if (!cur.empty()) segs.push_back(std::move(cur));
+  return segs;
+}
+
+// GPX's longitudeType is [-180, 180).
+double WrapLon(double lon) {
+  double w = std::fmod(lon + 180.0, 360.0);
+  if (w < 0) w += 360.0;
+  return w - 180.0;
+}
+
+double Round(double v, double step) { return std::round(v / step) * step; }
+
+}  // namespace
+
+// ---- polar decomposition ---------------------------------------------------------------------
+
+Eigen::Matrix3d RotationFromRpyDeg(double roll_deg, double pitch_deg, double yaw_deg) {
+  const double r = roll_deg * kDegToRad, p = pitch_deg * kDegToRad, y = yaw_deg * kDegToRad;
+  Eigen::Matrix3d rx, ry, rz;
+  rx << 1, 0, 0, 0, std::cos(r), -std::sin(r), 0, std::sin(r), std::cos(r);
+  ry << std::cos(p), 0, std::sin(p), 0, 1, 0, -std::sin(p), 0, std::cos(p);
+  rz << std::cos(y), -std::sin(y), 0, std::sin(y), std::cos(y), 0, 0, 0, 1;
+  return rz * ry * rx;
+}
+
+Status DecomposeSoftIron(const Eigen::Matrix3d& s, SoftIronPolar* polar) {
+  if (!s.allFinite()) return Status::Error("soft iron matrix has non-finite entries");
+  const double det = s.determinant();
+  if (!(det > 1e-12 * std::pow(s.norm(), 3)))
+    return Status::Error("soft iron matrix is singular or a reflection (det " + Exact(det) +
+                         "): it has no rotation + symmetric form for ArduPilot/PX4");
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(s, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Matrix3d u = svd.matrixU(), v = svd.matrixV();
+  polar->rotation = u * v.transpose();  // det +1 since det S > 0
+  Eigen::Matrix3d p = v * svd.singularValues().asDiagonal() * v.transpose();
+  p = 0.5 * (p + p.transpose());
+  polar->scale = p.trace() / 3.0;
+  polar->symmetric = p / polar->scale;
+  const Eigen::Matrix3d& r = polar->rotation;
+  polar->pitch_deg = std::asin(std::clamp(-r(2, 0), -1.0, 1.0)) * kRadToDeg;
+  polar->roll_deg = std::atan2(r(2, 1), r(2, 2)) * kRadToDeg;
+  polar->yaw_deg = std::atan2(r(1, 0), r(0, 0)) * kRadToDeg;
+  polar->roll_deg += 0.0, polar->pitch_deg += 0.0, polar->yaw_deg += 0.0;  // -0 -> 0
+  return Status::Ok();
+}
+
+// ---- JSON / YAML -----------------------------------------------------------------------------
+
+nlohmann::json CalibrationExportJson(const Calibration& c, const Calibration* sigma,
+                                     const CalibrationProvenance& p) {
+  nlohmann::json j;
+  j["format"] = "navfuse calibration 1";
+  j["convention"] =
+      "corrected = soft_iron * (raw - hard_iron_gauss); raw in gauss, body frame x forward, "
+      "y right, z down; sigma is 1-sigma";
+  j["calibration"] = CalibrationToJson(c, sigma);
+  j["fit"] = {{"samples", p.samples},
+              {"field_gauss", JsonNumber(p.field_gauss)},
+              {"residual_rms_gauss", JsonNumber(p.residual_rms_gauss)},
+              {"heading_sweep_turns", JsonNumber(p.heading_sweep_turns)},
+              {"sigma_method", p.sigma_method}};
+  j["source"] = {{"method", p.method},
+                 {"inputs", p.inputs},
+                 {"t_begin_s", JsonNumber(p.t_begin_s)},
+                 {"t_end_s", JsonNumber(p.t_end_s)},
+                 {"notes", p.notes}};
+  SoftIronPolar polar;
+  if (DecomposeSoftIron(c.soft_iron, &polar)) {
+    j["soft_iron_polar"] = {
+        {"convention", "soft_iron = scale * R * symmetric, R = Rz(yaw) Ry(pitch) Rx(roll)"},
+        {"scale", polar.scale},
+        {"symmetric", MatJson(polar.symmetric)},
+        {"misalignment_deg",
+         {{"roll", polar.roll_deg}, {"pitch", polar.pitch_deg}, {"yaw", polar.yaw_deg}}}};
+  } else {
+    j["soft_iron_polar"] = nullptr;
+  }
+  return j;
+}
+
+std::string JsonToYaml(const nlohmann::json& j) {
+  std::string out;
+  if (j.is_object()) {
+    EmitYaml(j, 0, &out);
+  } else {
+    out = j.dump() + "\n";
+  }
+  return out;
+}
+
+Status YamlToJson(const std::string& text, nlohmann::json* j) {
+  *j = nlohmann::json::object();
+  struct Level {
+    int indent;
+    nlohmann::json* node;
+  };
+  std::vector<Level> stack{{-1, j}};
+  int line_no = 0;
+  bool expect_child = false;
+  for (const std::string& raw : SplitLines(text)) {
+    ++line_no;
+    std::string t = Trim(raw);
+    if (t.empty() || t[0] == '#' || t == "---") continue;
+    const int indent = static_cast<int>(raw.find_first_not_of(' '));
+    const auto where = [&] { return "YAML line " + std::to_string(line_no); };
+    if (expect_child) {
+      if (indent <= stack.back().indent)
+        return Status::Error(where() + ": expected an indented mapping");
+      stack.back().indent = indent;
+      expect_child = false;
+    }
+    while (indent < stack.back().indent) stack.pop_back();
+    if (indent != stack.back().indent && stack.size() > 1)
+      return Status::Error(where() + ": inconsistent indentation");
+    if (stack.size() == 1) stack.back().indent = indent;
+    // key: plain or JSON-quoted
+    std::string key, rest;
+    if (t[0] == '"') {
+      size_t close = 1;
+      while (close < t.size() && (t[close] != '"' || t[close - 1] == '\\')) ++close;
+      if (close >= t.size()) return Status::Error(where() + ": unterminated key");
+      try {
+        key = nlohmann::json::parse(t.substr(0, close + 1)).get<std::string>();
+      } catch (const nlohmann::json::exception&) {
+        return Status::Error(where() + ": bad quoted key");
+      }
+      rest = t.substr(close + 1);
+    } else {
+      size_t colon = t.find(':');
+      if (colon == std::string::npos) return Status::Error(where() + ": no 'key:'");
+      key = t.substr(0, colon);
+      rest = t.substr(colon);
+    }
+    if (rest.empty() || rest[0] != ':') return Status::Error(where() + ": no ':' after the key");
+    rest = Trim(rest.substr(1));
+    nlohmann::json& parent = *stack.back().node;
+    if (rest.empty()) {
+      parent[key] = nlohmann::json::object();
+      stack.push_back({indent + 1, &parent[key]});  // real indent set by the first child
+      expect_child = true;
+    } else {
+      try {
+        parent[key] = nlohmann::json::parse(rest);
+      } catch (const nlohmann::json::exception&) {
+        return Status::Error(where() + ": value is not in the flow form navfuse writes: " + rest);
+      }
+    }
+  }
+  return Status::Ok();
+}
+
+// ---- VN-100 ------------------------------------------------------------------------------
+
+std::string Vn100MagCompensationValues(const Calibration& c) {
+  std::string v;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) v += Fixed(c.soft_iron(r, k), 8) + ",";
+  for (int i = 0; i < 3; ++i) v += Fixed(c.hard_iron_gauss[i], 8) + (i < 2 ? "," : "");
+  return v;
+}
+
+std::vector<std::string> Vn100MagCompensationCommands(const Calibration& c) {
+  return {WithChecksum("$VNWRG,23," + Vn100MagCompensationValues(c)), WithChecksum("$VNWNV")};
+}
+
+std::string Vn100CommandScript(const Calibration& c) {
+  std::string s;
+  for (const std::string& cmd : Vn100MagCompensationCommands(c)) s += cmd + "\r\n";
+  return s;
+}
+
+Status ParseVn100CommandScript(const std::string& text, Eigen::Matrix3d* c, Eigen::Vector3d* b,
+                               bool* has_write_settings) {
+  bool found = false;
+  *has_write_settings = false;
+  int line_no = 0;
+  for (const std::string& raw : SplitLines(text)) {
+    ++line_no;
+    const std::string line = Trim(raw);
+    if (line.empty()) continue;
+    const std::string where = "VN-100 script line " + std::to_string(line_no);
+    size_t star = line.rfind('*');
+    if (line[0] != '$' || star == std::string::npos || star + 3 != line.size())
+      return Status::Error(where + ": not a $...*CS sentence");
+    const std::string body = line.substr(1, star - 1);
+    unsigned cs = 0;
+    if (std::sscanf(line.c_str() + star + 1, "%2x", &cs) != 1 || cs != NmeaChecksum(body))
+      return Status::Error(where + ": bad checksum");
+    auto fields = SplitAny(body, ",");
+    if (fields.empty()) return Status::Error(where + ": empty command");
+    if (fields[0] == "VNWNV") {
+      *has_write_settings = true;
+    } else if (fields[0] == "VNWRG" && fields.size() >= 2 && fields[1] == "23") {
+      if (fields.size() != 14) return Status::Error(where + ": register 23 needs 12 values");
+      double v[12];
+      for (int i = 0; i < 12; ++i)
+        if (!ParseDouble(fields[2 + i], &v[i])) return Status::Error(where + ": bad number");
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) (*c)(r, k) = v[3 * r + k];
+      *b = Eigen::Vector3d(v[9], v[10], v[11]);
+      found = true;
+    }
+  }
+  if (!found) return Status::Error("VN-100 script: no $VNWRG,23 command");
+  return Status::Ok();
+}
+
+// ---- ArduPilot ---------------------------------------------------------------------------
+
+namespace {
+std::string ArduPilotName(const std::string& stem, int index, char axis) {
+  // COMPASS_OFS_X, COMPASS_OFS2_X, COMPASS_OFS3_X
+  return "COMPASS_" + stem + (index > 1 ? std::to_string(index) : "") + "_" + axis;
+}
+std::string ArduPilotScaleName(int index) {
+  return "COMPASS_SCALE" + (index > 1 ? std::to_string(index) : std::string());
+}
+}  // namespace
+
+Status ArduPilotParams(const Calibration& c, int index, std::string* text) {
+  if (index < 1 || index > 3) return Status::Error("ArduPilot compass index must be 1, 2 or 3");
+  SoftIronPolar polar;
+  Status st = DecomposeSoftIron(c.soft_iron, &polar);
+  if (!st) return st;
+  const Eigen::Matrix3d& m = polar.symmetric;
+  const Eigen::Vector3d ofs = -1000.0 * c.hard_iron_gauss;  // ArduPilot adds offsets, mG
+  std::string s;
+  s += "# navfuse magnetometer calibration for ArduPilot (Mission Planner .param format)\n";
+  s += "# ArduPilot: field = M * (raw + OFS), milligauss; OFS = -hard iron.\n";
+  s += PolarComments(polar);
+  s += "# navfuse: misalignment roll " + Fixed(polar.roll_deg, 3) + " deg, pitch " +
+       Fixed(polar.pitch_deg, 3) + " deg, yaw " + Fixed(polar.yaw_deg, 3) +
+       " deg (not applied here)\n";
+  const char axes[3] = {'X', 'Y', 'Z'};
+  for (int i = 0; i < 3; ++i)
+    s += ArduPilotName("OFS", index, axes[i]) + "," + Fixed(ofs[i], 6) + "\n";
+  for (int i = 0; i < 3; ++i)
+    s += ArduPilotName("DIA", index, axes[i]) + "," + Fixed(m(i, i), 9) + "\n";
+  s += ArduPilotName("ODI", index, 'X') + "," + Fixed(m(0, 1), 9) + "\n";
+  s += ArduPilotName("ODI", index, 'Y') + "," + Fixed(m(0, 2), 9) + "\n";
+  s += ArduPilotName("ODI", index, 'Z') + "," + Fixed(m(1, 2), 9) + "\n";
+  // A stale scale factor from an earlier calibration would scale this one.
+  s += ArduPilotScaleName(index) + ",1.0\n";
+  *text = s;
+  return Status::Ok();
+}
+
+Status ParseArduPilotParams(const std::string& text, int index, ArduPilotCompass* out) {
+  const auto lines = SplitLines(text);
+  ParsePolarComments(lines, &out->navfuse_scale, &out->navfuse_rotation);
+  const char axes[3] = {'X', 'Y', 'Z'};
+  int found = 0, line_no = 0;
+  for (const std::string& raw : lines) {
+    ++line_no;
+    std::string line = raw.substr(0, raw.find('#'));
+    if (Trim(line).empty()) continue;
+    auto f = SplitAny(line, ", \t");
+    double v = 0;
+    if (f.size() != 2 || !ParseDouble(f[1], &v))
+      return Status::Error("ArduPilot .param line " + std::to_string(line_no) +
+                           ": expected NAME,VALUE");
+    for (int i = 0; i < 3; ++i) {
+      if (f[0] == ArduPilotName("OFS", index, axes[i])) out->offsets_mgauss[i] = v, ++found;
+      if (f[0] == ArduPilotName("DIA", index, axes[i])) out->diagonals[i] = v, ++found;
+      if (f[0] == ArduPilotName("ODI", index, axes[i])) out->offdiagonals[i] = v, ++found;
+    }
+    if (f[0] == ArduPilotScaleName(index)) out->scale_factor = v;
+  }
+  if (found != 9) return Status::Error("ArduPilot .param: missing COMPASS_OFS/DIA/ODI values");
+  return Status::Ok();
+}
+
+Eigen::Vector3d ApplyArduPilot(const ArduPilotCompass& p, const Eigen::Vector3d& raw_gauss) {
+  Eigen::Vector3d mag = 1000.0 * raw_gauss + p.offsets_mgauss;
+  // ArduPilot ignores COMPASS_SCALE outside [1/1.5, 1.5] (Compass::have_scale_factor).
+  if (p.scale_factor >= 1.0 / 1.5 && p.scale_factor <= 1.5) mag *= p.scale_factor;
+  Eigen::Matrix3d m;
+  const Eigen::Vector3d &d = p.diagonals, &o = p.offdiagonals;
+  m << d.x(), o.x(), o.y(), o.x(), d.y(), o.z(), o.y(), o.z(), d.z();
+  return m * mag;
+}
+
+// ---- PX4 ---------------------------------------------------------------------------------
+
+namespace {
+std::string Px4Name(int index, const std::string& suffix) {
+  return "CAL_MAG" + std::to_string(index) + "_" + suffix;
+}
+}  // namespace
+
+Status Px4Params(const Calibration& c, int index, std::string* text) {
+  if (index < 0 || index > 3) return Status::Error("PX4 magnetometer index must be 0..3");
+  SoftIronPolar polar;
+  Status st = DecomposeSoftIron(c.soft_iron, &polar);
+  if (!st) return st;
+  const Eigen::Matrix3d& m = polar.symmetric;
+  std::string s;
+  s += "# Onboard parameters for Vehicle 1\n";
+  s += "#\n";
+  s += "# navfuse magnetometer calibration for PX4 (QGroundControl parameter file)\n";
+  s += "# PX4: corrected = Scale * (raw - OFF), gauss. Set CAL_MAG" + std::to_string(index) +
+       "_ID to your sensor's device id before loading.\n";
+  s += PolarComments(polar);
+  s += "#\n";
+  s += "# Vehicle-Id\tComponent-Id\tName\tValue\tType\n";
+  auto row = [&](const std::string& name, double v) {
+    s += "1\t1\t" + Px4Name(index, name) + "\t" + Fixed(v, 9) + "\t9\n";  // 9: REAL32
+  };
+  const char* axes[3] = {"X", "Y", "Z"};
+  for (int i = 0; i < 3; ++i) row(std::string(axes[i]) + "OFF", c.hard_iron_gauss[i]);
+  for (int i = 0; i < 3; ++i) row(std::string(axes[i]) + "SCALE", m(i, i));
+  row("XODIAG", m(0, 1));
+  row("YODIAG", m(0, 2));
+  row("ZODIAG", m(1, 2));
+  *text = s;
+  return Status::Ok();
+}
+
+Status ParsePx4Params(const std::string& text, int index, Px4Mag* out) {
+  const auto lines = SplitLines(text);
+  ParsePolarComments(lines, &out->navfuse_scale, &out->navfuse_rotation);
+  const char* axes[3] = {"X", "Y", "Z"};
+  int found = 0, line_no = 0;
+  for (const std::string& raw : lines) {
+    ++line_no;
+    if (Trim(raw).empty() || Trim(raw)[0] == '#') continue;
+    auto f = SplitAny(raw, "\t");
+    double v = 0;
+    if (f.size() != 5 || !ParseDouble(f[3], &v))
+      return Status::Error("PX4 params line " + std::to_string(line_no) +
+                           ": expected 5 tab-separated fields");
+    const std::string name = Trim(f[2]);
+    for (int i = 0; i < 3; ++i) {
+      if (name == Px4Name(index, std::string(axes[i]) + "OFF")) out->offsets_gauss[i] = v, ++found;
+      if (name == Px4Name(index, std::string(axes[i]) + "SCALE")) out->scale[i] = v, ++found;
+      if (name == Px4Name(index, std::string(axes[i]) + "ODIAG")) out->offdiagonal[i] = v, ++found;
+    }
+  }
+  if (found != 9) return Status::Error("PX4 params: missing CAL_MAG OFF/SCALE/ODIAG values");
+  return Status::Ok();
+}
+
+Eigen::Vector3d ApplyPx4(const Px4Mag& p, const Eigen::Vector3d& raw_gauss) {
+  Eigen::Matrix3d m;
+  const Eigen::Vector3d &d = p.scale, &o = p.offdiagonal;
+  m << d.x(), o.x(), o.y(), o.x(), d.y(), o.z(), o.y(), o.z(), d.z();
+  return m * (raw_gauss - p.offsets_gauss);
+}
+
+// ---- MATLAB ------------------------------------------------------------------------------
+
+std::string MatlabScript(const Calibration& c) {
+  const Eigen::Matrix3d a = c.soft_iron.transpose();
+  const Eigen::Vector3d& b = c.hard_iron_gauss;
+  std::string s;
+  s += "% navfuse magnetometer calibration in the convention of MATLAB's magcal:\n";
+  s += "%   C = (D - b) * A   D: N-by-3 raw samples (one per row), gauss; C: corrected.\n";
+  s += "% navfuse writes corrected = S * (m - b) for column vectors m, so A = S' (transposed).\n";
+  s += "A = [";
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) s += Exact(a(r, k)) + (k < 2 ? " " : "");
+    s += r < 2 ? "; " : "";
+  }
+  s += "];\n";
+  s += "b = [" + Exact(b.x()) + " " + Exact(b.y()) + " " + Exact(b.z()) + "];\n";
+  return s;
+}
+
+Status ParseMatlabScript(const std::string& text, Eigen::Matrix3d* a, Eigen::RowVector3d* b) {
+  auto numbers = [&](const std::string& var, std::vector<double>* out) -> bool {
+    for (const std::string& raw : SplitLines(text)) {
+      std::string line = Trim(raw.substr(0, raw.find('%')));
+      if (line.rfind(var, 0) != 0) continue;
+      std::string rest = Trim(line.substr(var.size()));
+      if (rest.empty() || rest[0] != '=') continue;
+      size_t open = rest.find('['), close = rest.find(']');
+      if (open == std::string::npos || close == std::string::npos) return false;
+      out->clear();
+      for (const std::string& w : SplitAny(rest.substr(open + 1, close - open - 1), " ,;\t")) {
+        double v;
+        if (!ParseDouble(w, &v)) return false;
+        out->push_back(v);
+      }
+      return true;
+    }
+    return false;
+  };
+  std::vector<double> av, bv;
+  if (!numbers("A", &av) || av.size() != 9) return Status::Error("MATLAB script: no 3x3 A");
+  if (!numbers("b", &bv) || bv.size() != 3) return Status::Error("MATLAB script: no 1x3 b");
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) (*a)(r, k) = av[3 * r + k];  // MATLAB rows are separated by ';'
+  *b << bv[0], bv[1], bv[2];
+  return Status::Ok();
+}
+
+// ---- files -------------------------------------------------------------------------------
+
+Status WriteTextFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return Status::Error(path + ": cannot open for writing");
+  out << text;
+  out.close();
+  if (!out) return Status::Error(path + ": write failed");
+  return Status::Ok();
+}
+
+Status WriteCalibrationExports(const Calibration& c, const Calibration* sigma,
+                               const CalibrationProvenance& p, const std::string& out_dir,
+                               std::vector<std::string>* written) {
+  const nlohmann::json j = CalibrationExportJson(c, sigma, p);
+  std::vector<std::pair<std::string, std::string>> files;
+  files.push_back({"calibration.json", j.dump(2) + "\n"});
+  files.push_back({"calibration.yaml",
+                   "# navfuse calibration (same content as calibration.json)\n" + JsonToYaml(j)});
+  files.push_back({"vn100_mag_compensation.txt", Vn100CommandScript(c)});
+  std::string text;
+  Status st = ArduPilotParams(c, 1, &text);
+  if (!st) return Status::Error("ardupilot.param: " + st.message());
+  files.push_back({"ardupilot.param", text});
+  st = Px4Params(c, 0, &text);
+  if (!st) return Status::Error("px4.params: " + st.message());
+  files.push_back({"px4.params", text});
+  files.push_back({"magcal.m", MatlabScript(c)});
+  for (const auto& [name, content] : files) {
+    const std::string path = out_dir + "/" + name;
+    Status w = WriteTextFile(path, content);
+    if (!w) return w;
+    if (written) written->push_back(path);
+  }
+  return Status::Ok();
+}
+
+// ---- trajectories ------------------------------------------------------------------------
+
+std::string IsoUtcTime(double unix_s) {
+  if (!std::isfinite(unix_s)) return {};
+  const long long ms_total = std::llround(unix_s * 1000.0);
+  long long secs = ms_total / 1000, ms = ms_total % 1000;
+  if (ms < 0) ms += 1000, secs -= 1;
+  long long days = secs / 86400, sod = secs % 86400;
+  if (sod < 0) sod += 86400, days -= 1;
+  // Civil date from days since 1970-01-01 (Hinnant's algorithm).
+  const long long z = days + 719468;
+  const long long era = (z >= 0 ? z : z - 146096) / 146097;
+  const long long doe = z - era * 146097;
+  const long long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+  long long y = yoe + era * 400;
+  const long long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+  const long long mp = (5 * doy + 2) / 153;
+  const long long d = doy - (153 * mp + 2) / 5 + 1;
+  const long long m = mp < 10 ? mp + 3 : mp - 9;
+  if (m <= 2) ++y;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04lld-%02lld-%02lldT%02lld:%02lld:%02lld.%03lldZ", y, m, d,
+                sod / 3600, (sod / 60) % 60, sod % 60, ms);
+  return buf;
+}
+
+Track TrackFromTrajectory(const std::string& name, const Trajectory& t) {
+  Track track;
+  track.name = name;
+  track.points.reserve(t.rows.size());
+  for (const TrajectoryRow& r : t.rows) track.points.push_back({r.time_s, r.lat_deg, r.lon_deg});
+  return track;
+}
+
+std::string TracksToGeoJson(const std::vector<Track>& tracks) {
+  nlohmann::json features = nlohmann::json::array();
+  for (const Track& t : tracks) {
+    nlohmann::json lines = nlohmann::json::array();
+    size_t n = 0;
+    for (const auto& seg : Segments(t)) {
+      nlohmann::json coords = nlohmann::json::array();
+      for (const TrackPoint& p : seg) {
+        nlohmann::json c = {Round(p.lon_deg, 1e-8), Round(p.lat_deg, 1e-8)};  // [lon, lat]
+        if (std::isfinite(p.alt_m)) c.push_back(Round(p.alt_m, 1e-3));
+        coords.push_back(std::move(c));
+      }
+      n += seg.size();
+      lines.push_back(std::move(coords));
+    }
+    nlohmann::json geometry;
+    if (lines.size() == 1) {
+      geometry = {{"type", "LineString"}, {"coordinates", lines[0]}};
+    } else {
+      geometry = {{"type", "MultiLineString"}, {"coordinates", lines}};
+    }
+    nlohmann::json props = {{"name", t.name}, {"points", n}};
+    if (n > 0) {
+      const auto segs = Segments(t);
+      props["time_start"] = IsoUtcTime(segs.front().front().time_s);
+      props["time_end"] = IsoUtcTime(segs.back().back().time_s);
+    }
+    features.push_back({{"type", "Feature"}, {"properties", props}, {"geometry", geometry}});
+  }
+  nlohmann::json fc = {{"type", "FeatureCollection"}, {"features", features}};
+  return fc.dump() + "\n";
+}
+
+std::string TracksToKml(const std::vector<Track>& tracks, const std::string& document_name) {
+  // KML colours are aabbggrr.
+  static const char* kColors[] = {"ff1f77b4", "ff0e7fff", "ff2ca02c", "ff2827d6", "ffbd6794"};
+  std::string s;
+  s += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  s += "<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n";
+  s += "<name>" + EscapeXml(document_name) + "</name>\n";
+  for (size_t i = 0; i < tracks.size(); ++i) {
+    s += "<Style id=\"track" + std::to_string(i) + "\"><LineStyle><color>" + kColors[i % 5] +
+         "</color><width>3</width></LineStyle></Style>\n";
+  }
+  for (size_t i = 0; i < tracks.size(); ++i) {
+    const Track& t = tracks[i];
+    const auto segs = Segments(t);
+    s += "<Placemark>\n<name>" + EscapeXml(t.name) + "</name>\n";
+    s += "<styleUrl>#track" + std::to_string(i) + "</styleUrl>\n";
+    if (segs.size() != 1) s += "<MultiGeometry>\n";
+    for (const auto& seg : segs) {
+      s += "<LineString>\n<tessellate>1</tessellate>\n<coordinates>\n";
+      for (const TrackPoint& p : seg) {
+        s += Fixed(p.lon_deg, 8) + "," + Fixed(p.lat_deg, 8);
+        if (std::isfinite(p.alt_m)) s += "," + Fixed(p.alt_m, 3);
+        s += "\n";
+      }
+      s += "</coordinates>\n</LineString>\n";
+    }
+    if (segs.size() != 1) s += "</MultiGeometry>\n";
+    s += "</Placemark>\n";
+  }
+  s += "</Document>\n</kml>\n";
+  return s;
+}
+
+std::string TracksToGpx(const std::vector<Track>& tracks, const std::string& creator) {
+  std::string s;
+  s += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  s += "<gpx version=\"1.1\" creator=\"" + EscapeXml(creator) +
+       "\" xmlns=\"http://www.topografix.com/GPX/1/1\" "
+       "xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
+       "xsi:schemaLocation=\"http://www.topografix.com/GPX/1/1 "
+       "http://www.topografix.com/GPX/1/1/gpx.xsd\">\n";
+  for (const Track& t : tracks) {
+    s += "  <trk>\n    <name>" + EscapeXml(t.name) + "</name>\n";
+    for (const auto& seg : Segments(t)) {
+      s += "    <trkseg>\n";
+      for (const TrackPoint& p : seg) {
+        s += "      <trkpt lat=\"" + Fixed(p.lat_deg, 8) + "\" lon=\"" +
+             Fixed(WrapLon(p.lon_deg), 8) + "\">";
+        if (std::isfinite(p.alt_m)) s += "<ele>" + Fixed(p.alt_m, 3) + "</ele>";
+        if (std::isfinite(p.time_s)) s += "<time>" + IsoUtcTime(p.time_s) + "</time>";
+        s += "</trkpt>\n";
+      }
+      s += "    </trkseg>\n";
+    }
+    s += "  </trk>\n";
+  }
+  s += "</gpx>\n";
+  return s;
+}
+
+std::string TracksToCsv(const std::vector<Track>& tracks) {
+  std::string s = "track,time_s,lat_deg,lon_deg,alt_m\n";
+  for (const Track& t : tracks) {
+    std::string name = t.name;
+    if (name.find_first_of(",\"") != std::string::npos) {
+      std::string q = "\"";
+      for (char ch : name) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+      name = q + "\"";
+    }
+    for (const TrackPoint& p : t.points) {
+      if (IsGap(p)) continue;
+      s += name + "," + Fixed(p.time_s, 3) + "," + Fixed(p.lat_deg, 8) + "," + Fixed(p.lon_deg, 8) +
+           "," + (std::isfinite(p.alt_m) ? Fixed(p.alt_m, 3) : "") + "\n";
+    }
+  }
+  return s;
+}
+
+Status WriteTrackExports(const std::vector<Track>& tracks, const std::string& out_dir,
+                         std::vector<std::string>* written) {
+  const std::pair<std::string, std::string> files[] = {
+      {"tracks.geojson", TracksToGeoJson(tracks)},
+      {"tracks.kml", TracksToKml(tracks, "navfuse tracks")},
+      {"tracks.gpx", TracksToGpx(tracks, "navfuse")},
+      {"tracks.csv", TracksToCsv(tracks)}};
+  for (const auto& [name, content] : files) {
+    const std::string path = out_dir + "/" + name;
+    Status st = WriteTextFile(path, content);
+    if (!st) return st;
+    if (written) written->push_back(path);
+  }
+  return Status::Ok();
+}
+
+}  // namespace navfuse

@@ -1,0 +1,6 @@
+navfuse_test_program(outputs_tests
+  SOURCES
+    ../../test_util.cc
+    exports_test.cc
+    report_test.cc
+  LIBS navfuse::outputs)
