@@ -5,8 +5,12 @@ include(GoogleTest)
 set(NAVFUSE_SHARED_DATASETS "${PROJECT_SOURCE_DIR}/../shared/datasets" CACHE PATH
     "Folder of third-party recordings read by tests (skipped when absent)")
 
+# navfuse_test_program(NAME SOURCES ... LIBS ... [ACCURACY Suite.Test ...]): one GoogleTest
+# program. The tests named under ACCURACY solve long simulated drives to check accuracy targets:
+# they carry the ctest label "accuracy", which the release suite runs and the sanitizer pass
+# leaves out (scripts/sanitize.sh), so that each runs once.
 function(navfuse_test_program name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;ACCURACY" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_compile_features(${name} PRIVATE cxx_std_17)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -16,7 +20,15 @@ function(navfuse_test_program name)
     NAVFUSE_BINARY="$<TARGET_FILE:navfuse>")
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock
                         navfuse::build_flags)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(T_ACCURACY)
+    list(JOIN T_ACCURACY ":" accuracy_filter)
+    gtest_discover_tests(${name} TEST_FILTER "-${accuracy_filter}" DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 600)
+    gtest_discover_tests(${name} TEST_FILTER "${accuracy_filter}" DISCOVERY_TIMEOUT 60
+                         PROPERTIES TIMEOUT 600 LABELS accuracy)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
 
 add_subdirectory(drivers)
