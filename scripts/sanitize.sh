@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The whole test suite under AddressSanitizer and UndefinedBehaviorSanitizer (issue 8): builds
-# into build-asan/ with gcc and -DNAVFUSE_SANITIZE=ON (see navfuse::build_flags in the top
-# CMakeLists.txt), then runs ctest there. The tests that run the navfuse program run the
-# sanitized one of the same build. Any sanitizer report fails its test; exits non-zero then.
+# The test suite under AddressSanitizer and UndefinedBehaviorSanitizer: builds into build-asan/
+# with gcc and -DNAVFUSE_SANITIZE=ON (see navfuse::build_flags in the top CMakeLists.txt), then
+# runs ctest there, all but the long simulated-drive accuracy tests (label "accuracy", which the
+# release suite runs); the end-to-end tests that run the navfuse program on the default drive
+# run the sanitized one of the same build. Any sanitizer report fails its test.
 # NAVFUSE_SANITIZE_JOBS: build and test jobs (default: the number of cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,7 +11,9 @@ jobs="${NAVFUSE_SANITIZE_JOBS:-$(nproc)}"
 
 # -O1 with line tables: the suite stays a few minutes under ASan and the build is lighter than
 # -O2 -g; stack traces still name file and line.
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+source scripts/ccache.sh
+start=$SECONDS
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${NAVFUSE_LAUNCHER[@]}" \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DNAVFUSE_SANITIZE=ON \
   -DNAVFUSE_BUILD_BENCH=OFF > build-asan.configure.log 2>&1 || {
   cat build-asan.configure.log
@@ -18,6 +21,7 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 }
 rm -f build-asan.configure.log
 cmake --build build-asan -j"$jobs"
+echo "sanitize: built build-asan ($((SECONDS - start)) s)"
 
 # halt_on_error: the first report ends the test program with an error, so its test fails.
 # detect_leaks: LeakSanitizer at exit. UBSan cannot recover (-fno-sanitize-recover=undefined).
@@ -25,5 +29,7 @@ export ASAN_OPTIONS="halt_on_error=1:abort_on_error=0:detect_leaks=1:detect_stac
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 # Tests that time real serial links (ptys at 20x speed) can miss a deadline under ASan's
 # slowdown: a failing test gets one more run; a sanitizer report fails it both times.
-ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 1200 --repeat until-pass:2
-echo "sanitize: the suite passed under ASan and UBSan"
+start=$SECONDS
+ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 1200 --repeat until-pass:2 \
+  --label-exclude accuracy
+echo "sanitize: the suite passed under ASan and UBSan ($((SECONDS - start)) s)"

@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   libsqlite3-dev libmatio-dev liblz4-dev libbz2-dev libzstd-dev zlib1g-dev
-  clang-format
+  clang-format ccache
 )
 # Extra packages the tests use (browser check of the report, XML schema check, fuzzers).
 if [ -f scripts/test-packages.txt ]; then
@@ -34,11 +34,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+start=$SECONDS
+source scripts/ccache.sh
 build_type="${NAVFUSE_BUILD_TYPE:-Release}"
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE="$build_type" > build.configure.log 2>&1 || {
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE="$build_type" "${NAVFUSE_LAUNCHER[@]}" \
+  > build.configure.log 2>&1 || {
   cat build.configure.log
   exit 1
 }
 rm -f build.configure.log
 cmake --build build -j"$(nproc)"
-echo "setup: built build/apps/navfuse"
+echo "setup: built build/apps/navfuse ($((SECONDS - start)) s)"
