@@ -5,12 +5,15 @@ include(GoogleTest)
 set(NAVFUSE_SHARED_DATASETS "${PROJECT_SOURCE_DIR}/../shared/datasets" CACHE PATH
     "Folder of third-party recordings read by tests (skipped when absent)")
 
-# navfuse_test_program(NAME SOURCES ... LIBS ... [ACCURACY Suite.Test ...]): one GoogleTest
-# program. The tests named under ACCURACY solve long simulated drives to check accuracy targets:
-# they carry the ctest label "accuracy", which the release suite runs and the sanitizer pass
-# leaves out (scripts/sanitize.sh), so that each runs once.
+# navfuse_test_program(NAME SOURCES ... LIBS ... [ONE_PROCESS filter ...] [ACCURACY Suite.Test ...])
+# One GoogleTest program; each test is a ctest test of its own, except:
+#  - each ONE_PROCESS gtest filter (e.g. PipelineTest.*) runs as one ctest test, so that the
+#    suite's fixture (a simulated drive, a solve) is made once, not once per test process;
+#  - the ACCURACY tests, which solve long simulated drives to check accuracy targets, run
+#    together as one ctest test labelled "accuracy" (sharing their solved drives), which the
+#    release suite runs and the sanitizer pass leaves out (scripts/sanitize.sh).
 function(navfuse_test_program name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;ACCURACY" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;ONE_PROCESS;ACCURACY" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_compile_features(${name} PRIVATE cxx_std_17)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
@@ -20,12 +23,20 @@ function(navfuse_test_program name)
     NAVFUSE_BINARY="$<TARGET_FILE:navfuse>")
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock
                         navfuse::build_flags)
+  set(grouped ${T_ONE_PROCESS} ${T_ACCURACY})
+  foreach(filter ${T_ONE_PROCESS})
+    add_test(NAME ${name}:${filter} COMMAND ${name} --gtest_filter=${filter})
+    set_tests_properties(${name}:${filter} PROPERTIES TIMEOUT 1200)
+  endforeach()
   if(T_ACCURACY)
     list(JOIN T_ACCURACY ":" accuracy_filter)
-    gtest_discover_tests(${name} TEST_FILTER "-${accuracy_filter}" DISCOVERY_TIMEOUT 60
+    add_test(NAME ${name}:accuracy COMMAND ${name} --gtest_filter=${accuracy_filter})
+    set_tests_properties(${name}:accuracy PROPERTIES TIMEOUT 1800 LABELS accuracy)
+  endif()
+  if(grouped)
+    list(JOIN grouped ":" grouped_filter)
+    gtest_discover_tests(${name} TEST_FILTER "-${grouped_filter}" DISCOVERY_TIMEOUT 60
                          PROPERTIES TIMEOUT 600)
-    gtest_discover_tests(${name} TEST_FILTER "${accuracy_filter}" DISCOVERY_TIMEOUT 60
-                         PROPERTIES TIMEOUT 600 LABELS accuracy)
   else()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()

@@ -4,4 +4,5 @@ navfuse_test_program(apps_tests
     cli_test.cc
     import_test.cc
     pipeline_test.cc
-  LIBS navfuse::drivers)
+  LIBS navfuse::drivers
+  ONE_PROCESS PipelineTest.*)
