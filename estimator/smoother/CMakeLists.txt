@@ -1,7 +1,18 @@
 # navfuse::smoother — the factor graph over the whole drive (factors/ and drivers/ below it;
-# no output format, no baseline, no simulator).
+# no output format, no baseline, no simulator). One file per step, in the order RunSmoother
+# (smoother.cc) runs them.
 add_library(navfuse_smoother
   smoother.cc
+  prepared_drive.cc
+  knot_increments.cc
+  stops.cc
+  initial_state.cc
+  problem_builder.cc
+  solve.cc
+  noise_adaptation.cc
+  solution.cc
+  marginals.cc
+  outages.cc
   field_residual.cc
 )
 add_library(navfuse::smoother ALIAS navfuse_smoother)

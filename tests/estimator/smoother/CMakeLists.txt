@@ -3,6 +3,7 @@ navfuse_test_program(smoother_tests
     ../../test_util.cc
     smoother_test.cc
     field_residual_test.cc
+    knot_increments_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
   ACCURACY
     Smoother.GyroPitchKeepsTheAhrsAccelResponseOutOfSa

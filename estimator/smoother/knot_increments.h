@@ -1,0 +1,44 @@
+// The IMU pre-integrated between trajectory knots (after GTSAM's PreintegratedImuMeasurements,
+// which is kept apart from its factor): per knot interval the heading increment, the accel x
+// sums of the accel-velocity factor, the lateral means of the lateral factor and the time the
+// samples cover. The factors consume the result; they never see a sample.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "drivers/samples.h"
+#include "estimator/smoother/smoother.h"
+#include "factors/accel_velocity_factor.h"
+#include "factors/lateral_accel_factor.h"
+
+namespace navfuse {
+namespace smoother {
+
+// One IMU sample as the smoother uses it (PrepareDrive fills it from an ImuSample).
+struct ImuPoint {
+  double t = 0;            // s since the first IMU sample
+  double yaw_rate = 0;     // rad/s
+  double ax = 0, ay = 0;   // m/s^2 (ay with gravity from roll removed when attitude is used)
+  double g_sin_pitch = 0;  // m/s^2
+  double roll = 0, pitch = 0;
+  double pitch_rate = kNaN;  // Euler pitch rate from the gyro, rad/s (NaN: no gyro y)
+  Eigen::Vector3d mag = Eigen::Vector3d::Zero();
+  bool mag_ok = false;
+};
+
+// Per interval k, from knot k (time k dt) to knot k + 1.
+struct KnotIncrements {
+  std::vector<double> dpsi;               // integral of the yaw rate, rad
+  std::vector<AccelIncrement> accel;      // accel-velocity factor's sums
+  std::vector<LateralIncrement> lateral;  // lateral factor's means and noise
+  std::vector<double> covered_s;          // time the samples stand for, s (< dt across gaps)
+};
+
+// Integrates imu (times increasing, from 0) over num_knots knots dt apart. Each sample stands
+// for the span between the midpoints to its neighbours, at most max_sample_hold_s either side.
+KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int num_knots, double dt,
+                                       const SmootherOptions& o);
+
+}  // namespace smoother
+}  // namespace navfuse

@@ -1,0 +1,252 @@
+#include "estimator/smoother/noise_adaptation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "drivers/format.h"
+#include "factors/lateral_accel_factor.h"
+
+namespace navfuse {
+namespace smoother {
+namespace {
+
+// The noise density the residuals ids (of intervals index) show at the solution: the robust
+// (MAD) scale of the whitened residuals times the density they were whitened with. NaN with
+// fewer than min_blocks blocks.
+// The errors are correlated over seconds (slip, body roll, road), so the scale is taken of means
+// over block_n consecutive intervals: a density is sigma(mean over T) * sqrt(T), which for white
+// noise is the same at every T and for correlated noise grows with T.
+double MeasuredDensity(const Built& b, const std::vector<ceres::ResidualBlockId>& ids,
+                       const std::vector<int>& index, double density, int block_n,
+                       size_t min_blocks = 30) {
+  std::vector<double> a;
+  a.reserve(ids.size() / block_n + 1);
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    double r = 0, cost = 0;
+    if (!b.problem->EvaluateResidualBlock(ids[i], false, &cost, &r, nullptr)) continue;
+    // whitened r = e / (density / sqrt(c)): the mean of r over a block of equal c, divided by
+    // sqrt(block_n), has the density's scale when the noise is white.
+    if (index[i] != index[i > 0 ? i - 1 : 0] + (i > 0 ? 1 : 0)) {
+      sum = 0;
+      n = 0;
+    }
+    sum += r;
+    ++n;
+    if (n == block_n) {
+      a.push_back(std::abs(sum) / std::sqrt(static_cast<double>(block_n)));
+      sum = 0;
+      n = 0;
+    }
+  }
+  if (a.size() < min_blocks) return kNaN;
+  std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+  return 1.4826 * a[a.size() / 2] * density;
+}
+
+// The lateral factor's error at the solution, knot by knot, against the samples' white noise
+// in it (LateralIncrement::accel_y_mean_variance): the robust variance of the errors, less
+// their yaw-acceleration part (x_c^2 s_w^2), over the median white variance. Slow errors (the
+// speed's, body roll, camber) are in the knot's error as much as the white noise is, and the
+// errors-in-variables ratio needs all of it; NaN with too few knots.
+double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<int>& knots) {
+  std::vector<double> e, white, eiv;
+  for (int k : knots) {
+    const LateralIncrement& l = p.inc.lateral[k];
+    if (!(l.accel_y_mean_variance_m2_s4 > 0)) continue;
+    e.push_back(std::abs(LateralAccelFactor::Error(
+        l, s.speed[k], s.speed[k + 1], s.gyro_bias[p.bias_index[k]], s.x_c, s.lateral_bias)));
+    white.push_back(l.accel_y_mean_variance_m2_s4);
+    eiv.push_back(s.x_c * s.x_c * l.omega_dot_variance_rad2_s4);
+  }
+  if (e.size() < 100) return kNaN;
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double sd = 1.4826 * median(e);
+  return (sd * sd - median(eiv)) / median(white);
+}
+
+}  // namespace
+
+Eigen::Vector2d KnotFieldResidual(const Prepared& p, const State& s, int k) {
+  const double kscale =
+      std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
+  const Eigen::Vector2d h = MagnetometerFactor::Horizontal(p.mag[k], s.hard_iron.data(),
+                                                           s.soft_h.data(), s.soft_v.data());
+  const double mh = s.heading[k] - s.heading_offset;
+  return (h - Eigen::Vector2d(std::cos(mh), -std::sin(mh))) / kscale;
+}
+
+namespace {
+
+// Its size at every knot, gauss (NaN where the knot has no factor).
+std::vector<double> MagResidualGauss(const Prepared& p, const State& s) {
+  std::vector<double> r(p.num_knots, kNaN);
+  for (int k = 0; k < p.num_knots; ++k)
+    if (p.mag_ok[k]) r[k] = KnotFieldResidual(p, s, k).norm();
+  return r;
+}
+
+}  // namespace
+
+std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepared* p) {
+  const std::vector<double> r = MagResidualGauss(*p, s);
+  std::vector<double> finite;
+  for (double v : r)
+    if (std::isfinite(v)) finite.push_back(v);
+  if (finite.size() < 100) return "";
+  std::nth_element(finite.begin(), finite.begin() + finite.size() / 2, finite.end());
+  // |r| of a 2-D normal error with sigma per axis has the median sigma sqrt(2 ln 2).
+  const double sigma = finite[finite.size() / 2] / std::sqrt(2.0 * std::log(2.0));
+  const double hi = std::max(o.mag_transient_min_gauss, o.mag_transient_reject_sigmas * sigma);
+  const double lo = hi * o.mag_transient_extend_sigmas / o.mag_transient_reject_sigmas;
+  const int K = p->num_knots;
+  const int pad = static_cast<int>(std::lround(o.mag_transient_pad_s / p->dt));
+  std::vector<char> drop(K, 0);
+  int spans = 0, long_spans = 0;
+  double peak = 0;
+  for (int k = 0; k < K; ++k) {
+    if (!(r[k] > hi)) continue;
+    // Grow through the knots above `lo` (knots without a factor do not end the span).
+    int a = k, e = k;
+    while (a > 0 && !(r[a - 1] <= lo)) --a;
+    while (e + 1 < K && !(r[e + 1] <= lo)) ++e;
+    k = e;
+    if ((e - a + 1) * p->dt > o.mag_transient_max_s) {
+      ++long_spans;
+      continue;
+    }
+    for (int q = std::max(0, a - pad); q <= std::min(K - 1, e + pad); ++q) drop[q] = 1;
+    ++spans;
+    for (int q = a; q <= e; ++q)
+      if (std::isfinite(r[q])) peak = std::max(peak, r[q]);
+  }
+  const std::string kept = long_spans == 0
+                               ? ""
+                               : Printf("; %d longer than %.0f s kept (places, or the calibration)",
+                                        long_spans, o.mag_transient_max_s);
+  int n = 0;
+  for (int k = 0; k < K; ++k) n += drop[k] && p->mag_ok[k];
+  if (n == 0)
+    return long_spans == 0
+               ? ""
+               : Printf("magnetometer: no transient field (threshold %.4f G)", hi) + kept;
+  if (n > o.mag_transient_max_fraction * static_cast<double>(finite.size()))
+    return Printf(
+               "magnetometer: %d knots in %d spans are off the field by more than %.4f G, more "
+               "than %.0f%% of the drive: kept (the calibration, not transients)",
+               n, spans, hi, 100 * o.mag_transient_max_fraction) +
+           kept;
+  for (int k = 0; k < K; ++k)
+    if (drop[k]) p->mag_ok[k] = 0;
+  return Printf(
+             "magnetometer: %d span%s of transient field (up to %.3f G; field residual scale "
+             "%.4f G, threshold %.4f G) left out, %.1f s in all",
+             spans, spans == 1 ? "" : "s", peak, sigma, hi, n * p->dt) +
+         kept;
+}
+
+namespace {
+
+bool AdaptLateralNoise(const Built& built, const SmootherOptions& o, const State& s, Prepared* pp,
+                       SmootherOptions* e, std::vector<std::string>* notes) {
+  Prepared& p = *pp;
+  SmootherOptions& eff = *e;
+  bool again = false;
+  // Vehicles and mounts differ most in this residual (vibration, slip, body roll): one
+  // re-weighting to the level the drive shows, within [min, max] of the option.
+  const double measured =
+      MeasuredDensity(built, built.lateral, built.lateral_index, eff.lateral_noise_m_s2_rts,
+                      KnotIntervals(p, o.lateral_adapt_block_s));
+  if (std::isfinite(measured)) {
+    const double d = std::clamp(measured, o.lateral_noise_m_s2_rts * o.lateral_adapt_min,
+                                o.lateral_noise_m_s2_rts * o.lateral_adapt_max);
+    char note[160];
+    std::snprintf(note, sizeof note,
+                  "lateral noise density from the residuals: %.3f m/s^2 sqrt(s) (used %.3f)",
+                  measured,
+                  std::abs(d / eff.lateral_noise_m_s2_rts - 1.0) > o.lateral_adapt_deadband
+                      ? d
+                      : eff.lateral_noise_m_s2_rts);
+    notes->push_back(note);
+    if (std::abs(d / eff.lateral_noise_m_s2_rts - 1.0) > o.lateral_adapt_deadband) {
+      again = true;
+      eff.lateral_noise_m_s2_rts = d;
+    }
+  }
+  if (o.yaw_accel_errors_in_variables && o.yaw_accel_ratio_from_samples) {
+    const double f = KnotErrorOverWhite(p, s, built.lateral_index);
+    if (std::isfinite(f) && f > 1.0) {
+      for (LateralIncrement& l : p.inc.lateral) l.accel_y_mean_variance_m2_s4 *= f;
+      notes->push_back(
+          Printf("lateral: the knots' a_y error variance is %.2f x the samples' white noise "
+                 "(slow errors); the errors-in-variables ratio takes it",
+                 f));
+      if (f > 1.1) again = true;
+    }
+  }
+  return again;
+}
+
+bool AdaptAccelBiasWalk(const Built& built, const SmootherOptions& o, const Prepared& p,
+                        SmootherOptions* e, std::vector<std::string>* notes) {
+  SmootherOptions& eff = *e;
+  bool again = false;
+  // The slow part of the accel error, which the bias walk should carry: one raise of the
+  // walk where the residuals' means over a long block show more than the white density
+  // allows for (smoother.h).
+  const double ratio =
+      MeasuredDensity(built, built.accel, built.accel_index, eff.accel_noise_m_s_rts,
+                      KnotIntervals(p, o.accel_walk_adapt_block_s), 10) /
+      eff.accel_noise_m_s_rts;
+  if (std::isfinite(ratio) && ratio > o.accel_walk_adapt_ratio) {
+    const double f =
+        std::min(std::pow(ratio / o.accel_walk_adapt_ratio, 2.0), o.accel_walk_adapt_max);
+    notes->push_back(
+        Printf("accel: residual means over %.0f s at %.2f x the white density (slow error: "
+               "pitch, grade); bias walk raised from %.4f to %.4f m/s^2 sqrt(s)",
+               o.accel_walk_adapt_block_s, ratio, eff.accel_bias_walk_m_s2_rts,
+               f * eff.accel_bias_walk_m_s2_rts));
+    eff.accel_bias_walk_m_s2_rts *= f;
+    again = true;
+  }
+  return again;
+}
+
+}  // namespace
+
+bool RecheckMagTransients(const SmootherOptions& o, const State& s, Prepared* pp,
+                          std::vector<std::string>* notes) {
+  Prepared& p = *pp;
+  bool again = false;
+  // Solved again anyway: look for transients once more, in the smaller residuals of the
+  // solution (the check before the solve had the initial values' larger ones).
+  const auto mag_kept = std::count(p.mag_ok.begin(), p.mag_ok.end(), 1);
+  const std::string note = RejectMagTransients(o, s, &p);
+  if (!note.empty()) notes->push_back("after the first solve, " + note);
+  if (std::count(p.mag_ok.begin(), p.mag_ok.end(), 1) != mag_kept) again = true;
+
+  return again;
+}
+
+bool AdaptNoiseLevels(const Built& built, const SmootherOptions& o, const State& s, Prepared* p,
+                      AdaptationState* state, SmootherOptions* eff,
+                      std::vector<std::string>* notes) {
+  bool again = false;
+  if (!state->lateral_adapted) {
+    state->lateral_adapted = true;
+    again = AdaptLateralNoise(built, o, s, p, eff, notes) || again;
+  }
+  if (!state->walk_adapted) {
+    state->walk_adapted = true;
+    again = AdaptAccelBiasWalk(built, o, *p, eff, notes) || again;
+  }
+  return again;
+}
+
+}  // namespace smoother
+}  // namespace navfuse

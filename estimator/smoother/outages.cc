@@ -1,0 +1,135 @@
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "estimator/smoother/smoother.h"
+
+// Outage evaluation (smoother.h): the drive solved again without the fixes in windows, and the
+// solution's antenna track compared with the fixes left out.
+namespace navfuse {
+
+std::vector<std::pair<double, double>> OutageWindows(const Drive& drive, const OutageOptions& o) {
+  std::vector<std::pair<double, double>> w;
+  double first = kNaN, last = kNaN;
+  for (const GpsFix& f : drive.gps) {
+    if (!std::isfinite(f.t_s) || !std::isfinite(f.lat_deg)) continue;
+    if (!std::isfinite(first)) first = f.t_s;
+    last = f.t_s;
+  }
+  if (!std::isfinite(first) || o.period_s <= 0 || o.length_s <= 0 || o.length_s >= o.period_s)
+    return w;
+  for (int i = 1;; ++i) {
+    const double end = first + i * o.period_s;
+    if (end > last - o.margin_s) break;
+    w.emplace_back(end - o.length_s, end);
+  }
+  return w;
+}
+
+Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
+                       const SmootherPrior* prior, const SmootherInitialValues* initial,
+                       const OutageOptions& outage, const DeadReckoningTrack& dr,
+                       const SmootherProgressCallback& progress, OutageResult* result) {
+  *result = OutageResult{};
+  SmootherOptions o = options;
+  o.gps_excluded_s = OutageWindows(drive, outage);
+  if (o.gps_excluded_s.empty())
+    return Status::Error("outage: the drive is too short for one " +
+                         std::to_string(outage.length_s) + " s window every " +
+                         std::to_string(outage.period_s) + " s");
+  o.compute_trajectory_sigma = false;
+  o.compute_covariance = false;
+  Status st = RunSmoother(drive, o, prior, initial, progress, &result->solution);
+  if (!st.ok()) return st;
+  const SmootherResult& sol = result->solution;
+  Drive flipped_copy;
+  const Drive* fixes_from = &drive;
+  if (sol.gps_longitude_flipped) {
+    flipped_copy.gps = drive.gps;
+    for (GpsFix& f : flipped_copy.gps) f.lon_deg = -f.lon_deg;
+    fixes_from = &flipped_copy;
+  }
+  const double tau = sol.calibration.gps_time_offset_s;
+  auto dr_at = [&](double t, Eigen::Vector2d* p) {
+    if (dr.t_s.size() < 2 || t < dr.t_s.front() || t > dr.t_s.back()) return false;
+    const size_t i = std::min(
+        dr.t_s.size() - 2, static_cast<size_t>(std::upper_bound(dr.t_s.begin(), dr.t_s.end(), t) -
+                                               dr.t_s.begin() - 1));
+    const double f = (t - dr.t_s[i]) / (dr.t_s[i + 1] - dr.t_s[i]);
+    *p = Eigen::Vector2d(dr.east_m[i] + f * (dr.east_m[i + 1] - dr.east_m[i]),
+                         dr.north_m[i] + f * (dr.north_m[i + 1] - dr.north_m[i]));
+    return std::isfinite(p->x()) && std::isfinite(p->y());
+  };
+  result->dead_reckoning_method =
+      dr.t_s.empty() ? "none"
+                     : "the baseline's dead-reckoned track (complementary-filter heading, "
+                       "accel speed), started at the smoother's position at the window start";
+  const LocalFrame& frame = sol.frame;
+  double sum2 = 0, dsum2 = 0, pct = 0, dpct = 0;
+  size_t n = 0, dn = 0, nw = 0, dnw = 0;
+  result->max_m = 0;
+  result->dr_max_m = 0;
+  for (const auto& w : o.gps_excluded_s) {
+    OutageWindow ow;
+    ow.start_s = w.first;
+    ow.end_s = w.second;
+    double s2 = 0, ds2 = 0, mx = 0, dmx = 0;
+    size_t dcount = 0;
+    Eigen::Vector2d prev = Eigen::Vector2d::Constant(kNaN);
+    const Eigen::Vector2d start = AntennaPositionAt(sol, w.first - tau);
+    Eigen::Vector2d dr0;
+    const bool have_dr = dr_at(w.first - tau, &dr0);
+    for (const GpsFix& f : fixes_from->gps) {
+      if (!std::isfinite(f.t_s) || f.t_s < w.first || f.t_s > w.second) continue;
+      const Eigen::Vector2d z = frame.ToEnu(f.lat_deg, f.lon_deg, 0.0).head<2>();
+      if (std::isfinite(prev.x())) ow.distance_m += (z - prev).norm();
+      prev = z;
+      const double e = (AntennaPositionAt(sol, f.t_s - tau) - z).norm();
+      s2 += e * e;
+      mx = std::max(mx, e);
+      ++ow.fixes;
+      Eigen::Vector2d d;
+      if (have_dr && dr_at(f.t_s - tau, &d)) {
+        const double de = (start + (d - dr0) - z).norm();
+        ds2 += de * de;
+        dmx = std::max(dmx, de);
+        ++dcount;
+      }
+    }
+    if (ow.fixes == 0) continue;
+    ow.rms_m = std::sqrt(s2 / ow.fixes);
+    ow.max_m = mx;
+    ow.percent_of_distance = ow.distance_m > 1 ? 100.0 * mx / ow.distance_m : kNaN;
+    sum2 += s2;
+    n += ow.fixes;
+    result->max_m = std::max(result->max_m, mx);
+    if (std::isfinite(ow.percent_of_distance)) {
+      pct += ow.percent_of_distance;
+      ++nw;
+    }
+    if (dcount > 0) {
+      ow.dr_rms_m = std::sqrt(ds2 / dcount);
+      ow.dr_max_m = dmx;
+      ow.dr_percent_of_distance = ow.distance_m > 1 ? 100.0 * dmx / ow.distance_m : kNaN;
+      dsum2 += ds2;
+      dn += dcount;
+      result->dr_max_m = std::max(result->dr_max_m, dmx);
+      if (std::isfinite(ow.dr_percent_of_distance)) {
+        dpct += ow.dr_percent_of_distance;
+        ++dnw;
+      }
+    }
+    result->windows.push_back(ow);
+  }
+  if (n > 0) result->rms_m = std::sqrt(sum2 / n);
+  if (nw > 0) result->mean_percent = pct / nw;
+  if (dn > 0) {
+    result->dr_rms_m = std::sqrt(dsum2 / dn);
+    if (dnw > 0) result->dr_mean_percent = dpct / dnw;
+  } else {
+    result->dr_max_m = kNaN;
+  }
+  return Status::Ok();
+}
+
+}  // namespace navfuse

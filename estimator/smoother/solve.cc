@@ -1,0 +1,98 @@
+#include "estimator/smoother/solve.h"
+
+#include <algorithm>
+#include <string>
+
+namespace navfuse {
+namespace smoother {
+namespace {
+
+class ProgressForwarder : public ceres::IterationCallback {
+ public:
+  ProgressForwarder(const SmootherProgressCallback& cb, std::string stage, Clock::time_point t0)
+      : cb_(cb), stage_(std::move(stage)), t0_(t0) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (cb_) cb_({stage_, s.iteration, s.cost, Seconds(t0_)});
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const SmootherProgressCallback& cb_;
+  std::string stage_;
+  Clock::time_point t0_;
+};
+
+// Stops the solve when a successful step lowered the cost by less than tolerance (absolute:
+// SmootherOptions::cost_tolerance).
+class CostChangeConvergence : public ceres::IterationCallback {
+ public:
+  explicit CostChangeConvergence(double tolerance) : tolerance_(tolerance) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    // Not while the trust region is small: a step held back by damping gains little for that
+    // reason, not because the optimum is near.
+    if (s.iteration > 0 && s.step_is_successful && s.cost_change < tolerance_ &&
+        s.trust_region_radius >= 1e4) {
+      converged_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+  bool converged() const { return converged_; }
+
+ private:
+  double tolerance_;
+  bool converged_ = false;
+};
+
+}  // namespace
+
+ceres::Solver::Options CeresOptions(const SmootherOptions& o) {
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  // The dense global columns (iron, x_c, offsets) wreck a naive ordering. With no
+  // linear_solver_ordering given, Ceres 2.1 lets CHOLMOD choose a fill-reducing (approximate
+  // minimum degree) ordering of the normal equations, which puts them last.
+  so.max_num_iterations = o.max_iterations;
+  so.num_threads = o.num_threads;
+  so.function_tolerance = o.function_tolerance;
+  so.initial_trust_region_radius = o.initial_trust_region_radius;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-10;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.update_state_every_iteration = false;
+  return so;
+}
+
+Status Solve(const ceres::Solver::Options& options, const SmootherOptions& o, int pass,
+             bool adapting, const SmootherProgressCallback& progress, Clock::time_point t_start,
+             Built* built, SmootherResult* result) {
+  ceres::Solver::Options so = options;
+  ProgressForwarder fwd(progress, pass == 0 ? "solve" : "re-solve", t_start);
+  // A solve whose residuals set the noise levels stops early (smoother.h): the solve that
+  // follows, on the levels found, is the one that converges.
+  CostChangeConvergence cost_test(adapting ? std::max(o.cost_tolerance, o.adapt_cost_tolerance)
+                                           : o.cost_tolerance);
+  so.callbacks = {&fwd, &cost_test};
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, built->problem.get(), &summary);
+  if (pass == 0) result->initial_cost = summary.initial_cost;
+  result->iterations += static_cast<int>(summary.iterations.size()) - 1;
+  result->final_cost = summary.final_cost;
+  // Stopped by the cost test: Ceres says USER_SUCCESS; it is our convergence criterion.
+  result->converged = summary.termination_type == ceres::CONVERGENCE || cost_test.converged();
+  result->termination = cost_test.converged()
+                            ? std::string("CONVERGENCE")
+                            : ceres::TerminationTypeToString(summary.termination_type);
+  result->num_parameters = summary.num_effective_parameters;
+  result->num_residuals = summary.num_residuals;
+  if (summary.termination_type == ceres::FAILURE)
+    return Status::Error("smoother: Ceres failed: " + summary.message);
+  return Status::Ok();
+}
+
+}  // namespace smoother
+}  // namespace navfuse
