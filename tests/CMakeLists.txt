@@ -51,8 +51,8 @@ add_subdirectory(apps)
 # it, so that one folder's broken build does not stop another's tests.
 # (Configure with -DNAVFUSE_TESTS_NEED_BINARY=OFF to build one folder's tests on their own.)
 option(NAVFUSE_TESTS_NEED_BINARY "Test programs depend on the navfuse program" ON)
-foreach(t apps_tests drivers_tests estimator_common_tests classical_tests simulation_tests
-          smoother_tests outputs_tests)
+foreach(t apps_tests drivers_tests estimator_common_tests classical_tests screening_tests
+          simulation_tests smoother_tests outputs_tests)
   if(TARGET ${t} AND NAVFUSE_TESTS_NEED_BINARY)
     add_dependencies(${t} navfuse)
   endif()

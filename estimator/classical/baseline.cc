@@ -731,7 +731,8 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     const double vmin = options.min_course_speed_m_s;
     for (const auto& [name, heading] : HeadingEstimates(s))
       out.heading_errors[name] = HeadingErrorAgainstCourse(s.t_s, *heading, gps, vmin);
-    // Course changes against gyro turns: a mirrored track (a longitude that lost its sign).
+    // Course changes against gyro turns, as a metric: about -1 would be a mirrored track, which
+    // the jobs mend before the baseline runs (estimator/screening/handedness.h).
     double sxy = 0, sxx = 0, syy = 0;
     for (size_t i = 1; i + 1 < gps.t_s.size(); ++i) {
       if (!(gps.speed_m_s[i] > vmin) || !std::isfinite(gps.course_rad[i - 1]) ||
@@ -747,11 +748,6 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
       syy += dc * dc;
     }
     if (sxx > 0 && syy > 0) out.course_turn_correlation = sxy / std::sqrt(sxx * syy);
-    if (out.course_turn_correlation < -0.5) {
-      out.notes.push_back("GPS course turns against the gyro (correlation " +
-                          std::to_string(out.course_turn_correlation) +
-                          "): the GPS track looks mirrored (longitude sign lost?)");
-    }
     double sum2 = 0;
     size_t cnt = 0;
     for (size_t i = 0; i < gps.t_s.size(); ++i) {

@@ -1,6 +1,20 @@
 #include "estimator/jobs/initial_values.h"
 
+#include "estimator/screening/handedness.h"
+
 namespace navfuse {
+namespace {
+
+// The drive itself, or its copy in *storage with the longitudes negated where the GPS track is
+// mirrored (MendGpsHandedness), as the jobs' PrepareDrive mends it.
+const Drive& Mended(const Drive& drive, Drive* storage) {
+  if (!GpsHandedness(drive).mirrored) return drive;
+  *storage = drive;
+  MendGpsHandedness(storage);
+  return *storage;
+}
+
+}  // namespace
 
 SmootherInitialValues InitialValuesFromBaseline(const BaselineResult& baseline,
                                                 const Status& status) {
@@ -20,38 +34,36 @@ SmootherInitialValues ClassicalInitialValues(const Drive& drive, const SmootherP
                                              const FilterOptions& filter,
                                              const CalibrationOptions& calibration) {
   Drive mended;
-  const Drive* d = &drive;
-  if (!drive.gps.empty() && GpsLongitudeLooksFlipped(drive)) {
-    mended.imu = drive.imu;
-    mended.gps = drive.gps;
-    for (GpsFix& f : mended.gps) f.lon_deg = -f.lon_deg;
-    d = &mended;
-  }
+  const Drive& d = Mended(drive, &mended);
   Calibration mag_cal;
   MagCalibrationResult circles;
   if (prior)
     mag_cal = prior->calibration;
-  else if (CalibrateMagnetometer(*d, calibration, &circles).ok())
+  else if (CalibrateMagnetometer(d, calibration, &circles).ok())
     mag_cal = circles.calibration;
   BaselineResult baseline;
-  const Status st = RunBaseline(*d, mag_cal, filter, &baseline);
+  const Status st = RunBaseline(d, mag_cal, filter, &baseline);
   return InitialValuesFromBaseline(baseline, st);
 }
 
 Status SmoothDrive(const Drive& drive, const SmootherOptions& options, const SmootherPrior* prior,
                    const SmootherProgressCallback& progress, SmootherResult* result) {
+  Drive mended;
+  const Drive& d = Mended(drive, &mended);
   SmootherInitialValues initial;
-  if (options.initialise_from_baseline) initial = ClassicalInitialValues(drive, prior);
-  return RunSmoother(drive, options, prior, &initial, progress, result);
+  if (options.initialise_from_baseline) initial = ClassicalInitialValues(d, prior);
+  return RunSmoother(d, options, prior, &initial, progress, result);
 }
 
 Status SmoothDriveOutages(const Drive& drive, const SmootherOptions& options,
                           const SmootherPrior* prior, const OutageOptions& outage,
                           const DeadReckoningTrack& dead_reckoning,
                           const SmootherProgressCallback& progress, OutageResult* result) {
+  Drive mended;
+  const Drive& d = Mended(drive, &mended);
   SmootherInitialValues initial;
-  if (options.initialise_from_baseline) initial = ClassicalInitialValues(drive, prior);
-  return EvaluateOutages(drive, options, prior, &initial, outage, dead_reckoning, progress, result);
+  if (options.initialise_from_baseline) initial = ClassicalInitialValues(d, prior);
+  return EvaluateOutages(d, options, prior, &initial, outage, dead_reckoning, progress, result);
 }
 
 }  // namespace navfuse

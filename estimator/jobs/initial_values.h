@@ -17,12 +17,14 @@ SmootherInitialValues InitialValuesFromBaseline(const BaselineResult& baseline,
                                                 const Status& status);
 
 // The baseline run for the smoother on its own: with the prior's calibration, else the circles
-// found in the drive (else none), the longitudes mended where the GPS track is mirrored.
+// found in the drive (else none), the longitudes mended where the GPS track is mirrored
+// (estimator/screening/handedness.h).
 SmootherInitialValues ClassicalInitialValues(
     const Drive& drive, const SmootherPrior* prior, const FilterOptions& filter = FilterOptions(),
     const CalibrationOptions& calibration = CalibrationOptions());
 
-// RunSmoother and EvaluateOutages with ClassicalInitialValues (when the options ask for them).
+// RunSmoother and EvaluateOutages with ClassicalInitialValues (when the options ask for them),
+// both on the drive with its longitudes mended where the GPS track is mirrored.
 Status SmoothDrive(const Drive& drive, const SmootherOptions& options, const SmootherPrior* prior,
                    const SmootherProgressCallback& progress, SmootherResult* result);
 Status SmoothDriveOutages(const Drive& drive, const SmootherOptions& options,

@@ -13,6 +13,7 @@
 #include "estimator/outputs/exports.h"
 #include "estimator/outputs/report.h"
 #include "estimator/outputs/summary.h"
+#include "estimator/screening/handedness.h"
 #include "estimator/screening/screening.h"
 
 namespace navfuse {
@@ -786,19 +787,22 @@ nlohmann::json SmootherSolverJson(const SmootherResult& r, const SmootherOptions
           {"calibration_prior", cal_source}};
 }
 
-// Screening (estimator/screening.h) cleans what it can and flags it; the longitude sign lost
-// by some exports is put back before anything uses the fixes.
-Drive PrepareDrive(const Drive& in, std::vector<std::string>* notes, std::vector<DataFlag>* flags) {
+// Screening (estimator/screening/screening.h) cleans what it can and flags it; the longitude
+// sign lost by some exports is put back (estimator/screening/handedness.h) before anything uses
+// the fixes.
+Drive PrepareDrive(const Drive& in, std::vector<std::string>* notes, std::vector<DataFlag>* flags,
+                   HandednessResult* handedness) {
   ScreenedDrive screened;
   Drive d = in;
   if (ScreenDrive(in, ScreeningOptions(), &screened).ok()) {
     d = std::move(screened.drive);
     *flags = std::move(screened.flags);
   }
-  if (!d.gps.empty() && GpsLongitudeLooksFlipped(d)) {
-    for (GpsFix& f : d.gps) f.lon_deg = -f.lon_deg;
-    notes->push_back("GPS longitudes negated: the track mirrored the gyro's turns");
-  }
+  *handedness = MendGpsHandedness(&d);
+  if (handedness->mirrored)
+    notes->push_back("GPS longitudes negated: the track mirrored the gyro's turns" +
+                     Printf(" (correlation %.2f over %zu turn samples)", handedness->correlation,
+                            handedness->pairs));
   return d;
 }
 
@@ -883,7 +887,8 @@ std::string CalibrationLines(const Calibration& c, const Calibration& s) {
 Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compare, JobOutput* out) {
   std::vector<std::string> notes;
   std::vector<DataFlag> flags;
-  const Drive drive = PrepareDrive(input, &notes, &flags);
+  HandednessResult handedness;
+  const Drive drive = PrepareDrive(input, &notes, &flags, &handedness);
   Results res;
   res.flags = flags;
   res.drive = &drive;
@@ -1081,7 +1086,8 @@ bool ParseOutageSpec(const std::string& text, OutageOptions* o, bool* enabled) {
 Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput* out) {
   std::vector<std::string> notes;
   std::vector<DataFlag> flags;
-  const Drive drive = PrepareDrive(input, &notes, &flags);
+  HandednessResult handedness;
+  const Drive drive = PrepareDrive(input, &notes, &flags, &handedness);
   MagCalibrationResult r;
   Status st = CalibrateMagnetometer(drive, request.calibration_options, &r);
   if (!st.ok()) return st;
@@ -1142,7 +1148,8 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
 Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* out) {
   std::vector<std::string> notes;
   std::vector<DataFlag> flags;
-  const Drive drive = PrepareDrive(input, &notes, &flags);
+  HandednessResult handedness;
+  const Drive drive = PrepareDrive(input, &notes, &flags, &handedness);
   Results res;
   res.flags = flags;
   res.drive = &drive;

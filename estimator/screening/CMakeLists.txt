@@ -1,5 +1,8 @@
 # navfuse::screening — the drive checks: what is cleaned, what is flagged.
-add_library(navfuse_screening screening.cc)
+add_library(navfuse_screening
+  screening.cc
+  handedness.cc
+)
 add_library(navfuse::screening ALIAS navfuse_screening)
 target_compile_features(navfuse_screening PUBLIC cxx_std_17)
 target_link_libraries(navfuse_screening
