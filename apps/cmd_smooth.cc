@@ -29,11 +29,11 @@ void AddSmootherCommand(CLI::App& app, const std::string& name, const std::strin
                   "PERIOD s; 'off' to skip")
       ->capture_default_str();
   SmootherOptions& o = args->options;
-  sub->add_option("--knot-interval", o.knot_interval_s, "trajectory knot interval (s)")
+  sub->add_option("--knot-interval", o.knots.knot_interval_s, "trajectory knot interval (s)")
       ->capture_default_str();
-  sub->add_option("--max-iterations", o.max_iterations, "Levenberg-Marquardt iterations")
+  sub->add_option("--max-iterations", o.solver.max_iterations, "Levenberg-Marquardt iterations")
       ->capture_default_str();
-  sub->add_option("--gyro-pitch-tau", o.gyro_pitch_tau_s,
+  sub->add_option("--gyro-pitch-tau", o.model.gyro_pitch_tau_s,
                   "take gravity out of accel x, and level the magnetometer, with the gyro's pitch "
                   "held to the IMU's over this time constant (s; e.g. 30): s_a, the GPS time "
                   "offset and the antenna arm then do not take up the IMU pitch's response to "

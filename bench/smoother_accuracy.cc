@@ -199,7 +199,7 @@ int main(int argc, char** argv) {
     else if (k == "--noise")
       noise = v;
     else if (k == "--knot")
-      so.knot_interval_s = std::atof(v);
+      so.knots.knot_interval_s = std::atof(v);
     else if (k == "--sim-gps-white")
       sim_white = std::atof(v);
     else if (k == "--sim-gps-wander")
@@ -213,39 +213,39 @@ int main(int argc, char** argv) {
     else if (k == "--sim-ahrs-noise")
       sim_ahrs = std::atof(v);
     else if (k == "--gps-white")
-      so.gps_white_sigma_m = std::atof(v);
+      so.noise.gps_white_sigma_m = std::atof(v);
     else if (k == "--gps-wander")
-      so.gps_wander_sigma_m = std::atof(v);
+      so.noise.gps_wander_sigma_m = std::atof(v);
     else if (k == "--gps-tau")
-      so.gps_wander_tau_s = std::atof(v);
+      so.noise.gps_wander_tau_s = std::atof(v);
     else if (k == "--lateral")
-      so.lateral_noise_m_s2_rts = std::atof(v);
+      so.noise.lateral_noise_m_s2_rts = std::atof(v);
     else if (k == "--accel")
-      so.accel_noise_m_s_rts = std::atof(v);
+      so.noise.accel_noise_m_s_rts = std::atof(v);
     else if (k == "--gyro")
-      so.gyro_noise_rad_rts = std::atof(v);
+      so.noise.gyro_noise_rad_rts = std::atof(v);
     else if (k == "--mag")
-      so.mag_sigma_1s_rad = std::atof(v);
+      so.noise.mag_sigma_1s_rad = std::atof(v);
     else if (k == "--accel-bias-walk")
-      so.accel_bias_walk_m_s2_rts = std::atof(v);
+      so.noise.accel_bias_walk_m_s2_rts = std::atof(v);
     else if (k == "--gyro-bias-walk")
-      so.gyro_bias_walk_rad_s_rts = std::atof(v);
+      so.noise.gyro_bias_walk_rad_s_rts = std::atof(v);
     else if (k == "--kinematics")
-      so.kinematics_noise_m_rts = std::atof(v);
+      so.noise.kinematics_noise_m_rts = std::atof(v);
     else if (k == "--rate-window")
-      so.yaw_rate_fit_half_window_s = std::atof(v);
+      so.knots.yaw_rate_fit_half_window_s = std::atof(v);
     else if (k == "--lat-adapt")
-      so.adapt_lateral_noise = std::atoi(v) != 0;
+      so.adapt.adapt_lateral_noise = std::atoi(v) != 0;
     else if (k == "--eiv-ratio")
-      so.yaw_accel_ratio_from_samples = std::atoi(v) != 0;
+      so.knots.yaw_accel_ratio_from_samples = std::atoi(v) != 0;
     else if (k == "--accel-s-a")
-      so.accel_noise_scales_with_s_a = std::atoi(v) != 0;
+      so.knots.accel_noise_scales_with_s_a = std::atoi(v) != 0;
     else if (k == "--lat-adapt-min")
-      so.lateral_adapt_min = std::atof(v);
+      so.adapt.lateral_adapt_min = std::atof(v);
     else if (k == "--walk-adapt")
-      so.adapt_accel_bias_walk = std::atoi(v) != 0;
+      so.adapt.adapt_accel_bias_walk = std::atoi(v) != 0;
     else if (k == "--accel-arm-is-x-c")
-      so.accel_x_arm_is_x_c = std::atoi(v) != 0;
+      so.model.accel_x_arm_is_x_c = std::atoi(v) != 0;
     else if (k == "--sim-gps-outliers")
       sim_outliers = std::atof(v);
     else if (k == "--sim-gps-frozen")
@@ -263,37 +263,37 @@ int main(int argc, char** argv) {
     else if (k == "--timeline")
       timeline = std::atoi(v) != 0;
     else if (k == "--vertical-iron")
-      so.estimate_vertical_iron = std::atoi(v) != 0;
+      so.model.estimate_vertical_iron = std::atoi(v) != 0;
     else if (k == "--vertical-coupling")
-      so.estimate_vertical_coupling = std::atoi(v) != 0;
+      so.model.estimate_vertical_coupling = std::atoi(v) != 0;
     else if (k == "--vertical-soft-prior")
-      so.vertical_soft_iron_prior_rel = std::atof(v);
+      so.priors.vertical_soft_iron_prior_rel = std::atof(v);
     else if (k == "--transient-sigmas")
-      so.mag_transient_reject_sigmas = std::atof(v);
+      so.adapt.mag_transient_reject_sigmas = std::atof(v);
     else if (k == "--transient-extend")
-      so.mag_transient_extend_sigmas = std::atof(v);
+      so.adapt.mag_transient_extend_sigmas = std::atof(v);
     else if (k == "--transient-pad")
-      so.mag_transient_pad_s = std::atof(v);
+      so.adapt.mag_transient_pad_s = std::atof(v);
     else if (k == "--reject-transients")
-      so.reject_mag_transients = std::atoi(v) != 0;
+      so.adapt.reject_mag_transients = std::atoi(v) != 0;
     else if (k == "--sim-rmc")
       sim_rmc = std::atoi(v);
     else if (k == "--gps-velocity")
-      so.use_gps_velocity = std::atoi(v) != 0;
+      so.model.use_gps_velocity = std::atoi(v) != 0;
     else if (k == "--sim")
       sim_set.emplace_back(v);
     else if (k == "--walk-ratio")
-      so.accel_walk_adapt_ratio = std::atof(v);
+      so.adapt.accel_walk_adapt_ratio = std::atof(v);
     else if (k == "--gyro-pitch-tau")
-      so.gyro_pitch_tau_s = std::atof(v);
+      so.model.gyro_pitch_tau_s = std::atof(v);
     else if (k == "--baseline-init")
-      so.initialise_from_baseline = std::atoi(v) != 0;
+      so.init.initialise_from_baseline = std::atoi(v) != 0;
     else {
       std::fprintf(stderr, "unknown %s\n", k.c_str());
       return 2;
     }
   }
-  so.compute_trajectory_sigma = false;
+  so.marginals.compute_trajectory_sigma = false;
   int inside = 0, total = 0;
   std::vector<std::string> names;
   std::vector<double> z2, e2;

@@ -45,9 +45,9 @@ void BM_Smooth(benchmark::State& state, bool sigma, bool receiver_velocity = tru
   const SimulatedDrive& sim =
       DriveOf(duration_s, laps ? std::max(1, static_cast<int>(std::lround(duration_s / 600))) : 0);
   SmootherOptions o;
-  o.compute_covariance = sigma;
-  o.compute_trajectory_sigma = sigma;
-  o.use_gps_velocity = receiver_velocity;
+  o.marginals.compute_covariance = sigma;
+  o.marginals.compute_trajectory_sigma = sigma;
+  o.model.use_gps_velocity = receiver_velocity;
   SmootherResult r;
   for (auto _ : state) {
     Status st = SmoothDrive(sim.drive, o, nullptr, nullptr, &r);

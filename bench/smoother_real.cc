@@ -133,43 +133,43 @@ int main(int argc, char** argv) {
     if (a.rfind("--", 0) == 0 && i + 1 < argc) {
       const double v = std::atof(argv[++i]);
       if (a == "--lateral")
-        o.lateral_noise_m_s2_rts = v;
+        o.noise.lateral_noise_m_s2_rts = v;
       else if (a == "--accel")
-        o.accel_noise_m_s_rts = v;
+        o.noise.accel_noise_m_s_rts = v;
       else if (a == "--accel-bias-walk")
-        o.accel_bias_walk_m_s2_rts = v;
+        o.noise.accel_bias_walk_m_s2_rts = v;
       else if (a == "--gps-white")
-        o.gps_white_sigma_m = v;
+        o.noise.gps_white_sigma_m = v;
       else if (a == "--gps-wander")
-        o.gps_wander_sigma_m = v;
+        o.noise.gps_wander_sigma_m = v;
       else if (a == "--gps-tau")
-        o.gps_wander_tau_s = v;
+        o.noise.gps_wander_tau_s = v;
       else if (a == "--mag")
-        o.mag_sigma_1s_rad = v;
+        o.noise.mag_sigma_1s_rad = v;
       else if (a == "--lat-block")
-        o.lateral_adapt_block_s = v;
+        o.adapt.lateral_adapt_block_s = v;
       else if (a == "--lat-adapt")
-        o.adapt_lateral_noise = v > 0;
+        o.adapt.adapt_lateral_noise = v > 0;
       else if (a == "--antenna-arm")
-        o.estimate_antenna_arm = v != 0;
+        o.model.estimate_antenna_arm = v != 0;
       else if (a == "--antenna-prior-sigma")
-        o.antenna_x_prior_sigma_m = v;
+        o.priors.antenna_x_prior_sigma_m = v;
       else if (a == "--gps-velocity")
-        o.use_gps_velocity = v != 0;
+        o.model.use_gps_velocity = v != 0;
       else if (a == "--accel-arm-is-x-c")
-        o.accel_x_arm_is_x_c = v != 0;
+        o.model.accel_x_arm_is_x_c = v != 0;
       else if (a == "--walk-adapt")
-        o.adapt_accel_bias_walk = v != 0;
+        o.adapt.adapt_accel_bias_walk = v != 0;
       else if (a == "--halves")
         halves = v != 0;
       else if (a == "--mag-min-speed")
-        o.mag_min_speed_m_s = v;
+        o.noise.mag_min_speed_m_s = v;
       else if (a == "--imu-attitude")
-        o.use_imu_attitude = v != 0;
+        o.model.use_imu_attitude = v != 0;
       else if (a == "--gyro-pitch-tau")
-        o.gyro_pitch_tau_s = v;
+        o.model.gyro_pitch_tau_s = v;
       else if (a == "--walk-ratio")
-        o.accel_walk_adapt_ratio = v;
+        o.adapt.accel_walk_adapt_ratio = v;
       else {
         std::fprintf(stderr, "unknown option %s\n", a.c_str());
         return 2;
@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
   if (CalibrateMagnetometer(drive, CalibrationOptions(), &mr).ok()) mag_cal = mr.calibration;
   BaselineResult base;
   const bool have_base = RunBaseline(drive, mag_cal, FilterOptions(), &base).ok();
-  o.compute_trajectory_sigma = false;
+  o.marginals.compute_trajectory_sigma = false;
   SmootherResult r;
   st = SmoothDrive(drive, o, nullptr, nullptr, &r);
   if (!st.ok()) {

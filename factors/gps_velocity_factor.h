@@ -20,7 +20,7 @@
 // near the optimum tau then converged linearly, more slowly the longer the drive against its
 // turns (BENCHMARKS.md). The slope over the span has that cross term (t_b - t_a) / dt times
 // smaller. The step is first order: keep |tau - tau_ref| small (the smoother re-brackets past
-// SmootherOptions::time_offset_rebracket_s); at 0.05 s its error is 0.05^2 / 2 x the jerk.
+// SmootherOptions::adapt.time_offset_rebracket_s); at 0.05 s its error is 0.05^2 / 2 x the jerk.
 //
 // z: the reported velocity [east, north] = speed [sin course, cos course], m/s (course true,
 // clockwise from north). V: forward speed of the rear-axle centre, m/s; psi: heading, rad

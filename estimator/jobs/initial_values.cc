@@ -51,7 +51,7 @@ Status SmoothDrive(const Drive& drive, const SmootherOptions& options, const Smo
   Drive mended;
   const Drive& d = Mended(drive, &mended);
   SmootherInitialValues initial;
-  if (options.initialise_from_baseline) initial = ClassicalInitialValues(d, prior);
+  if (options.init.initialise_from_baseline) initial = ClassicalInitialValues(d, prior);
   return RunSmoother(d, options, prior, &initial, progress, result);
 }
 
@@ -62,7 +62,7 @@ Status SmoothDriveOutages(const Drive& drive, const SmootherOptions& options,
   Drive mended;
   const Drive& d = Mended(drive, &mended);
   SmootherInitialValues initial;
-  if (options.initialise_from_baseline) initial = ClassicalInitialValues(d, prior);
+  if (options.init.initialise_from_baseline) initial = ClassicalInitialValues(d, prior);
   return EvaluateOutages(d, options, prior, &initial, outage, dead_reckoning, progress, result);
 }
 

@@ -503,14 +503,14 @@ Calibration ZeroSigma() {
 std::string VelocityScaleNote(const Drive& drive, const SmootherOptions& o) {
   const bool attitude = std::any_of(drive.imu.begin(), drive.imu.end(),
                                     [](const ImuSample& s) { return s.has_attitude(); });
-  if (!o.use_imu_attitude || !attitude)
+  if (!o.model.use_imu_attitude || !attitude)
     return "The velocity scale s_a scales accel x with no pitch taken out: the car's squat and "
            "dive under acceleration tilt accel x and are part of it (3-7% below 1 on four "
            "VN-100 car recordings).";
-  if (o.gyro_pitch_tau_s > 0)
+  if (o.model.gyro_pitch_tau_s > 0)
     return "Gravity was taken out of accel x, and the magnetometer levelled, with the gyro's "
            "pitch held to the IMU's over " +
-           Printf("%g", o.gyro_pitch_tau_s) +
+           Printf("%g", o.model.gyro_pitch_tau_s) +
            " s: the velocity scale s_a is close to the accelerometer's own scale.";
   return "The velocity scale s_a scales accel x after gravity is taken out with the IMU's own "
          "pitch. A VN-100's pitch follows the car's acceleration in part, and s_a takes that up "
@@ -779,7 +779,7 @@ nlohmann::json SmootherSolverJson(const SmootherResult& r, const SmootherOptions
           {"scale_gauge",
            "B_h = 1 inside the solve; soft_iron reported with its horizontal 2x2 block "
            "normalised to determinant 1, B_h in metrics.horizontal_field_gauss"},
-          {"vertical_iron", o.estimate_vertical_iron
+          {"vertical_iron", o.model.estimate_vertical_iron
                                 ? "b_z, S_xz, S_yz, S_zz estimated under priors (b_z from the "
                                   "dipole dip, cross terms 0): weakly observable from driving, "
                                   "sigma near the prior's"

@@ -4,7 +4,7 @@
 //
 // Besides the Earth field a car's magnetometer sees fields fixed to places (rebar, pipes,
 // parked cars) that change over tens of metres of road: the slow error the smoother's
-// magnetometer weight is set for (SmootherOptions::mag_sigma_1s_rad). Its spread, and how far
+// magnetometer weight is set for (SmootherOptions::noise.mag_sigma_1s_rad). Its spread, and how far
 // along the road it holds, are measured here from the residual at the solution.
 //
 // The semivariogram against distance along the road, gamma(d) = E[(r(s + d) - r(s))^2] / 2, is

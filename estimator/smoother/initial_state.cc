@@ -18,7 +18,7 @@ void InitialTrack(const Prepared& p, const SmootherOptions& o, State* s) {
   s->gyro_bias.assign(p.num_bias, 0.0);
   s->accel_bias.assign(p.num_bias, 0.0);
   const double t_end = (K - 1) * dt;
-  s->wander.assign(static_cast<size_t>(std::floor(t_end / o.gps_wander_knot_interval_s)) + 2,
+  s->wander.assign(static_cast<size_t>(std::floor(t_end / o.knots.gps_wander_knot_interval_s)) + 2,
                    {0.0, 0.0});
 
   std::vector<double> ft, fe, fn, fs_t, fs;
@@ -99,8 +99,10 @@ std::vector<double> InitialGyroHeading(const Prepared& p, const SmootherInitialV
   return gyro;
 }
 
-// The heading: gyro plus its offset to the GPS course, the median over +-30 s.
-void AlignHeadingToCourse(const Prepared& p, const std::vector<double>& gyro, State* s,
+// The heading: gyro plus its offset to the GPS course, the median over
+// +-course_offset_half_window_s.
+void AlignHeadingToCourse(const Prepared& p, const SmootherOptions& o,
+                          const std::vector<double>& gyro, State* s,
                           std::vector<std::string>* notes) {
   const int K = p.num_knots;
   const double dt = p.dt;
@@ -111,7 +113,8 @@ void AlignHeadingToCourse(const Prepared& p, const std::vector<double>& gyro, St
     double prev = 0;
     bool have = false;
     for (const FixPoint& f : p.fixes) {
-      if (f.excluded || !std::isfinite(f.course) || !(f.speed > 3.0)) continue;
+      if (f.excluded || !std::isfinite(f.course) || !(f.speed > o.init.course_min_speed_m_s))
+        continue;
       double d = f.course - InterpClamped(kt, gyro, f.t);
       if (have) d = prev + Wrap(d - prev);
       prev = d;
@@ -122,8 +125,8 @@ void AlignHeadingToCourse(const Prepared& p, const std::vector<double>& gyro, St
   }
   std::vector<double> smooth(cd.size());
   for (size_t i = 0, lo = 0, hi = 0; i < cd.size(); ++i) {
-    while (ct[lo] < ct[i] - 30.0) ++lo;
-    while (hi < cd.size() && ct[hi] <= ct[i] + 30.0) ++hi;
+    while (ct[lo] < ct[i] - o.init.course_offset_half_window_s) ++lo;
+    while (hi < cd.size() && ct[hi] <= ct[i] + o.init.course_offset_half_window_s) ++hi;
     std::vector<double> w(cd.begin() + lo, cd.begin() + hi);
     std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
     smooth[i] = w[w.size() / 2];  // median: robust to course noise at low speed
@@ -135,8 +138,8 @@ void AlignHeadingToCourse(const Prepared& p, const std::vector<double>& gyro, St
 
 // The magnetometer calibration by linear least squares of the field against the heading (or
 // the mean field where that fails, or the prior's hard iron), and b_z from the dipole dip.
-void InitialMagnetometer(const Prepared& p, const SmootherPrior* prior, State* s,
-                         std::vector<std::string>* notes) {
+void InitialMagnetometer(const Prepared& p, const SmootherOptions& o, const SmootherPrior* prior,
+                         State* s, std::vector<std::string>* notes) {
   const int K = p.num_knots;
   // Magnetometer: u(psi) = A m_h + c, A = R(-D) S_h (polar decomposition), b_h = -A^-1 c.
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
@@ -154,14 +157,15 @@ void InitialMagnetometer(const Prepared& p, const SmootherPrior* prior, State* s
     ++nm;
   }
   bool fitted = false;
-  if (nm > 20) {
+  if (nm > o.init.mag_fit_min_knots) {
     const Eigen::Matrix<double, 3, 2> x = ata.ldlt().solve(atb);
     Eigen::Matrix2d a;
     a << x(0, 0), x(1, 0), x(0, 1), x(1, 1);
     const Eigen::Vector2d c(x(2, 0), x(2, 1));
     Eigen::JacobiSVD<Eigen::Matrix2d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
     const Eigen::Matrix2d r = svd.matrixU() * svd.matrixV().transpose();
-    if (a.determinant() > 0 && svd.singularValues()(1) > 0.2 * svd.singularValues()(0)) {
+    if (a.determinant() > 0 &&
+        svd.singularValues()(1) > o.init.mag_fit_min_axis_ratio * svd.singularValues()(0)) {
       const Eigen::Matrix2d sym =
           svd.matrixV() * svd.singularValues().asDiagonal() * svd.matrixV().transpose();
       const Eigen::Vector2d b = -a.inverse() * c;
@@ -184,7 +188,7 @@ void InitialMagnetometer(const Prepared& p, const SmootherPrior* prior, State* s
     double rad = 0;
     for (int k = 0; k < K; ++k)
       if (p.mag_ok[k]) rad += (p.mag[k].mag_gauss - mean).head<2>().norm();
-    rad = n > 0 && rad > 0 ? rad / n : 0.2;
+    rad = n > 0 && rad > 0 ? rad / n : o.init.mag_fallback_radius_gauss;
     s->hard_iron = {mean.x(), mean.y(), 0.0};
     s->soft_h = {1.0 / rad, 0.0, 1.0 / rad};
   }
@@ -208,11 +212,12 @@ void InitialState(const Prepared& p, const SmootherOptions& o, const SmootherPri
                   const SmootherInitialValues* base, State* s, std::vector<std::string>* notes) {
   InitialTrack(p, o, s);
   const std::vector<double> gyro = InitialGyroHeading(p, base, s, notes);
-  AlignHeadingToCourse(p, gyro, s, notes);
-  InitialMagnetometer(p, prior, s, notes);
-  s->x_c = o.x_c_prior_m;
+  AlignHeadingToCourse(p, o, gyro, s, notes);
+  InitialMagnetometer(p, o, prior, s, notes);
+  s->x_c = o.priors.x_c_prior_m;
   if (base && std::isfinite(base->x_c_m) &&
-      std::abs(base->x_c_m - o.x_c_prior_m) < 2.0 * o.x_c_prior_sigma_m)
+      std::abs(base->x_c_m - o.priors.x_c_prior_m) <
+          o.init.x_c_within_prior_sigmas * o.priors.x_c_prior_sigma_m)
     s->x_c = base->x_c_m;
   s->accel_x_arm = s->x_c;
   s->velocity_scale = 1.0;

@@ -27,7 +27,7 @@ void HoldIntegrate(const std::vector<ImuPoint>& imu, int K, double dt, const Smo
   // max_sample_hold_s on either side: across an IMU gap, holding the last turn rate for
   // seconds invents a turn; the gap's intervals stay uncovered and are bridged as gaps.
   const size_t n_imu = imu.size();
-  const double hold = o.max_sample_hold_s;
+  const double hold = o.knots.max_sample_hold_s;
   for (size_t i = 0; i < n_imu; ++i) {
     const ImuPoint& q = imu[i];
     double a = i == 0 ? q.t : std::max(0.5 * (imu[i - 1].t + q.t), q.t - hold);
@@ -68,7 +68,7 @@ void YawRateAtKnots(const std::vector<ImuPoint>& imu, int K, double dt, const Sm
   // The fit's value is a weighted sum of the samples; the weights give the noise of the yaw
   // acceleration below (errors in variables, lateral_accel_factor.h).
   {
-    const double w = o.yaw_rate_fit_half_window_s;
+    const double w = o.knots.yaw_rate_fit_half_window_s;
     size_t lo = 0;
     for (int k = 0; k < K; ++k) {
       const double tk = k * dt;
@@ -83,16 +83,16 @@ void YawRateAtKnots(const std::vector<ImuPoint>& imu, int K, double dt, const Sm
         ata += row * row.transpose();
         aty += row * imu[hi].yaw_rate;
       }
-      if (n >= 5) {
+      if (n >= o.knots.yaw_rate_fit_min_samples) {
         const Eigen::Vector3d g = ata.ldlt().solve(Eigen::Vector3d::UnitX());  // (A'A)^-1 e1
         (*rate_at_knot)[k] = g.dot(aty);
-        for (size_t i = lo; i < hi && o.yaw_accel_errors_in_variables; ++i) {
+        for (size_t i = lo; i < hi && o.knots.yaw_accel_errors_in_variables; ++i) {
           const double x = (imu[i].t - tk) / w;
           (*rate_weights)[k].push_back({i, g[0] + g[1] * x + g[2] * x * x});
         }
       } else if (n > 0) {
         (*rate_at_knot)[k] = aty[0] / n;
-        for (size_t i = lo; i < hi && o.yaw_accel_errors_in_variables; ++i)
+        for (size_t i = lo; i < hi && o.knots.yaw_accel_errors_in_variables; ++i)
           (*rate_weights)[k].push_back({i, 1.0 / n});
       } else {
         (*rate_at_knot)[k] = k > 0 ? (*rate_at_knot)[k - 1] : 0.0;
@@ -114,7 +114,7 @@ void SampleNoiseAtKnots(const std::vector<ImuPoint>& imu, int K, double dt,
   // grow with speed.
   // The same for a_y (the ratio of the two in the lateral factor, yaw_accel_ratio_from_samples)
   // and a_x (its share of the accel-velocity factor's noise, accel_noise_scales_with_s_a).
-  if (o.yaw_accel_errors_in_variables || o.accel_noise_scales_with_s_a) {
+  if (o.knots.yaw_accel_errors_in_variables || o.knots.accel_noise_scales_with_s_a) {
     const size_t m = imu.size();
     std::vector<double> diff(m > 2 ? m - 2 : 0), diff_ay(diff.size()),
         diff_ax(diff.size());  // [i]: about sample i + 1
@@ -123,7 +123,7 @@ void SampleNoiseAtKnots(const std::vector<ImuPoint>& imu, int K, double dt,
       diff_ay[i] = imu[i + 2].ay - 2 * imu[i + 1].ay + imu[i].ay;
       diff_ax[i] = imu[i + 2].ax - 2 * imu[i + 1].ax + imu[i].ax;
     }
-    const double half = o.yaw_rate_noise_window_s;
+    const double half = o.knots.yaw_rate_noise_window_s;
     size_t lo = 0, hi = 0;
     std::vector<double> a;
     auto robust_sd = [&a](const std::vector<double>& d, size_t from, size_t to) {
@@ -137,10 +137,10 @@ void SampleNoiseAtKnots(const std::vector<ImuPoint>& imu, int K, double dt,
       while (lo < diff.size() && imu[lo].t < tk - half) ++lo;
       hi = std::max(hi, lo);
       while (hi < diff.size() && imu[hi + 2].t <= tk + half) ++hi;
-      if (hi - lo < 8) continue;
+      if (hi - lo < static_cast<size_t>(o.knots.sample_noise_min_differences)) continue;
       (*rate_noise)[k] = robust_sd(diff, lo, hi);
-      if (o.yaw_accel_ratio_from_samples) (*ay_noise)[k] = robust_sd(diff_ay, lo, hi);
-      if (o.accel_noise_scales_with_s_a) (*ax_noise)[k] = robust_sd(diff_ax, lo, hi);
+      if (o.knots.yaw_accel_ratio_from_samples) (*ay_noise)[k] = robust_sd(diff_ay, lo, hi);
+      if (o.knots.accel_noise_scales_with_s_a) (*ax_noise)[k] = robust_sd(diff_ax, lo, hi);
     }
   }
 }
@@ -171,7 +171,8 @@ KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int K, 
     const double ax = 0.5 * (ax_noise[k] + ax_noise[k + 1]);
     if (ax > 0 && samples_in[k] > 0 && c > 0)
       inc->accel[k].accel_noise_fraction = std::min(
-          1.0, ax * ax * c / (samples_in[k] * o.accel_noise_m_s_rts * o.accel_noise_m_s_rts));
+          1.0, ax * ax * c /
+                   (samples_in[k] * o.noise.accel_noise_m_s_rts * o.noise.accel_noise_m_s_rts));
     LateralIncrement& l = inc->lateral[k];
     if (c > 0) {
       l.accel_y_mean_m_s2 = lat_sum[k][0] / c;
@@ -183,7 +184,7 @@ KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int K, 
     l.omega_dot_mean_rad_s2 = (rate_at_knot[k + 1] - rate_at_knot[k]) / dt;
     // Its noise: sum over the samples of (weight at k+1 - weight at k)^2, times the samples'
     // noise variance, / dt^2 (the windows overlap: merged by sample index).
-    if (o.yaw_accel_errors_in_variables) {
+    if (o.knots.yaw_accel_errors_in_variables) {
       const auto& a = rate_weights[k];
       const auto& b = rate_weights[k + 1];
       double sum = 0;

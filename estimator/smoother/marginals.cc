@@ -86,14 +86,14 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Built&
   Calibration& sg = result->sigma;
   const double kscale =
       std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
-  const bool ba_levelled = o.use_imu_attitude && p.tilt.applied;
-  if (o.compute_covariance) {
+  const bool ba_levelled = o.model.use_imu_attitude && p.tilt.applied;
+  if (o.marginals.compute_covariance) {
     if (progress)
       progress({"covariance", result->iterations, result->final_cost, Seconds(t_start)});
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::SPARSE_QR;
     co.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    co.num_threads = o.num_threads;
+    co.num_threads = o.solver.num_threads;
     co.apply_loss_function = true;
     ceres::Covariance cov(co);
     std::vector<std::pair<const double*, const double*>> pairs;
@@ -151,9 +151,9 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Built&
       sg.velocity_scale = Sqrt0(var1(&s.velocity_scale));
       sg.x_c_m = Sqrt0(var1(&s.x_c));
       result->lateral_bias_sigma_m_s2 = Sqrt0(var1(&s.lateral_bias));
-      result->accel_x_arm_sigma_m = Sqrt0(var1(AccelXArm(s, o.accel_x_arm_is_x_c)));
-      sg.gps_time_offset_s = o.estimate_time_offset ? Sqrt0(var1(&s.time_offset)) : 0.0;
-      sg.gps_antenna_x_m = o.estimate_antenna_arm ? Sqrt0(var1(&s.antenna_x)) : 0.0;
+      result->accel_x_arm_sigma_m = Sqrt0(var1(AccelXArm(s, o.model.accel_x_arm_is_x_c)));
+      sg.gps_time_offset_s = o.model.estimate_time_offset ? Sqrt0(var1(&s.time_offset)) : 0.0;
+      sg.gps_antenna_x_m = o.model.estimate_antenna_arm ? Sqrt0(var1(&s.antenna_x)) : 0.0;
       double vg = 0, va = 0;
       for (int j : sample_j) {
         vg += var1(&s.gyro_bias[j]);
@@ -162,16 +162,17 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Built&
       sg.gyro_bias_rad_s = Sqrt0(vg / sample_j.size());
       // The level b_a is relative to: the gyro's, to the correction's sigma, else the IMU's
       // own pitch, with its unknown bias (times g).
-      const double pitch_term = !o.use_imu_attitude ? 0.0
-                                : ba_levelled       ? kGravity * p.tilt.sigma_pitch_rad
-                                                    : kGravity * o.attitude_bias_sigma_deg * kDeg;
+      const double pitch_term = !o.model.use_imu_attitude ? 0.0
+                                : ba_levelled             ? kGravity * p.tilt.sigma_pitch_rad
+                                              : kGravity * o.priors.attitude_bias_sigma_deg * kDeg;
       sg.accel_bias_m_s2 = Sqrt0(va / sample_j.size() + pitch_term * pitch_term);
       result->sigma_method =
           "ceres::Covariance (SPARSE_QR) of the global blocks at the solution, robust weights "
           "applied; formal, from the white-noise model";
       const double d_arm = result->accel_x_arm_m - s.x_c;
-      if (!o.accel_x_arm_is_x_c &&
-          std::abs(d_arm) > 3.0 * std::hypot(result->accel_x_arm_sigma_m, sg.x_c_m))
+      if (!o.model.accel_x_arm_is_x_c &&
+          std::abs(d_arm) >
+              o.marginals.arm_note_sigmas * std::hypot(result->accel_x_arm_sigma_m, sg.x_c_m))
         result->notes.push_back(Printf(
             "accel x: its turn term (omega^2) has an arm of %.2f +- %.2f m against x_c %.2f +- "
             "%.2f m from the lateral factor: accel x sees turns through more than the rigid "
@@ -188,7 +189,7 @@ void ComputeTrajectorySigma(const Prepared& p, const SmootherOptions& o, const B
                             State* sp, SmootherResult* result) {
   State& s = *sp;
   const int K = p.num_knots;
-  if (o.compute_trajectory_sigma) {
+  if (o.marginals.compute_trajectory_sigma) {
     std::vector<double*> blocks;
     for (int k = 0; k < K; ++k) {
       blocks.push_back(s.position[k].data());
@@ -205,7 +206,7 @@ void ComputeTrajectorySigma(const Prepared& p, const SmootherOptions& o, const B
       if (g.estimated) blocks.push_back(g.values);
     std::vector<double> var;
     // The hard iron block with a subset manifold has a constant column: skip the inversion then.
-    if (o.estimate_vertical_iron && MarginalVariances(*built.problem, blocks, &var) &&
+    if (o.model.estimate_vertical_iron && MarginalVariances(*built.problem, blocks, &var) &&
         var.size() >= traj_params) {
       for (int k = 0; k < K; ++k) {
         SmootherKnot& n = result->knots[k];

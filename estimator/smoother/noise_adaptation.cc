@@ -19,7 +19,7 @@ namespace {
 // noise is the same at every T and for correlated noise grows with T.
 double MeasuredDensity(const Built& b, const std::vector<ceres::ResidualBlockId>& ids,
                        const std::vector<int>& index, double density, int block_n,
-                       size_t min_blocks = 30) {
+                       size_t min_blocks) {
   std::vector<double> a;
   a.reserve(ids.size() / block_n + 1);
   double sum = 0;
@@ -51,7 +51,8 @@ double MeasuredDensity(const Built& b, const std::vector<ceres::ResidualBlockId>
 // their yaw-acceleration part (x_c^2 s_w^2), over the median white variance. Slow errors (the
 // speed's, body roll, camber) are in the knot's error as much as the white noise is, and the
 // errors-in-variables ratio needs all of it; NaN with too few knots.
-double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<int>& knots) {
+double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<int>& knots,
+                          size_t min_knots) {
   std::vector<double> e, white, eiv;
   for (int k : knots) {
     const LateralIncrement& l = p.inc.lateral[k];
@@ -61,7 +62,7 @@ double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<i
     white.push_back(l.accel_y_mean_variance_m2_s4);
     eiv.push_back(s.x_c * s.x_c * l.omega_dot_variance_rad2_s4);
   }
-  if (e.size() < 100) return kNaN;
+  if (e.size() < min_knots) return kNaN;
   auto median = [](std::vector<double>& v) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
@@ -98,14 +99,15 @@ std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepar
   std::vector<double> finite;
   for (double v : r)
     if (std::isfinite(v)) finite.push_back(v);
-  if (finite.size() < 100) return "";
+  if (finite.size() < static_cast<size_t>(o.adapt.mag_transient_min_knots)) return "";
   std::nth_element(finite.begin(), finite.begin() + finite.size() / 2, finite.end());
   // |r| of a 2-D normal error with sigma per axis has the median sigma sqrt(2 ln 2).
   const double sigma = finite[finite.size() / 2] / std::sqrt(2.0 * std::log(2.0));
-  const double hi = std::max(o.mag_transient_min_gauss, o.mag_transient_reject_sigmas * sigma);
-  const double lo = hi * o.mag_transient_extend_sigmas / o.mag_transient_reject_sigmas;
+  const double hi =
+      std::max(o.adapt.mag_transient_min_gauss, o.adapt.mag_transient_reject_sigmas * sigma);
+  const double lo = hi * o.adapt.mag_transient_extend_sigmas / o.adapt.mag_transient_reject_sigmas;
   const int K = p->num_knots;
-  const int pad = static_cast<int>(std::lround(o.mag_transient_pad_s / p->dt));
+  const int pad = static_cast<int>(std::lround(o.adapt.mag_transient_pad_s / p->dt));
   std::vector<char> drop(K, 0);
   int spans = 0, long_spans = 0;
   double peak = 0;
@@ -116,7 +118,7 @@ std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepar
     while (a > 0 && !(r[a - 1] <= lo)) --a;
     while (e + 1 < K && !(r[e + 1] <= lo)) ++e;
     k = e;
-    if ((e - a + 1) * p->dt > o.mag_transient_max_s) {
+    if ((e - a + 1) * p->dt > o.adapt.mag_transient_max_s) {
       ++long_spans;
       continue;
     }
@@ -128,18 +130,18 @@ std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepar
   const std::string kept = long_spans == 0
                                ? ""
                                : Printf("; %d longer than %.0f s kept (places, or the calibration)",
-                                        long_spans, o.mag_transient_max_s);
+                                        long_spans, o.adapt.mag_transient_max_s);
   int n = 0;
   for (int k = 0; k < K; ++k) n += drop[k] && p->mag_ok[k];
   if (n == 0)
     return long_spans == 0
                ? ""
                : Printf("magnetometer: no transient field (threshold %.4f G)", hi) + kept;
-  if (n > o.mag_transient_max_fraction * static_cast<double>(finite.size()))
+  if (n > o.adapt.mag_transient_max_fraction * static_cast<double>(finite.size()))
     return Printf(
                "magnetometer: %d knots in %d spans are off the field by more than %.4f G, more "
                "than %.0f%% of the drive: kept (the calibration, not transients)",
-               n, spans, hi, 100 * o.mag_transient_max_fraction) +
+               n, spans, hi, 100 * o.adapt.mag_transient_max_fraction) +
            kept;
   for (int k = 0; k < K; ++k)
     if (drop[k]) p->mag_ok[k] = 0;
@@ -159,34 +161,35 @@ bool AdaptLateralNoise(const Built& built, const SmootherOptions& o, const State
   bool again = false;
   // Vehicles and mounts differ most in this residual (vibration, slip, body roll): one
   // re-weighting to the level the drive shows, within [min, max] of the option.
-  const double measured =
-      MeasuredDensity(built, built.lateral, built.lateral_index, eff.lateral_noise_m_s2_rts,
-                      KnotIntervals(p, o.lateral_adapt_block_s));
+  const double measured = MeasuredDensity(
+      built, built.lateral, built.lateral_index, eff.noise.lateral_noise_m_s2_rts,
+      KnotIntervals(p, o.adapt.lateral_adapt_block_s), o.adapt.lateral_adapt_min_blocks);
   if (std::isfinite(measured)) {
-    const double d = std::clamp(measured, o.lateral_noise_m_s2_rts * o.lateral_adapt_min,
-                                o.lateral_noise_m_s2_rts * o.lateral_adapt_max);
+    const double d =
+        std::clamp(measured, o.noise.lateral_noise_m_s2_rts * o.adapt.lateral_adapt_min,
+                   o.noise.lateral_noise_m_s2_rts * o.adapt.lateral_adapt_max);
     char note[160];
-    std::snprintf(note, sizeof note,
-                  "lateral noise density from the residuals: %.3f m/s^2 sqrt(s) (used %.3f)",
-                  measured,
-                  std::abs(d / eff.lateral_noise_m_s2_rts - 1.0) > o.lateral_adapt_deadband
-                      ? d
-                      : eff.lateral_noise_m_s2_rts);
+    std::snprintf(
+        note, sizeof note,
+        "lateral noise density from the residuals: %.3f m/s^2 sqrt(s) (used %.3f)", measured,
+        std::abs(d / eff.noise.lateral_noise_m_s2_rts - 1.0) > o.adapt.lateral_adapt_deadband
+            ? d
+            : eff.noise.lateral_noise_m_s2_rts);
     notes->push_back(note);
-    if (std::abs(d / eff.lateral_noise_m_s2_rts - 1.0) > o.lateral_adapt_deadband) {
+    if (std::abs(d / eff.noise.lateral_noise_m_s2_rts - 1.0) > o.adapt.lateral_adapt_deadband) {
       again = true;
-      eff.lateral_noise_m_s2_rts = d;
+      eff.noise.lateral_noise_m_s2_rts = d;
     }
   }
-  if (o.yaw_accel_errors_in_variables && o.yaw_accel_ratio_from_samples) {
-    const double f = KnotErrorOverWhite(p, s, built.lateral_index);
+  if (o.knots.yaw_accel_errors_in_variables && o.knots.yaw_accel_ratio_from_samples) {
+    const double f = KnotErrorOverWhite(p, s, built.lateral_index, o.adapt.lateral_ratio_min_knots);
     if (std::isfinite(f) && f > 1.0) {
       for (LateralIncrement& l : p.inc.lateral) l.accel_y_mean_variance_m2_s4 *= f;
       notes->push_back(
           Printf("lateral: the knots' a_y error variance is %.2f x the samples' white noise "
                  "(slow errors); the errors-in-variables ratio takes it",
                  f));
-      if (f > 1.1) again = true;
+      if (f > o.adapt.lateral_ratio_resolve) again = true;
     }
   }
   return again;
@@ -200,18 +203,19 @@ bool AdaptAccelBiasWalk(const Built& built, const SmootherOptions& o, const Prep
   // walk where the residuals' means over a long block show more than the white density
   // allows for (smoother.h).
   const double ratio =
-      MeasuredDensity(built, built.accel, built.accel_index, eff.accel_noise_m_s_rts,
-                      KnotIntervals(p, o.accel_walk_adapt_block_s), 10) /
-      eff.accel_noise_m_s_rts;
-  if (std::isfinite(ratio) && ratio > o.accel_walk_adapt_ratio) {
-    const double f =
-        std::min(std::pow(ratio / o.accel_walk_adapt_ratio, 2.0), o.accel_walk_adapt_max);
+      MeasuredDensity(built, built.accel, built.accel_index, eff.noise.accel_noise_m_s_rts,
+                      KnotIntervals(p, o.adapt.accel_walk_adapt_block_s),
+                      o.adapt.accel_walk_adapt_min_blocks) /
+      eff.noise.accel_noise_m_s_rts;
+  if (std::isfinite(ratio) && ratio > o.adapt.accel_walk_adapt_ratio) {
+    const double f = std::min(std::pow(ratio / o.adapt.accel_walk_adapt_ratio, 2.0),
+                              o.adapt.accel_walk_adapt_max);
     notes->push_back(
         Printf("accel: residual means over %.0f s at %.2f x the white density (slow error: "
                "pitch, grade); bias walk raised from %.4f to %.4f m/s^2 sqrt(s)",
-               o.accel_walk_adapt_block_s, ratio, eff.accel_bias_walk_m_s2_rts,
-               f * eff.accel_bias_walk_m_s2_rts));
-    eff.accel_bias_walk_m_s2_rts *= f;
+               o.adapt.accel_walk_adapt_block_s, ratio, eff.noise.accel_bias_walk_m_s2_rts,
+               f * eff.noise.accel_bias_walk_m_s2_rts));
+    eff.noise.accel_bias_walk_m_s2_rts *= f;
     again = true;
   }
   return again;

@@ -17,9 +17,9 @@ namespace smoother {
 // Which adaptations are still to run.
 struct AdaptationState {
   explicit AdaptationState(const SmootherOptions& o)
-      : lateral_adapted(!o.adapt_lateral_noise),
-        walk_adapted(!o.adapt_accel_bias_walk),
-        transients_checked(!o.reject_mag_transients) {}
+      : lateral_adapted(!o.adapt.adapt_lateral_noise),
+        walk_adapted(!o.adapt.adapt_accel_bias_walk),
+        transients_checked(!o.adapt.reject_mag_transients) {}
   // A solve whose residuals are to set the noise levels may stop early.
   bool Pending() const { return !lateral_adapted || !walk_adapted; }
   bool lateral_adapted, walk_adapted, transients_checked;
@@ -32,7 +32,7 @@ bool AdaptNoiseLevels(const Built& built, const SmootherOptions& o, const State&
                       AdaptationState* state, SmootherOptions* eff,
                       std::vector<std::string>* notes);
 
-// Knots inside transient fields (SmootherOptions::reject_mag_transients): their magnetometer
+// Knots inside transient fields (SmootherOptions::adapt.reject_mag_transients): their magnetometer
 // factors are dropped from p. Returns a note, empty when nothing was dropped.
 std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepared* p);
 

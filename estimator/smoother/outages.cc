@@ -37,8 +37,8 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
     return Status::Error("outage: the drive is too short for one " +
                          std::to_string(outage.length_s) + " s window every " +
                          std::to_string(outage.period_s) + " s");
-  o.compute_trajectory_sigma = false;
-  o.compute_covariance = false;
+  o.marginals.compute_trajectory_sigma = false;
+  o.marginals.compute_covariance = false;
   Status st = RunSmoother(drive, o, prior, initial, progress, &result->solution);
   if (!st.ok()) return st;
   const SmootherResult& sol = result->solution;

@@ -4,11 +4,13 @@
 #include <cmath>
 #include <string>
 
+#include "drivers/format.h"
+
 namespace navfuse {
 namespace smoother {
 namespace {
 
-// The pitch from the gyro (SmootherOptions::gyro_pitch_tau_s), for gravity in accel x and for
+// The pitch from the gyro (SmootherOptions::model.gyro_pitch_tau_s), for gravity in accel x and for
 // levelling the magnetometer: theta = theta_g + LP(theta_imu - theta_g), theta_g the Euler pitch
 // rate integrated, LP a first-order low pass run forwards and then backwards (zero phase, so a
 // constant gyro bias, a ramp in theta_g, passes through unchanged). Across a gap longer than
@@ -46,7 +48,7 @@ void GyroAidedPitch(double tau_s, double max_gap_s, std::vector<ImuPoint>* imu) 
 Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // --- IMU
   TiltCorrection& tilt = p->tilt;
-  if (o.level_from_gyro) {
+  if (o.model.level_from_gyro) {
     tilt = EstimateTiltCorrection(drive.imu);
     p->notes.push_back(tilt.note);
   }
@@ -66,7 +68,7 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     q.yaw_rate = s.gyro_rad_s.z();
     q.ax = s.accel_m_s2.x();
     q.ay = s.accel_m_s2.y();
-    if (o.use_imu_attitude) {
+    if (o.model.use_imu_attitude) {
       // Euler yaw rate (ZYX): psi_dot = (q sin(roll) + r cos(roll)) / cos(pitch).
       if (std::isfinite(s.gyro_rad_s.y()))
         q.yaw_rate = (s.gyro_rad_s.y() * std::sin(q.roll) + s.gyro_rad_s.z() * std::cos(q.roll)) /
@@ -82,13 +84,15 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     if (!p->imu.empty() && q.t <= p->imu.back().t) continue;  // time must increase
     p->imu.push_back(q);
   }
-  if (p->imu.size() < 100) return Status::Error("smoother: fewer than 100 usable IMU samples");
-  if (o.use_imu_attitude && o.gyro_pitch_tau_s > 0)
-    GyroAidedPitch(o.gyro_pitch_tau_s, 2.0 * o.max_sample_hold_s, &p->imu);
+  if (p->imu.size() < static_cast<size_t>(o.prepare.min_imu_samples))
+    return Status::Error(
+        Printf("smoother: fewer than %d usable IMU samples", o.prepare.min_imu_samples));
+  if (o.model.use_imu_attitude && o.model.gyro_pitch_tau_s > 0)
+    GyroAidedPitch(o.model.gyro_pitch_tau_s, 2.0 * o.knots.max_sample_hold_s, &p->imu);
   p->t0_unix = p->imu.front().t;
   for (ImuPoint& q : p->imu) q.t -= p->t0_unix;
   const double t_end = p->imu.back().t;
-  p->dt = o.knot_interval_s;
+  p->dt = o.knots.knot_interval_s;
   p->num_knots = static_cast<int>(std::floor(t_end / p->dt)) + 1;
   if (p->num_knots < 3) return Status::Error("smoother: drive shorter than three knots");
   return Status::Ok();
@@ -115,8 +119,8 @@ Status PrepareFixes(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     if (x.t < 0 || x.t > t_end) continue;
     if (!p->fixes.empty() && x.t <= p->fixes.back().t) continue;
     x.en = p->frame.ToEnu(f.lat_deg, f.lon_deg, 0.0).head<2>();
-    const double hdop = std::isfinite(f.hdop) && f.hdop > 0 ? f.hdop : o.gps_default_hdop;
-    x.sigma_m = o.gps_white_sigma_m * hdop;
+    const double hdop = std::isfinite(f.hdop) && f.hdop > 0 ? f.hdop : o.noise.gps_default_hdop;
+    x.sigma_m = o.noise.gps_white_sigma_m * hdop;
     x.hdop = hdop;
     x.excluded = InAny(f.t_s, o.gps_excluded_s);
     if (f.has_speed()) x.speed = f.speed_m_s;
@@ -135,10 +139,12 @@ Status PrepareFixes(const Drive& drive, const SmootherOptions& o, Prepared* p) {
       const FixPoint& a = p->fixes[used[u > 0 ? u - 1 : u]];
       const FixPoint& b = p->fixes[used[u + 1 < used.size() ? u + 1 : u]];
       const double span = b.t - a.t;
-      if (span <= 0 || span > 2.5) continue;
+      if (span <= 0 || span > o.prepare.gps_difference_max_span_s) continue;
       const Eigen::Vector2d d = b.en - a.en;
       if (!std::isfinite(x.speed)) x.speed = d.norm() / span;
-      if (!std::isfinite(x.course) && d.norm() / span > 1.0) x.course = std::atan2(d.x(), d.y());
+      if (!std::isfinite(x.course) &&
+          d.norm() / span > o.prepare.gps_difference_course_min_speed_m_s)
+        x.course = std::atan2(d.x(), d.y());
     }
   }
 
@@ -217,7 +223,7 @@ void BiasKnotsAndMeanTilt(const SmootherOptions& o, Prepared* p) {
   const int K = p->num_knots;
   const double dt = p->dt;
   // --- bias knots
-  p->bias_dt = o.bias_knot_interval_s;
+  p->bias_dt = o.knots.bias_knot_interval_s;
   p->num_bias = static_cast<int>(std::floor((K - 1) * dt / p->bias_dt)) + 1;
   p->bias_index.resize(K - 1);
   for (int k = 0; k + 1 < K; ++k)

@@ -34,49 +34,50 @@ void AddIntervalFactors(const Prepared& p, const SmootherOptions& o,
     pr.AddParameterBlock(s->position[k].data(), 2);
   }
   auto add_kinematics = [&](int k) {
-    const double q = o.kinematics_noise_m_rts * o.kinematics_noise_m_rts * dt;
+    const double q = o.noise.kinematics_noise_m_rts * o.noise.kinematics_noise_m_rts * dt;
     pr.AddResidualBlock(KinematicsFactor::Create(dt, Eigen::Matrix2d::Identity() * q), nullptr,
                         s->position[k].data(), s->position[k + 1].data(), &s->heading[k],
                         &s->heading[k + 1], &s->speed[k], &s->speed[k + 1]);
   };
   for (int k = 0; k + 1 < K; ++k) {
     const double c = p.inc.covered_s[k];
-    if (c < 0.25 * dt) {
+    if (c < o.knots.gap_coverage_fraction * dt) {
       // An IMU gap: nothing measures the turn or the acceleration, but the car still moves
       // continuously. The kinematics keep tying the positions to heading and speed, which may
       // change as much as a car does (loose random walks); without them the two sides of the
       // gap were held together by GPS alone and the time offset drifted.
-      pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.gap_heading_walk_rad_rts, dt), nullptr,
-                          &s->heading[k], &s->heading[k + 1]);
-      pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.gap_speed_walk_m_s_rts, dt), nullptr,
+      pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.noise.gap_heading_walk_rad_rts, dt),
+                          nullptr, &s->heading[k], &s->heading[k + 1]);
+      pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.noise.gap_speed_walk_m_s_rts, dt), nullptr,
                           &s->speed[k], &s->speed[k + 1]);
       add_kinematics(k);
       continue;
     }
     const int j = p.bias_index[k];
     pr.AddResidualBlock(
-        GyroIntegrationFactor::Create(p.inc.dpsi[k], c, o.gyro_noise_rad_rts * std::sqrt(c)),
+        GyroIntegrationFactor::Create(p.inc.dpsi[k], c, o.noise.gyro_noise_rad_rts * std::sqrt(c)),
         nullptr, &s->heading[k], &s->heading[k + 1], &s->gyro_bias[j]);
     const bool stopped = p.stationary[k] && p.stationary[k + 1];
     if (!stopped) {
       // While the car stands accel x is idle vibration: it would pull the scale towards 0.
       const ceres::ResidualBlockId aid = pr.AddResidualBlock(
-          AccelVelocityFactor::Create(p.inc.accel[k], o.accel_noise_m_s_rts * std::sqrt(c)),
+          AccelVelocityFactor::Create(p.inc.accel[k], o.noise.accel_noise_m_s_rts * std::sqrt(c)),
           nullptr, &s->speed[k], &s->speed[k + 1], &s->accel_bias[j], &s->velocity_scale,
-          AccelXArm(s, o.accel_x_arm_is_x_c));
+          AccelXArm(s, o.model.accel_x_arm_is_x_c));
       // The walk's check looks where GPS holds the speed (not in outage windows).
-      if (c > 0.9 * dt && !InAny(p.t0_unix + (k + 0.5) * dt, o.gps_excluded_s)) {
+      if (c > o.knots.full_coverage_fraction * dt &&
+          !InAny(p.t0_unix + (k + 0.5) * dt, o.gps_excluded_s)) {
         out->accel.push_back(aid);
         out->accel_index.push_back(k);
       }
     } else {
-      pr.AddResidualBlock(StationaryHeadingFactor::Create(o.stationary_heading_sigma_rad), nullptr,
-                          &s->heading[k], &s->heading[k + 1]);
+      pr.AddResidualBlock(StationaryHeadingFactor::Create(o.noise.stationary_heading_sigma_rad),
+                          nullptr, &s->heading[k], &s->heading[k + 1]);
     }
     const ceres::ResidualBlockId lateral_id = pr.AddResidualBlock(
-        LateralAccelFactor::Create(p.inc.lateral[k], o.lateral_noise_m_s2_rts / std::sqrt(c)),
+        LateralAccelFactor::Create(p.inc.lateral[k], o.noise.lateral_noise_m_s2_rts / std::sqrt(c)),
         lateral_loss, &s->speed[k], &s->speed[k + 1], &s->gyro_bias[j], &s->x_c, &s->lateral_bias);
-    if (!stopped && c > 0.9 * dt) {
+    if (!stopped && c > o.knots.full_coverage_fraction * dt) {
       out->lateral.push_back(lateral_id);
       out->lateral_index.push_back(k);
     }
@@ -92,7 +93,7 @@ void AddKnotFactors(const Prepared& p, const SmootherOptions& o, ceres::LossFunc
   const double dt = p.dt;
   for (int k = 0; k < K; ++k) {
     if (p.stationary[k])
-      pr.AddResidualBlock(ZeroVelocityFactor::Create(o.zero_velocity_sigma_m_s), nullptr,
+      pr.AddResidualBlock(ZeroVelocityFactor::Create(o.noise.zero_velocity_sigma_m_s), nullptr,
                           &s->speed[k]);
     if (p.mag_ok[k]) {
       const double var = MagnetometerKnotVariance(o, s->speed[k], dt);
@@ -110,7 +111,7 @@ void AddGpsFactors(const Prepared& p, const SmootherOptions& o, ceres::LossFunct
   ceres::Problem& pr = *out->problem;
   const int K = p.num_knots;
   const double dt = p.dt;
-  const double tw = o.gps_wander_knot_interval_s;
+  const double tw = o.knots.gps_wander_knot_interval_s;
   const int num_wander = static_cast<int>(s->wander.size());
   for (const FixPoint& f : p.fixes) {
     if (f.excluded) continue;
@@ -128,11 +129,11 @@ void AddGpsFactors(const Prepared& p, const SmootherOptions& o, ceres::LossFunct
     // The acceleration's span: gps_velocity_span_knots (at least 1: the span's knots are other
     // blocks than the bracket's) either side of the bracket. A fix too near the drive's ends
     // for one goes without its velocity.
-    const int span = std::max(1, o.gps_velocity_span_knots);
+    const int span = std::max(1, o.model.gps_velocity_span_knots);
     const int a = k - span, b = k + 1 + span;
-    if (o.use_gps_velocity && f.receiver_velocity && f.speed >= o.gps_velocity_min_speed_m_s &&
-        a >= 0 && b < K) {
-      const double sv = o.gps_velocity_sigma_m_s * f.hdop;
+    if (o.model.use_gps_velocity && f.receiver_velocity &&
+        f.speed >= o.model.gps_velocity_min_speed_m_s && a >= 0 && b < K) {
+      const double sv = o.noise.gps_velocity_sigma_m_s * f.hdop;
       pr.AddResidualBlock(
           GpsVelocityFactor::Create(
               f.speed * Eigen::Vector2d(std::sin(f.course), std::cos(f.course)), f.t, tau_bracket,
@@ -144,23 +145,25 @@ void AddGpsFactors(const Prepared& p, const SmootherOptions& o, ceres::LossFunct
     }
   }
   for (int i = 0; i + 1 < num_wander; ++i)
-    pr.AddResidualBlock(GpsWanderFactor::Create(o.gps_wander_sigma_m, o.gps_wander_tau_s, tw),
-                        nullptr, s->wander[i].data(), s->wander[i + 1].data());
+    pr.AddResidualBlock(
+        GpsWanderFactor::Create(o.noise.gps_wander_sigma_m, o.noise.gps_wander_tau_s, tw), nullptr,
+        s->wander[i].data(), s->wander[i + 1].data());
   // The wander's level is what GPS cannot tell from the truth: its stationary distribution is
   // the prior (on the first knot; the process carries it).
-  pr.AddResidualBlock(PriorFactor<2>::Create(Eigen::Vector2d::Zero(), Eigen::Matrix2d::Identity() *
-                                                                          o.gps_wander_sigma_m *
-                                                                          o.gps_wander_sigma_m),
-                      nullptr, s->wander[0].data());
+  pr.AddResidualBlock(
+      PriorFactor<2>::Create(
+          Eigen::Vector2d::Zero(),
+          Eigen::Matrix2d::Identity() * o.noise.gps_wander_sigma_m * o.noise.gps_wander_sigma_m),
+      nullptr, s->wander[0].data());
 }
 
 // The gyro and accel biases' random walks between bias knots.
 void AddBiasWalks(const Prepared& p, const SmootherOptions& o, State* s, Built* out) {
   ceres::Problem& pr = *out->problem;
   for (int j = 0; j + 1 < p.num_bias; ++j) {
-    pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.gyro_bias_walk_rad_s_rts, p.bias_dt),
+    pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.noise.gyro_bias_walk_rad_s_rts, p.bias_dt),
                         nullptr, &s->gyro_bias[j], &s->gyro_bias[j + 1]);
-    pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.accel_bias_walk_m_s2_rts, p.bias_dt),
+    pr.AddResidualBlock(BiasRandomWalkFactor::Create(o.noise.accel_bias_walk_m_s2_rts, p.bias_dt),
                         nullptr, &s->accel_bias[j], &s->accel_bias[j + 1]);
   }
   // Bias knots no interval uses (IMU gaps at the end) still need to be determined.
@@ -177,39 +180,41 @@ void AddPriors(const Prepared& p, const SmootherOptions& o, const SmootherPrior*
   // --- priors, each with why
   // x_c: a dashboard mount sits about a metre ahead of the rear axle; weak, the lateral factor
   // decides where the drive has turns.
-  pr.AddResidualBlock(PriorFactor<1>::Create(o.x_c_prior_m, o.x_c_prior_sigma_m), nullptr, &s->x_c);
+  pr.AddResidualBlock(PriorFactor<1>::Create(o.priors.x_c_prior_m, o.priors.x_c_prior_sigma_m),
+                      nullptr, &s->x_c);
   // accel x's own arm, where it has one: the same prior (a drive without turns leaves it there).
-  if (!o.accel_x_arm_is_x_c)
-    pr.AddResidualBlock(PriorFactor<1>::Create(o.x_c_prior_m, o.x_c_prior_sigma_m), nullptr,
-                        &s->accel_x_arm);
+  if (!o.model.accel_x_arm_is_x_c)
+    pr.AddResidualBlock(PriorFactor<1>::Create(o.priors.x_c_prior_m, o.priors.x_c_prior_sigma_m),
+                        nullptr, &s->accel_x_arm);
   // s_a: an accelerometer's scale is within a few percent of 1.
-  pr.AddResidualBlock(PriorFactor<1>::Create(1.0, o.velocity_scale_prior_sigma), nullptr,
+  pr.AddResidualBlock(PriorFactor<1>::Create(1.0, o.priors.velocity_scale_prior_sigma), nullptr,
                       &s->velocity_scale);
   // tau: receive latency of a GPS puck is well under a second.
-  if (o.estimate_time_offset) {
-    pr.AddResidualBlock(PriorFactor<1>::Create(0.0, o.time_offset_prior_sigma_s), nullptr,
+  if (o.model.estimate_time_offset) {
+    pr.AddResidualBlock(PriorFactor<1>::Create(0.0, o.priors.time_offset_prior_sigma_s), nullptr,
                         &s->time_offset);
   } else {
     pr.SetParameterBlockConstant(&s->time_offset);
   }
   // x_a: a puck on the dashboard or the roof sits 0-2 m ahead of the rear axle; weak, the turns
   // decide (in them the antenna's track and course lead the axle's).
-  if (o.estimate_antenna_arm) {
-    pr.AddResidualBlock(PriorFactor<1>::Create(o.antenna_x_prior_m, o.antenna_x_prior_sigma_m),
-                        nullptr, &s->antenna_x);
+  if (o.model.estimate_antenna_arm) {
+    pr.AddResidualBlock(
+        PriorFactor<1>::Create(o.priors.antenna_x_prior_m, o.priors.antenna_x_prior_sigma_m),
+        nullptr, &s->antenna_x);
   } else {
     pr.SetParameterBlockConstant(&s->antenna_x);
   }
   // b_y: mounting roll and accel y offset, a fraction of a m/s^2.
-  pr.AddResidualBlock(PriorFactor<1>::Create(0.0, o.lateral_bias_prior_sigma_m_s2), nullptr,
+  pr.AddResidualBlock(PriorFactor<1>::Create(0.0, o.priors.lateral_bias_prior_sigma_m_s2), nullptr,
                       &s->lateral_bias);
   // Vertical iron: driving barely sees it (tilts of a few degrees). b_z from the dipole dip
   // (c_z = tan(dip) in the B_h = 1 gauge), S_xz = S_yz = 0, S_zz = horizontal scale.
   const double scale =
       std::sqrt(std::max(1e-9, s->soft_h[0] * s->soft_h[2] - s->soft_h[1] * s->soft_h[1]));
-  if (o.estimate_vertical_iron) {
+  if (o.model.estimate_vertical_iron) {
     const double dip = p.inclination_deg * kDeg;
-    const double dcz = o.inclination_sigma_deg * kDeg / (std::cos(dip) * std::cos(dip));
+    const double dcz = o.priors.inclination_sigma_deg * kDeg / (std::cos(dip) * std::cos(dip));
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     cov(0, 0) = cov(1, 1) = 1.0;  // horizontal hard iron: unconstrained by this prior
     cov(2, 2) = std::pow(dcz / scale, 2);
@@ -219,7 +224,7 @@ void AddPriors(const Prepared& p, const SmootherOptions& o, const SmootherPrior*
       for (int i = 0; i < 3; ++i) {
         double sg = prior->sigma.hard_iron_gauss[i];
         if (!std::isfinite(sg) || sg <= 0) sg = 0.0;
-        sg = std::max(sg, o.calibration_prior_min_sigma_gauss);
+        sg = std::max(sg, o.priors.calibration_prior_min_sigma_gauss);
         if (i < 2)
           cov(i, i) = sg * sg;
         else
@@ -228,12 +233,12 @@ void AddPriors(const Prepared& p, const SmootherOptions& o, const SmootherPrior*
       b0 = prior->calibration.hard_iron_gauss;
     }
     pr.AddResidualBlock(PriorFactor<3>::Create(b0, cov), nullptr, s->hard_iron.data());
-    const double sv = o.vertical_soft_iron_prior_rel * scale;
+    const double sv = o.priors.vertical_soft_iron_prior_rel * scale;
     pr.AddResidualBlock(PriorFactor<3>::Create(Eigen::Vector3d(0.0, 0.0, scale),
                                                Eigen::Matrix3d::Identity() * sv * sv),
                         nullptr, s->soft_v.data());
     // S_xz, S_yz as initialised (0): see estimate_vertical_coupling.
-    if (!o.estimate_vertical_coupling)
+    if (!o.model.estimate_vertical_coupling)
       pr.SetManifold(s->soft_v.data(), new ceres::SubsetManifold(3, {0, 1}));
   } else {
     pr.SetParameterBlockConstant(s->soft_v.data());
@@ -243,7 +248,7 @@ void AddPriors(const Prepared& p, const SmootherOptions& o, const SmootherPrior*
       for (int i = 0; i < 2; ++i) {
         double sg = prior->sigma.hard_iron_gauss[i];
         if (!std::isfinite(sg) || sg <= 0) sg = 0.0;
-        sg = std::max(sg, o.calibration_prior_min_sigma_gauss);
+        sg = std::max(sg, o.priors.calibration_prior_min_sigma_gauss);
         cov(i, i) = sg * sg;
       }
       pr.AddResidualBlock(PriorFactor<3>::Create(prior->calibration.hard_iron_gauss, cov), nullptr,
@@ -262,10 +267,10 @@ std::vector<GlobalBlock> GlobalBlocks(State* s, const SmootherOptions& o) {
       {"velocity_scale", &s->velocity_scale, 1, true},
       {"x_c", &s->x_c, 1, true},
       {"lateral_bias", &s->lateral_bias, 1, true},
-      {"soft_iron_vertical", s->soft_v.data(), 3, o.estimate_vertical_iron},
-      {"gps_time_offset", &s->time_offset, 1, o.estimate_time_offset},
-      {"gps_antenna_x", &s->antenna_x, 1, o.estimate_antenna_arm},
-      {"accel_x_arm", &s->accel_x_arm, 1, !o.accel_x_arm_is_x_c},
+      {"soft_iron_vertical", s->soft_v.data(), 3, o.model.estimate_vertical_iron},
+      {"gps_time_offset", &s->time_offset, 1, o.model.estimate_time_offset},
+      {"gps_antenna_x", &s->antenna_x, 1, o.model.estimate_antenna_arm},
+      {"accel_x_arm", &s->accel_x_arm, 1, !o.model.accel_x_arm_is_x_c},
   };
 }
 
@@ -275,9 +280,9 @@ Built BuildProblem(const Prepared& p, const SmootherOptions& o, const SmootherPr
   ceres::Problem::Options popt;
   out.problem = std::make_unique<ceres::Problem>(popt);
   // Ownership of the loss functions goes to the problem; each is shared by its factor family.
-  ceres::LossFunction* gps_loss = new ceres::HuberLoss(o.gps_huber_sigmas);
-  ceres::LossFunction* mag_loss = new ceres::CauchyLoss(o.mag_cauchy_sigmas);
-  ceres::LossFunction* lateral_loss = new ceres::HuberLoss(o.lateral_huber_sigmas);
+  ceres::LossFunction* gps_loss = new ceres::HuberLoss(o.robust.gps_huber_sigmas);
+  ceres::LossFunction* mag_loss = new ceres::CauchyLoss(o.robust.mag_cauchy_sigmas);
+  ceres::LossFunction* lateral_loss = new ceres::HuberLoss(o.robust.lateral_huber_sigmas);
   AddIntervalFactors(p, o, lateral_loss, s, &out);
   AddKnotFactors(p, o, mag_loss, s, &out);
   AddGpsFactors(p, o, gps_loss, tau_bracket, s, &out);

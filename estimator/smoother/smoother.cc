@@ -51,12 +51,13 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   result->notes = p.notes;
   // Initial values from the classical pipeline (DESIGN.md), filled by the job.
   const SmootherInitialValues* init =
-      o.initialise_from_baseline && initial && initial->missing_note.empty() ? initial : nullptr;
-  if (o.initialise_from_baseline && initial && !init)
+      o.init.initialise_from_baseline && initial && initial->missing_note.empty() ? initial
+                                                                                  : nullptr;
+  if (o.init.initialise_from_baseline && initial && !init)
     result->notes.push_back(initial->missing_note);
   State s;
   smoother::InitialState(p, o, prior, init, &s, &result->notes);
-  if (o.reject_mag_transients) {
+  if (o.adapt.reject_mag_transients) {
     // Transients out before the first solve, against the initial values (the baseline's
     // heading and the linear calibration): no solve of its own.
     const std::string note = smoother::RejectMagTransients(o, s, &p);
@@ -78,7 +79,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   SmootherOptions eff = o;  // o with the noise levels the data showed
   smoother::AdaptationState adapt(o);
   bool rebuild = true;
-  for (int pass = 0; pass < 5; ++pass) {
+  for (int pass = 0; pass < o.solver.max_solves; ++pass) {
     if (rebuild) built = smoother::BuildProblem(p, eff, prior, tau_bracket, &s);
     if (built.gps_used == 0) return Status::Error("smoother: every GPS fix was left out");
     const bool adapting = adapt.Pending();
@@ -88,7 +89,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     // The receiver velocity's time-offset step is first order (GpsVelocityFactor): re-bracket
     // where tau moved further than the option from the brackets, and whenever the noise levels
     // call for a re-solve anyway.
-    if (std::abs(s.time_offset - tau_bracket) > o.time_offset_rebracket_s) again = true;
+    if (std::abs(s.time_offset - tau_bracket) > o.adapt.time_offset_rebracket_s) again = true;
     if (again) tau_bracket = s.time_offset;
     if (!adapt.transients_checked && (again || adapting)) {
       // Solved again anyway: look for transients once more, in the smaller residuals of the
@@ -183,9 +184,9 @@ Eigen::Vector2d AntennaPositionAt(const SmootherResult& r, double t_s) {
 }
 
 double MagnetometerKnotVariance(const SmootherOptions& o, double speed_m_s, double dt_s) {
-  const double speed = std::max(o.mag_min_speed_m_s, std::abs(speed_m_s));
-  return o.mag_sigma_1s_rad * o.mag_sigma_1s_rad / dt_s *
-         std::max(1.0, o.mag_reference_speed_m_s / speed);
+  const double speed = std::max(o.noise.mag_min_speed_m_s, std::abs(speed_m_s));
+  return o.noise.mag_sigma_1s_rad * o.noise.mag_sigma_1s_rad / dt_s *
+         std::max(1.0, o.noise.mag_reference_speed_m_s / speed);
 }
 
 double SpeedAt(const SmootherResult& r, double t_s) {

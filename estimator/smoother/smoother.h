@@ -49,235 +49,260 @@
 
 namespace navfuse {
 
-struct SmootherOptions {
-  // --- states
-  double knot_interval_s = 0.2;       // trajectory knots (IMU integrated between), s
-  double bias_knot_interval_s = 2.0;  // gyro/accel bias knots, s
+// The smoother's options, one struct per step that reads it (RunSmoother's steps, smoother.cc).
+// Every value is printed in summary.json's options (SmootherOptionsToJson) under its field's
+// name. docs/decisions.md, "Smoother options", says why the less obvious defaults are what
+// they are.
 
-  // --- noise densities (sigma per knot = density * sqrt(dt) for increments, density /
-  // sqrt(dt) for averages)
-  double gyro_noise_rad_rts = 5e-4;      // heading increment, rad/sqrt(s) (ARW + model)
-  double accel_noise_m_s_rts = 0.05;     // speed increment, m/s/sqrt(s) (vibration, grade)
-  double lateral_noise_m_s2_rts = 0.15;  // a_y vs omega V + omegadot x_c, m/s^2 sqrt(s)
-  double lateral_huber_sigmas = 3.0;     // Huber threshold on the whitened lateral residual
-  // After the first solve the lateral density is set to what the residuals show (robust
-  // scale of their block means: the errors are correlated over seconds), clamped to [min, max] x
-  // lateral_noise_m_s2_rts, and the problem solved again.
-  bool adapt_lateral_noise = true;
-  double lateral_adapt_min = 0.25;
-  double lateral_adapt_max = 1.0;       // never weaker than the density tuned on the real drives
-  double lateral_adapt_block_s = 10.0;  // residual means over this span set the level, s
-  // Changes smaller than this fraction are left alone: the level measured on real drives moves
-  // by 2x between 2 s and 10 s blocks (their errors are not white), so a few tens of percent
-  // is within what the measurement can tell.
-  double lateral_adapt_deadband = 0.3;
-  double kinematics_noise_m_rts = 0.1;     // position increment (slip, knot midpoint), m/sqrt(s)
-  double gyro_bias_walk_rad_s_rts = 2e-4;  // rad/s per sqrt(s)
-  double accel_bias_walk_m_s2_rts = 5e-3;  // m/s^2 per sqrt(s) (grade when pitch unused)
-  // After the first solve the accel-velocity residuals, as means over accel_walk_adapt_block_s,
-  // show how much slow error (the VN-100's pitch, grade) the bias walk left in them: their
-  // density there over accel_noise_m_s_rts is the ratio R. Simulated drives stay below 0.5
-  // (0.3-0.45 where printed; their accel has no slow error beyond the bias walk); the four
-  // recordings give 1.0-1.3, and their speed scale differed between the halves of a drive by
-  // 2-3.5% against a sigma of about 1% (bench/smoother_real --halves). Above
-  // accel_walk_adapt_ratio the walk is raised by (R / ratio)^2, at most accel_walk_adapt_max
-  // times, and the drive solved again. The square is a choice: it puts the recordings at
-  // 0.021-0.032 m/s^2 sqrt(s), where a scan of fixed walks (0.005-0.1) had their best outages
-  // (0.05 and up lost shrirag10). The outage RMS went from 4.4-5.3 m to 3.1-4.9 m and the
-  // halves' s_a to within 2 sigma (BENCHMARKS.md).
-  bool adapt_accel_bias_walk = true;
-  double accel_walk_adapt_block_s = 10.0;
-  double accel_walk_adapt_ratio = 0.5;
-  double accel_walk_adapt_max = 8.0;
-  // Magnetometer: its errors last for minutes, so it is weighted for its correlated error:
-  // heading-equivalent 1-sigma of one second of data (rad), scaled to the knot interval.
-  double mag_sigma_1s_rad = 0.3;
-  // ...at this speed. The errors are fixed to places (rebar, parked cars, the car's own field
-  // seen along the road), not to time: below this speed a knot's weight falls with the
-  // distance it covers, so a stop (one place, one error) does not count as minutes of
-  // independent data. The floor keeps some weight for the time-varying part while standing.
-  double mag_reference_speed_m_s = 8.0;  // m/s
-  double mag_min_speed_m_s = 1.0;        // m/s
-  double mag_cauchy_sigmas = 2.0;        // Cauchy scale on the whitened magnetometer residual
-  // Transient fields (a passing truck, a bridge, rails) last seconds and are far larger than
-  // the field's slow error, yet small against the weight that error gives each knot, so the
-  // Cauchy loss never sees them. The field residual of every knot is measured in gauss, at the
-  // initial values before the first solve and, when the drive is solved again anyway (the
-  // lateral noise, the time offset), once more at the solution; spans above reject_sigmas x
-  // its robust scale (grown while above extend_sigmas, widened by pad_s; the threshold at
-  // least min_gauss) lose their magnetometer factor. A span longer than max_s is not a
-  // transient (a place, or the calibration) and is kept; so is everything when more than
-  // max_fraction of the knots would go. The check costs no solve of its own (one cost 50% more
-  // time on the 1 h drive).
-  bool reject_mag_transients = true;
-  double mag_transient_reject_sigmas = 4.0;
-  double mag_transient_extend_sigmas = 2.0;
-  double mag_transient_pad_s = 0.5;
-  double mag_transient_max_s = 20.0;
-  double mag_transient_min_gauss = 0.005;  // the threshold never below this (noise-free data)
-  double mag_transient_max_fraction = 0.1;
-  // GPS error = white (per-axis sigma = gps_white_sigma_m * HDOP; HDOP missing:
-  // default_hdop; Huber beyond huber_sigmas) + a Gauss-Markov wander (sigma, tau) on wander
-  // knots: a puck's error lasts for minutes, and a white model would make the trajectory follow
-  // it. Looser than what the recorded pucks show (0.15 m x HDOP white, 1 m / 100 s wander; see
-  // SimulatorOptions): frozen and held fixes, multipath jumps and the interpolation to the fix
-  // time add to it, and the measured values gave no better positions on simulated drives.
-  double gps_white_sigma_m = 1.0;
-  double gps_default_hdop = 1.2;
-  double gps_huber_sigmas = 2.0;
-  double gps_wander_sigma_m = 2.0;
-  double gps_wander_tau_s = 100.0;
-  double gps_wander_knot_interval_s = 5.0;
-  // The receiver's own velocity ($GPRMC/$GPVTG speed and course: Doppler, free of the
-  // position's wander) where the drive has it: per-axis sigma = gps_velocity_sigma_m_s * HDOP,
-  // Huber beyond gps_huber_sigmas. Left out below gps_velocity_min_speed_m_s, where receivers
-  // hold the course or pin the speed to 0. Differenced fixes are never used this way (the
-  // positions already say it).
-  bool use_gps_velocity = true;
-  double gps_velocity_sigma_m_s = 0.1;
-  double gps_velocity_min_speed_m_s = 1.0;
-  // The time offset moves the receiver velocity's fix time along the trajectory's acceleration
-  // over this many knot intervals either side of the fix's bracket (GpsVelocityFactor). With
-  // the slope between the bracket's two knots tau converged only linearly: 13 and 18
-  // iterations on the simulated 1 h and 2 h drives, against 10 and 11. The brackets follow tau
-  // at every re-solve for the noise levels, and force one where tau is further than
-  // time_offset_rebracket_s from them (the step is first order).
-  int gps_velocity_span_knots = 1;
-  double time_offset_rebracket_s = 0.05;
-  // The GPS antenna's distance x_a ahead of the rear axle (GpsPositionFactor,
-  // GpsVelocityFactor): on the recordings the GPS course leads the heading in turns as an
-  // antenna 1.3-1.6 m ahead would (bench/smoother_real). Under a weak prior; false: held at 0,
-  // the antenna over the axle.
-  bool estimate_antenna_arm = true;
-  double antenna_x_prior_m = 1.0;
-  double antenna_x_prior_sigma_m = 2.0;
-  // The accel bias is reported against the gyro's level (level_from_gyro, where the tilt
-  // correction is applied; its sigma times g is added), else against the IMU's own pitch, and
-  // its reported sigma then includes this 1-sigma of that pitch's bias (times g), which no
-  // drive can separate from b_a.
-  double attitude_bias_sigma_deg = 0.3;
+// Prepare the drive (prepared_drive.cc).
+struct SmootherPrepareOptions {
+  int min_imu_samples = 100;  // fewer usable IMU samples: no solve
+  // Speed and course differenced from the neighbouring fixes (where the receiver gave none)
+  // only across at most this span, s; longer spans cut corners.
+  double gps_difference_max_span_s = 2.5;
+  // ...and the course only above this speed, m/s: below it the fixes' noise is the course.
+  double gps_difference_course_min_speed_m_s = 1.0;
+};
 
-  // --- stationary detection (all, over a centred window)
+// The knot grids and the knot increments (knot_increments.cc).
+struct SmootherKnotOptions {
+  double knot_interval_s = 0.2;             // trajectory knots (IMU integrated between), s
+  double bias_knot_interval_s = 2.0;        // gyro/accel bias knots, s
+  double gps_wander_knot_interval_s = 5.0;  // GPS wander knots, s (the wander lasts minutes)
+  // A sample stands for at most this long on each side, s: real stamps jitter up to ~0.15 s,
+  // and holding a turn rate across a longer gap invents a turn.
+  double max_sample_hold_s = 0.25;
+  // Yaw rate at each knot from a local quadratic fit over +-this span, s (for the lateral
+  // factor's yaw acceleration: exact up to cubic change, and it averages the noise).
+  double yaw_rate_fit_half_window_s = 0.3;
+  int yaw_rate_fit_min_samples = 5;  // fewer in the span: their mean instead of the fit
+  // Whiten each lateral residual by sqrt(sigma^2 + x_c^2 var(wdot)) (Deming regression): the
+  // gyro noise in the differenced yaw acceleration would otherwise shrink x_c.
+  bool yaw_accel_errors_in_variables = true;
+  double yaw_rate_noise_window_s = 2.0;  // the samples' white noise measured over +-this, s
+  int sample_noise_min_differences = 8;  // fewer second differences in it: no noise measured
+  // The errors-in-variables ratio from a_y's own sample noise (and, after the first solve, the
+  // knots' error where larger), not from the lateral density, which is a floor.
+  bool yaw_accel_ratio_from_samples = true;
+  // accel x's share rho of the accel-velocity factor's noise, scaled with s_a: without it s_a
+  // comes out short by var(noise) / var(A) (errors in variables).
+  bool accel_noise_scales_with_s_a = true;
+  // An interval covered by samples for less than this fraction of dt is an IMU gap (loose
+  // heading and speed walks instead of the IMU's factors).
+  double gap_coverage_fraction = 0.25;
+  // Intervals covered for at least this fraction measure the noise levels (adapt).
+  double full_coverage_fraction = 0.9;
+};
+
+// Find the stops (stops.cc): all of these, over a centred window.
+struct SmootherStopOptions {
   double stationary_window_s = 1.0;         // s
   double stationary_gyro_rad_s = 0.02;      // |mean yaw rate| below, rad/s
   double stationary_gyro_std_rad_s = 0.01;  // std of yaw rate below, rad/s
   double stationary_accel_std_m_s2 = 0.2;   // std of accel x and y below, m/s^2
   double stationary_gps_speed_m_s = 0.5;    // GPS speed below (where a fix is near), m/s
   double min_stationary_s = 2.0;            // shorter still stretches are not stops, s
-  // Where no fix is near, a still knot must also have slowed to below this by accel x's count
-  // from the fixes either side (a smooth road at cruise can be as quiet as idling), m/s.
+  int min_window_samples = 5;               // fewer samples in the window: not still
+  double gps_near_s = 1.5;                  // a fix within this of the knot says slow or not, s
+  // Where GPS says slow the IMU thresholds widen to this times the median of those knots
+  // (engines and mounts idle differently), given at least min_slow_knots of them.
+  double slow_threshold_factor = 1.5;
+  int min_slow_knots = 10;
+  // Where no fix is near, the vibration must be below this times the confirmed stops' median
+  // idle (given at least min_slow_knots of them): smooth cruising can be as quiet as idling.
+  double idle_vibration_factor = 2.0;
+  // ...and the speed accel x integrates to from the fixes either side below this, m/s.
   double stationary_gap_speed_m_s = 3.0;
-  double zero_velocity_sigma_m_s = 0.01;       // tight V = 0 at stationary knots, m/s
-  double stationary_heading_sigma_rad = 1e-4;  // heading held per knot interval, rad
+};
 
-  // Initial values from the classical pipeline (RunBaseline: gyro bias between stops,
-  // complementary-filter heading, lateral x_c); false, or where it fails: the smoother's own
-  // (gyro aligned to GPS course, constant gyro bias, the x_c prior).
+// Initial values (initial_state.cc).
+struct SmootherInitialOptions {
+  // Start from the classical pipeline's values (SmootherInitialValues); false, or where they
+  // are missing: the smoother's own (gyro aligned to GPS course, constant bias, x_c prior).
   bool initialise_from_baseline = true;
+  double course_min_speed_m_s = 3.0;  // fixes slower than this give no course to align to, m/s
+  // The heading's offset to GPS course: the median over +-this span, s (robust to course noise
+  // at low speed; slow enough to leave the turns to the gyro).
+  double course_offset_half_window_s = 30.0;
+  int mag_fit_min_knots = 20;  // fewer knots with the magnetometer: start from the mean field
+  // The linear fit is kept when its soft iron's axes are within this ratio (else a line, not
+  // an ellipse, was seen).
+  double mag_fit_min_axis_ratio = 0.2;
+  double mag_fallback_radius_gauss = 0.2;  // the mean field's radius where none is seen, G
+  // The baseline's x_c is taken when within this many prior sigma of the prior's value.
+  double x_c_within_prior_sigmas = 2.0;
+};
 
-  // --- model switches
-  // Yaw rate at each knot from a local quadratic fit over +-this span (for the yaw
-  // acceleration of the lateral factor), s.
-  double yaw_rate_fit_half_window_s = 0.3;
-  // The yaw acceleration is differenced from the measured rate, so the gyro noise is in the
-  // lateral factor's regressor and would shrink x_c (by 3 cm on 20-minute simulated drives).
-  // With this on, each lateral residual is whitened by sqrt(sigma^2 + x_c^2 var(wdot)), the
-  // variance of wdot from the fit weights and the samples' white noise, measured over
-  // +-yaw_rate_noise_window_s: the least-squares profile of the lateral factor with wdot a
-  // latent variable (Deming regression), consistent where the plain form is not.
-  bool yaw_accel_errors_in_variables = true;
-  double yaw_rate_noise_window_s = 2.0;  // s
-  // The two variances' ratio from the samples: a_y's white noise measured as the yaw rate's
-  // (second differences over the same window), not the lateral density, which weighs the
-  // factor and is a floor on simulated drives (lateral_accel_factor.h). After the first solve
-  // the knots' error variance is compared with it and, where larger (slow errors: the
-  // recordings show 1.9-4.7x), the ratio takes the knots' own. On simulated 40-minute drives
-  // with half the road vibration x_c was 3.8 cm short on average without it (seeds 2-5), 1.5
-  // with it; on the recordings it moves x_c by 0.2-3 cm.
-  bool yaw_accel_ratio_from_samples = true;
-  // Much of the accel-velocity factor's noise is accel x's own (vibration), which s_a scales:
-  // its share rho of sigma^2, measured from the samples' scatter like a_y's, goes into the
-  // factor (accel_velocity_factor.h). Without it s_a is short by var(noise) / var(A) (errors in
-  // variables): by 0.49% on average on simulated 40-minute drives with long straights at
-  // 15 m/s, 0.16% with it; 0.13% and 0.07% on the 10-minute drives (seeds 1-12).
-  bool accel_noise_scales_with_s_a = true;
-  // Across an IMU gap (no samples for most of a knot interval) heading and speed follow loose
-  // random walks: a car turns at up to ~0.5 rad/s and changes speed by ~2 m/s in a few seconds.
+// Noise levels, one per factor family (problem_builder.cc). Densities: sigma per knot =
+// density * sqrt(dt) for increments, density / sqrt(dt) for averages.
+struct SmootherNoiseOptions {
+  double gyro_noise_rad_rts = 5e-4;        // heading increment, rad/sqrt(s) (ARW + model)
+  double accel_noise_m_s_rts = 0.05;       // speed increment, m/s/sqrt(s) (vibration, grade)
+  double lateral_noise_m_s2_rts = 0.15;    // a_y vs omega V + omegadot x_c, m/s^2 sqrt(s)
+  double kinematics_noise_m_rts = 0.1;     // position increment (slip, knot midpoint), m/sqrt(s)
+  double gyro_bias_walk_rad_s_rts = 2e-4;  // rad/s per sqrt(s)
+  // m/s^2 per sqrt(s): carries grade and the pitch's slow error; adapt may raise it.
+  double accel_bias_walk_m_s2_rts = 5e-3;
+  // The magnetometer's heading-equivalent 1-sigma of one second of data, rad: its errors last
+  // minutes, so it is weighted for its correlated error.
+  double mag_sigma_1s_rad = 0.3;
+  // ...at this speed, m/s: the errors are fixed to places, so below it a knot's weight falls
+  // with the distance it covers (a stop is one place), down to mag_min_speed_m_s's.
+  double mag_reference_speed_m_s = 8.0;
+  double mag_min_speed_m_s = 1.0;  // m/s
+  // GPS white error per axis = gps_white_sigma_m * HDOP (HDOP missing: gps_default_hdop), m;
+  // looser than the pucks' own figure: held fixes and multipath add to it.
+  double gps_white_sigma_m = 1.0;
+  double gps_default_hdop = 1.2;
+  // The GPS error's Gauss-Markov wander (sigma m, tau s): a puck's error lasts minutes, and a
+  // white model would make the trajectory follow it.
+  double gps_wander_sigma_m = 2.0;
+  double gps_wander_tau_s = 100.0;
+  double gps_velocity_sigma_m_s = 0.1;    // receiver velocity per axis, times HDOP, m/s (Doppler)
+  double zero_velocity_sigma_m_s = 0.01;  // tight V = 0 at stationary knots, m/s
+  double stationary_heading_sigma_rad = 1e-4;  // heading held per knot interval, rad
+  // Across an IMU gap heading and speed follow loose random walks: a car turns at up to ~0.5
+  // rad/s and changes speed by ~2 m/s in a few seconds.
   double gap_heading_walk_rad_rts = 0.3;  // rad/sqrt(s)
   double gap_speed_walk_m_s_rts = 1.0;    // m/s/sqrt(s)
-  // A sample stands for at most this long on each side (real stamps jitter up to ~0.15 s).
-  double max_sample_hold_s = 0.25;  // s
-  bool use_imu_attitude = true;     // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
-  // The gyro's pitch instead of the IMU's, for gravity in a_x and for levelling the
-  // magnetometer (0: the IMU's own): the Euler pitch rate integrated, held to the IMU's pitch
-  // over this time constant (a zero-phase complementary filter), s. The VN-100's pitch follows
-  // the car's acceleration in part (its accelerometer is its gravity reference; the four
-  // recordings' pitch minus the gyro's follows V_dot low-passed over 12-32 s, at about 2 deg
-  // per m/s^2), and s_a, the time offset and the antenna arm absorb it. With 30 s the
-  // recordings' s_a came out 1.005-1.012 instead of 1.019-1.035, tau 0.15-0.2 s and x_a 0.6-0.85
-  // m lower, and the accel residuals quieter (the adapted bias walk 0.009-0.024 against
-  // 0.021-0.031); the outage RMS the same at equal walks (mean 3.65 against 3.70 m). A
-  // simulated VN-100 with that pitch (SimulatorOptions::ahrs_pitch_per_accel_deg 2) shows the
-  // same with the IMU's pitch: s_a 1.9% RMS high, tau 0.10 s and x_a 0.52 m off (6-8 sigma),
-  // hard x 0.002 G; with the gyro's, s_a 0.49% RMS, tau 0.006 s, x_a 0.04 m, hard x 0.0013 G.
-  // Off by default: the adapted walk then falls below what the recordings' outages like (mean
-  // 4.11 against 3.78 m; accel_walk_adapt_ratio 0.35 gave 3.67), and on the default simulated
-  // drives, whose AHRS pitch is the truth's, the integrated gyro y vibration costs s_a (0.35 ->
-  // 0.51% RMS, seeds 1-12). BENCHMARKS.md, "The VN-100's pitch under acceleration".
+};
+
+// Robust losses, in sigmas of the whitened residual (problem_builder.cc).
+struct SmootherRobustOptions {
+  double lateral_huber_sigmas = 3.0;  // Huber: slip and kerbs
+  double mag_cauchy_sigmas = 2.0;     // Cauchy: local fields far beyond the slow error
+  double gps_huber_sigmas = 2.0;      // Huber: multipath jumps, held fixes
+};
+
+// Model switches (prepared_drive.cc, problem_builder.cc).
+struct SmootherModelOptions {
+  bool use_imu_attitude = true;  // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
+  // The gyro's pitch held to the IMU's over this time constant, s, for gravity in a_x and for
+  // levelling the magnetometer (the IMU's follows the acceleration); 0: the IMU's own.
   double gyro_pitch_tau_s = 0.0;
-  // The magnetometer levelled, and the Euler yaw rate taken, with the IMU's roll/pitch shifted to
-  // the gyro's (EstimateTiltCorrection). Gravity is removed with the IMU's own roll/pitch: its
-  // accelerometer's bias is in both and cancels.
+  // The magnetometer levelled, and the Euler yaw rate taken, with the IMU's roll/pitch shifted
+  // to the gyro's (EstimateTiltCorrection); gravity is removed with the IMU's own.
   bool level_from_gyro = true;
-  bool estimate_time_offset = true;
+  bool estimate_time_offset = true;         // GPS-IMU time offset tau, else held at 0
   bool estimate_vertical_iron = true;       // b_z, S_xz, S_yz, S_zz under priors; else held
-  bool estimate_vertical_coupling = false;  // S_xz, S_yz under that prior too, else held at 0
-
-  // --- priors (weak; explicit factors)
-  double x_c_prior_m = 1.0;  // dashboard mount: about 1 m ahead of the rear axle
-  double x_c_prior_sigma_m = 2.0;
-  // The centripetal term of accel x (the accel-velocity factor's omega^2 arm): the rigid planar
-  // car has x_c there too (DESIGN.md), and true holds it to x_c. On the recordings, with the
-  // default bias walk, that term's arm came out -0.2..4.2 m between the halves of one drive
-  // where the lateral factor's x_c agreed, and tied to it pulled x_c by up to 0.6 m. Most of
-  // that was slow accel error the walk could not carry (adapt_accel_bias_walk); with the
-  // walk raised the arm is within 1-3 sigma of x_c and tying it moves x_c by 0.02 m, the
-  // outage RMS by 0.05-0.17 m. On simulated drives accel x adds nothing to x_c (1.45 against
-  // 1.49 cm RMS). false: its own arm, under the x_c prior.
+  bool estimate_vertical_coupling = false;  // S_xz, S_yz too (no drive tells them from b_xy)
+  // The GPS antenna's distance x_a ahead of the rear axle, under a weak prior; false: held
+  // at 0 (the antenna over the axle).
+  bool estimate_antenna_arm = true;
+  // accel x's centripetal arm tied to x_c (the rigid planar car); false: its own arm, under
+  // the x_c prior (accel x sees turns through slip and pitch too).
   bool accel_x_arm_is_x_c = false;
-  double velocity_scale_prior_sigma = 0.1;
-  double time_offset_prior_sigma_s = 1.0;
-  double lateral_bias_prior_sigma_m_s2 = 0.5;
-  double inclination_sigma_deg = 5.0;          // dipole-model dip error, for the b_z prior
-  double vertical_soft_iron_prior_rel = 0.05;  // sigma of S_xz, S_yz, S_zz / horizontal scale
-  // With a calibration prior (calibration.json from a circles run): its hard iron with at
-  // least this sigma, gauss (a calibration carries over to a drive only partly).
-  double calibration_prior_min_sigma_gauss = 0.01;
+  // The receiver's own velocity (Doppler, free of the position's wander) where the drive has
+  // it, above gps_velocity_min_speed_m_s (m/s; below, receivers hold the course).
+  bool use_gps_velocity = true;
+  double gps_velocity_min_speed_m_s = 1.0;
+  // The fix-time shift follows the acceleration over this many knot intervals either side of
+  // the bracket (GpsVelocityFactor): the time offset then converges quadratically.
+  int gps_velocity_span_knots = 1;
+};
 
-  // --- solver
+// Priors on the global blocks, weak and explicit (problem_builder.cc, marginals.cc).
+struct SmootherPriorOptions {
+  double x_c_prior_m = 1.0;                 // dashboard mount: about 1 m ahead of the rear axle, m
+  double x_c_prior_sigma_m = 2.0;           // m
+  double antenna_x_prior_m = 1.0;           // a puck on the dashboard or roof, m
+  double antenna_x_prior_sigma_m = 2.0;     // m
+  double velocity_scale_prior_sigma = 0.1;  // an accelerometer's scale is within a few % of 1
+  double time_offset_prior_sigma_s = 1.0;   // a puck's latency is well under a second, s
+  double lateral_bias_prior_sigma_m_s2 = 0.5;  // mounting roll and accel y offset, m/s^2
+  double inclination_sigma_deg = 5.0;          // dipole-model dip error, for the b_z prior, deg
+  double vertical_soft_iron_prior_rel = 0.05;  // sigma of S_xz, S_yz, S_zz / horizontal scale
+  // A calibration prior's hard iron (calibration.json) with at least this sigma, G: a
+  // calibration carries over to a drive only partly.
+  double calibration_prior_min_sigma_gauss = 0.01;
+  // The IMU pitch's bias, deg: b_a against the IMU's own pitch carries it (times g) in its
+  // reported sigma, as no drive separates the two.
+  double attitude_bias_sigma_deg = 0.3;
+};
+
+// Adapt the noise levels after the first solve, and re-solve (noise_adaptation.cc).
+struct SmootherAdaptOptions {
+  // The lateral density set to what the residuals show (robust scale of block means over
+  // lateral_adapt_block_s s), clamped to [min, max] x the option's, and solved again.
+  bool adapt_lateral_noise = true;
+  double lateral_adapt_min = 0.25;
+  double lateral_adapt_max = 1.0;       // never weaker than the density tuned on real drives
+  double lateral_adapt_block_s = 10.0;  // s
+  // Changes under this fraction are left alone: the measured level itself moves by tens of
+  // percent with the block length (the errors are not white).
+  double lateral_adapt_deadband = 0.3;
+  int lateral_adapt_min_blocks = 30;  // fewer blocks: the level is not measured
+  // The knots' a_y error over the samples' white noise (yaw_accel_ratio_from_samples), from at
+  // least this many knots; above lateral_ratio_resolve it asks for another solve.
+  int lateral_ratio_min_knots = 100;
+  double lateral_ratio_resolve = 1.1;
+  // The accel bias walk raised by (R / ratio)^2, at most max times, where the accel residuals'
+  // means over block_s s show R x the white density above ratio (slow pitch and grade error).
+  bool adapt_accel_bias_walk = true;
+  double accel_walk_adapt_block_s = 10.0;  // s
+  double accel_walk_adapt_ratio = 0.5;
+  double accel_walk_adapt_max = 8.0;
+  int accel_walk_adapt_min_blocks = 10;  // fewer blocks: the walk is left as it is
+  // Transient fields (trucks, bridges, rails) out of the magnetometer factor: spans above
+  // reject_sigmas x the field residual's robust scale (at least min_gauss, G), grown while
+  // above extend_sigmas and widened by pad_s, s; checked before the first solve and after it.
+  bool reject_mag_transients = true;
+  double mag_transient_reject_sigmas = 4.0;
+  double mag_transient_extend_sigmas = 2.0;
+  double mag_transient_pad_s = 0.5;
+  // A longer span is a place or the calibration, not a transient, s; and nothing goes when
+  // more than max_fraction of the knots would.
+  double mag_transient_max_s = 20.0;
+  double mag_transient_min_gauss = 0.005;
+  double mag_transient_max_fraction = 0.1;
+  int mag_transient_min_knots = 100;  // fewer knots with the magnetometer: no check
+  // The GPS brackets follow the time offset at every re-solve, and force one where it moved
+  // further than this from them, s (the receiver velocity's shift is first order).
+  double time_offset_rebracket_s = 0.05;
+};
+
+// Solve (solve.cc): Levenberg-Marquardt.
+struct SmootherSolverOptions {
   int max_iterations = 60;
   int num_threads = 2;
   double function_tolerance = 1e-9;
-  // Converged, too, once a step lowers the cost (half the sum of squared whitened residuals)
-  // by less than this: every parameter is then within about sqrt(2 x 0.001) = 0.045 sigma of
-  // the optimum, however long the drive (a relative test asks more of a longer one). It came
-  // in while the time offset converged only linearly (before gps_velocity_span_knots) and
-  // still ends each solve's last small steps.
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-10;
+  // Converged once a step lowers the cost by less than this (absolute): every parameter is
+  // then within about 0.045 sigma of the optimum, however long the drive.
   double cost_tolerance = 1e-3;
-  // The first solve stops at this cost change when its residuals are to set the lateral noise
-  // and the accel bias walk (adapt_*). The levels they give move by under 0.3% from there to
-  // the optimum (simulated 1 h and 2 h drives); the next solve, on those levels, starts where
-  // it stopped and converges to cost_tolerance (on the same problem when neither level
-  // changed). It saved 5-7 of 18-24 iterations.
+  // The first solve, whose residuals set the noise levels, stops at this cost change: the
+  // levels barely move from there, and the next solve converges to cost_tolerance.
   double adapt_cost_tolerance = 1.0;
-  // Levenberg-Marquardt's first trust region (Ceres' default 1e4). Its damping, diag(J^T J) /
-  // radius, held back the first steps of each solve along the poorly determined directions
-  // (time offset and antenna arm, GPS wander), most in the re-solve, which starts near the
-  // optimum: 7-9 iterations there against 3-8. The radius still shrinks where a step fails.
+  // The cost test only counts while the trust region is at least this large: a step held back
+  // by damping gains little for that reason, not because the optimum is near.
+  double cost_test_min_radius = 1e4;
+  // Levenberg-Marquardt's first trust region (Ceres' default 1e4): less damping of the first
+  // steps along the poorly determined directions (time offset, antenna arm, wander).
   double initial_trust_region_radius = 1e8;
+  int max_solves = 5;  // the solve and its re-solves, at most
+};
+
+// Marginals (marginals.cc).
+struct SmootherMarginalOptions {
   bool compute_covariance = true;        // marginal 1-sigma of the global parameters
   bool compute_trajectory_sigma = true;  // per-knot 1-sigma (selected inversion)
+  // accel x's own arm further than this many sigma from x_c gets a note.
+  double arm_note_sigmas = 3.0;
+};
 
+struct SmootherOptions {
+  SmootherPrepareOptions prepare;
+  SmootherKnotOptions knots;
+  SmootherStopOptions stops;
+  SmootherInitialOptions init;
+  SmootherNoiseOptions noise;
+  SmootherRobustOptions robust;
+  SmootherModelOptions model;
+  SmootherPriorOptions priors;
+  SmootherAdaptOptions adapt;
+  SmootherSolverOptions solver;
+  SmootherMarginalOptions marginals;
   // GPS fixes whose receive time falls in these [start, end] spans (Unix s) are left out
   // (the outage evaluation).
   std::vector<std::pair<double, double>> gps_excluded_s;

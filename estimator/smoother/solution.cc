@@ -20,9 +20,9 @@ Eigen::Matrix3d NormalisedSoftIron(const std::array<double, 3>& h, const std::ar
 
 void SummariseSolve(const Prepared& p, const SmootherOptions& o, const SmootherOptions& eff,
                     const Built& built, SmootherResult* result) {
-  result->lateral_noise_m_s2_rts = eff.lateral_noise_m_s2_rts;
-  result->accel_bias_walk_m_s2_rts = eff.accel_bias_walk_m_s2_rts;
-  if (o.estimate_vertical_iron && !o.estimate_vertical_coupling)
+  result->lateral_noise_m_s2_rts = eff.noise.lateral_noise_m_s2_rts;
+  result->accel_bias_walk_m_s2_rts = eff.noise.accel_bias_walk_m_s2_rts;
+  if (o.model.estimate_vertical_iron && !o.model.estimate_vertical_coupling)
     result->notes.push_back(
         "soft iron S_xz, S_yz held at 0 (sigma 0: not estimated): no drive tells them from the "
         "horizontal hard iron, which is therefore the effective centre heading needs");
@@ -32,8 +32,8 @@ void SummariseSolve(const Prepared& p, const SmootherOptions& o, const SmootherO
     result->notes.push_back(Printf(
         "GPS: the receiver's speed and course used at %zu of %zu fixes (sigma %.2f m/s x HDOP "
         "per axis; below %.1f m/s left out)",
-        built.gps_velocity_used, built.gps_used, o.gps_velocity_sigma_m_s,
-        o.gps_velocity_min_speed_m_s));
+        built.gps_velocity_used, built.gps_used, o.noise.gps_velocity_sigma_m_s,
+        o.model.gps_velocity_min_speed_m_s));
   for (const FixPoint& f : p.fixes) result->gps_excluded += f.excluded;
 }
 
@@ -46,7 +46,7 @@ void WriteSolution(const Prepared& p, const SmootherOptions& o, const State& s,
   // level is the accelerometer's): g sin(pitch) holds b_x in it. Reported against the gyro's
   // level instead, where the correction found one: a pitch shift d (added to the IMU's) moves
   // g sin(pitch) by g d, and b_a by -g d.
-  const bool ba_levelled = o.use_imu_attitude && p.tilt.applied;
+  const bool ba_levelled = o.model.use_imu_attitude && p.tilt.applied;
   const double ba_shift = ba_levelled ? -kGravity * p.tilt.pitch_rad : 0.0;
   for (int k = 0; k < K; ++k) {
     SmootherKnot& n = result->knots[k];
@@ -100,7 +100,7 @@ void WriteSolution(const Prepared& p, const SmootherOptions& o, const State& s,
   c.accel_bias_m_s2 =
       std::accumulate(s.accel_bias.begin(), s.accel_bias.end(), 0.0) / p.num_bias + ba_shift;
   result->lateral_bias_m_s2 = s.lateral_bias;
-  result->accel_x_arm_m = *AccelXArm(s, o.accel_x_arm_is_x_c);
+  result->accel_x_arm_m = *AccelXArm(s, o.model.accel_x_arm_is_x_c);
 
   Calibration& sg = result->sigma;
   sg.hard_iron_gauss.setConstant(kNaN);

@@ -23,15 +23,16 @@ class ProgressForwarder : public ceres::IterationCallback {
 };
 
 // Stops the solve when a successful step lowered the cost by less than tolerance (absolute:
-// SmootherOptions::cost_tolerance).
+// SmootherOptions::solver.cost_tolerance).
 class CostChangeConvergence : public ceres::IterationCallback {
  public:
-  explicit CostChangeConvergence(double tolerance) : tolerance_(tolerance) {}
+  CostChangeConvergence(double tolerance, double min_radius)
+      : tolerance_(tolerance), min_radius_(min_radius) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     // Not while the trust region is small: a step held back by damping gains little for that
     // reason, not because the optimum is near.
     if (s.iteration > 0 && s.step_is_successful && s.cost_change < tolerance_ &&
-        s.trust_region_radius >= 1e4) {
+        s.trust_region_radius >= min_radius_) {
       converged_ = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
@@ -40,7 +41,7 @@ class CostChangeConvergence : public ceres::IterationCallback {
   bool converged() const { return converged_; }
 
  private:
-  double tolerance_;
+  double tolerance_, min_radius_;
   bool converged_ = false;
 };
 
@@ -55,12 +56,12 @@ ceres::Solver::Options CeresOptions(const SmootherOptions& o) {
   // The dense global columns (iron, x_c, offsets) wreck a naive ordering. With no
   // linear_solver_ordering given, Ceres 2.1 lets CHOLMOD choose a fill-reducing (approximate
   // minimum degree) ordering of the normal equations, which puts them last.
-  so.max_num_iterations = o.max_iterations;
-  so.num_threads = o.num_threads;
-  so.function_tolerance = o.function_tolerance;
-  so.initial_trust_region_radius = o.initial_trust_region_radius;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-10;
+  so.max_num_iterations = o.solver.max_iterations;
+  so.num_threads = o.solver.num_threads;
+  so.function_tolerance = o.solver.function_tolerance;
+  so.initial_trust_region_radius = o.solver.initial_trust_region_radius;
+  so.gradient_tolerance = o.solver.gradient_tolerance;
+  so.parameter_tolerance = o.solver.parameter_tolerance;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;
   so.update_state_every_iteration = false;
@@ -74,8 +75,10 @@ Status Solve(const ceres::Solver::Options& options, const SmootherOptions& o, in
   ProgressForwarder fwd(progress, pass == 0 ? "solve" : "re-solve", t_start);
   // A solve whose residuals set the noise levels stops early (smoother.h): the solve that
   // follows, on the levels found, is the one that converges.
-  CostChangeConvergence cost_test(adapting ? std::max(o.cost_tolerance, o.adapt_cost_tolerance)
-                                           : o.cost_tolerance);
+  CostChangeConvergence cost_test(
+      adapting ? std::max(o.solver.cost_tolerance, o.solver.adapt_cost_tolerance)
+               : o.solver.cost_tolerance,
+      o.solver.cost_test_min_radius);
   so.callbacks = {&fwd, &cost_test};
   ceres::Solver::Summary summary;
   ceres::Solve(so, built->problem.get(), &summary);

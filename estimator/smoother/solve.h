@@ -1,5 +1,6 @@
 // Solve: Levenberg-Marquardt on the built problem, converged by Ceres' tests or by a small
-// absolute cost change (SmootherOptions::cost_tolerance), the solver's report into the result.
+// absolute cost change (SmootherOptions::solver.cost_tolerance), the solver's report into the
+// result.
 #pragma once
 
 #include <ceres/ceres.h>

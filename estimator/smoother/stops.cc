@@ -22,7 +22,7 @@ Stillness MeasureStillness(const SmootherOptions& o, const Prepared* p) {
   const double dt = p->dt;
   Stillness m;
   // Per knot: the IMU's stillness and what a nearby fix says (1 slow, 0 moving, -1 none).
-  const double half = 0.5 * o.stationary_window_s;
+  const double half = 0.5 * o.stops.stationary_window_s;
   size_t lo = 0, fi = 0;
   m.vib.assign(K, kNaN);
   m.rate_mean.assign(K, kNaN);
@@ -47,18 +47,18 @@ Stillness MeasureStillness(const SmootherOptions& o, const Prepared* p) {
       y2 += q.ay * q.ay;
       ++n;
     }
-    if (n < 5) continue;
+    if (n < o.stops.min_window_samples) continue;
     auto sd = [n](double a, double b) {
       return std::sqrt(std::max(0.0, b / n - (a / n) * (a / n)));
     };
     vib[k] = std::max(sd(x1, x2), sd(y1, y2));
     rate_mean[k] = s1 / n;
     rate_sd[k] = sd(s1, s2);
-    while (fi < p->fixes.size() && p->fixes[fi].t < tk - 1.5) ++fi;
-    for (size_t j = fi; j < p->fixes.size() && p->fixes[j].t <= tk + 1.5; ++j) {
+    while (fi < p->fixes.size() && p->fixes[fi].t < tk - o.stops.gps_near_s) ++fi;
+    for (size_t j = fi; j < p->fixes.size() && p->fixes[j].t <= tk + o.stops.gps_near_s; ++j) {
       const FixPoint& f = p->fixes[j];
       if (f.excluded || !std::isfinite(f.speed)) continue;
-      if (f.speed > o.stationary_gps_speed_m_s) {
+      if (f.speed > o.stops.stationary_gps_speed_m_s) {
         gps_slow[k] = 0;
         break;
       }
@@ -125,7 +125,7 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
   const int K = p->num_knots;
   const double dt = p->dt;
   p->stationary.assign(K, 0);
-  const double half = 0.5 * o.stationary_window_s;
+  const double half = 0.5 * o.stops.stationary_window_s;
   const Stillness m = MeasureStillness(o, p);
   const std::vector<double>& vib = m.vib;
   const std::vector<double>& rate_mean = m.rate_mean;
@@ -133,8 +133,8 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
   const std::vector<int>& gps_slow = m.gps_slow;
   std::vector<char> still(K, 0), imu_still(K, 0);
   // Engines and mounts idle differently: where GPS says slow, the IMU thresholds widen to
-  // 1.5x the median of those knots (a car mostly stands when GPS says slow).
-  double vib_thr = o.stationary_accel_std_m_s2, sd_thr = o.stationary_gyro_std_rad_s;
+  // slow_threshold_factor x the median of those knots (a car mostly stands when GPS says slow).
+  double vib_thr = o.stops.stationary_accel_std_m_s2, sd_thr = o.stops.stationary_gyro_std_rad_s;
   {
     std::vector<double> v, g;
     for (int k = 0; k < K; ++k)
@@ -142,26 +142,26 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
         v.push_back(vib[k]);
         g.push_back(rate_sd[k]);
       }
-    if (v.size() >= 10) {
+    if (v.size() >= static_cast<size_t>(o.stops.min_slow_knots)) {
       std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
       std::nth_element(g.begin(), g.begin() + g.size() / 2, g.end());
-      vib_thr = std::max(vib_thr, 1.5 * v[v.size() / 2]);
-      sd_thr = std::max(sd_thr, 1.5 * g[g.size() / 2]);
+      vib_thr = std::max(vib_thr, o.stops.slow_threshold_factor * v[v.size() / 2]);
+      sd_thr = std::max(sd_thr, o.stops.slow_threshold_factor * g[g.size() / 2]);
     }
   }
   for (int k = 0; k < K; ++k)
-    imu_still[k] = std::isfinite(vib[k]) && std::abs(rate_mean[k]) < o.stationary_gyro_rad_s &&
-                   rate_sd[k] < sd_thr &&
-                   vib[k] < (gps_slow[k] == 1 ? vib_thr : o.stationary_accel_std_m_s2);
+    imu_still[k] = std::isfinite(vib[k]) &&
+                   std::abs(rate_mean[k]) < o.stops.stationary_gyro_rad_s && rate_sd[k] < sd_thr &&
+                   vib[k] < (gps_slow[k] == 1 ? vib_thr : o.stops.stationary_accel_std_m_s2);
   // Smooth cruising can be as quiet as idling: where no fix is near (dropouts, outages) the
   // IMU must be as still as at the stops GPS confirmed (their idle vibration, learned here).
   std::vector<double> idle;
   for (int k = 0; k < K; ++k)
     if (gps_slow[k] == 1 && imu_still[k]) idle.push_back(vib[k]);
-  double tight = o.stationary_accel_std_m_s2;
-  if (idle.size() >= 10) {
+  double tight = o.stops.stationary_accel_std_m_s2;
+  if (idle.size() >= static_cast<size_t>(o.stops.min_slow_knots)) {
     std::nth_element(idle.begin(), idle.begin() + idle.size() / 2, idle.end());
-    tight = std::min(tight, 2.0 * idle[idle.size() / 2]);
+    tight = std::min(tight, o.stops.idle_vibration_factor * idle[idle.size() / 2]);
   }
   // ...and, on a smooth road, even that can be cruising: there the speed accel x integrates
   // to from the fixes on either side of the gap must have come down to a stop as well.
@@ -169,7 +169,7 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
   int cruising = 0;
   for (int k = 0; k < K; ++k) {
     const bool quiet = gps_slow[k] == -1 && vib[k] < tight;
-    const bool slow = gap_speed[k] < o.stationary_gap_speed_m_s;
+    const bool slow = gap_speed[k] < o.stops.stationary_gap_speed_m_s;
     cruising += imu_still[k] && quiet && !slow;
     still[k] = imu_still[k] && (gps_slow[k] == 1 || (quiet && slow));
   }
@@ -177,7 +177,7 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
     p->notes.push_back(
         Printf("stationary detection: %d knots without a fix near as still as idling, yet by the "
                "accel's count from the fixes either side moving at %.1f m/s or more: not stops",
-               cruising, o.stationary_gap_speed_m_s));
+               cruising, o.stops.stationary_gap_speed_m_s));
   int n_imu = 0, n_slow = 0;
   for (int k = 0; k < K; ++k) {
     n_imu += imu_still[k];
@@ -188,7 +188,7 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
                      " slow by GPS, idle vibration threshold " + std::to_string(tight) +
                      " m/s^2 where no fix is near");
   // Keep only runs of at least min_stationary_s.
-  const int min_run = std::max(2, static_cast<int>(std::ceil(o.min_stationary_s / dt)));
+  const int min_run = std::max(2, static_cast<int>(std::ceil(o.stops.min_stationary_s / dt)));
   for (int k = 0; k < K;) {
     if (!still[k]) {
       ++k;

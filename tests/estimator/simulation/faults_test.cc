@@ -58,8 +58,8 @@ SimulatorOptions Clean(uint64_t seed, double duration_s) {
 
 SmootherOptions FastSmoother() {
   SmootherOptions o;
-  o.compute_covariance = false;
-  o.compute_trajectory_sigma = false;
+  o.marginals.compute_covariance = false;
+  o.marginals.compute_trajectory_sigma = false;
   return o;
 }
 

@@ -90,7 +90,7 @@ TEST(KnotIncrements, SampleHoldIsBoundedByMaxSampleHold) {
   const std::vector<ImuPoint> after = ConstantSamples(2.0, 3.0, 0.025);
   imu.insert(imu.end(), after.begin(), after.end());
   SmootherOptions o;
-  o.max_sample_hold_s = 0.1;
+  o.knots.max_sample_hold_s = 0.1;
   const KnotIncrements inc = IntegrateKnotIncrements(imu, 16, dt, o);
   EXPECT_NEAR(inc.covered_s[5], 0.1, 1e-9);  // [1.0, 1.2]: held to 1.1 only
   EXPECT_EQ(inc.covered_s[6], 0.0);

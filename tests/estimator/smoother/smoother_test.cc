@@ -54,8 +54,8 @@ SimulatorOptions ShortDrive(uint64_t seed, double duration_s) {
 // Default options without the covariance (A/B comparisons of the estimates alone).
 SmootherOptions WithoutSigma() {
   SmootherOptions o;
-  o.compute_trajectory_sigma = false;
-  o.compute_covariance = false;
+  o.marginals.compute_trajectory_sigma = false;
+  o.marginals.compute_covariance = false;
   return o;
 }
 
@@ -64,7 +64,7 @@ SmootherOptions WithoutSigma() {
 TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
   const SimulatedDrive sim = Simulate(PlanarOptions(NoiseFreeOptions(ShortDrive(1, 400))));
   SmootherOptions o;
-  o.compute_trajectory_sigma = false;
+  o.marginals.compute_trajectory_sigma = false;
   SmootherResult r;
   ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
   EXPECT_TRUE(r.converged) << r.termination;
@@ -90,7 +90,7 @@ TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
 TEST(Smoother, NoiseFreeHillyDriveRecoversTheModel) {
   const SimulatedDrive sim = Simulate(NoiseFreeOptions(ShortDrive(1, 400)));
   SmootherOptions o;
-  o.compute_trajectory_sigma = false;
+  o.marginals.compute_trajectory_sigma = false;
   SmootherResult r;
   ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
   const Calibration& t = sim.calibration;
@@ -120,7 +120,7 @@ TEST(Smoother, GyroPitchOnANoiseFreeDriveKeepsTheAhrsAccelResponseOutOfSa) {
   Eigen::Vector3d err[2];  // s_a, time offset, antenna arm
   for (int gyro = 0; gyro < 2; ++gyro) {
     SmootherOptions o = WithoutSigma();
-    o.gyro_pitch_tau_s = gyro ? 30.0 : 0.0;
+    o.model.gyro_pitch_tau_s = gyro ? 30.0 : 0.0;
     SmootherResult r;
     ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
     const Calibration& c = r.calibration;
@@ -146,8 +146,8 @@ TEST(Smoother, GyroPitchKeepsTheAhrsAccelResponseOutOfSa) {
     const SimulatedDrive sim = Simulate(so);
     for (int gyro = 0; gyro < 2; ++gyro) {
       SmootherOptions o;
-      o.compute_trajectory_sigma = false;
-      o.gyro_pitch_tau_s = gyro ? 30.0 : 0.0;
+      o.marginals.compute_trajectory_sigma = false;
+      o.model.gyro_pitch_tau_s = gyro ? 30.0 : 0.0;
       SmootherResult r;
       ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
       const Calibration& c = r.calibration;
@@ -181,7 +181,7 @@ TEST(Smoother, BaselineHeadingIsUnwrappedBeforeInterpolation) {
   so.mag_disturbances = 0;
   const SimulatedDrive sim = Simulate(so);
   SmootherOptions o;
-  o.compute_trajectory_sigma = false;
+  o.marginals.compute_trajectory_sigma = false;
   SmootherResult r;
   ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
   const TruthErrors e = CompareWithTruth(r, sim);
@@ -201,7 +201,7 @@ TEST(Smoother, LeverArmIsNotShrunkByGyroNoiseOnLongDrives) {
   for (uint64_t seed = 2; seed <= 4; ++seed) {
     const SimulatedDrive sim = Simulate(ShortDrive(seed, 1200));
     SmootherOptions o;
-    o.compute_trajectory_sigma = false;
+    o.marginals.compute_trajectory_sigma = false;
     SmootherResult r;
     ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
     std::printf("seed %d: x_c error %+.4f m (sigma %.4f)\n", int(seed),
@@ -261,7 +261,7 @@ TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
     const SimulatedDrive sim = Simulate(so);
     for (bool reject : {false, true}) {
       SmootherOptions o = WithoutSigma();
-      o.reject_mag_transients = reject;
+      o.adapt.reject_mag_transients = reject;
       SmootherResult r;
       ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
       // Spans left out before the first solve and, when the drive is solved again anyway,
@@ -369,7 +369,7 @@ TEST(Smoother, ReceiverVelocityPinsSpeedTimeOffsetAndHeading) {
     const SimulatedDrive sim = Simulate(ShortDrive(seed, 600));
     for (bool use : {false, true}) {
       SmootherOptions o = WithoutSigma();
-      o.use_gps_velocity = use;
+      o.model.use_gps_velocity = use;
       SmootherResult r;
       ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
       if (use) {
@@ -421,8 +421,8 @@ TEST(Smoother, GpsAntennaAheadOfTheAxleIsEstimatedNotTakenForATimeOffset) {
   ASSERT_DOUBLE_EQ(sim.calibration.gps_antenna_x_m, 1.5);
   for (bool estimate : {false, true}) {
     SmootherOptions o = WithoutSigma();
-    o.compute_covariance = estimate;
-    o.estimate_antenna_arm = estimate;
+    o.marginals.compute_covariance = estimate;
+    o.model.estimate_antenna_arm = estimate;
     SmootherResult r;
     ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
     const double tau = r.calibration.gps_time_offset_s - sim.calibration.gps_time_offset_s;
@@ -454,8 +454,8 @@ TEST(Smoother, AccelXTurnTermOfItsOwnLeavesXcToTheLateralFactor) {
   double err[2] = {0, 0};
   for (bool tied : {true, false}) {
     SmootherOptions o = WithoutSigma();
-    o.compute_covariance = !tied;
-    o.accel_x_arm_is_x_c = tied;
+    o.marginals.compute_covariance = !tied;
+    o.model.accel_x_arm_is_x_c = tied;
     SmootherResult r;
     ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
     err[tied] = r.calibration.x_c_m - sim.calibration.x_c_m;
@@ -490,12 +490,12 @@ TEST(Smoother, SlowAccelErrorRaisesTheBiasWalk) {
   const SmootherOptions defaults;
   SmootherResult r;
   ASSERT_TRUE(SmoothDrive(clean.drive, WithoutSigma(), nullptr, nullptr, &r).ok());
-  EXPECT_EQ(r.accel_bias_walk_m_s2_rts, defaults.accel_bias_walk_m_s2_rts);
+  EXPECT_EQ(r.accel_bias_walk_m_s2_rts, defaults.noise.accel_bias_walk_m_s2_rts);
   double outage[2] = {0, 0};
   for (bool adapt : {false, true}) {
     SmootherOptions o;
-    o.compute_trajectory_sigma = false;
-    o.adapt_accel_bias_walk = adapt;
+    o.marginals.compute_trajectory_sigma = false;
+    o.adapt.adapt_accel_bias_walk = adapt;
     ASSERT_TRUE(SmoothDrive(slow.drive, o, nullptr, nullptr, &r).ok());
     const double err = r.calibration.velocity_scale - slow.calibration.velocity_scale;
     OutageResult out;
@@ -506,7 +506,7 @@ TEST(Smoother, SlowAccelErrorRaisesTheBiasWalk) {
                 adapt ? "adapted" : "default", r.accel_bias_walk_m_s2_rts, err,
                 r.sigma.velocity_scale, out.rms_m);
     if (adapt) {
-      EXPECT_GT(r.accel_bias_walk_m_s2_rts, 2 * defaults.accel_bias_walk_m_s2_rts);
+      EXPECT_GT(r.accel_bias_walk_m_s2_rts, 2 * defaults.noise.accel_bias_walk_m_s2_rts);
       EXPECT_LT(std::abs(err), 3 * r.sigma.velocity_scale);
     }
   }
@@ -525,7 +525,7 @@ const std::vector<SeedRun>& SeedRuns() {
       SeedRun run;
       run.sim = Simulate(ShortDrive(seed, 600));
       SmootherOptions o;
-      o.compute_trajectory_sigma = seed == 1;  // once, for the trajectory-sigma check
+      o.marginals.compute_trajectory_sigma = seed == 1;  // once, for the trajectory-sigma check
       if (!SmoothDrive(run.sim.drive, o, nullptr, nullptr, &run.r).ok()) run.r.knots.clear();
       v.push_back(std::move(run));
     }
@@ -643,7 +643,7 @@ TEST(Smoother, FortyMinuteTownDrivesMeetEveryTarget) {
     so.laps = 4;
     const SimulatedDrive sim = Simulate(so);
     SmootherOptions o;
-    o.compute_trajectory_sigma = false;
+    o.marginals.compute_trajectory_sigma = false;
     SmootherResult r;
     ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
     EXPECT_TRUE(r.converged) << r.termination;
@@ -727,7 +727,7 @@ TEST(Smoother, RealDriveFreecode23ConvergesAndBridgesOutages) {
   Drive drive;
   ASSERT_TRUE(ReadFreecode23Drive(&drive));
   SmootherOptions o;
-  o.compute_trajectory_sigma = false;
+  o.marginals.compute_trajectory_sigma = false;
   SmootherResult r;
   ASSERT_TRUE(SmoothDrive(drive, o, nullptr, nullptr, &r).ok());
   EXPECT_TRUE(r.converged) << r.termination;
@@ -764,7 +764,7 @@ TEST(Smoother, RealDriveHalvesAgreeWithinTheirSigma) {
   ASSERT_TRUE(ReadFreecode23Drive(&drive));
   const double mid = 0.5 * (drive.imu.front().t_s + drive.imu.back().t_s);
   SmootherOptions o;
-  o.compute_trajectory_sigma = false;
+  o.marginals.compute_trajectory_sigma = false;
   SmootherResult half[2];
   ASSERT_TRUE(SmoothDrive(DriveWindow(drive, 0, mid), o, nullptr, nullptr, &half[0]).ok());
   ASSERT_TRUE(SmoothDrive(DriveWindow(drive, mid, 1e18), o, nullptr, nullptr, &half[1]).ok());
@@ -780,7 +780,7 @@ TEST(Smoother, RealDriveHalvesAgreeWithinTheirSigma) {
   EXPECT_LT(std::abs(z_sa), 2.0);
   EXPECT_LT(std::abs(z_xc), 2.0);
   EXPECT_LT(std::abs(z_d), 2.0);
-  EXPECT_GT(half[0].accel_bias_walk_m_s2_rts, 2 * o.accel_bias_walk_m_s2_rts);
+  EXPECT_GT(half[0].accel_bias_walk_m_s2_rts, 2 * o.noise.accel_bias_walk_m_s2_rts);
 }
 
 }  // namespace
