@@ -3,6 +3,9 @@
 add_library(navfuse_classical
   mag_calibration.cc
   baseline.cc
+  baseline_metrics.cc
+  baseline_csv.cc
+  series.cc
 )
 add_library(navfuse::classical ALIAS navfuse_classical)
 target_compile_features(navfuse_classical PUBLIC cxx_std_17)

@@ -3,147 +3,14 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <utility>
 
 #include "estimator/classical/mag_calibration.h"
+#include "estimator/classical/series.h"
 
 namespace navfuse {
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-// Centred moving average over 2*half+1 samples (NaN samples skipped).
-std::vector<double> MovingAverage(const std::vector<double>& x, size_t half) {
-  const size_t n = x.size();
-  std::vector<double> cum(n + 1, 0.0), cnt(n + 1, 0.0), out(n, kNaN);
-  for (size_t i = 0; i < n; ++i) {
-    bool ok = std::isfinite(x[i]);
-    cum[i + 1] = cum[i] + (ok ? x[i] : 0.0);
-    cnt[i + 1] = cnt[i] + (ok ? 1.0 : 0.0);
-  }
-  for (size_t i = 0; i < n; ++i) {
-    size_t a = i >= half ? i - half : 0, b = std::min(n, i + half + 1);
-    double c = cnt[b] - cnt[a];
-    if (c > 0) out[i] = (cum[b] - cum[a]) / c;
-  }
-  return out;
-}
-
-std::vector<double> MovingStd(const std::vector<double>& x, size_t half) {
-  std::vector<double> sq(x.size());
-  for (size_t i = 0; i < x.size(); ++i) sq[i] = x[i] * x[i];
-  std::vector<double> m = MovingAverage(x, half), m2 = MovingAverage(sq, half);
-  for (size_t i = 0; i < x.size(); ++i) m[i] = std::sqrt(std::max(0.0, m2[i] - m[i] * m[i]));
-  return m;
-}
-
-// Index of the last t_s[i] <= t (or 0).
-size_t Bracket(const std::vector<double>& t_s, double t) {
-  auto it = std::upper_bound(t_s.begin(), t_s.end(), t);
-  if (it == t_s.begin()) return 0;
-  return static_cast<size_t>(it - t_s.begin()) - 1;
-}
-
-double InterpAngle(const std::vector<double>& t_s, const std::vector<double>& a, double t) {
-  if (t_s.empty() || t < t_s.front() || t > t_s.back()) return kNaN;
-  size_t i = Bracket(t_s, t);
-  if (i + 1 >= t_s.size()) return a[i];
-  double f = (t - t_s[i]) / (t_s[i + 1] - t_s[i]);
-  if (!std::isfinite(a[i]) || !std::isfinite(a[i + 1])) return kNaN;
-  return WrapAngle(a[i] + f * WrapAngle(a[i + 1] - a[i]));
-}
-
-double InterpLinear(const std::vector<double>& t_s, const std::vector<double>& v, double t) {
-  if (t_s.empty() || t < t_s.front() || t > t_s.back()) return kNaN;
-  size_t i = Bracket(t_s, t);
-  if (i + 1 >= t_s.size()) return v[i];
-  double f = (t - t_s[i]) / (t_s[i + 1] - t_s[i]);
-  return v[i] + f * (v[i + 1] - v[i]);
-}
-
-// Circular mean of angles (NaN skipped).
-double CircularMean(const std::vector<double>& a) {
-  double s = 0, c = 0;
-  for (double x : a) {
-    if (!std::isfinite(x)) continue;
-    s += std::sin(x);
-    c += std::cos(x);
-  }
-  if (s == 0 && c == 0) return kNaN;
-  return std::atan2(s, c);
-}
-
-struct Run {
-  size_t begin, end;  // [begin, end)
-};
-
-std::vector<Run> Runs(const std::vector<int>& flag) {
-  std::vector<Run> runs;
-  size_t i = 0;
-  while (i < flag.size()) {
-    if (!flag[i]) {
-      ++i;
-      continue;
-    }
-    size_t j = i;
-    while (j < flag.size() && flag[j]) ++j;
-    runs.push_back({i, j});
-    i = j;
-  }
-  return runs;
-}
-
-// Per-stop means of x, interpolated linearly in time between stop midpoints, held outside.
-std::vector<double> StopInterpolated(const std::vector<double>& t, const std::vector<double>& x,
-                                     const std::vector<Run>& stops) {
-  std::vector<double> tm, xm;
-  for (const Run& r : stops) {
-    // Leave the edges out: the car is still settling.
-    size_t trim = (r.end - r.begin) / 5;
-    double sum = 0;
-    size_t cnt = 0;
-    for (size_t k = r.begin + trim; k < r.end - trim; ++k) {
-      if (std::isfinite(x[k])) {
-        sum += x[k];
-        ++cnt;
-      }
-    }
-    if (cnt == 0) continue;
-    tm.push_back(0.5 * (t[r.begin] + t[r.end - 1]));
-    xm.push_back(sum / cnt);
-  }
-  std::vector<double> out(t.size(), 0.0);
-  if (tm.empty()) return out;
-  for (size_t k = 0; k < t.size(); ++k) {
-    if (t[k] <= tm.front()) {
-      out[k] = xm.front();
-    } else if (t[k] >= tm.back()) {
-      out[k] = xm.back();
-    } else {
-      out[k] = InterpLinear(tm, xm, t[k]);
-    }
-  }
-  return out;
-}
-
-}  // namespace
-
-double WrapAngle(double a) {
-  double w = std::remainder(a, 2 * kPi);
-  if (w <= -kPi) w += 2 * kPi;
-  return w;
-}
 
 double MagneticHeading(const Eigen::Vector3d& mag_gauss, double roll_rad, double pitch_rad,
                        const Calibration& cal, double* horizontal_gauss) {
@@ -218,125 +85,47 @@ GpsSeries MakeGpsSeries(const std::vector<GpsFix>& fixes, const LocalFrame& fram
   return g;
 }
 
-std::vector<std::pair<std::string, const std::vector<double>*>> HeadingEstimates(
-    const BaselineSeries& s) {
-  std::vector<std::pair<std::string, const std::vector<double>*>> out = {
-      {"raw_mag", &s.mag_heading_raw_rad},
-      {"calibrated_mag", &s.mag_heading_cal_rad},
-      {"gyro", &s.gyro_heading_rad},
-      {"filter", &s.filter_heading_rad}};
-  if (std::any_of(s.vn_yaw_rad.begin(), s.vn_yaw_rad.end(),
-                  [](double x) { return std::isfinite(x); }))
-    out.emplace_back("vn100_yaw", &s.vn_yaw_rad);
-  return out;
-}
-
 namespace {
 
-// RMS of (heading at t - course) over the pairs, one constant offset removed.
-HeadingError HeadingErrorOver(const std::vector<double>& t_s,
-                              const std::vector<double>& heading_rad,
-                              const std::vector<std::pair<double, double>>& time_course) {
-  HeadingError e;
-  std::vector<double> d;
-  for (const auto& [t, course] : time_course) {
-    const double h = InterpAngle(t_s, heading_rad, t);
-    if (std::isfinite(h) && std::isfinite(course)) d.push_back(WrapAngle(h - course));
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The uniform grid RunBaseline works on, and what its steps hand on beyond the result.
+struct Grid {
+  double rate = 0, dt = 0, t0 = 0;
+  size_t n = 0;
+  std::vector<Eigen::Vector3d> mag;  // magnetometer on the grid, gauss
+  std::vector<double> gyro_y;        // gyro y on the grid, rad/s
+};
+
+// Roll and pitch per IMU sample: the IMU's own (shifted to the gyro's if asked), or from the
+// specific force smoothed over 1 s where the recording has no attitude.
+void SampleAttitude(const std::vector<ImuSample>& imu, const FilterOptions& options, double rate,
+                    std::vector<double>* roll_raw, std::vector<double>* pitch_raw,
+                    BaselineResult* out) {
+  roll_raw->resize(imu.size());
+  pitch_raw->resize(imu.size());
+  bool have_attitude = true;
+  TiltCorrection tilt;
+  if (options.level_from_gyro) {
+    tilt = EstimateTiltCorrection(imu);
+    out->notes.push_back(tilt.note);
   }
-  e.count = d.size();
-  if (d.empty()) return e;
-  double off = CircularMean(d);
-  double sum2 = 0, mx = 0;
-  for (double x : d) {
-    double r = WrapAngle(x - off);
-    sum2 += r * r;
-    mx = std::max(mx, std::abs(r));
+  for (size_t i = 0; i < imu.size(); ++i) {
+    SampleTilt(imu[i], tilt, &(*roll_raw)[i], &(*pitch_raw)[i]);
+    have_attitude = have_attitude && std::isfinite(imu[i].roll_rad);
   }
-  e.offset_deg = off / kDeg;
-  e.rms_deg = std::sqrt(sum2 / d.size()) / kDeg;
-  e.max_abs_deg = mx / kDeg;
-  return e;
+  if (!have_attitude) {
+    // Tilt from the specific force: smooth away vibration.
+    size_t half = static_cast<size_t>(0.5 * rate);
+    *roll_raw = MovingAverage(*roll_raw, half);
+    *pitch_raw = MovingAverage(*pitch_raw, half);
+    out->notes.push_back("no VN-100 attitude: roll/pitch from the accelerometer (1 s average)");
+  }
 }
 
-}  // namespace
-
-HeadingError HeadingErrorAgainstCourse(const std::vector<double>& t_s,
-                                       const std::vector<double>& heading_rad, const GpsSeries& gps,
-                                       double min_speed_m_s) {
-  std::vector<std::pair<double, double>> tc;
-  for (size_t i = 0; i < gps.t_s.size(); ++i)
-    if (gps.speed_m_s[i] > min_speed_m_s && std::isfinite(gps.course_rad[i]))
-      tc.emplace_back(gps.t_s[i], gps.course_rad[i]);
-  return HeadingErrorOver(t_s, heading_rad, tc);
-}
-
-HeadingError HeadingErrorAgainstAxleCourse(const std::vector<double>& t_s,
-                                           const std::vector<double>& heading_rad,
-                                           const GpsSeries& gps, double min_speed_m_s,
-                                           const AxleCourse& axle) {
-  std::vector<std::pair<double, double>> tc;
-  for (size_t i = 0; i < gps.t_s.size(); ++i) {
-    const double v = gps.speed_m_s[i];
-    if (!(v > min_speed_m_s) || !std::isfinite(gps.course_rad[i])) continue;
-    const double t = gps.t_s[i] - axle.time_offset_s;
-    const double omega = InterpLinear(axle.rate_t_s, axle.rate_rad_s, t);
-    if (!std::isfinite(omega)) continue;
-    tc.emplace_back(t, gps.course_rad[i] - std::atan2(omega * axle.antenna_x_m, v));
-  }
-  return HeadingErrorOver(t_s, heading_rad, tc);
-}
-
-DeadReckoningError DeadReckoningErrorAgainstGps(const std::vector<double>& t_s,
-                                                const std::vector<double>& east_m,
-                                                const std::vector<double>& north_m,
-                                                const GpsSeries& gps, double start_s) {
-  DeadReckoningError e;
-  e.start_s = start_s;
-  double dist = 0, sum2_60 = 0;
-  size_t n60 = 0;
-  double best60 = 1e9, best120 = 1e9;
-  size_t prev = SIZE_MAX;
-  for (size_t i = 0; i < gps.t_s.size(); ++i) {
-    double t = gps.t_s[i];
-    if (t < start_s) continue;
-    double ee = InterpLinear(t_s, east_m, t), nn = InterpLinear(t_s, north_m, t);
-    if (!std::isfinite(ee) || !std::isfinite(nn)) continue;
-    double err = std::hypot(ee - gps.east_m[i], nn - gps.north_m[i]);
-    if (prev != SIZE_MAX) {
-      dist += std::hypot(gps.east_m[i] - gps.east_m[prev], gps.north_m[i] - gps.north_m[prev]);
-    }
-    prev = i;
-    double since = t - start_s;
-    if (since <= 60.0) {
-      sum2_60 += err * err;
-      ++n60;
-    }
-    if (std::abs(since - 60.0) < best60 && std::abs(since - 60.0) < 1.5) {
-      best60 = std::abs(since - 60.0);
-      e.at_60_s_m = err;
-    }
-    if (std::abs(since - 120.0) < best120 && std::abs(since - 120.0) < 1.5) {
-      best120 = std::abs(since - 120.0);
-      e.at_120_s_m = err;
-    }
-    e.at_end_m = err;
-  }
-  if (n60) e.rms_first_60_s_m = std::sqrt(sum2_60 / n60);
-  e.distance_m = dist;
-  if (dist > 0) e.end_percent_of_distance = 100.0 * e.at_end_m / dist;
-  return e;
-}
-
-Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterOptions& options,
-                   BaselineResult* result) {
-  BaselineResult out;
-  const auto& imu = drive.imu;
-  if (imu.size() < 100) {
-    return Status::Error("too few IMU samples for the filter (" + std::to_string(imu.size()) + ")");
-  }
-  if (!(options.crossover_hz > 0)) return Status::Error("crossover frequency must be > 0 Hz");
-
-  // 1. Uniform grid; stamps jitter, and a constant step keeps the filters simple.
+// Step 1. Uniform grid; stamps jitter, and a constant step keeps the filters simple.
+Status ResampleImu(const std::vector<ImuSample>& imu, const FilterOptions& options, Grid* g,
+                   BaselineResult* out) {
   std::vector<double> t_raw(imu.size()), dts;
   for (size_t i = 0; i < imu.size(); ++i) {
     t_raw[i] = imu[i].t_s;
@@ -345,38 +134,28 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   double rate = options.sample_rate_hz;
   if (!(rate > 0)) rate = 1.0 / Median(dts);
   if (!(rate > 0) || !std::isfinite(rate)) return Status::Error("IMU time stamps do not increase");
-  out.sample_rate_hz = rate;
+  out->sample_rate_hz = rate;
   const double dt = 1.0 / rate;
   const double t0 = t_raw.front(), t1 = t_raw.back();
   const size_t n = static_cast<size_t>(std::floor((t1 - t0) / dt)) + 1;
-  BaselineSeries& s = out.series;
-  std::vector<double> roll_raw(imu.size()), pitch_raw(imu.size());
-  bool have_attitude = true;
-  TiltCorrection tilt;
-  if (options.level_from_gyro) {
-    tilt = EstimateTiltCorrection(imu);
-    out.notes.push_back(tilt.note);
-  }
-  for (size_t i = 0; i < imu.size(); ++i) {
-    SampleTilt(imu[i], tilt, &roll_raw[i], &pitch_raw[i]);
-    have_attitude = have_attitude && std::isfinite(imu[i].roll_rad);
-  }
-  if (!have_attitude) {
-    // Tilt from the specific force: smooth away vibration.
-    size_t half = static_cast<size_t>(0.5 * rate);
-    roll_raw = MovingAverage(roll_raw, half);
-    pitch_raw = MovingAverage(pitch_raw, half);
-    out.notes.push_back("no VN-100 attitude: roll/pitch from the accelerometer (1 s average)");
-  }
+  g->rate = rate;
+  g->dt = dt;
+  g->t0 = t0;
+  g->n = n;
+  BaselineSeries& s = out->series;
+  std::vector<double> roll_raw, pitch_raw;
+  SampleAttitude(imu, options, rate, &roll_raw, &pitch_raw, out);
   s.t_s.resize(n);
-  std::vector<Eigen::Vector3d> mag(n);
+  std::vector<Eigen::Vector3d>& mag = g->mag;
+  mag.resize(n);
   s.roll_rad.resize(n);
   s.pitch_rad.resize(n);
   s.gyro_z_rad_s.resize(n);
   s.accel_x_m_s2.resize(n);
   s.accel_y_m_s2.resize(n);
   s.vn_yaw_rad.resize(n);
-  std::vector<double> gyro_y(n);
+  std::vector<double>& gyro_y = g->gyro_y;
+  gyro_y.resize(n);
   size_t j = 0;
   for (size_t k = 0; k < n; ++k) {
     double t = t0 + k * dt;
@@ -404,19 +183,24 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     if (!std::isfinite(s.accel_x_m_s2[k])) s.accel_x_m_s2[k] = 0;
     if (!std::isfinite(s.accel_y_m_s2[k])) s.accel_y_m_s2[k] = 0;
   }
+  return Status::Ok();
+}
 
-  // 2. GPS in the local frame (origin: first fix).
-  out.has_gps = !drive.gps.empty();
-  if (out.has_gps) {
+// Step 2. GPS in the local frame (origin: first fix), and its speed on the grid.
+void GpsOnGrid(const Drive& drive, const FilterOptions& options, BaselineResult* out) {
+  BaselineSeries& s = out->series;
+  const size_t n = s.t_s.size();
+  out->has_gps = !drive.gps.empty();
+  if (out->has_gps) {
     const GpsFix& f0 = drive.gps.front();
-    out.frame = LocalFrame(f0.lat_deg, f0.lon_deg, std::isfinite(f0.alt_m) ? f0.alt_m : 0.0);
-    out.gps = MakeGpsSeries(drive.gps, out.frame, options.max_gps_gap_s);
-    if (out.gps.t_s.size() < 2) out.has_gps = false;
+    out->frame = LocalFrame(f0.lat_deg, f0.lon_deg, std::isfinite(f0.alt_m) ? f0.alt_m : 0.0);
+    out->gps = MakeGpsSeries(drive.gps, out->frame, options.max_gps_gap_s);
+    if (out->gps.t_s.size() < 2) out->has_gps = false;
   }
-  if (!out.has_gps) out.notes.push_back("no GPS: no course metrics, D and dead reckoning start");
-  const GpsSeries& gps = out.gps;
+  if (!out->has_gps) out->notes.push_back("no GPS: no course metrics, D and dead reckoning start");
+  const GpsSeries& gps = out->gps;
   s.speed_gps_m_s.assign(n, kNaN);
-  if (out.has_gps) {
+  if (out->has_gps) {
     for (size_t k = 0; k < n; ++k) {
       double t = s.t_s[k];
       if (t < gps.t_s.front() || t > gps.t_s.back()) continue;
@@ -429,8 +213,13 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
       s.speed_gps_m_s[k] = a + f * (b - a);
     }
   }
+}
 
-  // 3. Stationary: gyro and accel quiet (and GPS slow where it covers), for long enough.
+// Step 3. Stationary: gyro and accel quiet (and GPS slow where it covers), for long enough.
+std::vector<Run> FindStops(const FilterOptions& options, const Grid& g, BaselineResult* out) {
+  BaselineSeries& s = out->series;
+  const size_t n = g.n;
+  const double rate = g.rate, dt = g.dt;
   size_t whalf = std::max<size_t>(1, static_cast<size_t>(options.stationary_window_s * rate / 2));
   std::vector<double> wm = MovingAverage(s.gyro_z_rad_s, whalf);
   std::vector<double> wsd = MovingStd(s.gyro_z_rad_s, whalf);
@@ -447,8 +236,8 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
       double m = Median(idle);
       if (2 * m > accel_std_limit) {
         accel_std_limit = 2 * m;
-        out.notes.push_back("idle vibration: stationary accel-x std bound raised to " +
-                            std::to_string(accel_std_limit) + " m/s^2");
+        out->notes.push_back("idle vibration: stationary accel-x std bound raised to " +
+                             std::to_string(accel_std_limit) + " m/s^2");
       }
     }
   }
@@ -466,10 +255,19 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     }
   }
   std::vector<Run> stops = Runs(s.stationary);
-  out.stops = stops.size();
-  if (stops.empty()) out.notes.push_back("no stops found: gyro and accel biases left at zero");
+  out->stops = stops.size();
+  if (stops.empty()) out->notes.push_back("no stops found: gyro and accel biases left at zero");
+  return stops;
+}
 
-  // 4. Biases from the stops, interpolated between them.
+// Step 4. Biases from the stops, interpolated between them; returns the de-biased heading
+// rate (0 at stops).
+std::vector<double> HeadingRate(const FilterOptions& options, const Grid& g,
+                                const std::vector<Run>& stops, BaselineSeries* series) {
+  BaselineSeries& s = *series;
+  const size_t n = g.n;
+  const double dt = g.dt;
+  const std::vector<double>& gyro_y = g.gyro_y;
   std::vector<Run> bias_stops;
   for (const Run& r : stops)
     if ((r.end - r.begin) * dt >= options.min_bias_stop_s) bias_stops.push_back(r);
@@ -491,8 +289,14 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     }
     rate_corr[k] = s.stationary[k] ? 0.0 : r;
   }
+  return rate_corr;
+}
 
-  // 5. Magnetometer headings (magnetic), then the filter, then D.
+// Step 5a. Magnetometer headings (magnetic), raw and calibrated.
+void MagneticHeadings(const Grid& g, const Calibration& mag_cal, BaselineSeries* series) {
+  BaselineSeries& s = *series;
+  const size_t n = g.n;
+  const std::vector<Eigen::Vector3d>& mag = g.mag;
   Calibration identity;
   s.mag_heading_raw_rad.resize(n);
   s.mag_heading_cal_rad.resize(n);
@@ -506,13 +310,20 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     s.mag_heading_cal_rad[k] =
         MagneticHeading(mag[k], s.roll_rad[k], s.pitch_rad[k], mag_cal, &s.mag_field_cal_gauss[k]);
   }
-  std::vector<double> cf_mag =
-      ComplementaryFilter(s.t_s, rate_corr, s.mag_heading_cal_rad, options.crossover_hz);
+}
+
+// Step 5b. D from GPS course against the filter's magnetic heading cf_mag (or the option).
+void HeadingOffset(const FilterOptions& options, const Grid& g,
+                   const std::vector<double>& rate_corr, const std::vector<double>& cf_mag,
+                   BaselineResult* out, double* d_rad_out, double* d_sigma_out) {
+  const BaselineSeries& s = out->series;
+  const GpsSeries& gps = out->gps;
+  const double rate = g.rate;
   double d_rad = 0, d_sigma = kNaN;
   if (std::isfinite(options.heading_offset_deg)) {
     d_rad = options.heading_offset_deg * kDeg;
-    out.heading_offset_source = "option";
-  } else if (out.has_gps) {
+    out->heading_offset_source = "option";
+  } else if (out->has_gps) {
     // Only fixes on straight road: in a turn the course lags by the GPS latency (0.2 s x
     // 0.25 rad/s = 3 deg on the circles, all of one sign) and the antenna slips sideways. A drive
     // that never runs straight falls back to every moving fix.
@@ -539,15 +350,25 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
       for (double x : diffs) sum2 += std::pow(WrapAngle(x - d_rad), 2);
       // Heading errors stay correlated for about 30 s: count one independent value per 30 fixes.
       d_sigma = std::sqrt(sum2 / diffs.size()) / std::sqrt(std::max(1.0, diffs.size() / 30.0));
-      out.heading_offset_source =
+      out->heading_offset_source =
           "GPS course (circular mean over moving fixes" +
           std::string(diffs_straight ? " on straight road)" : "; the drive never runs straight)");
     } else {
-      out.heading_offset_source = "none (GPS never faster than the course speed): 0";
+      out->heading_offset_source = "none (GPS never faster than the course speed): 0";
     }
   } else {
-    out.heading_offset_source = "none (no GPS): 0";
+    out->heading_offset_source = "none (no GPS): 0";
   }
+  *d_rad_out = d_rad;
+  *d_sigma_out = d_sigma;
+}
+
+// Step 5c. The headings with D applied, and the de-biased gyro integrated from the filter's
+// start.
+void TrueHeadings(const std::vector<double>& cf_mag, const std::vector<double>& rate_corr,
+                  double d_rad, double dt, BaselineSeries* series) {
+  BaselineSeries& s = *series;
+  const size_t n = s.t_s.size();
   s.filter_heading_rad.resize(n);
   for (size_t k = 0; k < n; ++k) {
     s.filter_heading_rad[k] = WrapAngle(cf_mag[k] + d_rad);
@@ -562,8 +383,13 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     if (k) psi += 0.5 * (rate_corr[k - 1] + rate_corr[k]) * dt;
     s.gyro_heading_rad[k] = WrapAngle(psi);
   }
+}
 
-  // 6. Forward speed from accel x: stop biases removed, zero at stops, drift ramped out.
+// Step 6. Forward speed from accel x: stop biases removed, zero at stops, drift ramped out.
+void ForwardSpeed(const FilterOptions& options, const std::vector<Run>& stops, double dt,
+                  BaselineSeries* series) {
+  BaselineSeries& s = *series;
+  const size_t n = s.t_s.size();
   s.speed_accel_m_s.assign(n, 0.0);
   double v = 0;
   for (size_t k = 1; k < n; ++k) {
@@ -589,14 +415,20 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   if (options.clamp_negative_speed) {
     for (double& x : s.speed_accel_m_s) x = std::max(0.0, x);
   }
+}
 
-  // 7. Dead reckoning from the filter heading, aligned to GPS where the car starts moving.
+// Step 7. Dead reckoning from the filter heading, aligned to GPS where the car starts moving.
+void DeadReckon(const Grid& g, BaselineResult* out) {
+  BaselineSeries& s = out->series;
+  const GpsSeries& gps = out->gps;
+  const size_t n = g.n;
+  const double dt = g.dt, t0 = g.t0;
   s.dr_east_m.assign(n, kNaN);
   s.dr_north_m.assign(n, kNaN);
   s.dr_gps_east_m.assign(n, kNaN);
   s.dr_gps_north_m.assign(n, kNaN);
   double start_s = t0;
-  if (out.has_gps) {
+  if (out->has_gps) {
     start_s = std::max(t0, gps.t_s.front());
     for (size_t i = 0; i < gps.t_s.size(); ++i) {
       if (gps.t_s[i] >= t0 && gps.speed_m_s[i] > 1.0) {
@@ -607,7 +439,7 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   }
   size_t k0 = std::min(n - 1, static_cast<size_t>(std::ceil((start_s - t0) / dt)));
   double e0 = 0, n0 = 0;
-  if (out.has_gps) {
+  if (out->has_gps) {
     e0 = InterpLinear(gps.t_s, gps.east_m, s.t_s[k0]);
     n0 = InterpLinear(gps.t_s, gps.north_m, s.t_s[k0]);
     if (!std::isfinite(e0)) e0 = gps.east_m.front();
@@ -629,13 +461,18 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
     s.dr_gps_east_m[k] = eg;
     s.dr_gps_north_m[k] = ng;
   }
-  if (out.has_gps) {
-    out.dr_accel = DeadReckoningErrorAgainstGps(s.t_s, s.dr_east_m, s.dr_north_m, gps, s.t_s[k0]);
-    out.dr_gps_speed =
+  if (out->has_gps) {
+    out->dr_accel = DeadReckoningErrorAgainstGps(s.t_s, s.dr_east_m, s.dr_north_m, gps, s.t_s[k0]);
+    out->dr_gps_speed =
         DeadReckoningErrorAgainstGps(s.t_s, s.dr_gps_east_m, s.dr_gps_north_m, gps, s.t_s[k0]);
   }
+}
 
-  // 8. Lateral check and x_c: a_y = omega V + omega_dot x_c (+ a constant for roll).
+// Step 8. Lateral check and x_c: a_y = omega V + omega_dot x_c (+ a constant for roll).
+void LateralAndLeverArm(const FilterOptions& options, const Grid& g, BaselineResult* out) {
+  BaselineSeries& s = out->series;
+  const size_t n = g.n;
+  const double rate = g.rate, dt = g.dt;
   size_t lhalf = std::max<size_t>(1, static_cast<size_t>(options.lateral_smoothing_s * rate / 2));
   std::vector<double> w_s = MovingAverage(s.gyro_z_rad_s, lhalf);
   for (size_t k = 0; k < n; ++k) w_s[k] -= s.gyro_bias_rad_s[k];
@@ -643,7 +480,7 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   s.yaw_accel_rad_s2.assign(n, 0.0);
   for (size_t k = 1; k + 1 < n; ++k) s.yaw_accel_rad_s2[k] = (w_s[k + 1] - w_s[k - 1]) / (2 * dt);
   s.omega_v_m_s2.assign(n, kNaN);
-  LateralCheck& lat = out.lateral;
+  LateralCheck& lat = out->lateral;
   {
     double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
     size_t cnt = 0;
@@ -707,172 +544,98 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
       }
     }
   }
+}
 
-  // 9. Calibration keys and metrics.
-  out.calibration = mag_cal;
-  out.calibration.heading_offset_deg = d_rad / kDeg;
-  out.calibration.gyro_bias_rad_s =
+// Step 9a. Calibration keys and their sigmas.
+void CalibrationKeys(const Calibration& mag_cal, double d_rad, double d_sigma,
+                     BaselineResult* out) {
+  const BaselineSeries& s = out->series;
+  const LateralCheck& lat = out->lateral;
+  const size_t n = s.t_s.size();
+  out->calibration = mag_cal;
+  out->calibration.heading_offset_deg = d_rad / kDeg;
+  out->calibration.gyro_bias_rad_s =
       std::accumulate(s.gyro_bias_rad_s.begin(), s.gyro_bias_rad_s.end(), 0.0) / n;
-  out.calibration.accel_bias_m_s2 =
+  out->calibration.accel_bias_m_s2 =
       std::accumulate(s.accel_bias_m_s2.begin(), s.accel_bias_m_s2.end(), 0.0) / n;
-  out.calibration.velocity_scale = 1.0;
-  out.calibration.x_c_m = std::isfinite(lat.x_c_m) ? lat.x_c_m : 0.0;
-  out.calibration.gps_time_offset_s = 0.0;
-  out.sigma = Calibration();
-  out.sigma.hard_iron_gauss.setConstant(kNaN);
-  out.sigma.soft_iron.setConstant(kNaN);
-  out.sigma.heading_offset_deg = d_sigma / kDeg;
-  out.sigma.gyro_bias_rad_s = kNaN;
-  out.sigma.accel_bias_m_s2 = kNaN;
-  out.sigma.velocity_scale = kNaN;
-  out.sigma.x_c_m = lat.x_c_sigma_m;
-  out.sigma.gps_time_offset_s = kNaN;
-  if (out.has_gps) {
-    const double vmin = options.min_course_speed_m_s;
-    for (const auto& [name, heading] : HeadingEstimates(s))
-      out.heading_errors[name] = HeadingErrorAgainstCourse(s.t_s, *heading, gps, vmin);
-    // Course changes against gyro turns, as a metric: about -1 would be a mirrored track, which
-    // the jobs mend before the baseline runs (estimator/screening/handedness.h).
-    double sxy = 0, sxx = 0, syy = 0;
-    for (size_t i = 1; i + 1 < gps.t_s.size(); ++i) {
-      if (!(gps.speed_m_s[i] > vmin) || !std::isfinite(gps.course_rad[i - 1]) ||
-          !std::isfinite(gps.course_rad[i + 1]))
-        continue;
-      double dc = WrapAngle(gps.course_rad[i + 1] - gps.course_rad[i - 1]);
-      double a = InterpAngle(s.t_s, s.gyro_heading_rad, gps.t_s[i - 1]);
-      double b = InterpAngle(s.t_s, s.gyro_heading_rad, gps.t_s[i + 1]);
-      if (!std::isfinite(a) || !std::isfinite(b)) continue;
-      double dg = WrapAngle(b - a);
-      sxy += dc * dg;
-      sxx += dg * dg;
-      syy += dc * dc;
-    }
-    if (sxx > 0 && syy > 0) out.course_turn_correlation = sxy / std::sqrt(sxx * syy);
-    double sum2 = 0;
-    size_t cnt = 0;
-    for (size_t i = 0; i < gps.t_s.size(); ++i) {
-      double va = InterpLinear(s.t_s, s.speed_accel_m_s, gps.t_s[i]);
-      if (!std::isfinite(va) || !std::isfinite(gps.speed_m_s[i])) continue;
-      sum2 += std::pow(va - gps.speed_m_s[i], 2);
-      ++cnt;
-    }
-    if (cnt) out.velocity_rms_vs_gps_m_s = std::sqrt(sum2 / cnt);
-  }
-  *result = std::move(out);
-  return Status::Ok();
+  out->calibration.velocity_scale = 1.0;
+  out->calibration.x_c_m = std::isfinite(lat.x_c_m) ? lat.x_c_m : 0.0;
+  out->calibration.gps_time_offset_s = 0.0;
+  out->sigma = Calibration();
+  out->sigma.hard_iron_gauss.setConstant(kNaN);
+  out->sigma.soft_iron.setConstant(kNaN);
+  out->sigma.heading_offset_deg = d_sigma / kDeg;
+  out->sigma.gyro_bias_rad_s = kNaN;
+  out->sigma.accel_bias_m_s2 = kNaN;
+  out->sigma.velocity_scale = kNaN;
+  out->sigma.x_c_m = lat.x_c_sigma_m;
+  out->sigma.gps_time_offset_s = kNaN;
 }
 
-}  // namespace navfuse
-
-namespace navfuse {
-namespace {
-
-double Deg(double rad) { return std::isfinite(rad) ? rad * 180.0 / kPi : kNaN; }
-
-// A simple CSV: header then rows of numbers (NaN written as empty).
-Status WriteCsv(const std::string& path, const std::vector<std::string>& header,
-                const std::vector<const std::vector<double>*>& cols, size_t rows) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return Status::Error(path + ": cannot write");
-  for (size_t c = 0; c < header.size(); ++c) std::fprintf(f, c ? ",%s" : "%s", header[c].c_str());
-  std::fputc('\n', f);
-  for (size_t k = 0; k < rows; ++k) {
-    for (size_t c = 0; c < cols.size(); ++c) {
-      if (c) std::fputc(',', f);
-      double v = (*cols[c])[k];
-      if (std::isfinite(v)) std::fprintf(f, c == 0 ? "%.6f" : "%.9g", v);
-    }
-    std::fputc('\n', f);
+// Step 9b. Metrics against GPS: heading errors, course turns against gyro turns, speed.
+void GpsMetrics(const FilterOptions& options, BaselineResult* out) {
+  const BaselineSeries& s = out->series;
+  const GpsSeries& gps = out->gps;
+  const double vmin = options.min_course_speed_m_s;
+  for (const auto& [name, heading] : HeadingEstimates(s))
+    out->heading_errors[name] = HeadingErrorAgainstCourse(s.t_s, *heading, gps, vmin);
+  // Course changes against gyro turns, as a metric: about -1 would be a mirrored track, which
+  // the jobs mend before the baseline runs (estimator/screening/handedness.h).
+  double sxy = 0, sxx = 0, syy = 0;
+  for (size_t i = 1; i + 1 < gps.t_s.size(); ++i) {
+    if (!(gps.speed_m_s[i] > vmin) || !std::isfinite(gps.course_rad[i - 1]) ||
+        !std::isfinite(gps.course_rad[i + 1]))
+      continue;
+    double dc = WrapAngle(gps.course_rad[i + 1] - gps.course_rad[i - 1]);
+    double a = InterpAngle(s.t_s, s.gyro_heading_rad, gps.t_s[i - 1]);
+    double b = InterpAngle(s.t_s, s.gyro_heading_rad, gps.t_s[i + 1]);
+    if (!std::isfinite(a) || !std::isfinite(b)) continue;
+    double dg = WrapAngle(b - a);
+    sxy += dc * dg;
+    sxx += dg * dg;
+    syy += dc * dc;
   }
-  bool ok = std::ferror(f) == 0;
-  ok = (std::fclose(f) == 0) && ok;
-  return ok ? Status::Ok() : Status::Error(path + ": write failed");
-}
-
-std::vector<double> ToDeg(const std::vector<double>& v) {
-  std::vector<double> out(v.size());
-  for (size_t i = 0; i < v.size(); ++i) out[i] = Deg(v[i]);
-  return out;
+  if (sxx > 0 && syy > 0) out->course_turn_correlation = sxy / std::sqrt(sxx * syy);
+  double sum2 = 0;
+  size_t cnt = 0;
+  for (size_t i = 0; i < gps.t_s.size(); ++i) {
+    double va = InterpLinear(s.t_s, s.speed_accel_m_s, gps.t_s[i]);
+    if (!std::isfinite(va) || !std::isfinite(gps.speed_m_s[i])) continue;
+    sum2 += std::pow(va - gps.speed_m_s[i], 2);
+    ++cnt;
+  }
+  if (cnt) out->velocity_rms_vs_gps_m_s = std::sqrt(sum2 / cnt);
 }
 
 }  // namespace
 
-Trajectory BaselineTrajectory(const BaselineResult& r) {
-  const BaselineSeries& s = r.series;
-  Trajectory t;
-  t.extra_columns = {"mag_heading_raw_deg", "mag_heading_cal_deg", "gyro_heading_deg",
-                     "vn100_yaw_deg",       "gyro_z_rad_s",        "gyro_bias_rad_s",
-                     "speed_gps_m_s",       "stationary"};
-  size_t k0 = 0;
-  while (k0 < s.t_s.size() && !std::isfinite(s.dr_east_m[k0])) ++k0;
-  for (size_t k = 0; k < s.t_s.size(); ++k) {
-    TrajectoryRow row;
-    row.time_s = s.t_s[k];
-    size_t kk = std::max(k, std::min(k0, s.t_s.size() - 1));  // before the start: held there
-    row.east_m = s.dr_east_m[kk];
-    row.north_m = s.dr_north_m[kk];
-    if (r.has_gps) {
-      Eigen::Vector3d ll = r.frame.ToGeodetic(Eigen::Vector3d(row.east_m, row.north_m, 0));
-      row.lat_deg = ll.x();
-      row.lon_deg = ll.y();
-    } else {
-      row.lat_deg = row.lon_deg = kNaN;
-    }
-    row.heading_deg = Deg(s.filter_heading_rad[k]);
-    row.speed_m_s = s.speed_accel_m_s[k];
-    row.extra = {Deg(s.mag_heading_raw_rad[k]),
-                 Deg(s.mag_heading_cal_rad[k]),
-                 Deg(s.gyro_heading_rad[k]),
-                 Deg(s.vn_yaw_rad[k]),
-                 s.gyro_z_rad_s[k],
-                 s.gyro_bias_rad_s[k],
-                 s.speed_gps_m_s[k],
-                 double(s.stationary[k])};
-    t.rows.push_back(std::move(row));
+Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterOptions& options,
+                   BaselineResult* result) {
+  BaselineResult out;
+  const auto& imu = drive.imu;
+  if (imu.size() < 100) {
+    return Status::Error("too few IMU samples for the filter (" + std::to_string(imu.size()) + ")");
   }
-  return t;
-}
-
-Status WriteBaselineCsvs(const BaselineResult& r, const std::string& dir) {
-  const BaselineSeries& s = r.series;
-  const size_t n = s.t_s.size();
-  Status st = WriteTrajectoryCsv(BaselineTrajectory(r), dir + "/trajectory.csv");
+  if (!(options.crossover_hz > 0)) return Status::Error("crossover frequency must be > 0 Hz");
+  Grid g;
+  const Status st = ResampleImu(imu, options, &g, &out);
   if (!st.ok()) return st;
-  std::vector<double> raw = ToDeg(s.mag_heading_raw_rad), cal = ToDeg(s.mag_heading_cal_rad),
-                      gyro = ToDeg(s.gyro_heading_rad), filt = ToDeg(s.filter_heading_rad),
-                      vn = ToDeg(s.vn_yaw_rad), roll = ToDeg(s.roll_rad),
-                      pitch = ToDeg(s.pitch_rad);
-  st = WriteCsv(dir + "/headings.csv",
-                {"time_s", "mag_heading_raw_deg", "mag_heading_cal_deg", "mag_field_cal_gauss",
-                 "gyro_heading_deg", "filter_heading_deg", "vn100_yaw_deg", "roll_deg", "pitch_deg",
-                 "gyro_z_rad_s", "gyro_bias_rad_s"},
-                {&s.t_s, &raw, &cal, &s.mag_field_cal_gauss, &gyro, &filt, &vn, &roll, &pitch,
-                 &s.gyro_z_rad_s, &s.gyro_bias_rad_s},
-                n);
-  if (!st.ok()) return st;
-  std::vector<double> stat(n);
-  for (size_t k = 0; k < n; ++k) stat[k] = s.stationary[k];
-  st = WriteCsv(
-      dir + "/velocity.csv",
-      {"time_s", "accel_x_m_s2", "accel_bias_m_s2", "stationary", "speed_accel_m_s",
-       "speed_gps_m_s", "dr_east_m", "dr_north_m", "dr_gps_speed_east_m", "dr_gps_speed_north_m"},
-      {&s.t_s, &s.accel_x_m_s2, &s.accel_bias_m_s2, &stat, &s.speed_accel_m_s, &s.speed_gps_m_s,
-       &s.dr_east_m, &s.dr_north_m, &s.dr_gps_east_m, &s.dr_gps_north_m},
-      n);
-  if (!st.ok()) return st;
-  st = WriteCsv(
-      dir + "/lateral.csv",
-      {"time_s", "accel_y_m_s2", "accel_y_smooth_m_s2", "omega_v_m_s2", "yaw_accel_rad_s2"},
-      {&s.t_s, &s.accel_y_m_s2, &s.accel_y_smooth_m_s2, &s.omega_v_m_s2, &s.yaw_accel_rad_s2}, n);
-  if (!st.ok()) return st;
-  const GpsSeries& g = r.gps;
-  std::vector<double> course = ToDeg(g.course_rad), rmc(g.t_s.size());
-  for (size_t i = 0; i < g.t_s.size(); ++i) rmc[i] = g.from_rmc[i];
-  return WriteCsv(
-      dir + "/gps.csv",
-      {"time_s", "lat_deg", "lon_deg", "east_m", "north_m", "speed_m_s", "course_deg", "from_rmc"},
-      {&g.t_s, &g.lat_deg, &g.lon_deg, &g.east_m, &g.north_m, &g.speed_m_s, &course, &rmc},
-      g.t_s.size());
+  GpsOnGrid(drive, options, &out);
+  const std::vector<Run> stops = FindStops(options, g, &out);
+  const std::vector<double> rate_corr = HeadingRate(options, g, stops, &out.series);
+  MagneticHeadings(g, mag_cal, &out.series);
+  const std::vector<double> cf_mag = ComplementaryFilter(
+      out.series.t_s, rate_corr, out.series.mag_heading_cal_rad, options.crossover_hz);
+  double d_rad = 0, d_sigma = kNaN;
+  HeadingOffset(options, g, rate_corr, cf_mag, &out, &d_rad, &d_sigma);
+  TrueHeadings(cf_mag, rate_corr, d_rad, g.dt, &out.series);
+  ForwardSpeed(options, stops, g.dt, &out.series);
+  DeadReckon(g, &out);
+  LateralAndLeverArm(options, g, &out);
+  CalibrationKeys(mag_cal, d_rad, d_sigma, &out);
+  if (out.has_gps) GpsMetrics(options, &out);
+  *result = std::move(out);
+  return Status::Ok();
 }
 
 }  // namespace navfuse

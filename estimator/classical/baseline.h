@@ -17,21 +17,16 @@
 #include "drivers/status.h"
 #include "estimator/common/calibration.h"
 #include "estimator/common/local_frame.h"
+#include "estimator/common/numeric.h"
 #include "estimator/common/trajectory.h"
 
 namespace navfuse {
 
 struct FilterOptions {
   double sample_rate_hz = 0.0;  // uniform rate the IMU is resampled to; 0: its median rate, Hz
-  // Complementary-filter crossover, Hz (tau = 1 / (2 pi f) = 1060 s). Chosen where the two
-  // error sources balance over tau: the de-biased gyro drifts by delta_b tau, the magnetometer's
-  // error averaged over tau is sigma_m sqrt(2 T_m / tau) (correlated for T_m), so
-  // tau = (sigma_m sqrt(2 T_m) / delta_b)^(2/3). delta_b = 4.8e-5 rad/s, the VN-100's in-run bias
-  // stability (10 deg/h; a bias random walk pinned at stops every ~100 s leaves about the same);
-  // sigma_m = 10 deg and T_m = 60 s for the calibrated magnetometer on the real drives (10-20 deg
-  // RMS against GPS course, errors lasting for minutes): tau = 1150 s. Checked (not tuned) on the
-  // simulated drives against truth and on the real ones against GPS course: 0.0005 Hz (320 s)
-  // let the magnetometer pull heading off by up to 1.2 deg; 0.0001-0.0002 Hz are within 0.1 deg.
+  // Complementary-filter crossover, Hz (tau = 1 / (2 pi f) = 1060 s): where the de-biased gyro's
+  // drift over tau balances the calibrated magnetometer's error averaged over tau
+  // (docs/decisions.md).
   double crossover_hz = 0.00015;
   // Level the magnetometer (and the gyro's yaw rate) with the IMU's roll/pitch shifted to the
   // gyro's (EstimateTiltCorrection in mag_calibration.h), as calibrate does.
@@ -41,8 +36,8 @@ struct FilterOptions {
   double offset_max_yaw_rate_rad_s = 0.05;  // D only from fixes turning slower than this, rad/s
   // Stationary detection: all of these over a window.
   double stationary_window_s = 1.0;  // window, s
-  // Gyro bounds sit between idle (|mean| < 0.001, std < 0.005 on the real drives) and a crawl
-  // through a parking lot (0.01-0.03 rad/s), which would otherwise pass for a bias.
+  // Gyro bounds sit between idle and a crawl through a parking lot, which would otherwise pass
+  // for a bias.
   double stationary_gyro_rad_s = 0.006;     // |mean gyro z| below, rad/s
   double stationary_gyro_std_rad_s = 0.01;  // std of gyro z below, rad/s
   double stationary_accel_std_m_s2 = 0.25;  // std of accel x below (idle vibration), m/s^2
@@ -134,8 +129,6 @@ struct BaselineResult {
   std::vector<std::string> notes;
 };
 
-// Wraps to (-pi, pi].
-double WrapAngle(double a);
 // Magnetic heading of one reading: corrected = S (m - b), tilt-compensated with roll, pitch.
 double MagneticHeading(const Eigen::Vector3d& mag_gauss, double roll_rad, double pitch_rad,
                        const Calibration& cal, double* horizontal_gauss = nullptr);

@@ -8,12 +8,10 @@
 #include <random>
 
 #include "drivers/format.h"
+#include "estimator/common/numeric.h"
 
 namespace navfuse {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 double MedianDt(const std::vector<ImuSample>& imu) {
   std::vector<double> dt;
@@ -22,9 +20,7 @@ double MedianDt(const std::vector<ImuSample>& imu) {
     double d = imu[i].t_s - imu[i - 1].t_s;
     if (d > 0 && std::isfinite(d)) dt.push_back(d);
   }
-  if (dt.empty()) return kNaN;
-  std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
-  return dt[dt.size() / 2];
+  return Median(std::move(dt));
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -328,17 +324,16 @@ void FitEllipsoid(const std::vector<Eigen::Vector3d>& points, EllipsoidFit* fit)
   fit->well_conditioned = fit->condition > 3.0;
 }
 
-Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& options,
-                             MagCalibrationResult* result) {
-  MagCalibrationResult out;
-  Status st = FindCircles(drive.imu, options, &out.circles);
-  if (!st.ok()) return st;
-  if (options.level_from_gyro) {
-    out.tilt_correction = EstimateTiltCorrection(drive.imu);
-    out.notes.push_back(out.tilt_correction.note);
-  }
-  std::vector<Eigen::Vector3d> raw;
-  std::vector<Eigen::Matrix3d> rot;
+namespace {
+
+// The circles' magnetometer readings with each sample's levelling rotation, and the mean
+// roll/pitch over them.
+Status CircleReadings(const Drive& drive, MagCalibrationResult* result,
+                      std::vector<Eigen::Vector3d>* raw_out,
+                      std::vector<Eigen::Matrix3d>* rot_out) {
+  MagCalibrationResult& out = *result;
+  std::vector<Eigen::Vector3d>& raw = *raw_out;
+  std::vector<Eigen::Matrix3d>& rot = *rot_out;
   double sum_roll = 0, sum_pitch = 0;
   for (size_t i = out.circles.begin; i < out.circles.end; ++i) {
     const ImuSample& s = drive.imu[i];
@@ -356,22 +351,12 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   }
   out.mean_roll_rad = sum_roll / raw.size();
   out.mean_pitch_rad = sum_pitch / raw.size();
-  const Eigen::Matrix3d r0 = LevelRotation(out.mean_roll_rad, out.mean_pitch_rad);
-  std::vector<Eigen::Vector2d> level_xy(raw.size());
-  std::vector<double> level_z(raw.size());
-  double mean_uz = 0;
-  for (size_t i = 0; i < raw.size(); ++i) {
-    Eigen::Vector3d u = r0 * raw[i];
-    level_xy[i] = u.head<2>();
-    level_z[i] = u.z();
-    mean_uz += u.z();
-  }
-  mean_uz /= raw.size();
+  return Status::Ok();
+}
 
-  if (!FitEllipse(level_xy, &out.ellipse)) {
-    return Status::Error("the magnetometer x/y readings on the circles do not form an ellipse");
-  }
-  const EllipseFit& e = out.ellipse;
+// An error when the circles' ellipse cannot be the Earth's field seen through a usable
+// calibration.
+Status CheckEllipse(const EllipseFit& e, const CalibrationOptions& options) {
   if (e.field_gauss < options.min_field_gauss || e.field_gauss > options.max_field_gauss) {
     return Status::Error(
         Printf("the horizontal magnetic field on the circles is %.4g G, outside "
@@ -391,8 +376,14 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
                "a calibration needs at least %.2f",
                e.heading_sweep_turns, options.min_turns));
   }
-  FitEllipsoid(raw, &out.ellipsoid);
+  return Status::Ok();
+}
 
+// The assumed magnetic inclination for b_z: the option, the dipole model at the middle GPS fix,
+// or the default.
+void ChooseInclination(const Drive& drive, const CalibrationOptions& options,
+                       MagCalibrationResult* result) {
+  MagCalibrationResult& out = *result;
   if (std::isfinite(options.inclination_deg)) {
     out.inclination_deg = options.inclination_deg;
     out.inclination_source = "option";
@@ -404,24 +395,29 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
     out.inclination_deg = options.default_inclination_deg;
     out.inclination_source = "default (no GPS)";
   }
-  BodyCalibration(e, r0, mean_uz, out.inclination_deg * kDeg, &out.calibration);
-  std::vector<size_t> all(raw.size());
-  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
-  Eigen::Matrix<double, 6, 1> p0;
-  p0 << out.calibration.hard_iron_gauss, out.calibration.soft_iron(0, 0),
-      0.5 * (out.calibration.soft_iron(0, 1) + out.calibration.soft_iron(1, 0)), e.field_gauss;
-  BodyFit body = RefineBodyFrame(p0, raw, rot, std::tan(out.inclination_deg * kDeg), all, 15);
-  bool refined = body.p.allFinite() && body.p(3) > 0 && body.p(5) > 0 &&
-                 (body.p.head<3>() - p0.head<3>()).norm() < 0.5 * e.field_gauss;
-  if (refined) {
-    out.calibration.hard_iron_gauss = body.p.head<3>();
-    out.calibration.soft_iron = SoftFromParams(body.p);
-    out.body_fit_rms_gauss = body.rms;
-  } else {
-    out.notes.push_back("body-frame refinement did not converge: levelled 2-D fit kept");
-  }
+}
 
-  // Moving-block bootstrap: blocks of bootstrap_block_s keep the correlation along a turn.
+// The moving-block bootstrap's sums over the replicates.
+struct BootstrapSums {
+  Eigen::Vector3d sum_b = Eigen::Vector3d::Zero(), sum_b2 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d sum_s = Eigen::Matrix3d::Zero(), sum_s2 = Eigen::Matrix3d::Zero();
+  int used = 0;
+};
+
+// Moving-block bootstrap: blocks of bootstrap_block_s keep the correlation along a turn. Each
+// replicate refines from the full body-frame solution (when refined) or refits the ellipse.
+BootstrapSums Bootstrap(const CalibrationOptions& options, const MagCalibrationResult& out,
+                        const std::vector<Eigen::Vector3d>& raw,
+                        const std::vector<Eigen::Matrix3d>& rot,
+                        const std::vector<Eigen::Vector2d>& level_xy,
+                        const std::vector<double>& level_z, const Eigen::Matrix3d& r0,
+                        const BodyFit& body, bool refined) {
+  BootstrapSums sums;
+  Eigen::Vector3d& sum_b = sums.sum_b;
+  Eigen::Vector3d& sum_b2 = sums.sum_b2;
+  Eigen::Matrix3d& sum_s = sums.sum_s;
+  Eigen::Matrix3d& sum_s2 = sums.sum_s2;
+  int& used = sums.used;
   const size_t n = raw.size();
   double dur = out.circles.t_end_s - out.circles.t_begin_s;
   size_t block = std::clamp<size_t>(
@@ -429,9 +425,6 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   std::mt19937_64 rng(options.seed);
   std::uniform_int_distribution<size_t> start_dist(0, n - block);
   std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector3d sum_b = Eigen::Vector3d::Zero(), sum_b2 = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d sum_s = Eigen::Matrix3d::Zero(), sum_s2 = Eigen::Matrix3d::Zero();
-  int used = 0;
   std::vector<Eigen::Vector2d> bxy;
   std::vector<size_t> idx;
   bxy.reserve(n);
@@ -467,6 +460,17 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
     sum_s2 += cb.soft_iron.cwiseProduct(cb.soft_iron);
     ++used;
   }
+  return sums;
+}
+
+// The calibration's sigmas from the bootstrap sums.
+void BootstrapSigma(const BootstrapSums& sums, MagCalibrationResult* result) {
+  MagCalibrationResult& out = *result;
+  const Eigen::Vector3d& sum_b = sums.sum_b;
+  const Eigen::Vector3d& sum_b2 = sums.sum_b2;
+  const Eigen::Matrix3d& sum_s = sums.sum_s;
+  const Eigen::Matrix3d& sum_s2 = sums.sum_s2;
+  const int used = sums.used;
   out.bootstrap_used = used;
   out.sigma = Calibration();
   out.sigma.soft_iron.setZero();
@@ -479,6 +483,12 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
     out.sigma.soft_iron =
         ((sum_s2 / used - ms.cwiseProduct(ms)).cwiseMax(0.0) * used / (used - 1.0)).cwiseSqrt();
   }
+}
+
+// What the calibration assumed and how far to trust it, for the report.
+void CalibrationNotes(const CalibrationOptions& options, int used, MagCalibrationResult* result) {
+  MagCalibrationResult& out = *result;
+  const EllipseFit& e = out.ellipse;
   out.notes.push_back(
       "hard/soft iron: 2-D ellipse fit of the field levelled by the circles' "
       "mean roll/pitch (shifted to the gyro's where that was found), refined in "
@@ -504,6 +514,64 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
                "are nearly planar, its z parts are not usable",
                out.ellipsoid.condition));
   }
+}
+
+}  // namespace
+
+Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& options,
+                             MagCalibrationResult* result) {
+  MagCalibrationResult out;
+  Status st = FindCircles(drive.imu, options, &out.circles);
+  if (!st.ok()) return st;
+  if (options.level_from_gyro) {
+    out.tilt_correction = EstimateTiltCorrection(drive.imu);
+    out.notes.push_back(out.tilt_correction.note);
+  }
+  std::vector<Eigen::Vector3d> raw;
+  std::vector<Eigen::Matrix3d> rot;
+  st = CircleReadings(drive, &out, &raw, &rot);
+  if (!st.ok()) return st;
+  const Eigen::Matrix3d r0 = LevelRotation(out.mean_roll_rad, out.mean_pitch_rad);
+  std::vector<Eigen::Vector2d> level_xy(raw.size());
+  std::vector<double> level_z(raw.size());
+  double mean_uz = 0;
+  for (size_t i = 0; i < raw.size(); ++i) {
+    Eigen::Vector3d u = r0 * raw[i];
+    level_xy[i] = u.head<2>();
+    level_z[i] = u.z();
+    mean_uz += u.z();
+  }
+  mean_uz /= raw.size();
+
+  if (!FitEllipse(level_xy, &out.ellipse)) {
+    return Status::Error("the magnetometer x/y readings on the circles do not form an ellipse");
+  }
+  const EllipseFit& e = out.ellipse;
+  st = CheckEllipse(e, options);
+  if (!st.ok()) return st;
+  FitEllipsoid(raw, &out.ellipsoid);
+  ChooseInclination(drive, options, &out);
+  BodyCalibration(e, r0, mean_uz, out.inclination_deg * kDeg, &out.calibration);
+  std::vector<size_t> all(raw.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = i;
+  Eigen::Matrix<double, 6, 1> p0;
+  p0 << out.calibration.hard_iron_gauss, out.calibration.soft_iron(0, 0),
+      0.5 * (out.calibration.soft_iron(0, 1) + out.calibration.soft_iron(1, 0)), e.field_gauss;
+  BodyFit body = RefineBodyFrame(p0, raw, rot, std::tan(out.inclination_deg * kDeg), all, 15);
+  bool refined = body.p.allFinite() && body.p(3) > 0 && body.p(5) > 0 &&
+                 (body.p.head<3>() - p0.head<3>()).norm() < 0.5 * e.field_gauss;
+  if (refined) {
+    out.calibration.hard_iron_gauss = body.p.head<3>();
+    out.calibration.soft_iron = SoftFromParams(body.p);
+    out.body_fit_rms_gauss = body.rms;
+  } else {
+    out.notes.push_back("body-frame refinement did not converge: levelled 2-D fit kept");
+  }
+
+  const BootstrapSums sums =
+      Bootstrap(options, out, raw, rot, level_xy, level_z, r0, body, refined);
+  BootstrapSigma(sums, &out);
+  CalibrationNotes(options, sums.used, &out);
   *result = out;
   return Status::Ok();
 }

@@ -37,8 +37,8 @@ namespace navfuse {
 
 struct CalibrationOptions {
   double smoothing_s = 2.0;  // moving-average window on gyro z for detection, s
-  // |smoothed gyro z| while circling, rad/s (~4.6 deg/s; circles run at 12-20 deg/s, and a
-  // higher bound split shrirag10's circles where the rate sagged for a few seconds)
+  // |smoothed gyro z| while circling, rad/s (~4.6 deg/s): well below circling rates, so that
+  // a rate sagging for a few seconds does not split the circles
   double min_turn_rate_rad_s = 0.08;
   double max_dropout_s = 3.0;           // a slower stretch this long still belongs to the circles
   double min_turns = 0.9;               // heading sweep the data must cover, turns

@@ -12,16 +12,10 @@
 #include "drivers/format.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/local_frame.h"
+#include "estimator/common/numeric.h"
 
 namespace navfuse {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  const size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + m, v.end());
-  return v[m];
-}
 
 void AddFlag(std::vector<DataFlag>* flags, std::string kind, double a, double b,
              std::string detail) {
@@ -163,16 +157,13 @@ Motion ComputeMotion(const std::vector<ImuSample>& imu, const ScreeningOptions& 
   return m;
 }
 
-// Integral of gyro z (rad) at any time: the heading change the GPS-jump prediction turns by.
+// Integral of gyro z (rad) as a function of time: the heading change the GPS-jump prediction turns
+// by.
 struct GyroHeading {
   std::vector<double> t, h;
   double At(double x) const {
     if (t.empty()) return 0.0;
-    if (x <= t.front()) return h.front();
-    if (x >= t.back()) return h.back();
-    const size_t i = std::upper_bound(t.begin(), t.end(), x) - t.begin() - 1;
-    const double f = (x - t[i]) / (t[i + 1] - t[i]);
-    return h[i] + f * (h[i + 1] - h[i]);
+    return InterpClamped(t, h, x);
   }
 };
 
@@ -280,12 +271,10 @@ bool FitSphere(const std::vector<Eigen::Vector3d>& m, Eigen::Vector3d* b, double
   return *r > 0.05 && *r < 3.0;
 }
 
-void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFlag>* flags) {
-  std::vector<ImuSample>& imu = d->imu;
-  std::vector<size_t> idx;
-  for (size_t i = 0; i < imu.size(); ++i)
-    if (imu[i].mag_gauss.allFinite() && std::isfinite(imu[i].t_s)) idx.push_back(i);
-  if (idx.size() < 100) return;
+// The magnetometer's hard-iron centre b from a sphere fit, refitted without the points far
+// off the sphere; false (b = 0) when the data cannot tell it.
+bool FitMagCentre(const std::vector<ImuSample>& imu, const std::vector<size_t>& idx,
+                  Eigen::Vector3d* centre) {
   std::vector<Eigen::Vector3d> sub;
   const size_t stride = std::max<size_t>(1, idx.size() / 5000);
   for (size_t k = 0; k < idx.size(); k += stride) sub.push_back(imu[idx[k]].mag_gauss);
@@ -296,7 +285,7 @@ void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFla
     // Once more without the points far off the sphere (the disturbances themselves).
     std::vector<double> res;
     for (const auto& x : sub) res.push_back(std::fabs((x - b).norm() - r0));
-    const double cut = 3.0 * 1.4826 * Median(res) + 0.01;
+    const double cut = 3.0 * kMadToSigma * Median(res) + 0.01;
     std::vector<Eigen::Vector3d> kept;
     for (size_t k = 0; k < sub.size(); ++k)
       if (res[k] < cut) kept.push_back(sub[k]);
@@ -309,14 +298,15 @@ void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFla
   } else {
     b.setZero();
   }
-  // Without a centre |m| follows the heading through the hard iron: be more tolerant, and use
-  // |m| alone. With one, also the levelled vertical component and the horizontal magnitude:
-  // a disturbance can leave |m - b| as it was, but not all three.
-  const double thr = o.mag_disturbance_min_gauss * (fitted ? 1.0 : 2.0);
-  const int nf = fitted ? 3 : 1;
-  const double t0 = imu[idx.front()].t_s;
-  const double bin_s = 0.5;
-  const size_t nb = static_cast<size_t>(std::floor((imu[idx.back()].t_s - t0) / bin_s)) + 1;
+  *centre = b;
+  return fitted;
+}
+
+// Per sample the features a disturbance moves: |m - b|, and with a centre also the levelled
+// vertical component and the horizontal magnitude.
+std::vector<std::array<double, 3>> MagFeatures(const std::vector<ImuSample>& imu,
+                                               const std::vector<size_t>& idx,
+                                               const Eigen::Vector3d& b) {
   std::vector<std::array<double, 3>> feat(idx.size());
   std::vector<double> r(idx.size());
   for (size_t k = 0; k < idx.size(); ++k) {
@@ -329,6 +319,16 @@ void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFla
     r[k] = c.norm();
     feat[k] = {r[k], lv.z(), lv.head<2>().norm()};
   }
+  return feat;
+}
+
+// The running median of each of the first nf features: medians of bin_s bins, then the median
+// of the bins within mag_median_window_s.
+std::vector<std::array<double, 3>> RunningMedians(const std::vector<ImuSample>& imu,
+                                                  const std::vector<size_t>& idx,
+                                                  const std::vector<std::array<double, 3>>& feat,
+                                                  int nf, double t0, double bin_s, size_t nb,
+                                                  const ScreeningOptions& o) {
   std::vector<std::array<double, 3>> ref(nb);
   for (int q = 0; q < nf; ++q) {
     std::vector<std::vector<double>> bins(nb);
@@ -347,6 +347,28 @@ void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFla
       ref[j][q] = Median(w);
     }
   }
+  return ref;
+}
+
+void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFlag>* flags) {
+  std::vector<ImuSample>& imu = d->imu;
+  std::vector<size_t> idx;
+  for (size_t i = 0; i < imu.size(); ++i)
+    if (imu[i].mag_gauss.allFinite() && std::isfinite(imu[i].t_s)) idx.push_back(i);
+  if (idx.size() < 100) return;
+  Eigen::Vector3d b;
+  const bool fitted = FitMagCentre(imu, idx, &b);
+  // Without a centre |m| follows the heading through the hard iron: be more tolerant, and use
+  // |m| alone. With one, also the levelled vertical component and the horizontal magnitude:
+  // a disturbance can leave |m - b| as it was, but not all three.
+  const double thr = o.mag_disturbance_min_gauss * (fitted ? 1.0 : 2.0);
+  const int nf = fitted ? 3 : 1;
+  const double t0 = imu[idx.front()].t_s;
+  const double bin_s = 0.5;
+  const size_t nb = static_cast<size_t>(std::floor((imu[idx.back()].t_s - t0) / bin_s)) + 1;
+  const std::vector<std::array<double, 3>> feat = MagFeatures(imu, idx, b);
+  const std::vector<std::array<double, 3>> ref =
+      RunningMedians(imu, idx, feat, nf, t0, bin_s, nb, o);
   // Excursions: samples off the running median by more than the threshold.
   std::vector<double> t_off;
   std::vector<double> dev_off;
@@ -393,14 +415,9 @@ void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFla
   }
 }
 
-}  // namespace
-
-Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* out) {
-  ScreenedDrive res;
-  res.drive = in;
-  Drive& d = res.drive;
-  std::vector<DataFlag>& flags = res.flags;
-  // Readers never leave a sample without a time; a hand-built drive might.
+// Samples the readers would never leave without a time (a hand-built drive might).
+void DropUntimed(Drive* drive) {
+  Drive& d = *drive;
   d.imu.erase(std::remove_if(d.imu.begin(), d.imu.end(),
                              [](const ImuSample& x) { return !std::isfinite(x.t_s); }),
               d.imu.end());
@@ -410,170 +427,168 @@ Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* ou
                                       !std::isfinite(f.lon_deg);
                              }),
               d.gps.end());
-  if (d.imu.empty()) return Status::Error("screening: the drive has no IMU samples");
+}
 
-  // 1. Receive clock (arrival order of a drive log's lines), then the samples again.
-  if (RepairClock(&d, o, &flags)) RebuildFromLines(&d);
-  if (d.time_backwards > 0 && std::none_of(flags.begin(), flags.end(), [](const DataFlag& f) {
-        return f.kind == "time_backwards" || f.kind == "out_of_order";
-      })) {
-    AddFlag(&flags, "out_of_order", d.imu.front().t_s, d.imu.back().t_s,
-            std::to_string(d.time_backwards) +
-                " samples had a receive time earlier than the one before; the reader re-ordered "
-                "them (its notes say where)");
+// Step 2. IMU: repeated receive times, then gaps.
+void ScreenImuTimes(Drive* drive, const ScreeningOptions& o, std::vector<DataFlag>* flags) {
+  Drive& d = *drive;
+  std::vector<ImuSample> kept;
+  kept.reserve(d.imu.size());
+  std::vector<double> dup_t;
+  size_t same_data = 0;
+  for (const ImuSample& s : d.imu) {
+    if (!kept.empty() && s.t_s == kept.back().t_s) {
+      dup_t.push_back(s.t_s);
+      same_data += s.gyro_rad_s == kept.back().gyro_rad_s && s.accel_m_s2 == kept.back().accel_m_s2;
+      continue;
+    }
+    kept.push_back(s);
   }
+  for (const auto& [a, b] : Spans(dup_t, 10.0)) {
+    size_t n = 0;
+    for (double t : dup_t) n += t >= a && t <= b;
+    AddFlag(flags, "duplicate_time", a, b,
+            std::to_string(n) + " IMU samples with the receive time of the one before (" +
+                std::to_string(same_data) +
+                " of them identical in the whole drive); the repeats are left out");
+  }
+  d.imu = std::move(kept);
+  std::vector<double> dts;
+  for (size_t i = 1; i < d.imu.size(); ++i) dts.push_back(d.imu[i].t_s - d.imu[i - 1].t_s);
+  const double med = Median(dts);
+  const double gap = std::max(o.imu_gap_min_s, 10.0 * (std::isfinite(med) ? med : 0.0));
+  for (size_t i = 1; i < d.imu.size(); ++i) {
+    const double g = d.imu[i].t_s - d.imu[i - 1].t_s;
+    if (g > gap)
+      AddFlag(flags, "imu_gap", d.imu[i - 1].t_s, d.imu[i].t_s,
+              Printf("no IMU sample for %.2f s (median interval %.4f s)", g, med));
+  }
+}
 
-  // 2. IMU: repeated receive times, then gaps.
-  {
-    std::vector<ImuSample> kept;
-    kept.reserve(d.imu.size());
-    std::vector<double> dup_t;
-    size_t same_data = 0;
-    for (const ImuSample& s : d.imu) {
-      if (!kept.empty() && s.t_s == kept.back().t_s) {
-        dup_t.push_back(s.t_s);
-        same_data +=
-            s.gyro_rad_s == kept.back().gyro_rad_s && s.accel_m_s2 == kept.back().accel_m_s2;
-        continue;
+// Step 3a. Frozen GPS: runs of one position while the IMU says the car moves; the repeats are
+// dropped.
+void DropFrozenFixes(const Motion& motion, const ScreeningOptions& o, std::vector<GpsFix>* fixes,
+                     std::vector<DataFlag>* flags) {
+  std::vector<GpsFix>& gps = *fixes;
+  std::vector<bool> drop(gps.size(), false);
+  for (size_t i = 0; i < gps.size();) {
+    size_t j = i + 1;
+    while (j < gps.size() && gps[j].lat_deg == gps[i].lat_deg && gps[j].lon_deg == gps[i].lon_deg)
+      ++j;
+    const double a = gps[i].t_s, b = gps[j - 1].t_s;
+    if (j - i >= 3 && b - a >= o.gps_frozen_min_s) {
+      const double moving = motion.MovingFraction(a, b);
+      std::vector<double> speeds;
+      for (size_t k = i; k < j; ++k)
+        if (gps[k].has_speed()) speeds.push_back(gps[k].speed_m_s);
+      const double speed = Median(speeds);
+      // Where the puck lets go, the next fix shows whether the car had moved meanwhile: a
+      // puck pinning its position at a stop releases it a few metres on.
+      double release_m = kNaN, implied = kNaN;
+      if (j < gps.size()) {
+        const LocalFrame fr(gps[i].lat_deg, gps[i].lon_deg, 0.0);
+        release_m = fr.ToEnu(gps[j].lat_deg, gps[j].lon_deg, 0.0).head<2>().norm();
+        implied = release_m / (gps[j].t_s - a);
       }
-      kept.push_back(s);
+      const bool release_known = j < gps.size() && gps[j].t_s - b <= o.gps_frozen_release_max_s;
+      const bool moved = moving >= o.gps_frozen_moving_fraction &&
+                         (!release_known || (release_m > o.gps_frozen_release_m &&
+                                             implied > o.gps_frozen_min_speed_m_s));
+      if (moved || speed > 2.0) {
+        for (size_t k = i + 1; k < j; ++k) drop[k] = true;
+        AddFlag(flags, "gps_frozen", a, b,
+                Printf("the same GPS position %.0f times over %.0f s while the car moved (IMU: "
+                       "moving %.0f%% of the time",
+                       static_cast<double>(j - i), b - a, 100.0 * moving) +
+                    (std::isfinite(release_m) ? Printf("; the next fix %.0f m on", release_m)
+                                              : std::string()) +
+                    "); the repeats are left out");
+      }
     }
-    for (const auto& [a, b] : Spans(dup_t, 10.0)) {
-      size_t n = 0;
-      for (double t : dup_t) n += t >= a && t <= b;
-      AddFlag(&flags, "duplicate_time", a, b,
-              std::to_string(n) + " IMU samples with the receive time of the one before (" +
-                  std::to_string(same_data) +
-                  " of them identical in the whole drive); the repeats are left out");
-    }
-    d.imu = std::move(kept);
-    std::vector<double> dts;
-    for (size_t i = 1; i < d.imu.size(); ++i) dts.push_back(d.imu[i].t_s - d.imu[i - 1].t_s);
-    const double med = Median(dts);
-    const double gap = std::max(o.imu_gap_min_s, 10.0 * (std::isfinite(med) ? med : 0.0));
-    for (size_t i = 1; i < d.imu.size(); ++i) {
-      const double g = d.imu[i].t_s - d.imu[i - 1].t_s;
-      if (g > gap)
-        AddFlag(&flags, "imu_gap", d.imu[i - 1].t_s, d.imu[i].t_s,
-                Printf("no IMU sample for %.2f s (median interval %.4f s)", g, med));
+    i = j;
+  }
+  std::vector<GpsFix> kept;
+  for (size_t i = 0; i < gps.size(); ++i)
+    if (!drop[i]) kept.push_back(gps[i]);
+  gps = std::move(kept);
+}
+
+// Step 3b. GPS jumps: fixes that neither a forward nor a backward prediction accepts.
+void DropGpsJumps(const GyroHeading& gyro, const ScreeningOptions& o, std::vector<GpsFix>* fixes,
+                  std::vector<DataFlag>* flags) {
+  std::vector<GpsFix>& gps = *fixes;
+  if (gps.size() < 3) return;
+  const LocalFrame frame(gps.front().lat_deg, gps.front().lon_deg, 0.0);
+  std::vector<FixPoint> f(gps.size());
+  for (size_t i = 0; i < gps.size(); ++i) {
+    f[i].t = gps[i].t_s;
+    f[i].p = frame.ToEnu(gps[i].lat_deg, gps[i].lon_deg, 0.0).head<2>();
+    f[i].v_rmc = Eigen::Vector2d::Constant(kNaN);
+    if (gps[i].has_speed() && gps[i].has_course()) {
+      const double c = gps[i].course_deg * kPi / 180.0;
+      f[i].v_rmc = gps[i].speed_m_s * Eigen::Vector2d(std::sin(c), std::cos(c));
     }
   }
-  const double t_first = d.imu.front().t_s, t_last = d.imu.back().t_s;
-  const Motion motion = ComputeMotion(d.imu, o);
-  const GyroHeading gyro = ComputeGyroHeading(d.imu);
+  const std::vector<bool> fw = JumpPass(f, gyro, o, true);
+  const std::vector<bool> bw = JumpPass(f, gyro, o, false);
+  std::vector<double> bad_t;
+  std::vector<bool> bad(gps.size());
+  for (size_t i = 0; i < gps.size(); ++i) {
+    bad[i] = fw[i] && bw[i];
+    if (bad[i]) bad_t.push_back(gps[i].t_s);
+  }
+  for (const auto& [a, b] : Spans(bad_t, 3.0)) {
+    // Offset: from the straight line between the good fixes on either side.
+    size_t n = 0;
+    double worst = 0;
+    long lo = -1, hi = -1;
+    for (size_t i = 0; i < gps.size(); ++i) {
+      if (gps[i].t_s < a && !bad[i]) lo = static_cast<long>(i);
+      if (gps[i].t_s > b && !bad[i] && hi < 0) hi = static_cast<long>(i);
+    }
+    for (size_t i = 0; i < gps.size(); ++i) {
+      if (!bad[i] || gps[i].t_s < a || gps[i].t_s > b) continue;
+      ++n;
+      Eigen::Vector2d ref = lo >= 0 ? f[lo].p : f[hi].p;
+      if (lo >= 0 && hi >= 0) {
+        const double u = (f[i].t - f[lo].t) / (f[hi].t - f[lo].t);
+        ref = f[lo].p + u * (f[hi].p - f[lo].p);
+      }
+      worst = std::max(worst, (f[i].p - ref).norm());
+    }
+    AddFlag(flags, "gps_jump", a, b,
+            Printf("%.0f GPS fixes up to %.0f m off the track the neighbouring fixes and the "
+                   "gyro give; left out",
+                   static_cast<double>(n), worst));
+  }
+  std::vector<GpsFix> good;
+  for (size_t i = 0; i < gps.size(); ++i)
+    if (!bad[i]) good.push_back(gps[i]);
+  gps = std::move(good);
+}
 
-  // 3. GPS.
-  if (d.gps.empty()) {
-    AddFlag(&flags, "no_gps", t_first, t_last,
+// Step 3. GPS: dropouts flagged, frozen runs and jumps left out.
+void ScreenGps(const Motion& motion, const GyroHeading& gyro, const ScreeningOptions& o,
+               double t_first, double t_last, Drive* d, std::vector<DataFlag>* flags) {
+  if (d->gps.empty()) {
+    AddFlag(flags, "no_gps", t_first, t_last,
             "no GPS fix in the recording: the smoother and the GPS metrics need GPS; "
             "calibrate runs on the IMU alone");
-  } else {
-    std::vector<GpsFix>& gps = d.gps;
-    for (size_t i = 1; i < gps.size(); ++i) {
-      const double g = gps[i].t_s - gps[i - 1].t_s;
-      if (g > o.gps_dropout_min_s)
-        AddFlag(&flags, "gps_dropout", gps[i - 1].t_s, gps[i].t_s,
-                Printf("no GPS fix for %.1f s", g));
-    }
-    // Frozen: runs of one position while the IMU says the car moves.
-    std::vector<bool> drop(gps.size(), false);
-    for (size_t i = 0; i < gps.size();) {
-      size_t j = i + 1;
-      while (j < gps.size() && gps[j].lat_deg == gps[i].lat_deg && gps[j].lon_deg == gps[i].lon_deg)
-        ++j;
-      const double a = gps[i].t_s, b = gps[j - 1].t_s;
-      if (j - i >= 3 && b - a >= o.gps_frozen_min_s) {
-        const double moving = motion.MovingFraction(a, b);
-        std::vector<double> speeds;
-        for (size_t k = i; k < j; ++k)
-          if (gps[k].has_speed()) speeds.push_back(gps[k].speed_m_s);
-        const double speed = Median(speeds);
-        // Where the puck lets go, the next fix shows whether the car had moved meanwhile: a
-        // puck pinning its position at a stop releases it a few metres on.
-        double release_m = kNaN, implied = kNaN;
-        if (j < gps.size()) {
-          const LocalFrame fr(gps[i].lat_deg, gps[i].lon_deg, 0.0);
-          release_m = fr.ToEnu(gps[j].lat_deg, gps[j].lon_deg, 0.0).head<2>().norm();
-          implied = release_m / (gps[j].t_s - a);
-        }
-        const bool release_known = j < gps.size() && gps[j].t_s - b <= o.gps_frozen_release_max_s;
-        const bool moved = moving >= o.gps_frozen_moving_fraction &&
-                           (!release_known || (release_m > o.gps_frozen_release_m &&
-                                               implied > o.gps_frozen_min_speed_m_s));
-        if (moved || speed > 2.0) {
-          for (size_t k = i + 1; k < j; ++k) drop[k] = true;
-          AddFlag(&flags, "gps_frozen", a, b,
-                  Printf("the same GPS position %.0f times over %.0f s while the car moved (IMU: "
-                         "moving %.0f%% of the time",
-                         static_cast<double>(j - i), b - a, 100.0 * moving) +
-                      (std::isfinite(release_m) ? Printf("; the next fix %.0f m on", release_m)
-                                                : std::string()) +
-                      "); the repeats are left out");
-        }
-      }
-      i = j;
-    }
-    std::vector<GpsFix> kept;
-    for (size_t i = 0; i < gps.size(); ++i)
-      if (!drop[i]) kept.push_back(gps[i]);
-    gps = std::move(kept);
-
-    // Jumps: fixes that neither a forward nor a backward prediction accepts.
-    if (gps.size() >= 3) {
-      const LocalFrame frame(gps.front().lat_deg, gps.front().lon_deg, 0.0);
-      std::vector<FixPoint> f(gps.size());
-      for (size_t i = 0; i < gps.size(); ++i) {
-        f[i].t = gps[i].t_s;
-        f[i].p = frame.ToEnu(gps[i].lat_deg, gps[i].lon_deg, 0.0).head<2>();
-        f[i].v_rmc = Eigen::Vector2d::Constant(kNaN);
-        if (gps[i].has_speed() && gps[i].has_course()) {
-          const double c = gps[i].course_deg * M_PI / 180.0;
-          f[i].v_rmc = gps[i].speed_m_s * Eigen::Vector2d(std::sin(c), std::cos(c));
-        }
-      }
-      const std::vector<bool> fw = JumpPass(f, gyro, o, true);
-      const std::vector<bool> bw = JumpPass(f, gyro, o, false);
-      std::vector<double> bad_t;
-      std::vector<bool> bad(gps.size());
-      for (size_t i = 0; i < gps.size(); ++i) {
-        bad[i] = fw[i] && bw[i];
-        if (bad[i]) bad_t.push_back(gps[i].t_s);
-      }
-      for (const auto& [a, b] : Spans(bad_t, 3.0)) {
-        // Offset: from the straight line between the good fixes on either side.
-        size_t n = 0;
-        double worst = 0;
-        long lo = -1, hi = -1;
-        for (size_t i = 0; i < gps.size(); ++i) {
-          if (gps[i].t_s < a && !bad[i]) lo = static_cast<long>(i);
-          if (gps[i].t_s > b && !bad[i] && hi < 0) hi = static_cast<long>(i);
-        }
-        for (size_t i = 0; i < gps.size(); ++i) {
-          if (!bad[i] || gps[i].t_s < a || gps[i].t_s > b) continue;
-          ++n;
-          Eigen::Vector2d ref = lo >= 0 ? f[lo].p : f[hi].p;
-          if (lo >= 0 && hi >= 0) {
-            const double u = (f[i].t - f[lo].t) / (f[hi].t - f[lo].t);
-            ref = f[lo].p + u * (f[hi].p - f[lo].p);
-          }
-          worst = std::max(worst, (f[i].p - ref).norm());
-        }
-        AddFlag(&flags, "gps_jump", a, b,
-                Printf("%.0f GPS fixes up to %.0f m off the track the neighbouring fixes and the "
-                       "gyro give; left out",
-                       static_cast<double>(n), worst));
-      }
-      std::vector<GpsFix> good;
-      for (size_t i = 0; i < gps.size(); ++i)
-        if (!bad[i]) good.push_back(gps[i]);
-      gps = std::move(good);
-    }
+    return;
   }
+  std::vector<GpsFix>& gps = d->gps;
+  for (size_t i = 1; i < gps.size(); ++i) {
+    const double g = gps[i].t_s - gps[i - 1].t_s;
+    if (g > o.gps_dropout_min_s)
+      AddFlag(flags, "gps_dropout", gps[i - 1].t_s, gps[i].t_s, Printf("no GPS fix for %.1f s", g));
+  }
+  DropFrozenFixes(motion, o, &gps, flags);
+  DropGpsJumps(gyro, o, &gps, flags);
+}
 
-  // 4. Magnetometer.
-  ScreenMagnetometer(&d, o, &flags);
-
-  // 5. The drive as a whole.
+// Step 5. The drive as a whole: a car that never moves, a drive without circles.
+void ScreenWholeDrive(const Drive& d, const Motion& motion, const ScreeningOptions& o,
+                      double t_first, double t_last, std::vector<DataFlag>* flags) {
   const double moving = motion.MovingFraction(t_first, t_last);
   double extent = 0;
   if (!d.gps.empty()) {
@@ -592,7 +607,7 @@ Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* ou
   }
   const bool never_moves = moving < o.never_moves_fraction && extent < o.never_moves_gps_extent_m;
   if (never_moves) {
-    AddFlag(&flags, "never_moves", t_first, t_last,
+    AddFlag(flags, "never_moves", t_first, t_last,
             Printf("the car never moves: the IMU says moving %.1f%% of the time", 100.0 * moving) +
                 (d.gps.empty() ? std::string()
                                : Printf(", 95%% of the GPS fixes within %.1f m", extent)) +
@@ -601,8 +616,38 @@ Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* ou
   if (o.check_circles && !never_moves) {
     CirclesSegment seg;
     const Status st = FindCircles(d.imu, CalibrationOptions(), &seg);
-    if (!st.ok()) AddFlag(&flags, "no_circles", t_first, t_last, st.message());
+    if (!st.ok()) AddFlag(flags, "no_circles", t_first, t_last, st.message());
   }
+}
+
+}  // namespace
+
+Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* out) {
+  ScreenedDrive res;
+  res.drive = in;
+  Drive& d = res.drive;
+  std::vector<DataFlag>& flags = res.flags;
+  DropUntimed(&d);
+  if (d.imu.empty()) return Status::Error("screening: the drive has no IMU samples");
+
+  // 1. Receive clock (arrival order of a drive log's lines), then the samples again.
+  if (RepairClock(&d, o, &flags)) RebuildFromLines(&d);
+  if (d.time_backwards > 0 && std::none_of(flags.begin(), flags.end(), [](const DataFlag& f) {
+        return f.kind == "time_backwards" || f.kind == "out_of_order";
+      })) {
+    AddFlag(&flags, "out_of_order", d.imu.front().t_s, d.imu.back().t_s,
+            std::to_string(d.time_backwards) +
+                " samples had a receive time earlier than the one before; the reader re-ordered "
+                "them (its notes say where)");
+  }
+
+  ScreenImuTimes(&d, o, &flags);
+  const double t_first = d.imu.front().t_s, t_last = d.imu.back().t_s;
+  const Motion motion = ComputeMotion(d.imu, o);
+  const GyroHeading gyro = ComputeGyroHeading(d.imu);
+  ScreenGps(motion, gyro, o, t_first, t_last, &d, &flags);
+  ScreenMagnetometer(&d, o, &flags);
+  ScreenWholeDrive(d, motion, o, t_first, t_last, &flags);
   std::stable_sort(flags.begin(), flags.end(),
                    [](const DataFlag& x, const DataFlag& y) { return x.t_begin_s < y.t_begin_s; });
   *out = std::move(res);

@@ -37,9 +37,8 @@ struct ScreeningOptions {
   double gps_jump_gate_growth_m_s2 = 1.5;  // gate grows by this times the horizon squared, m/s^2
   double gps_jump_reset_s = 15.0;          // a pass starts afresh after this long without, s
   // --- frozen GPS: a run of identical positions is frozen when the IMU says moving and, where
-  // the next fix follows soon, that fix is far from the run (the car moved meanwhile). A puck
-  // pinning its position while stopped is not frozen: real drives (shrirag10) show such holds
-  // at lights, with an IMU that reads "moving" from engine vibration, released a few metres on.
+  // the next fix follows soon, that fix is far from the run (the car moved meanwhile): a puck
+  // pinning its position while stopped is not frozen (docs/decisions.md).
   double gps_frozen_min_s = 3.0;            // shortest run flagged, s
   double gps_frozen_moving_fraction = 0.3;  // IMU moving at least this fraction of the run
   double gps_frozen_release_max_s = 3.0;    // next fix within this of the run: check it, s

@@ -1,6 +1,8 @@
 # navfuse::simulation — synthetic drives with known truth, and fault injection.
 add_library(navfuse_simulation
   simulator.cc
+  route.cc
+  truth_output.cc
   faults.cc
 )
 add_library(navfuse::simulation ALIAS navfuse_simulation)

@@ -116,20 +116,19 @@ struct SimulatorOptions {
   double gyro_bias_z_rad_s = 0.0015;      // turn-on bias of z (the one estimators solve for)
   double gyro_bias_x_rad_s = 0.0008;
   double gyro_bias_y_rad_s = -0.0006;
-  // Random walk of the z bias. Datasheet stability is 10 deg/h; real drives show the bias move
-  // by 0.1-0.2 deg/s between stops, so the default sits between the two (about 0.017 deg/s
-  // after 15 min).
+  // Random walk of the z bias: between the datasheet's stability and what real drives show
+  // between stops (docs/decisions.md).
   double gyro_bias_walk_rad_s_rts = 1e-5;  // rad/s per sqrt(s)
   double gyro_vibration_rad_s = 0.0005;    // engine vibration sigma at idle, all axes
-  // Road-induced body rates grow with speed (real drives: ~0.012 rad/s in x/y at 10 m/s).
+  // Road-induced body rates grow with speed.
   double gyro_vibration_per_speed = 0.0012;    // x, y: extra sigma, rad/s per m/s
   double gyro_z_vibration_per_speed = 0.0003;  // z: extra sigma, rad/s per m/s
 
   // --- accelerometer (VN-100: 0.14 mg/sqrt(Hz))
-  double accel_noise_mg_rthz = 0.14;       // white noise density
-  double velocity_scale = 1.02;            // s_a (see header comment); datasheet scale ~0.1%,
-                                           // 2% so an estimator has something to find
-  double accel_bias_x_m_s2 = 0.05;         // b_a at the start
+  double accel_noise_mg_rthz = 0.14;  // white noise density
+  double velocity_scale = 1.02;       // s_a (see header comment); 2%, above the datasheet's 0.1%,
+                                      // so an estimator has something to find
+  double accel_bias_x_m_s2 = 0.05;    // b_a at the start
   double accel_bias_walk_m_s2_rts = 1e-4;  // random walk of b_a, m/s^2 per sqrt(s)
   double accel_bias_y_m_s2 = -0.03;
   double accel_bias_z_m_s2 = 0.04;
@@ -139,13 +138,9 @@ struct SimulatorOptions {
   // --- magnetometer (VN-100: 1.5 mG RMS); hard/soft iron like a car's
   double mag_noise_gauss = 0.0015;                                       // white sigma per axis
   Eigen::Vector3d hard_iron_gauss = Eigen::Vector3d(0.16, 0.08, -0.22);  // b
-  // S. No horizontal-vertical coupling (S_xz = S_yz = 0) by default, though a real car has
-  // some: a car stays within a few degrees of level, so the body-frame vertical field is
-  // constant to ~3% (B_h sin 4 deg of 0.47 G) and the coupling's part of the raw field,
-  // (S^-1)_hz B_z, is a constant offset that no drive can tell from b_xy (on 4-degree hills a
-  // 0.02 coupling moves the raw field by 0.0003 G, a fifth of the noise). With coupling the
-  // truth b would not be what any estimator can recover; heading needs only the effective
-  // centre b_xy + (S^-1)_hz B_z, and mag_calibration_test checks that one with coupling on.
+  // S. No horizontal-vertical coupling (S_xz = S_yz = 0) by default: no drive can tell its
+  // constant share of the raw field from b_xy, so the truth b stays recoverable
+  // (docs/decisions.md; mag_calibration_test turns coupling on).
   Eigen::Matrix3d soft_iron = (Eigen::Matrix3d() << 1.04, 0.03, 0.0,  //
                                0.03, 0.95, 0.0,                       //
                                0.0, 0.0, 1.01)
@@ -163,24 +158,15 @@ struct SimulatorOptions {
   double ahrs_yaw_error_amplitude_deg = 3.0;  // heading-dependent error (uncalibrated iron)
   double ahrs_yaw_drift_deg_rts = 0.3;        // random walk of the yaw error, deg per sqrt(s)
   double ahrs_noise_deg = 0.05;               // white sigma of yaw, pitch, roll
-  // The VN-100 levels with its own accelerometer, so its roll/pitch carry that
-  // accelerometer's x/y bias: pitch + b_x/g, roll - b_y/g (AhrsTiltBiasRad). Measured at rest
-  // (2 s windows, gyro < 0.02 rad/s) on six recordings in ../shared/datasets (freecode23
-  // circles and drive, makiseyuki, rahulkumar, muhammadrafikh, rhoque): the reported roll and
-  // pitch minus the tilt of the recorded specific force have medians of -0.04..+0.01 deg
-  // (pitch) and -0.06..+0.10 deg (roll). The tilt the VN-100 reports is its accelerometer's.
-  // Neither it nor any estimator can tell that bias from a tilt of the sensor (both are
-  // constant in the body frame), and through the vertical field it moves the hard iron the
-  // circles show by B_z b/g (0.0024 / 0.0015 G for the default 0.05 / -0.03 m/s^2).
+  // The VN-100 levels with its own accelerometer, so its roll/pitch carry that accelerometer's
+  // x/y bias: pitch + b_x/g, roll - b_y/g (AhrsTiltBiasRad), as the recordings show
+  // (docs/decisions.md).
   bool ahrs_tilt_from_accel = true;
   double ahrs_pitch_bias_deg = 0.0;  // further bias on top of that
   double ahrs_roll_bias_deg = 0.0;
   // The AHRS's pitch error per m/s^2 of V_dot low-passed over ahrs_pitch_accel_time_s (0:
-  // instantaneous): its accelerometer, its gravity reference, sees the apparent gravity tilt
-  // back under acceleration, and its filter follows that in part and slowly. On the four
-  // recordings the VN-100's pitch minus the gyro's follows V_dot low-passed over 12-32 s best
-  // (R^2 0.57-0.80), at 1.7-2.3 deg per m/s^2 over 16 s (BENCHMARKS.md, "The VN-100's pitch
-  // under acceleration"). 0: the truth's pitch.
+  // instantaneous): its accelerometer sees gravity tilt back under acceleration. 0: the
+  // truth's pitch (BENCHMARKS.md, "The VN-100's pitch under acceleration").
   double ahrs_pitch_per_accel_deg = 0.0;
   double ahrs_pitch_accel_time_s = 16.0;
 
@@ -189,21 +175,8 @@ struct SimulatorOptions {
   double imu_drop_probability = 1e-4;  // a sample never arrives
 
   // --- GPS puck. Per-axis error at HDOP h: wander (sigma, tau) + white (gps_white_sigma_m h):
-  // about 1.0 m per axis, 1.4 m 2-D RMS at HDOP 1.1.
-  // Measured on the pucks in ../shared/datasets (issue 6; none has truth, so these bound what
-  // the data can show):
-  // - white: second differences of consecutive 1 Hz fixes while moving, across track (robust
-  //   MAD, / sqrt(6)): 0.11-0.23 m per axis at median HDOP 1.0-1.1 on freecode23 (both
-  //   drives), shrirag10, makiseyuki, rhoque, muhammadrafikh; the circles' fit residual is
-  //   0.1-0.4 m. So about 0.15 m x HDOP (the along-track figure, 0.18-0.34 m, includes the
-  //   car's own acceleration).
-  // - wander: the centre of each 20-27 s lap of the circles (freecode23, shrirag10,
-  //   muhammadrafikh, rhoque) moves 0.4-1.6 m (2-D) from lap to lap and 0.6-1.8 m over 80 s,
-  //   about half of what sigma 2 m / tau 100 s gives (1.7 m and 3 m): a random-walk rate
-  //   sigma^2 / tau of about 0.01 m^2/s. Returning to the start after 880-985 s the fixes
-  //   differ by 0.6-3.2 m (2-D, parking spot included), i.e. sigma at most about 1.3 m per
-  //   axis. sigma 1.0 m with tau 100 s fits both. Standing at the start of freecode23 the puck
-  //   moved 1.3 m in 216 s in 0.19 m steps (static hold between them).
+  // about 1.0 m per axis, 1.4 m 2-D RMS at HDOP 1.1; the levels come from the recordings'
+  // pucks (docs/decisions.md).
   double gps_latency_s = 0.19;         // receive time - fix time
   double gps_latency_jitter_s = 0.01;  // sigma, clipped at 3 sigma
   double gps_white_sigma_m = 0.15;     // per axis at HDOP 1, scaled by HDOP

@@ -10,14 +10,12 @@
 #include "drivers/recording.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/local_frame.h"
+#include "estimator/common/numeric.h"
 #include "estimator/simulation/simulator.h"
 #include "tests/test_util.h"
 
 namespace navfuse {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 // Body-frame raw reading for a true magnetic heading, tilt and calibration: the inverse of
 // corrected = S (m - b) followed by tilt compensation.
@@ -181,7 +179,7 @@ TurnDrive MakeTurnDrive(uint64_t seed) {
   LocalFrame frame(42.337, -71.09, 10);
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> gn(0, 1);
-  // Centre of the circle so that the start is at the origin, heading psi0 (right turns).
+  // Centre of the circle placing the start on the origin, heading psi0 (right turns).
   const double ce = R * std::cos(psi0), cn = -R * std::sin(psi0);
   double s = 0, v = 0;
   double next_gps = 0.3;
@@ -277,9 +275,9 @@ TEST(BaselineTest, RejectsTooShortInput) {
 }
 
 TEST(HeadingErrorTest, AxleCourseRemovesTheAntennaLeadAndTheTimeOffset) {
-  // A car weaving at 10 m/s: heading 0.3 sin(0.2 t) rad, yaw rate 0.06 cos(0.2 t). Its
+  // A car weaving, 10 m/s: heading 0.3 sin(0.2 t) rad, yaw rate 0.06 cos(0.2 t). Its
   // antenna 1.5 m ahead moves atan(omega x_a / V) right of the heading, and each fix is logged
-  // 0.4 s after it was taken. Against that course the true heading is off by up to 1.6 deg;
+  // 0.4 s after it was taken. Against this course the true heading is off by up to 1.6 deg;
   // with the lead and the offset taken out, by nothing.
   const double x_a = 1.5, tau = 0.4, v = 10.0;
   auto psi = [](double t) { return 0.3 * std::sin(0.2 * t); };

@@ -8,14 +8,12 @@
 
 #include "drivers/recording.h"
 #include "estimator/classical/baseline.h"
+#include "estimator/common/numeric.h"
 #include "estimator/simulation/simulator.h"
 #include "tests/test_util.h"
 
 namespace navfuse {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 // Relative Frobenius error of the horizontal 2x2 blocks, each normalised to det 1 (DESIGN.md
 // "Scale gauge").

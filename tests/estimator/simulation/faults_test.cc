@@ -38,6 +38,7 @@
 #include "drivers/recording.h"
 #include "estimator/classical/baseline.h"
 #include "estimator/classical/mag_calibration.h"
+#include "estimator/common/numeric.h"
 #include "estimator/jobs/initial_values.h"
 #include "estimator/screening/screening.h"
 #include "estimator/simulation/simulator.h"
@@ -46,8 +47,6 @@
 
 namespace navfuse {
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
 
 SimulatorOptions Clean(uint64_t seed, double duration_s) {
   SimulatorOptions o;

@@ -9,13 +9,11 @@
 #include "drivers/recording.h"
 #include "drivers/sentences.h"
 #include "estimator/common/local_frame.h"
+#include "estimator/common/numeric.h"
 #include "tests/test_util.h"
 
 namespace navfuse {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = kPi / 180.0;
 
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
