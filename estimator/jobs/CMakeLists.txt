@@ -1,8 +1,13 @@
 # navfuse::jobs — calibrate, filter, smooth and compare as whole jobs: the only place that
 # strings the parts together.
 add_library(navfuse_jobs
+  calibrate_job.cc
+  drive_preparation.cc
+  filter_job.cc
   initial_values.cc
-  pipeline.cc
+  job_files.cc
+  job_request.cc
+  smooth_job.cc
 )
 add_library(navfuse::jobs ALIAS navfuse_jobs)
 target_compile_features(navfuse_jobs PUBLIC cxx_std_17)

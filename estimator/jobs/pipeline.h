@@ -1,6 +1,8 @@
 // The jobs behind calibrate, filter, smooth and compare: run the estimators on a Drive and write
 // everything a user takes away into one output folder. The commands in apps/ only parse
-// arguments, read the recordings and print JobOutput::text.
+// arguments, read the recordings and print JobOutput::text. Each job is one file here
+// (calibrate_job.cc, filter_job.cc, smooth_job.cc) over the steps they share (job_steps.h); what
+// they write is shaped in estimator/outputs/.
 //
 // What each job writes into out_dir:
 //

@@ -1,0 +1,43 @@
+#include "estimator/jobs/job_steps.h"
+#include "estimator/outputs/comparison.h"
+#include "estimator/outputs/exports.h"
+#include "estimator/outputs/map_tracks.h"
+#include "estimator/outputs/terminal_text.h"
+
+namespace navfuse {
+
+Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* out) {
+  const PreparedDrive prepared = PrepareDrive(input);
+  const Drive& drive = prepared.drive;
+  JobResults res;
+  res.drive = &drive;
+  res.baseline_calibration = ChooseCalibration(drive, request);
+  BaselineResult r;
+  Status st = RunBaseline(drive, res.baseline_calibration.calibration, request.filter_options, &r);
+  if (!st.ok()) return st;
+  res.baseline = &r;
+  if (!(st = MakeDir(request.out_dir)).ok()) return st;
+  FileList files(request.out_dir);
+  if (!(st = WriteBaselineCsvs(r, request.out_dir)).ok()) return st;
+  std::vector<std::string> written;
+  AddBaselineFiles(request.out_dir, &written);
+  if (!(st = WriteTrackExports(JobTracks(res), request.out_dir, &written)).ok()) return st;
+  files.AddAll(written);
+
+  Summary s = StartSummary("filter", prepared, request, r.calibration, r.sigma);
+  s.metrics = BaselineMetricsJson(r);
+  s.solver = {{"method", "complementary filter (causal, first order)"},
+              {"calibration_source", res.baseline_calibration.source}};
+  s.options = FilterOptionsToJson(request.filter_options);
+  s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
+  s.notes.push_back("calibration: " + res.baseline_calibration.source);
+  if (!(st = WriteSummary(s, request, &files, out)).ok()) return st;
+  const nlohmann::json comparison = ComparisonJson(s.metrics);
+  if (!(st = WriteReport(request, res, &comparison, &files, out)).ok()) return st;
+  out->files = files.files();
+  out->text = FilterText(r) + ClosingLines(out->summary["flags"], files.files().size(),
+                                           request.out_dir, "", out->report_path);
+  return Status::Ok();
+}
+
+}  // namespace navfuse

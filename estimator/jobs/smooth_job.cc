@@ -1,0 +1,169 @@
+// smooth and compare: the baseline once (its series are the smoother's initial values, its dead
+// reckoning the outages' comparison), the smoother, the GPS-outage re-solve, then the files.
+#include <memory>
+
+#include "estimator/jobs/initial_values.h"
+#include "estimator/jobs/job_steps.h"
+#include "estimator/outputs/comparison.h"
+#include "estimator/outputs/exports.h"
+#include "estimator/outputs/map_tracks.h"
+#include "estimator/outputs/provenance.h"
+#include "estimator/outputs/smoother_metrics.h"
+#include "estimator/outputs/terminal_text.h"
+
+namespace navfuse {
+namespace {
+
+// Everything the two jobs compute, owned here; Results() points into it.
+struct SmootherRun {
+  PreparedDrive prepared;
+  BaselineCalibration baseline_calibration;
+  std::unique_ptr<SmootherPrior> prior;  // the --calibration file, else none
+  BaselineResult baseline;
+  bool have_baseline = false;
+  SmootherResult smoother;
+  OutageResult outage;
+  bool have_outage = false;
+  std::string outage_note;  // why the outage re-solve was skipped, else empty
+
+  JobResults Results() const {
+    JobResults r;
+    r.drive = &prepared.drive;
+    r.baseline_calibration = baseline_calibration;
+    r.baseline = have_baseline ? &baseline : nullptr;
+    r.smoother = &smoother;
+    r.outage = have_outage ? &outage : nullptr;
+    return r;
+  }
+};
+
+// The drive prepared, the baseline with the chosen calibration and the user's filter options,
+// the smoother from the baseline's initial values, and the outage re-solve when asked for. An
+// error only when the smoother fails.
+Status Solve(const Drive& input, const JobRequest& request, SmootherRun* run) {
+  run->prepared = PrepareDrive(input);
+  const Drive& drive = run->prepared.drive;
+  run->baseline_calibration = ChooseCalibration(drive, request);
+  if (request.calibration) {
+    run->prior = std::make_unique<SmootherPrior>();
+    run->prior->calibration = request.calibration->calibration;
+    run->prior->sigma = request.calibration->sigma;
+  }
+  const Status baseline_status = RunBaseline(drive, run->baseline_calibration.calibration,
+                                             request.filter_options, &run->baseline);
+  run->have_baseline = baseline_status.ok();
+  const SmootherInitialValues initial = InitialValuesFromBaseline(run->baseline, baseline_status);
+
+  Status st = RunSmoother(drive, request.smoother_options, run->prior.get(), &initial,
+                          request.progress, &run->smoother);
+  if (!st.ok() || !request.outage_enabled) return st;
+  DeadReckoningTrack dr;
+  if (run->have_baseline) {
+    dr.t_s = run->baseline.series.t_s;
+    dr.east_m = run->baseline.series.dr_east_m;
+    dr.north_m = run->baseline.series.dr_north_m;
+  }
+  const Status os = EvaluateOutages(drive, request.smoother_options, run->prior.get(), &initial,
+                                    request.outage, dr, request.progress, &run->outage);
+  run->have_outage = os.ok();
+  if (!os.ok()) run->outage_note = "outage evaluation skipped: " + os.message();
+  return Status::Ok();
+}
+
+// trajectory.csv (and outage/), the calibration exports of the smoother's estimate (and of the
+// circles in circles/), the baseline's CSVs in baseline/, the map tracks.
+Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, FileList* files) {
+  const SmootherResult& sm = run.smoother;
+  Status st = MakeDir(request.out_dir);
+  if (!st.ok()) return st;
+  std::string path = request.out_dir + "/trajectory.csv";
+  if (!(st = WriteTrajectoryCsv(SmootherTrajectory(sm), path)).ok()) return st;
+  files->Add(path);
+  if (run.have_outage) {
+    if (!(st = MakeDir(request.out_dir + "/outage")).ok()) return st;
+    path = request.out_dir + "/outage/trajectory.csv";
+    if (!(st = WriteTrajectoryCsv(SmootherTrajectory(run.outage.solution), path)).ok()) return st;
+    files->Add(path);
+  }
+  const std::vector<std::string> inputs = Inputs(run.prepared.drive, request);
+  std::vector<std::string> written;
+  st = WriteCalibrationExports(sm.calibration, &sm.sigma,
+                               SmootherProvenance(sm, run.prepared.drive, inputs), request.out_dir,
+                               &written);
+  if (!st.ok()) return st;
+  const BaselineCalibration& c = run.baseline_calibration;
+  if (c.have_circles) {
+    const std::string dir = request.out_dir + "/circles";
+    if (!(st = MakeDir(dir)).ok()) return st;
+    st = WriteCalibrationExports(c.calibration, &c.sigma, CirclesProvenance(c.circles, inputs), dir,
+                                 &written);
+    if (!st.ok()) return st;
+  }
+  if (run.have_baseline) {
+    const std::string dir = request.out_dir + "/baseline";
+    if (!(st = MakeDir(dir)).ok()) return st;
+    if (!(st = WriteBaselineCsvs(run.baseline, dir)).ok()) return st;
+    AddBaselineFiles(dir, &written);
+  }
+  if (!(st = WriteTrackExports(JobTracks(run.Results()), request.out_dir, &written)).ok())
+    return st;
+  files->AddAll(written);
+  return Status::Ok();
+}
+
+// summary.json: the smoother's estimate, its metrics next to the baseline's with the comparison
+// table in metrics.comparison, the solver, every option, the notes.
+Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool compare) {
+  const SmootherResult& sm = run.smoother;
+  Summary s =
+      StartSummary(compare ? "compare" : "smooth", run.prepared, request, sm.calibration, sm.sigma);
+  const JobResults r = run.Results();
+  s.metrics = SmootherMetrics(sm, r.baseline, r.outage, request.filter_options.min_course_speed_m_s,
+                              request.outage);
+  s.metrics["comparison"] = ComparisonJson(s.metrics);
+  const std::string& source = run.baseline_calibration.source;
+  s.solver =
+      SmootherSolverJson(sm, request.smoother_options,
+                         request.calibration ? request.calibration->path
+                                             : "none (" + source + " used by the baseline only)");
+  s.options = {{"smoother", SmootherOptionsToJson(request.smoother_options)},
+               {"filter", FilterOptionsToJson(request.filter_options)},
+               {"calibration", CalibrationOptionsToJson(request.calibration_options)},
+               {"outage", request.outage_enabled ? request.outage_text : "off"}};
+  if (!run.outage_note.empty()) s.notes.push_back(run.outage_note);
+  s.notes.insert(s.notes.end(), sm.notes.begin(), sm.notes.end());
+  if (run.have_baseline)
+    for (const std::string& n : run.baseline.notes) s.notes.push_back("baseline: " + n);
+  s.notes.push_back("baseline calibration: " + source);
+  return s;
+}
+
+Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compare, JobOutput* out) {
+  SmootherRun run;
+  Status st = Solve(input, request, &run);
+  if (!st.ok()) return st;
+  FileList files(request.out_dir);
+  if (!(st = WriteSmootherFiles(run, request, &files)).ok()) return st;
+  const Summary s = SmootherSummary(run, request, compare);
+  const nlohmann::json& comparison = s.metrics["comparison"];
+  if (!(st = WriteSummary(s, request, &files, out)).ok()) return st;
+  if (!(st = WriteReport(request, run.Results(), &comparison, &files, out)).ok()) return st;
+  out->files = files.files();
+  out->text = SmootherText(run.smoother, compare, comparison, s.metrics,
+                           run.have_outage ? &run.outage : nullptr, request.outage) +
+              ClosingLines(out->summary["flags"], files.files().size(), request.out_dir, "",
+                           out->report_path);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status RunSmoothJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
+  return RunSmootherJob(drive, request, false, out);
+}
+
+Status RunCompareJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
+  return RunSmootherJob(drive, request, true, out);
+}
+
+}  // namespace navfuse

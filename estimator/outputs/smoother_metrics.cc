@@ -1,0 +1,167 @@
+#include "estimator/outputs/smoother_metrics.h"
+
+#include <cmath>
+#include <vector>
+
+#include "drivers/format.h"
+#include "estimator/outputs/summary.h"
+
+namespace navfuse {
+namespace {
+
+// heading_error_deg.smoother, and every estimator against the rear axle's course.
+void AddHeadingMetrics(const SmootherResult& r, const BaselineResult& baseline, double vmin,
+                       nlohmann::json* metrics) {
+  std::vector<double> t, h;
+  for (const SmootherKnot& k : r.knots) {
+    t.push_back(k.t_s);
+    h.push_back(k.heading_rad);
+  }
+  (*metrics)["heading_error_deg"]["smoother"] =
+      HeadingErrorToJson(HeadingErrorAgainstCourse(t, h, baseline.gps, vmin));
+  // The same against the course moved to the rear axle with the smoother's time offset,
+  // antenna arm and yaw rate: the column above keeps the antenna's lead in turns in it.
+  AxleCourse axle;
+  const Calibration& c = r.calibration;
+  axle.time_offset_s = std::isfinite(c.gps_time_offset_s) ? c.gps_time_offset_s : 0.0;
+  axle.antenna_x_m = std::isfinite(c.gps_antenna_x_m) ? c.gps_antenna_x_m : 0.0;
+  for (size_t k = 0; k + 1 < t.size(); ++k) {
+    axle.rate_t_s.push_back(0.5 * (t[k] + t[k + 1]));
+    axle.rate_rad_s.push_back((h[k + 1] - h[k]) / (t[k + 1] - t[k]));
+  }
+  const BaselineSeries& b = baseline.series;
+  nlohmann::json& at_axle = (*metrics)["heading_error_at_axle_deg"];
+  for (const auto& [name, heading] : HeadingEstimates(b))
+    at_axle[name] = HeadingErrorToJson(
+        HeadingErrorAgainstAxleCourse(b.t_s, *heading, baseline.gps, vmin, axle));
+  at_axle["smoother"] =
+      HeadingErrorToJson(HeadingErrorAgainstAxleCourse(t, h, baseline.gps, vmin, axle));
+  (*metrics)["heading_error_at_axle_note"] = Printf(
+      "heading against the GPS course of the rear axle: each fix at t - %.3f s (the time "
+      "offset), its course less the lead of the antenna %.2f m ahead in turns, atan(omega "
+      "x_a / V), with the smoother's offset, arm and yaw rate; one constant offset removed "
+      "per estimator",
+      axle.time_offset_s, axle.antenna_x_m);
+}
+
+nlohmann::json ReturnToStartJson(const SmootherResult& r, const BaselineResult* baseline,
+                                 const OutageResult* out) {
+  nlohmann::json rts = {{"smoother_m", JsonNumber(ReturnToStartError(r))}};
+  if (baseline && !baseline->series.dr_east_m.empty()) {
+    // From the first dead-reckoned epoch (before alignment the track is NaN).
+    const auto& e = baseline->series.dr_east_m;
+    const auto& n = baseline->series.dr_north_m;
+    size_t k0 = 0;
+    while (k0 < e.size() && !std::isfinite(e[k0])) ++k0;
+    if (k0 < e.size())
+      rts["baseline_dead_reckoning_m"] = JsonNumber(std::hypot(e.back() - e[k0], n.back() - n[k0]));
+  }
+  if (out && !out->solution.knots.empty())
+    rts["smoother_with_outages_m"] = JsonNumber(ReturnToStartError(out->solution));
+  return rts;
+}
+
+// metrics.gps_outage: the windows, the smoother's and the dead reckoning's drift in them.
+nlohmann::json OutageJson(const OutageResult& out, const OutageOptions& options) {
+  nlohmann::json windows = nlohmann::json::array(), per = nlohmann::json::array();
+  for (const OutageWindow& w : out.windows) {
+    windows.push_back({w.start_s, w.end_s});
+    per.push_back({{"start_s", w.start_s},
+                   {"end_s", w.end_s},
+                   {"fixes", w.fixes},
+                   {"distance_m", w.distance_m},
+                   {"smoother",
+                    {{"rms_m", JsonNumber(w.rms_m)},
+                     {"max_m", JsonNumber(w.max_m)},
+                     {"percent_of_distance", JsonNumber(w.percent_of_distance)}}},
+                   {"dead_reckoning",
+                    {{"rms_m", JsonNumber(w.dr_rms_m)},
+                     {"max_m", JsonNumber(w.dr_max_m)},
+                     {"percent_of_distance", JsonNumber(w.dr_percent_of_distance)}}}});
+  }
+  return {{"length_s", options.length_s},
+          {"period_s", options.period_s},
+          {"windows_s", windows},
+          {"smoother",
+           {{"rms_m", JsonNumber(out.rms_m)},
+            {"max_m", JsonNumber(out.max_m)},
+            {"mean_percent_of_distance", JsonNumber(out.mean_percent)}}},
+          {"dead_reckoning",
+           {{"rms_m", JsonNumber(out.dr_rms_m)},
+            {"max_m", JsonNumber(out.dr_max_m)},
+            {"mean_percent_of_distance", JsonNumber(out.dr_mean_percent)},
+            {"method", out.dead_reckoning_method}}},
+          {"per_window", per},
+          {"solver",
+           {{"iterations", out.solution.iterations},
+            {"wall_seconds", out.solution.wall_s},
+            {"termination", out.solution.termination}}}};
+}
+
+nlohmann::json FieldResidualJson(const FieldResidualStats& fr) {
+  return {
+      {"knots", fr.samples},
+      {"sd_along_gauss", JsonNumber(fr.sd_along_gauss)},
+      {"sd_across_gauss", JsonNumber(fr.sd_across_gauss)},
+      {"correlation_m", JsonNumber(fr.correlation_m)},
+      {"sill_gauss", JsonNumber(std::sqrt(fr.sill_gauss2))},
+      {"nugget_gauss", JsonNumber(std::sqrt(fr.nugget_gauss2))},
+      {"note",
+       "the magnetometer's corrected, levelled field minus the Earth field the smoothed heading "
+       "gives, along magnetic north and across it, at the knots whose factor was used (robust sd, "
+       "gauss); its along-road correlation from the across component's semivariogram on "
+       "straights, fitted as nugget + sill (1 - exp(-d / correlation_m)); per knot in "
+       "trajectory.csv"}};
+}
+
+}  // namespace
+
+nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* baseline,
+                               const OutageResult* out, double min_course_speed_m_s,
+                               const OutageOptions& outage_options) {
+  nlohmann::json metrics = baseline ? BaselineMetricsJson(*baseline) : nlohmann::json::object();
+  if (baseline && baseline->has_gps)
+    AddHeadingMetrics(r, *baseline, min_course_speed_m_s, &metrics);
+  metrics["return_to_start"] = ReturnToStartJson(r, baseline, out);
+  if (out) metrics["gps_outage"] = OutageJson(*out, outage_options);
+  metrics["lateral_bias_m_s2"] = {{"value", r.lateral_bias_m_s2},
+                                  {"sigma", JsonNumber(r.lateral_bias_sigma_m_s2)}};
+  metrics["accel_x_arm_m"] = {{"value", JsonNumber(r.accel_x_arm_m)},
+                              {"sigma", JsonNumber(r.accel_x_arm_sigma_m)}};
+  metrics["horizontal_field_gauss"] = JsonNumber(r.horizontal_field_gauss);
+  metrics["field_residual"] = FieldResidualJson(r.field_residual);
+  metrics["stationary_knots"] = r.stationary_knots;
+  return metrics;
+}
+
+nlohmann::json SmootherSolverJson(const SmootherResult& r, const SmootherOptions& o,
+                                  const std::string& cal_source) {
+  return {{"method", "Levenberg-Marquardt, SPARSE_NORMAL_CHOLESKY (SuiteSparse CHOLMOD)"},
+          {"iterations", r.iterations},
+          {"wall_seconds", r.wall_s},
+          {"solve_seconds", r.solve_s},
+          {"covariance_seconds", r.covariance_s},
+          {"termination", r.termination},
+          {"converged", r.converged},
+          {"initial_cost", r.initial_cost},
+          {"final_cost", r.final_cost},
+          {"parameters", r.num_parameters},
+          {"residuals", r.num_residuals},
+          {"knots", r.knots.size()},
+          {"gps_fixes_used", r.gps_used},
+          {"gps_velocities_used", r.gps_velocity_used},
+          {"sigma_method", r.sigma_method},
+          {"lateral_noise_used_m_s2_rts", JsonNumber(r.lateral_noise_m_s2_rts)},
+          {"accel_bias_walk_used_m_s2_rts", JsonNumber(r.accel_bias_walk_m_s2_rts)},
+          {"scale_gauge",
+           "B_h = 1 inside the solve; soft_iron reported with its horizontal 2x2 block "
+           "normalised to determinant 1, B_h in metrics.horizontal_field_gauss"},
+          {"vertical_iron", o.model.estimate_vertical_iron
+                                ? "b_z, S_xz, S_yz, S_zz estimated under priors (b_z from the "
+                                  "dipole dip, cross terms 0): weakly observable from driving, "
+                                  "sigma near the prior's"
+                                : "b_z, S_xz, S_yz, S_zz held at their initial values"},
+          {"calibration_prior", cal_source}};
+}
+
+}  // namespace navfuse
