@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "estimator/classical/mag_calibration.h"
+#include "estimator/common/numeric.h"
 #include "estimator/jobs/initial_values.h"
 #include "estimator/simulation/simulator.h"
 #include "estimator/smoother/smoother.h"
@@ -27,7 +28,6 @@
 using namespace navfuse;
 
 namespace {
-constexpr double kDeg = M_PI / 180.0;
 
 Eigen::Matrix2d NormalisedH(const Eigen::Matrix3d& s) {
   Eigen::Matrix2d a = s.topLeftCorner<2, 2>();

@@ -11,13 +11,13 @@
 #include <sstream>
 
 #include "drivers/sentences.h"
+#include "estimator/common/numeric.h"
 #include "estimator/outputs/summary.h"
 #include "estimator/outputs/svg_plot.h"
 
 namespace navfuse {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadToDeg = 180.0 / kPi;
 constexpr double kDegToRad = kPi / 180.0;
 

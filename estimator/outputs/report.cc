@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <fstream>
 
+#include "drivers/samples.h"
+
 namespace navfuse {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const char* kCss = R"css(
 body { font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; color: #222; background: #fafafa;

@@ -4,10 +4,11 @@
 #include <cmath>
 #include <cstdio>
 
+#include "drivers/samples.h"
+
 namespace navfuse {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kFontPx = 12;
 constexpr double kCharPx = 6.6;  // average sans-serif glyph width at 12 px, for layout
 constexpr double kLegendRowPx = 18;

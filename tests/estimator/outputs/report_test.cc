@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "estimator/common/numeric.h"
 #include "estimator/outputs/svg_plot.h"
 #include "tests/test_util.h"
 
@@ -18,9 +19,6 @@ namespace {
 
 using ::navfuse::testing::RunCommand;
 using ::navfuse::testing::TempDir;
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kPi = 3.14159265358979323846;
 
 const auto& kFigureIds = ::navfuse::testing::kReportFigureIds;
 using ::navfuse::testing::HaveTool;
