@@ -1,6 +1,6 @@
 #pragma once
 // The magnetometer's field residual along the road: how large the error fixed to places is,
-// over how many metres of road it holds, and what it leaves of the heading offset D.
+// over how many metres of road it holds, and how much of the offset D it leaves open.
 //
 // Besides the Earth field a car's magnetometer sees fields fixed to places (rebar, pipes,
 // parked cars) that change over tens of metres of road: the slow error the smoother's

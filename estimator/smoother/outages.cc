@@ -42,13 +42,6 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
   Status st = RunSmoother(drive, o, prior, initial, progress, &result->solution);
   if (!st.ok()) return st;
   const SmootherResult& sol = result->solution;
-  Drive flipped_copy;
-  const Drive* fixes_from = &drive;
-  if (sol.gps_longitude_flipped) {
-    flipped_copy.gps = drive.gps;
-    for (GpsFix& f : flipped_copy.gps) f.lon_deg = -f.lon_deg;
-    fixes_from = &flipped_copy;
-  }
   const double tau = sol.calibration.gps_time_offset_s;
   auto dr_at = [&](double t, Eigen::Vector2d* p) {
     if (dr.t_s.size() < 2 || t < dr.t_s.front() || t > dr.t_s.back()) return false;
@@ -79,7 +72,7 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
     const Eigen::Vector2d start = AntennaPositionAt(sol, w.first - tau);
     Eigen::Vector2d dr0;
     const bool have_dr = dr_at(w.first - tau, &dr0);
-    for (const GpsFix& f : fixes_from->gps) {
+    for (const GpsFix& f : drive.gps) {
       if (!std::isfinite(f.t_s) || f.t_s < w.first || f.t_s > w.second) continue;
       const Eigen::Vector2d z = frame.ToEnu(f.lat_deg, f.lon_deg, 0.0).head<2>();
       if (std::isfinite(prev.x())) ow.distance_m += (z - prev).norm();

@@ -151,40 +151,6 @@ Status PrepareFixes(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   return Status::Ok();
 }
 
-Status CheckMirrored(Prepared* p) {
-  // A recording whose longitudes lost their sign is a mirror image: GPS turns left where the
-  // gyro turns right. Compare course changes with the gyro and flip the longitudes if so.
-  {
-    double sxy = 0, sxx = 0, syy = 0;
-    size_t ii = 0;
-    for (size_t j = 0; j + 1 < p->fixes.size(); ++j) {
-      const FixPoint& a = p->fixes[j];
-      const FixPoint& b = p->fixes[j + 1];
-      if (!(a.speed > 3 && b.speed > 3) || !std::isfinite(a.course) || !std::isfinite(b.course) ||
-          b.t - a.t > 1.5)
-        continue;
-      const double course_rate = Wrap(b.course - a.course) / (b.t - a.t);
-      double gyro = 0;
-      int n = 0;
-      while (ii < p->imu.size() && p->imu[ii].t < a.t) ++ii;
-      for (size_t i = ii; i < p->imu.size() && p->imu[i].t < b.t; ++i, ++n)
-        gyro += p->imu[i].yaw_rate;
-      if (n == 0) continue;
-      gyro /= n;
-      sxy += course_rate * gyro;
-      sxx += course_rate * course_rate;
-      syy += gyro * gyro;
-    }
-    const double corr = sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;
-    if (corr < -0.5) {
-      p->notes.push_back("GPS track is the mirror image of the gyro's turns (correlation " +
-                         std::to_string(corr) + "): longitudes taken with the opposite sign");
-      return Status::Error("mirrored");
-    }
-  }
-  return Status::Ok();
-}
-
 // The magnetometer's mean (and the roll/pitch levelling it) over each knot's interval.
 void KnotMagnetometer(Prepared* p) {
   const int K = p->num_knots;
@@ -244,7 +210,6 @@ void BiasKnotsAndMeanTilt(const SmootherOptions& o, Prepared* p) {
 Status PrepareDrive(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   Status st = PrepareImu(drive, o, p);
   if (st.ok()) st = PrepareFixes(drive, o, p);
-  if (st.ok()) st = CheckMirrored(p);
   if (!st.ok()) return st;
   KnotMagnetometer(p);
   BiasKnotsAndMeanTilt(o, p);

@@ -11,8 +11,8 @@ namespace navfuse {
 namespace smoother {
 
 // Fills p except p->inc (IntegrateKnotIncrements) and p->stationary (FindStops). Errors: too
-// few IMU samples, too short, no GPS fix; "mirrored" when the GPS track mirrors the gyro's
-// turns.
+// few IMU samples, too short, no GPS fix. The drive arrives mended: a mirrored GPS track is
+// the job's to put right (estimator/screening/handedness.h), before anything uses the fixes.
 Status PrepareDrive(const Drive& drive, const SmootherOptions& o, Prepared* p);
 
 }  // namespace smoother

@@ -35,15 +35,6 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   // Prepare the drive.
   Prepared p;
   Status st = smoother::PrepareDrive(drive, o, &p);
-  if (!st.ok() && st.message() == "mirrored") {
-    Drive flipped = drive;
-    for (GpsFix& f : flipped.gps) f.lon_deg = -f.lon_deg;
-    const std::string note = p.notes.back();
-    p = Prepared{};
-    st = smoother::PrepareDrive(flipped, o, &p);
-    p.notes.insert(p.notes.begin(), note);
-    result->gps_longitude_flipped = true;
-  }
   if (!st.ok()) return st;
   // Pre-integrate the IMU between knots, then find the stops.
   p.inc = smoother::IntegrateKnotIncrements(p.imu, p.num_knots, p.dt, o);
@@ -194,11 +185,6 @@ double SpeedAt(const SmootherResult& r, double t_s) {
   double f;
   KnotBracket(r, t_s, &i, &f);
   return r.knots[i].speed_m_s + f * (r.knots[i + 1].speed_m_s - r.knots[i].speed_m_s);
-}
-
-bool GpsLongitudeLooksFlipped(const Drive& drive) {
-  Prepared p;
-  return smoother::PrepareDrive(drive, SmootherOptions(), &p).message() == "mirrored";
 }
 
 double ReturnToStartError(const SmootherResult& r) {

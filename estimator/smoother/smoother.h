@@ -1,38 +1,27 @@
 // The factor-graph smoother (DESIGN.md "The factor graph"): one Ceres problem over the whole
-// drive that solves hard and soft iron, heading offset, gyro and accel bias, velocity scale,
-// lever arm x_c, GPS-IMU time offset and the trajectory together, with marginal 1-sigma.
+// drive solving hard and soft iron, the offset D, gyro and accel bias, velocity scale, lever
+// arm x_c, GPS-IMU time offset, antenna arm and the trajectory together, with marginal 1-sigma.
 //
-// States: knots every knot_interval_s (5 Hz) carry heading psi, forward speed V and position
-// [east, north]; the 40 Hz IMU is integrated between knots. Gyro z and accel x biases are
-// random walks on bias knots every bias_knot_interval_s. Every per-knot sigma is a density
-// scaled with the knot interval, so the knot rate changes cost, not answers.
+// States: knots every knots.knot_interval_s carry psi, forward speed V and position [east,
+// north]; the IMU is pre-integrated between knots (knot_increments.h). Gyro z and accel x
+// biases are random walks on bias knots. Every per-knot sigma is a density scaled with the
+// knot interval, so the knot rate changes cost, not answers.
 //
-// Magnetometer scale gauge: inside the solve B_h = 1 (S carries the field strength, h is
-// dimensionless). On output S is renormalised to the project's convention (horizontal 2x2
-// block of determinant 1, as estimator/mag_calibration.h) and B_h is reported in gauss.
-// The horizontal block of S is symmetric (a rotation part would be the same thing as D). b_z
-// and S_zz are estimated under priors: b_z from the dipole inclination at the first fix, S_zz
-// = the horizontal scale; a car tilts a few degrees only, so their sigma stays close to the
-// prior's. The coupling S_xz, S_yz is held at 0 (estimate_vertical_coupling): times the
-// vertical field it is a constant horizontal offset that no drive can tell from b_xy (on
-// 4-degree hills a 0.02 coupling moves the field by 0.0003 G), so b_xy is the effective centre
-// b_xy + (S^-1)_hz B_z, the one heading needs and the one the circles calibration reports.
-// Estimated under a 5% prior, the coupling let b_xy wander with the hills' few degrees of tilt
-// (simulated: twice the hard-iron error of a fit knowing every other quantity, and a sigma
-// of 0.025 G from that prior).
+// Magnetometer scale gauge: inside the solve B_h = 1 (S carries the field strength). On output
+// S is renormalised to the project's convention (horizontal 2x2 block of determinant 1) and
+// B_h is reported in gauss. The horizontal block of S is symmetric (a rotation part is D).
+// b_z and S_zz are estimated under priors; the coupling S_xz, S_yz is held at 0
+// (model.estimate_vertical_coupling): times the vertical field it is a constant horizontal
+// offset no drive tells from b_xy, so b_xy is the effective centre heading needs, the one the
+// circles calibration reports.
 //
-// Initial values come from the classical pipeline (SmootherInitialValues, which the job fills
-// from the baseline on the same drive, with the prior's calibration or the circles found in the
-// drive): its complementary-filter heading,
-// aligned to GPS course by a slowly varying offset, its gyro bias between stops and its
-// least-squares x_c; GPS-interpolated position and speed; the magnetometer calibration by
-// linear least squares of the field against that heading. Without a baseline the smoother
-// starts from its own de-biased gyro instead.
+// Initial values come from the classical pipeline (SmootherInitialValues, filled by the job);
+// without them the smoother starts from its own de-biased gyro. The drive arrives mended (a
+// mirrored GPS track is put right by the job, estimator/screening/handedness.h).
 //
-// Solve: Levenberg-Marquardt, then one re-weighted solve when the lateral residuals show a
-// clearly different noise level than the option (adapt_lateral_noise) or the magnetometer
-// residuals show transient fields (reject_mag_transients), and re-solves while the GPS-IMU
-// time offset moves the GPS brackets.
+// RunSmoother's steps, one file each: prepared_drive, knot_increments, stops, initial_state,
+// problem_builder, solve, noise_adaptation (then a re-solve), solution, marginals; outages.cc
+// re-solves with GPS removed in windows.
 #pragma once
 
 #include <functional>
@@ -358,7 +347,7 @@ struct SmootherResult {
   Calibration sigma;                     // 1-sigma (NaN where not computed)
   double horizontal_field_gauss = kNaN;  // B_h in the normalised gauge
   double lateral_bias_m_s2 = 0, lateral_bias_sigma_m_s2 = kNaN;
-  // accel x's centripetal arm (options.accel_x_arm_is_x_c false; else x_c), m
+  // accel x's centripetal arm (model.accel_x_arm_is_x_c false; else x_c), m
   double accel_x_arm_m = kNaN, accel_x_arm_sigma_m = kNaN;
   double lateral_noise_m_s2_rts = kNaN;    // the lateral density used (after adaptation)
   double accel_bias_walk_m_s2_rts = kNaN;  // the accel bias walk used (after adaptation)
@@ -371,9 +360,8 @@ struct SmootherResult {
   double initial_cost = 0, final_cost = 0;
   int num_parameters = 0, num_residuals = 0;
   size_t gps_used = 0, gps_excluded = 0, stationary_knots = 0;
-  size_t gps_velocity_used = 0;        // fixes whose receiver velocity entered (GpsVelocityFactor)
-  std::string sigma_method;            // how the 1-sigma were obtained
-  bool gps_longitude_flipped = false;  // the GPS track mirrored the gyro's turns: lon negated
+  size_t gps_velocity_used = 0;  // fixes whose receiver velocity entered (GpsVelocityFactor)
+  std::string sigma_method;      // how the 1-sigma were obtained
   std::vector<std::string> notes;
 };
 
@@ -443,10 +431,6 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
                        const SmootherPrior* prior, const SmootherInitialValues* initial,
                        const OutageOptions& outage, const DeadReckoningTrack& dead_reckoning,
                        const SmootherProgressCallback& progress, OutageResult* result);
-
-// True when the GPS track is the mirror image of the gyro's turns (a recording whose
-// longitudes lost their sign); RunSmoother then negates the longitudes itself.
-bool GpsLongitudeLooksFlipped(const Drive& drive);
 
 // Distance from the last position to the first, m.
 double ReturnToStartError(const SmootherResult& r);
