@@ -230,7 +230,8 @@ std::vector<Run> FindStops(const FilterOptions& options, const Grid& g, Baseline
   {
     std::vector<double> idle;
     for (size_t k = 0; k < n; ++k)
-      if (s.speed_gps_m_s[k] < 0.2 && std::abs(wm[k]) < options.stationary_gyro_rad_s)
+      if (s.speed_gps_m_s[k] < options.idle_gps_speed_m_s &&
+          std::abs(wm[k]) < options.stationary_gyro_rad_s)
         idle.push_back(asd[k]);
     if (idle.size() > 10 * rate) {
       double m = Median(idle);
@@ -418,7 +419,7 @@ void ForwardSpeed(const FilterOptions& options, const std::vector<Run>& stops, d
 }
 
 // Step 7. Dead reckoning from the filter heading, aligned to GPS where the car starts moving.
-void DeadReckon(const Grid& g, BaselineResult* out) {
+void DeadReckon(const FilterOptions& options, const Grid& g, BaselineResult* out) {
   BaselineSeries& s = out->series;
   const GpsSeries& gps = out->gps;
   const size_t n = g.n;
@@ -431,7 +432,7 @@ void DeadReckon(const Grid& g, BaselineResult* out) {
   if (out->has_gps) {
     start_s = std::max(t0, gps.t_s.front());
     for (size_t i = 0; i < gps.t_s.size(); ++i) {
-      if (gps.t_s[i] >= t0 && gps.speed_m_s[i] > 1.0) {
+      if (gps.t_s[i] >= t0 && gps.speed_m_s[i] > options.dr_start_speed_m_s) {
         start_s = i > 0 ? std::max(t0, gps.t_s[i - 1]) : gps.t_s[i];
         break;
       }
@@ -496,7 +497,7 @@ void LateralAndLeverArm(const FilterOptions& options, const Grid& g, BaselineRes
       double vg = s.speed_gps_m_s[k];
       if (!std::isfinite(vg)) continue;
       s.omega_v_m_s2[k] = w_s[k] * vg;
-      if (vg < 2.0 || s.stationary[k]) continue;
+      if (vg < options.lateral_min_speed_m_s || s.stationary[k]) continue;
       double x = s.omega_v_m_s2[k], y = s.accel_y_smooth_m_s2[k];
       sx += x;
       sy += y;
@@ -630,7 +631,7 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
   HeadingOffset(options, g, rate_corr, cf_mag, &out, &d_rad, &d_sigma);
   TrueHeadings(cf_mag, rate_corr, d_rad, g.dt, &out.series);
   ForwardSpeed(options, stops, g.dt, &out.series);
-  DeadReckon(g, &out);
+  DeadReckon(options, g, &out);
   LateralAndLeverArm(options, g, &out);
   CalibrationKeys(mag_cal, d_rad, d_sigma, &out);
   if (out.has_gps) GpsMetrics(options, &out);

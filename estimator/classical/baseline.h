@@ -42,14 +42,19 @@ struct FilterOptions {
   double stationary_gyro_std_rad_s = 0.01;  // std of gyro z below, rad/s
   double stationary_accel_std_m_s2 = 0.25;  // std of accel x below (idle vibration), m/s^2
   double stationary_gps_speed_m_s = 0.5;    // GPS speed below (where GPS covers), m/s
-  double min_stationary_s = 2.0;            // shorter still stretches are not stops, s
-  double min_bias_stop_s = 3.0;             // stops used for the gyro/accel biases, s
-  bool remove_drift_between_stops = true;   // ramp so speed returns to zero at the next stop
-  bool clamp_negative_speed = true;         // a car in a drive does not reverse
-  bool tilt_compensated_rate = true;        // heading rate from gyro y, z and roll/pitch
+  // Where GPS is slower than this and the gyro still, the IMU's own accel-x std there may
+  // raise the stationary bound (IMUs that shake more at idle than on the road), m/s.
+  double idle_gps_speed_m_s = 0.2;
+  double min_stationary_s = 2.0;           // shorter still stretches are not stops, s
+  double min_bias_stop_s = 3.0;            // stops used for the gyro/accel biases, s
+  bool remove_drift_between_stops = true;  // ramp so speed returns to zero at the next stop
+  bool clamp_negative_speed = true;        // a car in a drive does not reverse
+  bool tilt_compensated_rate = true;       // heading rate from gyro y, z and roll/pitch
   double lateral_smoothing_s = 1.0;        // moving average on a_y, gyro z for the lateral check, s
   double x_c_min_yaw_accel_rad_s2 = 0.05;  // |omega_dot| above this for the ratio-mean x_c
-  double max_gps_gap_s = 2.5;  // differenced-fix speed/course only across gaps below this, s
+  double max_gps_gap_s = 2.5;       // differenced-fix speed/course only across gaps below this, s
+  double dr_start_speed_m_s = 1.0;  // dead reckoning starts where GPS first exceeds this, m/s
+  double lateral_min_speed_m_s = 2.0;  // lateral check and x_c from GPS speeds above this, m/s
 };
 
 // Per-epoch series on the uniform grid.

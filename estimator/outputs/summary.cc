@@ -213,7 +213,10 @@ nlohmann::json FilterOptionsToJson(const FilterOptions& o) {
           {"clamp_negative_speed", o.clamp_negative_speed},
           {"lateral_smoothing_s", o.lateral_smoothing_s},
           {"x_c_min_yaw_accel_rad_s2", o.x_c_min_yaw_accel_rad_s2},
-          {"max_gps_gap_s", o.max_gps_gap_s}};
+          {"max_gps_gap_s", o.max_gps_gap_s},
+          {"idle_gps_speed_m_s", o.idle_gps_speed_m_s},
+          {"dr_start_speed_m_s", o.dr_start_speed_m_s},
+          {"lateral_min_speed_m_s", o.lateral_min_speed_m_s}};
 }
 
 nlohmann::json MagCalibrationMetricsJson(const MagCalibrationResult& r) {

@@ -364,7 +364,7 @@ void ScreenMagnetometer(Drive* d, const ScreeningOptions& o, std::vector<DataFla
   const double thr = o.mag_disturbance_min_gauss * (fitted ? 1.0 : 2.0);
   const int nf = fitted ? 3 : 1;
   const double t0 = imu[idx.front()].t_s;
-  const double bin_s = 0.5;
+  const double bin_s = o.mag_bin_s;
   const size_t nb = static_cast<size_t>(std::floor((imu[idx.back()].t_s - t0) / bin_s)) + 1;
   const std::vector<std::array<double, 3>> feat = MagFeatures(imu, idx, b);
   const std::vector<std::array<double, 3>> ref =
@@ -494,7 +494,7 @@ void DropFrozenFixes(const Motion& motion, const ScreeningOptions& o, std::vecto
       const bool moved = moving >= o.gps_frozen_moving_fraction &&
                          (!release_known || (release_m > o.gps_frozen_release_m &&
                                              implied > o.gps_frozen_min_speed_m_s));
-      if (moved || speed > 2.0) {
+      if (moved || speed > o.gps_frozen_reported_speed_m_s) {
         for (size_t k = i + 1; k < j; ++k) drop[k] = true;
         AddFlag(flags, "gps_frozen", a, b,
                 Printf("the same GPS position %.0f times over %.0f s while the car moved (IMU: "

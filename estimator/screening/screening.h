@@ -39,11 +39,12 @@ struct ScreeningOptions {
   // --- frozen GPS: a run of identical positions is frozen when the IMU says moving and, where
   // the next fix follows soon, that fix is far from the run (the car moved meanwhile): a puck
   // pinning its position while stopped is not frozen (docs/decisions.md).
-  double gps_frozen_min_s = 3.0;            // shortest run flagged, s
-  double gps_frozen_moving_fraction = 0.3;  // IMU moving at least this fraction of the run
-  double gps_frozen_release_max_s = 3.0;    // next fix within this of the run: check it, s
-  double gps_frozen_release_m = 15.0;       // next fix at least this far from the run, m
-  double gps_frozen_min_speed_m_s = 1.0;    // and that distance over the run's length above, m/s
+  double gps_frozen_min_s = 3.0;               // shortest run flagged, s
+  double gps_frozen_moving_fraction = 0.3;     // IMU moving at least this fraction of the run
+  double gps_frozen_release_max_s = 3.0;       // next fix within this of the run: check it, s
+  double gps_frozen_release_m = 15.0;          // next fix at least this far from the run, m
+  double gps_frozen_min_speed_m_s = 1.0;       // and that distance over the run's length above, m/s
+  double gps_frozen_reported_speed_m_s = 2.0;  // or the run's median reported speed above, m/s
   // --- gaps
   double gps_dropout_min_s = 10.0;  // s
   double imu_gap_min_s = 1.0;       // s (and at least 10 median intervals)
@@ -53,6 +54,7 @@ struct ScreeningOptions {
   // running median
   double mag_disturbance_min_gauss = 0.1;  // deviation flagged, gauss
   double mag_median_window_s = 60.0;       // s
+  double mag_bin_s = 0.5;                  // bins whose medians the running median takes, s
   double mag_min_s = 0.5;                  // shorter excursions are noise, s
   double mag_pad_s = 1.0;                  // span widened by this on each side, s
   // --- motion (IMU): moving when, over a 1 s window, any of these is exceeded
