@@ -14,7 +14,7 @@ constexpr double kPi = 3.14159265358979323846;
 // A town drive at 10 m/s, 5 samples a second: straights of `block_m` joined by 90-degree
 // turns over 10 m. The across-field residual is an exponentially correlated field of length
 // length_m and sigma sigma_gauss along the road, plus white noise, plus a calibration residue
-// that depends on the heading alone (it must not show in the semivariogram).
+// which depends on the heading alone (it must not show in the semivariogram).
 std::vector<FieldResidualSample> TownDrive(double length_m, double sigma_gauss, double white_gauss,
                                            double residue_gauss, unsigned seed,
                                            double road_m = 8000, double block_m = 160) {

@@ -193,7 +193,7 @@ TEST(Smoother, BaselineHeadingIsUnwrappedBeforeInterpolation) {
 // Regression: the yaw acceleration in the lateral factor is differenced from the measured rate,
 // and its gyro noise shrank x_c on 20-minute drives: -4.0, -3.1, -4.2 cm on these seeds
 // (mean -3.8). With the noise variance in the factor (errors in variables): -0.8, +0.7, -1.1 cm;
-// with its ratio from the samples' a_y noise (session 9) -1.3, -0.3, -2.2 cm, which is what the
+// with its ratio from the samples' a_y noise -1.3, -0.3, -2.2 cm, which is what the
 // lateral accel alone gives with the smoother's speed (-1.3, -0.2, -2.2; bench
 // smoother_accuracy): what is left is the speed's error.
 TEST(Smoother, LeverArmIsNotShrunkByGyroNoiseOnLongDrives) {
@@ -755,9 +755,9 @@ TEST(Smoother, RealDriveFreecode23ConvergesAndBridgesOutages) {
 }
 
 // The one check of the sigmas a recording allows: its halves, solved alone, agree within
-// them. At session 6's head freecode23's x_c differed by 3.8 sigma and its s_a by 2.0 (a
-// speed scale that moved with slow accel error the bias walk could not carry); now the walk is
-// raised from the residuals and the halves agree (measured |z| 0.1-0.9).
+// them. Without the accel bias walk's adaptation freecode23's x_c differed by 3.8 sigma and its
+// s_a by 2.0 (a speed scale that moved with slow accel error the walk could not carry); with
+// the walk raised from the residuals the halves agree (measured |z| 0.1-0.9).
 TEST(Smoother, RealDriveHalvesAgreeWithinTheirSigma) {
   NAVFUSE_REQUIRE_DATASET("nu-s24-freecode23/first_test/town_imu.csv");
   Drive drive;
