@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The test suite under AddressSanitizer and UndefinedBehaviorSanitizer: builds into build-asan/
 # with gcc and -DNAVFUSE_SANITIZE=ON (see navfuse::build_flags in the top CMakeLists.txt), then
-# runs ctest there, all but the long simulated-drive accuracy tests (label "accuracy", which the
-# release suite runs); the end-to-end tests that run the navfuse program on the default drive
-# run the sanitized one of the same build. Any sanitizer report fails its test.
+# runs ctest there, all but the tests that solve whole simulated drives (labels "accuracy" and
+# "drive", tests/CMakeLists.txt), which the release suite runs once. The end-to-end tests that
+# run the navfuse program on a simulated 10-minute drive (PipelineTest) and the short drives of
+# the smoother's and the fault tests run sanitized. Any sanitizer report fails its test.
 # NAVFUSE_SANITIZE_JOBS: build and test jobs (default: the number of cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,5 +32,5 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 # slowdown: a failing test gets one more run; a sanitizer report fails it both times.
 start=$SECONDS
 ctest --test-dir build-asan --output-on-failure -j"$jobs" --timeout 1200 --repeat until-pass:2 \
-  --label-exclude accuracy
+  --label-exclude "accuracy|drive"
 echo "sanitize: the suite passed under ASan and UBSan ($((SECONDS - start)) s)"

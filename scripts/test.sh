@@ -1,9 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite (README Quick start, second command, after setup.sh; .ci/run runs it):
-#   1. the suite on the release build (ctest in build/, which setup.sh made), the long
-#      simulated-drive accuracy tests (label "accuracy") included;
-#   2. the suite under AddressSanitizer + UBSan, all but the accuracy tests (scripts/sanitize.sh,
-#      build-asan/);
+#   1. the suite on the release build (ctest in build/, which setup.sh made), every test;
+#   2. the suite under AddressSanitizer + UBSan, all but the whole-drive tests (labels
+#      "accuracy" and "drive"; scripts/sanitize.sh, build-asan/);
 #   3. a bounded libFuzzer run of every reader (scripts/fuzz.sh, NAVFUSE_FUZZ_SECONDS each).
 # NAVFUSE_TEST_QUICK=1 runs step 1 only (the edit-compile-test loop). Stops at the first failure.
 # Ends with each stage's duration.

@@ -5,6 +5,15 @@ navfuse_test_program(smoother_tests
     field_residual_test.cc
     knot_increments_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
+  DRIVE
+    Smoother.NoiseFreeHillyDriveRecoversTheModel
+    Smoother.GyroPitchOnANoiseFreeDriveKeepsTheAhrsAccelResponseOutOfSa
+    Smoother.BaselineHeadingIsUnwrappedBeforeInterpolation
+    Smoother.QuietCruiseThroughAGpsDropoutIsNotAStop
+    Smoother.FieldResidualIsTheTownsFieldAlongTheRoad
+    Smoother.GpsAntennaAheadOfTheAxleIsEstimatedNotTakenForATimeOffset
+    Smoother.AccelXTurnTermOfItsOwnLeavesXcToTheLateralFactor
+    Smoother.OutageEvaluationBridgesGapsFarBetterThanNothing
   ACCURACY
     Smoother.GyroPitchKeepsTheAhrsAccelResponseOutOfSa
     Smoother.LeverArmIsNotShrunkByGyroNoiseOnLongDrives
