@@ -35,7 +35,7 @@ Eigen::Matrix2d NormalisedH(const Eigen::Matrix3d& s) {
 }
 // The calibration the field itself gives: hard iron (x, y), horizontal soft iron and D fitted
 // by the smoother's magnetometer factor, with the same weights, to noise-free raw samples of
-// the true field (environment included) at the true heading and tilt. What is left of its
+// the true field (environment included) for the true heading and tilt. What is left of its
 // error is what the drive's field cannot tell; the smoother's own is compared with it.
 struct FieldOnlyFit {
   Eigen::Vector2d hard_iron_err = Eigen::Vector2d::Zero();

@@ -1,8 +1,8 @@
 // FieldPicker: finds the VN-100 and GPS content in a record whose fields have names — a row of a
 // CSV exported from a bag (bagpy "IMU.angular_velocity.x", rostopic -p "field.header.stamp",
 // flat "gyro_x"), a decoded ROS message flattened to "header.stamp.sec", "raw", ..., or a struct
-// of arrays in a .mat file. Built once per set of names (a CSV header, a bag connection) and
-// then applied to each record.
+// of arrays in a .mat file. Built once per set of names (a CSV's column names, a bag
+// connection) and then applied to each record.
 //
 // What it looks for, in this order:
 //   1. a text field holding a $VNYMR or NMEA sentence: the sentence is used as received;

@@ -465,7 +465,8 @@ std::vector<OpaqueVar> FindOpaqueVars(std::string_view data) {
 }
 
 // --- What libmatio is given ---------------------------------------------------------------
-// libmatio allocates what a variable's header claims before it reads the data, so a damaged
+// libmatio allocates the size a variable's
+// header claims before it reads the data, so a damaged
 // file could ask for gigabytes. The file's structure is checked first (CheckMatV5 in
 // drivers/mat_table.h, CheckMatV4 here); when a variable is damaged, the sound ones before it
 // are written to a private temporary copy and only that is opened.
@@ -479,7 +480,8 @@ size_t V4ValueSize(int32_t type) {
   return kSize[p];
 }
 
-// The bytes of a MAT v4 file (no header; each variable five int32 words - type, rows,
+// The bytes of a MAT v4 file (no file
+// header; each variable five int32 words - type, rows,
 // columns, imaginary flag, name length - then the name and the data) up to the first variable
 // that does not fit; *problem says why it stopped, if before the end.
 size_t CheckMatV4(std::string_view bytes, std::string* problem) {
@@ -499,7 +501,7 @@ size_t CheckMatV4(std::string_view bytes, std::string* problem) {
     }
     const size_t value = V4ValueSize(w[0]);
     if (value == 0 || w[1] < 0 || w[2] < 0 || (w[3] != 0 && w[3] != 1) || w[4] < 1) {
-      *problem = where + "not a little-endian MAT v4 variable header";
+      *problem = where + "not a little-endian MAT v4 variable " + "header";
       return pos;
     }
     const unsigned __int128 data = static_cast<unsigned __int128>(w[1]) * w[2] * value * (w[3] + 1);

@@ -42,15 +42,15 @@ bool LooksText(const std::string& head) {
   return bad * 50 < head.size();
 }
 
-Format DetectTextFormat(const std::string& head, const std::string& path) {
-  if (StartsWith(head, kDriveLogMagic)) return Format::kDriveLog;
+Format DetectTextFormat(const std::string& text, const std::string& path) {
+  if (StartsWith(text, kDriveLogMagic)) return Format::kDriveLog;
   // Look at the first non-empty lines: sentence-per-line text, or comma-separated rows.
   size_t sentence_lines = 0, csv_lines = 0, lines = 0;
   size_t pos = 0;
-  while (pos < head.size() && lines < 20) {
-    size_t nl = head.find('\n', pos);
+  while (pos < text.size() && lines < 20) {
+    size_t nl = text.find('\n', pos);
     if (nl == std::string::npos) break;  // the last, maybe cut, line is not judged
-    std::string_view l(head.data() + pos, nl - pos);
+    std::string_view l(text.data() + pos, nl - pos);
     pos = nl + 1;
     if (l.find_first_not_of(" \t\r") == std::string_view::npos) continue;
     ++lines;
@@ -67,8 +67,8 @@ Format DetectTextFormat(const std::string& head, const std::string& path) {
   }
   if (lines == 0) {
     // One line without a newline, or nothing: judge by what is there.
-    if (head.find('$') != std::string::npos) return Format::kTextLog;
-    if (std::count(head.begin(), head.end(), ',') >= 2) return Format::kCsv;
+    if (text.find('$') != std::string::npos) return Format::kTextLog;
+    if (std::count(text.begin(), text.end(), ',') >= 2) return Format::kCsv;
     return Format::kUnknown;
   }
   if (sentence_lines * 2 > lines) return Format::kTextLog;
@@ -208,7 +208,8 @@ Format DetectFormat(const std::string& path) {
   if (StartsWith(head, std::string("SQLite format 3\0", 16))) return Format::kRos2Sqlite;
   if (StartsWith(head, "MATLAB 5.0 MAT-file") || StartsWith(head, "MATLAB 7.3 MAT-file"))
     return Format::kMat;
-  // MAT v4 files (save -v4) have no header: known by their name; ReadMat checks the content.
+  // A file header is absent from MAT v4 files (save -v4), so they are known by their name;
+  // ReadMat checks the content.
   if (Lower(fs::path(path).extension().string()) == ".mat") return Format::kMat;
   if (StartsWith(head, "\xEF\xBB\xBF")) head.erase(0, 3);  // UTF-8 byte order mark
   if (!LooksText(head)) return Format::kUnknown;

@@ -182,7 +182,8 @@ class BagReader {
     std::vector<uint8_t> data;
   };
 
-  // Reads the record at offset. Returns false with *err when its header is unusable; a record
+  // Reads the record at offset; false with *err when the record's
+  // header is unusable. A record
   // whose data runs past the end of the file is returned with data_cut set.
   bool ReadRecord(uint64_t offset, Record* r, std::string* err) {
     r->offset = offset;

@@ -1,6 +1,7 @@
 // ROS message definitions and their decoding into flat named fields for FieldPicker.
 //
-// Definitions are the .msg text that ROS 1 bags store in each connection header
+// Definitions are the .msg text that ROS 1 bags store in each
+// connection header
 // ("message_definition": the top type's fields, then "====...\nMSG: pkg/Type\n..." sections for
 // every dependency) and that MCAP stores as "ros2msg" schemas (same layout). ROS 2 .db3 bags
 // store no definitions: MsgRegistry::AddKnownTypes() supplies sensor_msgs, std_msgs,

@@ -64,7 +64,8 @@ TEST(DecodeCdr, LittleEndianPrimitivesWithPadding) {
   MsgRegistry reg(RosDialect::kRos2);
   const std::vector<uint8_t> bytes = MixedBytes(true);
   // uint8 at 0, float64 padded to 8, bool at 16, int16 at 18, int32 at 20, string at 24 (4+11),
-  // int8 at 39, uint64 padded to 40, float32 48, int64 56, uint16 64, uint32 68: 72 + header.
+  // int8 at 39, uint64 padded to 40, float32 48, int64 56, uint16 64, uint32 68: 72 plus the
+  // header.
   ASSERT_EQ(bytes.size(), 76u);
   FlatMessage m;
   Status st = DecodeCdr(reg, MixedType(), bytes.data(), bytes.size(), &m);

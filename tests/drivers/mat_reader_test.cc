@@ -309,7 +309,8 @@ void WriteGpsThenMore(const std::string& path, mat_ft version) {
 
 void WriteInt32(std::string* bytes, size_t at, int32_t v) { std::memcpy(&(*bytes)[at], &v, 4); }
 
-// libmatio allocates what an array's dimensions claim before reading it: a damaged header once
+// libmatio allocates what an array's dimensions claim before reading it: a damaged
+// header once
 // asked for 5.6 GB. Such a variable is refused before matio sees it; the ones before it are read
 // and a note says where the file is damaged.
 TEST(MatReader, ArrayClaimingMoreThanItsBytesIsRefusedAndEarlierVariablesKept) {
@@ -395,7 +396,7 @@ TEST(MatReader, CompressedVariableClaimingTooMuchIsRefused) {
   EXPECT_NE(st.message().find("(variable 'c')"), std::string::npos) << st.message();
 }
 
-// MAT v4 files (no header) go through libmatio too, and are checked the same way.
+// Without a file header, MAT v4 files go through libmatio too, and are checked the same way.
 TEST(MatReader, MatV4FileIsReadAndAVariableClaimingTooMuchIsRefused) {
   TempDir tmp;
   const std::string path = tmp.File("v4.mat");

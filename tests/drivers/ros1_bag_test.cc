@@ -121,7 +121,8 @@ std::string WriteBag(const std::vector<BagConnection>& conns, const std::vector<
                                  {"conn_count", U32(static_cast<uint32_t>(conns.size()))},
                                  {"chunk_count", U32(0)}});
     // Where the index_pos value lies, to patch it at the end.
-    index_pos_at = out.size() + 4 + header.find("index_pos=") + 10;
+    const size_t field = header.find("index_pos=");
+    index_pos_at = out.size() + 4 + field + 10;
     PutU32(&out, static_cast<uint32_t>(header.size()));
     out += header;
     std::string padding(4096 - (out.size() + 4 - 13), ' ');

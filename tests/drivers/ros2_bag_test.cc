@@ -471,7 +471,8 @@ TEST(Mcap, CorruptChunksAreRejected) {
 }
 
 // A chunk whose header claims 1.5 GB uncompressed over a few kB of zstd: the reader refuses it
-// (its stream holds far less) without allocating what the header claims (the reader used to
+// (its stream holds far less) without allocating the size the chunk's
+// header claims (the reader used to
 // allocate the stated size before decompressing).
 TEST(Mcap, ChunkClaimingGigabytesCostsNoMemory) {
   const std::vector<uint8_t> records = SampleRecords();

@@ -36,7 +36,8 @@ TEST(GpsPositionFactor, ZeroAtInterpolatedPositionWithTimeOffset) {
 }
 
 TEST(GpsPositionFactor, ZeroAtTheAntennaAheadOfTheAxle) {
-  // Axle at (10, 20), heading turning 40 -> 50 deg: at alpha 0.5, 45 deg. An antenna 1.5 m
+  // Axle at (10, 20), the
+  // heading turning 40 -> 50 deg: at alpha 0.5, 45 deg. An antenna 1.5 m
   // ahead is at (10, 20) + 1.5 (sin 45, cos 45).
   const double h = 45 * M_PI / 180;
   const Eigen::Vector2d z =

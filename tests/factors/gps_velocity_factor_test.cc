@@ -18,7 +18,8 @@ Eigen::Vector2d Velocity(double speed_m_s, double course_rad) {
   return speed_m_s * Eigen::Vector2d(std::sin(course_rad), std::cos(course_rad));
 }
 
-// A car at speed V(t) = v0 + vdot t turning at omega, heading psi(t) = psi0 + omega t, the
+// A car with speed V(t) = v0 + vdot t, turning at omega, its
+// heading psi(t) = psi0 + omega t, the
 // antenna x_a ahead: its velocity at t.
 struct Track {
   double v0 = 8.0, vdot = 2.0, psi0 = 30 * kDeg, omega = 0.3, x_a = 1.2;
@@ -37,7 +38,8 @@ std::vector<std::vector<double>> Blocks(const Track& c, double dt, double tau) {
 }
 
 TEST(GpsVelocityFactor, ZeroAtInterpolatedVelocityAtTheReferenceOffset) {
-  // Knots at t=10.0 and 10.2: 8 -> 10 m/s, heading 30 -> 40 deg. A fix received at 10.35 with
+  // Knots at t=10.0 and 10.2: 8 -> 10 m/s,
+  // heading 30 -> 40 deg. A fix received at 10.35 with
   // tau = tau_ref = 0.2 was taken at 10.15 on the IMU clock: 3/4 of the way, 9.5 m/s at 37.5
   // deg (no antenna arm; the span knots at 9.8 and 10.4 only enter with tau - tau_ref).
   std::unique_ptr<ceres::CostFunction> f(
@@ -97,7 +99,8 @@ TEST(GpsVelocityFactor, HeadingUnwrappedAcrossNorthMatchesCourse) {
 }
 
 TEST(GpsVelocityFactor, AntennaAheadOfTheAxleMovesSidewaysInTurns) {
-  // A right turn at 0.5 rad/s, 10 m/s heading north: an antenna 1.5 m ahead moves at
+  // A right turn of 0.5 rad/s, 10 m/s
+  // heading north: an antenna 1.5 m ahead moves at
   // (0.75, 10) m/s, its course 4.3 deg right of the heading.
   const double w = 0.5, dt = 0.2;
   const double h0 = -0.5 * w * dt, h1 = 0.5 * w * dt;  // 0 at the midpoint

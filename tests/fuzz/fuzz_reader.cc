@@ -1,6 +1,6 @@
 // libFuzzer target: the whole input as a file given to ReadRecordings, so that detection by
 // content and every reader behind it see arbitrary bytes. NAVFUSE_FUZZ_FORMAT (a compile
-// definition, 0..7) picks a prefix that steers the input into one format (a drive log header,
+// definition, 0..7) picks a prefix that steers the input into one format (a drive log's first line,
 // a ROS bag header, the MCAP magic, ...) and a file name suffix. The prefix lives here, not in
 // CMake, because CMake drops definitions that contain '#'.
 #include <stdlib.h>
