@@ -439,6 +439,8 @@ void DriveBuilder::Finish() {
     std::stable_sort(drive_->lines.begin(), drive_->lines.end(),
                      [](const LogLine& a, const LogLine& b) { return a.t_ns < b.t_ns; });
   }
+  // Longitudes that lost their sign (numbers-only GPS): checked against the gyro.
+  CheckGpsHandedness(drive_);
   if (drive_->duplicates_dropped > 0) {
     Note(std::to_string(drive_->duplicates_dropped) +
          " repeated GPS rows (same fix time and position) dropped");

@@ -5,8 +5,8 @@
 // (opaque MCOS classes) are read by drivers/mat_table and go through the same FieldPicker;
 // other opaque classes, and tables whose columns are not usable, are declined with advice.
 //
-// A bare GPS matrix's positive longitudes are read as they are, with a note that their sign is
-// unverified: the jobs check the track against the gyro (estimator/screening/handedness.h).
+// Also here: CheckGpsHandedness, which settles a longitude whose sign a bare matrix lost by
+// comparing the GPS track's turns with the gyro's.
 #include <matio.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -24,6 +24,7 @@
 
 #include "drivers/mat_table.h"
 #include "drivers/readers.h"
+#include "drivers/sentences.h"
 
 namespace navfuse {
 namespace {
@@ -371,11 +372,11 @@ BareMatrixResult AddBareMatrix(const std::string& path, const std::string& var, 
       cols.push_back({"col" + std::to_string(j + 1), column(j), {}});
     kind = "GPS time, latitude, longitude";
     // A bare matrix has no hemisphere letters: a positive longitude may be a west longitude
-    // whose sign was dropped, which only the gyro's turns can tell (a job checks them).
+    // whose sign was dropped. CheckGpsHandedness settles it against the gyro.
     if (Median(lon) > 0) {
       out->Note(std::string(kLongitudeSignUnverified) + ": " + path + " " + var +
-                " holds positive (east) longitudes without hemisphere letters; read as east, a job "
-                "checks them against the gyro's turns");
+                " holds positive (east) longitudes without hemisphere letters; read with its IMU "
+                "recording they are checked against the gyro's turns");
     }
   }
   std::string described;
@@ -681,6 +682,148 @@ Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder
               " MATLAB object(s) of an opaque class that navfuse cannot read");
   }
   return Status::Ok();
+}
+
+// --- Handedness of the GPS track against the gyro -----------------------------------------
+
+namespace {
+
+constexpr double kEarthRadiusM = 6371000.0;
+constexpr double kMinSpeedMS = 3.0;          // course is noise below this
+constexpr double kMaxFixGapS = 3.0;          // pairs of fixes further apart are not differenced
+constexpr double kMaxCourseRate = 1.5;       // rad/s; larger is a GPS jump, not a turn
+constexpr size_t kMinPairs = 20;             // course-rate samples needed for a verdict
+constexpr double kMirrorCorrelation = -0.5;  // at or below: the track is mirrored
+constexpr double kSameCorrelation = 0.5;     // at or above: the handedness agrees
+
+double WrapPi(double a) { return std::remainder(a, 2 * M_PI); }
+
+// Turns the hemisphere letter E into W in a GGA (field 5) or RMC (field 6) sentence and renews
+// its checksum. Returns false if the text is not such a sentence with an east longitude.
+bool FlipEastToWest(std::string* text) {
+  if (text->size() < 7 || (*text)[0] != '$') return false;
+  const std::string type = text->substr(3, 3);
+  int field = type == "GGA" ? 5 : type == "RMC" ? 6 : -1;
+  if (field < 0) return false;
+  size_t star = text->rfind('*');
+  std::string body = text->substr(1, star == std::string::npos ? std::string::npos : star - 1);
+  size_t pos = 0;
+  for (int i = 0; i < field && pos != std::string::npos; ++i) {
+    pos = body.find(',', pos);
+    if (pos != std::string::npos) ++pos;
+  }
+  if (pos == std::string::npos || pos >= body.size()) return false;
+  if (body[pos] != 'E') return false;
+  body[pos] = 'W';
+  *text = WithChecksum("$" + body);
+  return true;
+}
+
+}  // namespace
+
+HandednessResult GpsHandedness(const Drive& drive) {
+  HandednessResult res;
+  if (drive.gps.size() < 3 || drive.imu.size() < 10) return res;
+  // The gyro's z is down (positive: right turn) when at rest accel z is about -g.
+  std::vector<double> az;
+  for (const ImuSample& s : drive.imu) az.push_back(s.accel_m_s2.z());
+  const double az_median = Median(az);
+  const double gyro_sign = az_median > 5 ? -1.0 : 1.0;
+
+  std::vector<double> t_imu(drive.imu.size()), cum(drive.imu.size() + 1, 0.0);
+  for (size_t i = 0; i < drive.imu.size(); ++i) {
+    t_imu[i] = drive.imu[i].t_s;
+    double w = drive.imu[i].gyro_rad_s.z();
+    cum[i + 1] = cum[i] + (std::isfinite(w) ? w : 0.0);
+  }
+  const GpsFix& o = drive.gps.front();
+  const double cos_lat = std::cos(o.lat_deg * M_PI / 180);
+  struct Segment {
+    double t_mid, course;
+  };
+  std::vector<Segment> seg;
+  for (size_t i = 0; i + 1 < drive.gps.size(); ++i) {
+    const GpsFix& a = drive.gps[i];
+    const GpsFix& b = drive.gps[i + 1];
+    const double dt = b.t_s - a.t_s;
+    if (!(dt > 0.2 && dt <= kMaxFixGapS)) continue;
+    const double de = (b.lon_deg - a.lon_deg) * M_PI / 180 * cos_lat * kEarthRadiusM;
+    const double dn = (b.lat_deg - a.lat_deg) * M_PI / 180 * kEarthRadiusM;
+    if (std::hypot(de, dn) / dt < kMinSpeedMS) continue;
+    seg.push_back({0.5 * (a.t_s + b.t_s), std::atan2(de, dn)});
+  }
+  std::vector<double> gps_rate, gyro_rate;
+  for (size_t i = 0; i + 1 < seg.size(); ++i) {
+    const double dt = seg[i + 1].t_mid - seg[i].t_mid;
+    if (!(dt > 0.2 && dt <= kMaxFixGapS)) continue;
+    const double rate = WrapPi(seg[i + 1].course - seg[i].course) / dt;
+    if (std::abs(rate) > kMaxCourseRate) continue;
+    size_t lo = std::lower_bound(t_imu.begin(), t_imu.end(), seg[i].t_mid) - t_imu.begin();
+    size_t hi = std::lower_bound(t_imu.begin(), t_imu.end(), seg[i + 1].t_mid) - t_imu.begin();
+    if (hi < lo + 3) continue;
+    gps_rate.push_back(rate);
+    gyro_rate.push_back(gyro_sign * (cum[hi] - cum[lo]) / static_cast<double>(hi - lo));
+  }
+  res.pairs = gps_rate.size();
+  if (res.pairs < kMinPairs) return res;
+  const double n = static_cast<double>(res.pairs);
+  double mx = 0, my = 0;
+  for (size_t i = 0; i < res.pairs; ++i) {
+    mx += gps_rate[i] / n;
+    my += gyro_rate[i] / n;
+  }
+  double sxy = 0, sxx = 0, syy = 0;
+  for (size_t i = 0; i < res.pairs; ++i) {
+    sxy += (gps_rate[i] - mx) * (gyro_rate[i] - my);
+    sxx += (gps_rate[i] - mx) * (gps_rate[i] - mx);
+    syy += (gyro_rate[i] - my) * (gyro_rate[i] - my);
+  }
+  if (!(sxx > 0 && syy > 0)) return res;
+  res.correlation = sxy / std::sqrt(sxx * syy);
+  res.decided = res.correlation <= kMirrorCorrelation || res.correlation >= kSameCorrelation;
+  res.mirrored = res.correlation <= kMirrorCorrelation;
+  return res;
+}
+
+void CheckGpsHandedness(Drive* drive) {
+  // The verdict replaces the "unverified" notes, so that a drive log written from this drive
+  // does not ask again.
+  auto& notes = drive->notes;
+  std::vector<std::string> saved = notes;
+  const size_t before = notes.size();
+  notes.erase(std::remove_if(
+                  notes.begin(), notes.end(),
+                  [](const std::string& n) { return n.rfind(kLongitudeSignUnverified, 0) == 0; }),
+              notes.end());
+  if (notes.size() == before) return;
+  HandednessResult h = GpsHandedness(*drive);
+  if (!h.decided) {
+    // Still unverified: keep the readers' notes (a later read with the IMU may decide).
+    notes = std::move(saved);
+    return;
+  }
+  char corr[64];
+  std::snprintf(corr, sizeof corr, "%.2f over %zu turn samples", h.correlation, h.pairs);
+  if (!h.mirrored) {
+    drive->notes.push_back(std::string("longitude sign confirmed: GPS course rate and gyro z ") +
+                           "agree, correlation " + corr);
+    return;
+  }
+  size_t flipped = 0;
+  for (GpsFix& f : drive->gps) {
+    if (f.lon_deg > 0) {
+      f.lon_deg = -f.lon_deg;
+      ++flipped;
+    }
+  }
+  for (LogLine& l : drive->lines) {
+    if (l.stream != Stream::kGps) continue;
+    FlipEastToWest(&l.text);
+  }
+  drive->notes.push_back("longitude sign flipped to west on " + std::to_string(flipped) +
+                         " fixes: the GPS track turned opposite to gyro z (mirror image), "
+                         "correlation " +
+                         corr);
 }
 
 }  // namespace navfuse

@@ -21,9 +21,22 @@ Status ReadMcap(const std::string& path, const ReadOptions& options, DriveBuilde
 Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder* out);
 
 // GPS read from a layout that may have lost the longitude's sign (a bare .mat matrix has no
-// hemisphere letters) is marked by a drive note starting with this text. The readers leave the
-// longitudes as the file has them; a job checks the track against the gyro's turns
-// (estimator/screening/handedness.h) and mends a mirrored one.
+// hemisphere letters) is marked by a drive note starting with this text.
 inline constexpr std::string_view kLongitudeSignUnverified = "longitude sign unverified";
+
+// Whether the GPS track turns the same way as gyro z: the correlation of the GPS course rate
+// (from successive fixes while moving > 3 m/s) with the mean gyro z over the same interval.
+struct HandednessResult {
+  double correlation = kNaN;
+  size_t pairs = 0;       // course-rate samples compared
+  bool decided = false;   // |correlation| large enough for a verdict
+  bool mirrored = false;  // strongly negative: the track is the mirror image of the drive
+};
+HandednessResult GpsHandedness(const Drive& drive);
+
+// Call on a finished drive (DriveBuilder::Finish). Does nothing unless a reader left the
+// kLongitudeSignUnverified note; then flips positive longitudes to west (in gps and in the
+// re-encoded GGA/RMC lines) when GpsHandedness says mirrored, and notes the verdict either way.
+void CheckGpsHandedness(Drive* drive);
 
 }  // namespace navfuse

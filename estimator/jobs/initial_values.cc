@@ -8,7 +8,7 @@ namespace {
 // The drive itself, or its copy in *storage with the longitudes negated where the GPS track is
 // mirrored (MendGpsHandedness), as the jobs' PrepareDrive mends it.
 const Drive& Mended(const Drive& drive, Drive* storage) {
-  if (!CheckGpsHandedness(drive).mirrored) return drive;
+  if (!GpsHandedness(drive).mirrored) return drive;
   *storage = drive;
   MendGpsHandedness(storage);
   return *storage;

@@ -6,11 +6,11 @@
 #include <vector>
 
 #include "drivers/drive.h"
+#include "drivers/readers.h"
 #include "drivers/status.h"
 #include "estimator/jobs/pipeline.h"
 #include "estimator/outputs/job_results.h"
 #include "estimator/outputs/summary.h"
-#include "estimator/screening/handedness.h"
 #include "estimator/screening/screening.h"
 
 namespace navfuse {
@@ -19,7 +19,7 @@ namespace navfuse {
 struct PreparedDrive {
   Drive drive;                     // screened, the longitudes mended where the track is mirrored
   std::vector<DataFlag> flags;     // what screening found
-  GpsHandedness handedness;        // the GPS track against the gyro's turns
+  HandednessResult handedness;     // the GPS track against the gyro's turns
   std::vector<std::string> notes;  // for summary.json notes
 };
 

@@ -102,6 +102,11 @@ TEST(CsvReader, FreecodeTownDrive) {
   EXPECT_EQ(d.rejects.size(), 0u) << Rejects(d);
   // Last row of town_imu.csv ends "...,-0.000405,-0.000371,-0.000141" (CRLF).
   EXPECT_NEAR(d.imu.back().gyro_rad_s.z(), -0.000141, 1e-9);
+  // A correctly signed drive: the GPS track turns with the gyro.
+  HandednessResult h = GpsHandedness(d);
+  EXPECT_TRUE(h.decided);
+  EXPECT_FALSE(h.mirrored);
+  EXPECT_GT(h.correlation, 0.8);
 }
 
 // --- nu-f23-muhammadrafikh: bagpy names, quoted covariance tuples, quoted raw with CRLF ---

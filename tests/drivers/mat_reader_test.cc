@@ -61,6 +61,11 @@ TEST(MatReader, StructsOfArraysDrive) {
   ASSERT_TRUE(st.ok()) << st.message();
   EXPECT_EQ(d.imu.size(), 36427u);
   EXPECT_EQ(d.gps.size(), 911u);
+  // Correctly signed: the GPS track turns with the gyro.
+  HandednessResult h = GpsHandedness(d);
+  EXPECT_TRUE(h.decided);
+  EXPECT_FALSE(h.mirrored);
+  EXPECT_GT(h.correlation, 0.6);
 }
 
 TEST(MatReader, BareImuMatrixByShape) {
@@ -88,6 +93,7 @@ TEST(MatReader, BareGpsMatrixAloneKeepsSignAndSaysSo) {
   Drive d;
   Status st = ReadRecordings({SharedDataset(rel)}, ReadOptions{}, &d);
   ASSERT_TRUE(st.ok()) << st.message();
+  CheckGpsHandedness(&d);  // nothing to compare with: stays unverified
   EXPECT_EQ(d.gps.size(), 1270u);
   // Column 1 is Unix microseconds: 1.551320676068872e15.
   EXPECT_NEAR(d.gps.front().t_s, 1551320676.068872, 1e-5);
@@ -96,9 +102,7 @@ TEST(MatReader, BareGpsMatrixAloneKeepsSignAndSaysSo) {
   EXPECT_TRUE(HasNote(d, std::string(kLongitudeSignUnverified)));
 }
 
-// The longitudes are read as the matrix has them, with the IMU as without: whether the track
-// is mirrored is the jobs' check (tests/estimator/screening/handedness_test.cc).
-TEST(MatReader, LostLongitudeSignReadAsItIs) {
+TEST(MatReader, LostLongitudeSignFlippedByGyroEvidence) {
   const std::string imu = "nu-s19-makiseyuki/testdrive_imu.mat";
   const std::string gps = "nu-s19-makiseyuki/testdrive_gps.mat";
   NAVFUSE_REQUIRE_DATASET(imu);
@@ -106,20 +110,34 @@ TEST(MatReader, LostLongitudeSignReadAsItIs) {
   Drive d;
   Status st = ReadRecordings({SharedDataset(gps), SharedDataset(imu)}, ReadOptions{}, &d);
   ASSERT_TRUE(st.ok()) << st.message();
+  HandednessResult before = GpsHandedness(d);
+  CheckGpsHandedness(&d);  // a no-op if DriveBuilder::Finish has run it already
   ASSERT_EQ(d.gps.size(), 1270u);
-  for (const GpsFix& f : d.gps) ASSERT_GT(f.lon_deg, 0);
-  EXPECT_NEAR(d.gps.front().lon_deg, 71.08978817, 1e-7);
-  EXPECT_TRUE(HasNote(d, std::string(kLongitudeSignUnverified)));
-  // The re-encoded GGA lines say E, as the numbers do, with valid checksums.
+  for (const GpsFix& f : d.gps) ASSERT_LT(f.lon_deg, 0);
+  EXPECT_NEAR(d.gps.front().lon_deg, -71.08978817, 1e-7);
+  EXPECT_TRUE(HasNote(d, "longitude sign flipped to west on 1270 fixes"));
+  EXPECT_FALSE(HasNote(d, std::string(kLongitudeSignUnverified)));
+  // Before the flip (unless Finish already flipped): the mirror image.
+  if (before.mirrored) {
+    EXPECT_LT(before.correlation, -0.7);
+  }
+  // After it: the track turns with the gyro.
+  HandednessResult after = GpsHandedness(d);
+  EXPECT_TRUE(after.decided);
+  EXPECT_GT(after.correlation, 0.7);
+  // The re-encoded GGA lines say W, with valid checksums.
   size_t gga = 0;
   for (const LogLine& l : d.lines) {
     if (l.stream != Stream::kGps) continue;
     ++gga;
     SentenceResult r = ParseSentence(l.text);
     ASSERT_TRUE(r) << r.error << ": " << l.text;
-    ASSERT_GT(std::get<GgaSentence>(*r.sentence).lon_deg, 0) << l.text;
+    ASSERT_LT(std::get<GgaSentence>(*r.sentence).lon_deg, 0) << l.text;
   }
   EXPECT_EQ(gga, 1270u);
+  // Checking again changes nothing.
+  CheckGpsHandedness(&d);
+  EXPECT_LT(d.gps.front().lon_deg, 0);
 }
 
 // Tables are read since drivers/mat_table (counts and ranges: tests/drivers/mat_table_test.cc).

@@ -3,4 +3,4 @@ navfuse_test_program(classical_tests
     ../../test_util.cc
     mag_calibration_test.cc
     baseline_test.cc
-  LIBS navfuse::classical navfuse::screening navfuse::simulation)
+  LIBS navfuse::classical navfuse::simulation)

@@ -11,7 +11,6 @@
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/local_frame.h"
 #include "estimator/common/numeric.h"
-#include "estimator/screening/handedness.h"
 #include "estimator/simulation/simulator.h"
 #include "tests/test_util.h"
 
@@ -419,7 +418,6 @@ TEST(RealDatasetTest, CalibrateOnCirclesFilterDrive) {
     ASSERT_TRUE(st.ok()) << st.message();
     st = ReadRecordings(full(c.drive), ReadOptions(), &drive);
     ASSERT_TRUE(st.ok()) << st.message();
-    MendGpsHandedness(&drive);  // as the jobs prepare it: a lost longitude sign put back
     CalibrationOptions copt;
     copt.bootstrap_samples = 40;
     MagCalibrationResult mr;
@@ -428,7 +426,7 @@ TEST(RealDatasetTest, CalibrateOnCirclesFilterDrive) {
     BaselineResult br;
     st = RunBaseline(drive, mr.calibration, FilterOptions(), &br);
     ASSERT_TRUE(st.ok()) << st.message();
-    // Mended where a bare matrix lost the longitude's sign: the GPS track turns with the gyro.
+    // The readers settle a longitude sign a bare matrix lost: the GPS track turns with the gyro.
     EXPECT_GT(br.course_turn_correlation, 0.5);
     const auto& e = br.heading_errors;
     ASSERT_TRUE(e.count("raw_mag") && e.count("calibrated_mag") && e.count("filter"));
