@@ -6,12 +6,27 @@ namespace navfuse {
 namespace {
 
 // The drive itself, or its copy in *storage with the longitudes negated where the GPS track is
-// mirrored (MendGpsHandedness), as the jobs' PrepareDrive mends it.
+// mirrored, as the jobs' PrepareDrive mends it (one check; the copy only when mirrored).
 const Drive& Mended(const Drive& drive, Drive* storage) {
   if (!GpsHandedness(drive).mirrored) return drive;
   *storage = drive;
-  MendGpsHandedness(storage);
+  NegateLongitudes(storage);
   return *storage;
+}
+
+// The baseline for the smoother on a drive already mended.
+SmootherInitialValues BaselineOnMended(const Drive& drive, const SmootherPrior* prior,
+                                       const FilterOptions& filter,
+                                       const CalibrationOptions& calibration) {
+  Calibration mag_cal;
+  MagCalibrationResult circles;
+  if (prior)
+    mag_cal = prior->calibration;
+  else if (CalibrateMagnetometer(drive, calibration, &circles).ok())
+    mag_cal = circles.calibration;
+  BaselineResult baseline;
+  const Status st = RunBaseline(drive, mag_cal, filter, &baseline);
+  return InitialValuesFromBaseline(baseline, st);
 }
 
 }  // namespace
@@ -34,16 +49,7 @@ SmootherInitialValues ClassicalInitialValues(const Drive& drive, const SmootherP
                                              const FilterOptions& filter,
                                              const CalibrationOptions& calibration) {
   Drive mended;
-  const Drive& d = Mended(drive, &mended);
-  Calibration mag_cal;
-  MagCalibrationResult circles;
-  if (prior)
-    mag_cal = prior->calibration;
-  else if (CalibrateMagnetometer(d, calibration, &circles).ok())
-    mag_cal = circles.calibration;
-  BaselineResult baseline;
-  const Status st = RunBaseline(d, mag_cal, filter, &baseline);
-  return InitialValuesFromBaseline(baseline, st);
+  return BaselineOnMended(Mended(drive, &mended), prior, filter, calibration);
 }
 
 Status SmoothDrive(const Drive& drive, const SmootherOptions& options, const SmootherPrior* prior,
@@ -51,7 +57,8 @@ Status SmoothDrive(const Drive& drive, const SmootherOptions& options, const Smo
   Drive mended;
   const Drive& d = Mended(drive, &mended);
   SmootherInitialValues initial;
-  if (options.init.initialise_from_baseline) initial = ClassicalInitialValues(d, prior);
+  if (options.init.initialise_from_baseline)
+    initial = BaselineOnMended(d, prior, FilterOptions(), CalibrationOptions());
   return RunSmoother(d, options, prior, &initial, progress, result);
 }
 
@@ -62,7 +69,8 @@ Status SmoothDriveOutages(const Drive& drive, const SmootherOptions& options,
   Drive mended;
   const Drive& d = Mended(drive, &mended);
   SmootherInitialValues initial;
-  if (options.init.initialise_from_baseline) initial = ClassicalInitialValues(d, prior);
+  if (options.init.initialise_from_baseline)
+    initial = BaselineOnMended(d, prior, FilterOptions(), CalibrationOptions());
   return EvaluateOutages(d, options, prior, &initial, outage, dead_reckoning, progress, result);
 }
 

@@ -2,10 +2,13 @@
 
 namespace navfuse {
 
+void NegateLongitudes(Drive* drive) {
+  for (GpsFix& f : drive->gps) f.lon_deg = -f.lon_deg;
+}
+
 HandednessResult MendGpsHandedness(Drive* drive) {
   const HandednessResult check = GpsHandedness(*drive);
-  if (check.mirrored)
-    for (GpsFix& f : drive->gps) f.lon_deg = -f.lon_deg;
+  if (check.mirrored) NegateLongitudes(drive);
   return check;
 }
 

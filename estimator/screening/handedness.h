@@ -10,7 +10,10 @@
 
 namespace navfuse {
 
-// GpsHandedness(*drive); when it says mirrored, every fix's longitude negated. Returns the check.
+// Every fix's longitude negated: the mend of a mirrored track.
+void NegateLongitudes(Drive* drive);
+
+// GpsHandedness(*drive); when it says mirrored, NegateLongitudes. Returns the check.
 HandednessResult MendGpsHandedness(Drive* drive);
 
 }  // namespace navfuse
