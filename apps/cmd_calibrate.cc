@@ -43,8 +43,8 @@ void AddCalibrateCommand(CLI::App& app) {
                   "then $VNWNV unless --no-save)");
   AddVn100SendOptions(sub, &args->send);
   sub->callback([args]() {
-    const Drive drive = ReadInputs(args->input);
     JobRequest request = MakeJobRequest("calibrate", args->input, args->job);
+    const Drive drive = ReadInputs(args->input, &request.steps);
     request.calibration_options = args->options;
     RunJobOrThrow(RunCalibrateJob, drive, request);
     if (!args->send.device.empty()) {

@@ -34,8 +34,8 @@ void AddFilterCommand(CLI::App& app) {
                   "GPS course used above this speed (m/s)")
       ->capture_default_str();
   sub->callback([args]() {
-    const Drive drive = ReadInputs(args->input);
     JobRequest request = MakeJobRequest("filter", args->input, args->job);
+    const Drive drive = ReadInputs(args->input, &request.steps);
     request.filter_options = args->options;
     RunJobOrThrow(RunFilterJob, drive, request);
   });

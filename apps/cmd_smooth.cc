@@ -51,7 +51,7 @@ void AddSmootherCommand(CLI::App& app, const std::string& name, const std::strin
     request.smoother_options = args->options;
     request.filter_options = args->filter;
     request.progress = PrintSmootherProgress;
-    const Drive drive = ReadInputs(args->input);
+    const Drive drive = ReadInputs(args->input, &request.steps);
     RunJobOrThrow(job, drive, request);
   });
 }

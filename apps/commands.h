@@ -39,7 +39,8 @@ struct InputFlags {
 // Adds RECORDING... and the shared reading options to sub.
 void AddInputOptions(CLI::App* sub, InputFlags* flags);
 // Reads the recordings; throws CommandError with the reader's one-line message on failure.
-Drive ReadInputs(const InputFlags& flags);
+// steps (may be null) gains "read".
+Drive ReadInputs(const InputFlags& flags, StepTimes* steps = nullptr);
 
 // The command line as typed (for reports); main sets it before parsing.
 void SetCommandLine(int argc, char** argv);

@@ -21,7 +21,8 @@ void AddInputOptions(CLI::App* sub, InputFlags* flags) {
                   "NMEA text with no date and no timestamps: the UTC date YYYY-MM-DD");
 }
 
-Drive ReadInputs(const InputFlags& flags) {
+Drive ReadInputs(const InputFlags& flags, StepTimes* steps) {
+  const auto start = StepTimes::Clock::now();
   ReadOptions options;
   options.text_imu_rate_hz = flags.text_imu_rate_hz;
   options.date = flags.date;
@@ -32,6 +33,7 @@ Drive ReadInputs(const InputFlags& flags) {
   Drive drive;
   Status st = ReadRecordings(flags.paths, options, &drive);
   if (!st.ok()) throw CommandError{st.message(), 1};
+  if (steps) steps->Add("read", start);
   return drive;
 }
 

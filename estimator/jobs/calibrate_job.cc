@@ -6,11 +6,16 @@
 namespace navfuse {
 
 Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput* out) {
+  StepTimes steps = request.steps;
+  auto t = StepTimes::Clock::now();
   const PreparedDrive prepared = PrepareDrive(input);
   const Drive& drive = prepared.drive;
+  steps.Add("prepare_drive", t);
+  t = StepTimes::Clock::now();
   MagCalibrationResult r;
   Status st = CalibrateMagnetometer(drive, request.calibration_options, &r);
   if (!st.ok()) return st;
+  steps.Add("circles", t);
   if (!(st = MakeDir(request.out_dir)).ok()) return st;
   FileList files(request.out_dir);
   std::vector<std::string> written;
@@ -28,7 +33,7 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
               {"bootstrap_replicates", r.bootstrap_used}};
   s.options = CalibrationOptionsToJson(request.calibration_options);
   s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
-  if (!(st = WriteSummary(s, request, &files, out)).ok()) return st;
+  MakeSummary(s, out);
 
   JobResults res;
   res.drive = &drive;
@@ -37,7 +42,10 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
   res.baseline_calibration.calibration = r.calibration;
   res.baseline_calibration.sigma = r.sigma;
   res.baseline_calibration.source = "ellipse fit on the circles found in the recording";
+  t = StepTimes::Clock::now();
   if (!(st = WriteReport(request, res, nullptr, &files, out)).ok()) return st;
+  steps.Add("report", t);
+  if (!(st = WriteSummary(steps, request, &files, out)).ok()) return st;
   out->files = files.files();
 
   const double t0 = drive.imu.empty() ? 0.0 : drive.imu.front().t_s;

@@ -7,22 +7,34 @@
 namespace navfuse {
 
 Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* out) {
+  StepTimes steps = request.steps;
+  auto t = StepTimes::Clock::now();
   const PreparedDrive prepared = PrepareDrive(input);
   const Drive& drive = prepared.drive;
+  steps.Add("prepare_drive", t);
+  t = StepTimes::Clock::now();
   JobResults res;
   res.drive = &drive;
   res.baseline_calibration = ChooseCalibration(drive, request);
+  steps.Add("circles", t);
+  t = StepTimes::Clock::now();
   BaselineResult r;
   Status st = RunBaseline(drive, res.baseline_calibration.calibration, request.filter_options, &r);
   if (!st.ok()) return st;
   res.baseline = &r;
+  steps.Add("baseline", t);
   if (!(st = MakeDir(request.out_dir)).ok()) return st;
   FileList files(request.out_dir);
+  t = StepTimes::Clock::now();
   if (!(st = WriteBaselineCsvs(r, request.out_dir)).ok()) return st;
   std::vector<std::string> written;
   AddBaselineFiles(request.out_dir, &written);
+  steps.Add("write.baseline", t);
+  t = StepTimes::Clock::now();
   if (!(st = WriteTrackExports(JobTracks(res), request.out_dir, &written)).ok()) return st;
   files.AddAll(written);
+  steps.Add("write.tracks", t);
+  t = StepTimes::Clock::now();
 
   Summary s = StartSummary("filter", prepared, request, r.calibration, r.sigma);
   s.metrics = BaselineMetricsJson(r);
@@ -31,9 +43,13 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   s.options = FilterOptionsToJson(request.filter_options);
   s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
   s.notes.push_back("calibration: " + res.baseline_calibration.source);
-  if (!(st = WriteSummary(s, request, &files, out)).ok()) return st;
+  MakeSummary(s, out);
   const nlohmann::json comparison = ComparisonJson(s.metrics);
+  steps.Add("summary", t);
+  t = StepTimes::Clock::now();
   if (!(st = WriteReport(request, res, &comparison, &files, out)).ok()) return st;
+  steps.Add("report", t);
+  if (!(st = WriteSummary(steps, request, &files, out)).ok()) return st;
   out->files = files.files();
   out->text = FilterText(r) + ClosingLines(out->summary["flags"], files.files().size(),
                                            request.out_dir, "", out->report_path);

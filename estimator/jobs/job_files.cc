@@ -42,8 +42,11 @@ Summary StartSummary(const std::string& command, const PreparedDrive& prepared,
   return s;
 }
 
-Status WriteSummary(const Summary& s, const JobRequest& request, FileList* files, JobOutput* out) {
-  out->summary = SummaryToJson(s);
+void MakeSummary(const Summary& s, JobOutput* out) { out->summary = SummaryToJson(s); }
+
+Status WriteSummary(const StepTimes& steps, const JobRequest& request, FileList* files,
+                    JobOutput* out) {
+  out->summary["solver"]["steps"] = StepTimesToJson(steps);
   const std::string path = request.out_dir + "/summary.json";
   Status st = WriteJsonFile(out->summary, path);
   if (st.ok()) files->Add(path);

@@ -61,8 +61,13 @@ Summary StartSummary(const std::string& command, const PreparedDrive& prepared,
                      const JobRequest& request, const Calibration& calibration,
                      const Calibration& sigma);
 
-// summary.json into request.out_dir; out->summary holds what was written.
-Status WriteSummary(const Summary& s, const JobRequest& request, FileList* files, JobOutput* out);
+// out->summary from s: what the report shows and summary.json will hold.
+void MakeSummary(const Summary& s, JobOutput* out);
+
+// out->summary's solver.steps from steps, then summary.json into request.out_dir (written last,
+// so that the steps include the report's).
+Status WriteSummary(const StepTimes& steps, const JobRequest& request, FileList* files,
+                    JobOutput* out);
 
 // report.html into request.out_dir from the results and out->summary; out->report_path set.
 Status WriteReport(const JobRequest& request, const JobResults& r, const nlohmann::json* comparison,

@@ -28,6 +28,7 @@
 #include "estimator/classical/baseline.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/calibration.h"
+#include "estimator/common/step_times.h"
 #include "estimator/smoother/smoother.h"
 
 namespace navfuse {
@@ -54,6 +55,7 @@ struct JobRequest {
   OutageOptions outage;
   std::string outage_text = "60:180";  // as given, for summary.json options
   SmootherProgressCallback progress;   // may be empty
+  StepTimes steps;  // what ran before the job (reading the recordings): summary.json solver.steps
 };
 
 struct JobOutput {

@@ -25,6 +25,7 @@ struct SmootherRun {
   OutageResult outage;
   bool have_outage = false;
   std::string outage_note;  // why the outage re-solve was skipped, else empty
+  StepTimes steps;          // the job's, for summary.json solver.steps
 
   JobResults Results() const {
     JobResults r;
@@ -41,9 +42,15 @@ struct SmootherRun {
 // the smoother from the baseline's initial values, and the outage re-solve when asked for. An
 // error only when the smoother fails.
 Status Solve(const Drive& input, const JobRequest& request, SmootherRun* run) {
+  StepTimes& steps = run->steps;
+  auto t = StepTimes::Clock::now();
   run->prepared = PrepareDrive(input);
   const Drive& drive = run->prepared.drive;
+  steps.Add("prepare_drive", t);
+  t = StepTimes::Clock::now();
   run->baseline_calibration = ChooseCalibration(drive, request);
+  steps.Add("circles", t);
+  t = StepTimes::Clock::now();
   if (request.calibration) {
     run->prior = std::make_unique<SmootherPrior>();
     run->prior->calibration = request.calibration->calibration;
@@ -53,10 +60,15 @@ Status Solve(const Drive& input, const JobRequest& request, SmootherRun* run) {
                                              request.filter_options, &run->baseline);
   run->have_baseline = baseline_status.ok();
   const SmootherInitialValues initial = InitialValuesFromBaseline(run->baseline, baseline_status);
+  steps.Add("baseline", t);
 
+  t = StepTimes::Clock::now();
   Status st = RunSmoother(drive, request.smoother_options, run->prior.get(), &initial,
                           request.progress, &run->smoother);
+  steps.Add("smoother", t);
+  steps.AddAll("smoother", run->smoother.steps);
   if (!st.ok() || !request.outage_enabled) return st;
+  t = StepTimes::Clock::now();
   DeadReckoningTrack dr;
   if (run->have_baseline) {
     dr.t_s = run->baseline.series.t_s;
@@ -67,15 +79,19 @@ Status Solve(const Drive& input, const JobRequest& request, SmootherRun* run) {
                                     request.outage, dr, request.progress, &run->outage);
   run->have_outage = os.ok();
   if (!os.ok()) run->outage_note = "outage evaluation skipped: " + os.message();
+  steps.Add("outage", t);
+  steps.AddAll("outage", run->outage.solution.steps);
   return Status::Ok();
 }
 
 // trajectory.csv (and outage/), the calibration exports of the smoother's estimate (and of the
 // circles in circles/), the baseline's CSVs in baseline/, the map tracks.
-Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, FileList* files) {
+Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, FileList* files,
+                          StepTimes* steps) {
   const SmootherResult& sm = run.smoother;
   Status st = MakeDir(request.out_dir);
   if (!st.ok()) return st;
+  auto t = StepTimes::Clock::now();
   std::string path = request.out_dir + "/trajectory.csv";
   if (!(st = WriteTrajectoryCsv(SmootherTrajectory(sm), path)).ok()) return st;
   files->Add(path);
@@ -85,6 +101,8 @@ Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, Fil
     if (!(st = WriteTrajectoryCsv(SmootherTrajectory(run.outage.solution), path)).ok()) return st;
     files->Add(path);
   }
+  steps->Add("write.trajectory", t);
+  t = StepTimes::Clock::now();
   const std::vector<std::string> inputs = Inputs(run.prepared.drive, request);
   std::vector<std::string> written;
   st = WriteCalibrationExports(sm.calibration, &sm.sigma,
@@ -99,14 +117,19 @@ Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, Fil
                                  &written);
     if (!st.ok()) return st;
   }
+  steps->Add("write.calibration", t);
+  t = StepTimes::Clock::now();
   if (run.have_baseline) {
     const std::string dir = request.out_dir + "/baseline";
     if (!(st = MakeDir(dir)).ok()) return st;
     if (!(st = WriteBaselineCsvs(run.baseline, dir)).ok()) return st;
     AddBaselineFiles(dir, &written);
   }
+  steps->Add("write.baseline", t);
+  t = StepTimes::Clock::now();
   if (!(st = WriteTrackExports(JobTracks(run.Results()), request.out_dir, &written)).ok())
     return st;
+  steps->Add("write.tracks", t);
   files->AddAll(written);
   return Status::Ok();
 }
@@ -140,14 +163,20 @@ Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool 
 
 Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compare, JobOutput* out) {
   SmootherRun run;
+  run.steps = request.steps;
   Status st = Solve(input, request, &run);
   if (!st.ok()) return st;
   FileList files(request.out_dir);
-  if (!(st = WriteSmootherFiles(run, request, &files)).ok()) return st;
+  if (!(st = WriteSmootherFiles(run, request, &files, &run.steps)).ok()) return st;
+  auto t = StepTimes::Clock::now();
   const Summary s = SmootherSummary(run, request, compare);
   const nlohmann::json& comparison = s.metrics["comparison"];
-  if (!(st = WriteSummary(s, request, &files, out)).ok()) return st;
+  MakeSummary(s, out);
+  run.steps.Add("summary", t);
+  t = StepTimes::Clock::now();
   if (!(st = WriteReport(request, run.Results(), &comparison, &files, out)).ok()) return st;
+  run.steps.Add("report", t);
+  if (!(st = WriteSummary(run.steps, request, &files, out)).ok()) return st;
   out->files = files.files();
   out->text = SmootherText(run.smoother, compare, comparison, s.metrics,
                            run.have_outage ? &run.outage : nullptr, request.outage) +

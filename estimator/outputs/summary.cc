@@ -36,6 +36,12 @@ Status WriteSummaryJson(const Summary& s, const std::string& path) {
   return WriteJsonFile(SummaryToJson(s), path);
 }
 
+nlohmann::json StepTimesToJson(const StepTimes& steps) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const StepTime& s : steps.steps()) j.push_back({{"step", s.step}, {"seconds", s.seconds}});
+  return j;
+}
+
 nlohmann::json HeadingErrorToJson(const HeadingError& e) {
   return {{"count", e.count},
           {"rms_deg", JsonNumber(e.rms_deg)},

@@ -13,6 +13,7 @@
 #include "estimator/classical/baseline.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/calibration.h"
+#include "estimator/common/step_times.h"
 #include "estimator/smoother/smoother.h"
 
 namespace navfuse {
@@ -43,6 +44,8 @@ Status WriteJsonFile(const nlohmann::json& j, const std::string& path);
 nlohmann::json HeadingErrorToJson(const HeadingError& e);
 nlohmann::json DeadReckoningErrorToJson(const DeadReckoningError& e);
 nlohmann::json LateralCheckToJson(const LateralCheck& l);
+// [{"step": name, "seconds": s}, ...] in the order the steps ran.
+nlohmann::json StepTimesToJson(const StepTimes& steps);
 nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o);
 nlohmann::json FilterOptionsToJson(const FilterOptions& o);
 // The smoother's options as summary.json "options" (every field, to reproduce a run).

@@ -33,12 +33,19 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   const auto t_start = Clock::now();
   *result = SmootherResult{};
   // Prepare the drive.
+  StepTimes& steps = result->steps;
+  auto t_step = Clock::now();
   Prepared p;
   Status st = smoother::PrepareDrive(drive, o, &p);
   if (!st.ok()) return st;
+  steps.Add("prepare", t_step);
   // Pre-integrate the IMU between knots, then find the stops.
+  t_step = Clock::now();
   p.inc = smoother::IntegrateKnotIncrements(p.imu, p.num_knots, p.dt, o);
+  steps.Add("knot_increments", t_step);
+  t_step = Clock::now();
   smoother::FindStops(o, &p);
+  steps.Add("stops", t_step);
   result->notes = p.notes;
   // Initial values from the classical pipeline (DESIGN.md), filled by the job.
   const SmootherInitialValues* init =
@@ -46,6 +53,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
                                                                                   : nullptr;
   if (o.init.initialise_from_baseline && initial && !init)
     result->notes.push_back(initial->missing_note);
+  t_step = Clock::now();
   State s;
   smoother::InitialState(p, o, prior, init, &s, &result->notes);
   if (o.adapt.reject_mag_transients) {
@@ -61,6 +69,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     c.gyro_bias_rad_s = s.gyro_bias.empty() ? 0 : s.gyro_bias[0];
     c.x_c_m = s.x_c;
   }
+  steps.Add("initial_state", t_step);
 
   // Build, solve, adapt the noise levels, and build and solve again while they move.
   const ceres::Solver::Options solver = smoother::CeresOptions(o);
@@ -71,11 +80,19 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   smoother::AdaptationState adapt(o);
   bool rebuild = true;
   for (int pass = 0; pass < o.solver.max_solves; ++pass) {
-    if (rebuild) built = smoother::BuildProblem(p, eff, prior, tau_bracket, &s);
+    const std::string n = std::to_string(pass + 1);
+    if (rebuild) {
+      t_step = Clock::now();
+      built = smoother::BuildProblem(p, eff, prior, tau_bracket, &s);
+      steps.Add("build_" + n, t_step);
+    }
     if (built.gps_used == 0) return Status::Error("smoother: every GPS fix was left out");
     const bool adapting = adapt.Pending();
+    t_step = Clock::now();
     st = smoother::Solve(solver, o, pass, adapting, progress, t_start, &built, result);
     if (!st.ok()) return st;
+    steps.Add("solve_" + n, t_step);
+    t_step = Clock::now();
     bool again = smoother::AdaptNoiseLevels(built, o, s, &p, &adapt, &eff, &result->notes);
     // The receiver velocity's time-offset step is first order (GpsVelocityFactor): re-bracket
     // where tau moved further than the option from the brackets, and whenever the noise levels
@@ -90,16 +107,22 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
     }
     // The early-stopped solve's problem is unchanged: it goes on to the full tolerance.
     rebuild = again;
+    steps.Add("adapt_" + n, t_step);
     if (!again && !adapting) break;
   }
   smoother::SummariseSolve(p, o, eff, built, result);
   result->solve_s = Seconds(t_solve);
 
   // The solution, then its marginals.
+  t_step = Clock::now();
   smoother::WriteSolution(p, o, s, result);
+  steps.Add("solution", t_step);
   const auto t_cov = Clock::now();
   smoother::ComputeCovariance(p, o, built, progress, t_start, &s, result);
+  steps.Add("covariance", t_cov);
+  t_step = Clock::now();
   smoother::ComputeTrajectorySigma(p, o, built, &s, result);
+  steps.Add("trajectory_sigma", t_step);
   result->covariance_s = Seconds(t_cov);
   result->wall_s = Seconds(t_start);
   return Status::Ok();

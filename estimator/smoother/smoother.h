@@ -33,6 +33,7 @@
 #include "drivers/status.h"
 #include "estimator/common/calibration.h"
 #include "estimator/common/local_frame.h"
+#include "estimator/common/step_times.h"
 #include "estimator/common/trajectory.h"
 #include "estimator/smoother/field_residual.h"
 
@@ -355,6 +356,7 @@ struct SmootherResult {
   // Solver report.
   int iterations = 0;
   double wall_s = 0, solve_s = 0, covariance_s = 0;
+  StepTimes steps;  // prepare, increments, stops, initial, build, solve, ... in the order run
   std::string termination;
   bool converged = false;
   double initial_cost = 0, final_cost = 0;

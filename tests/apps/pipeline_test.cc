@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -60,6 +61,29 @@ std::string LastLine(const std::string& text) {
   return nl == std::string::npos ? t : t.substr(nl + 1);
 }
 
+// summary.json solver.steps: every step named, in order, with a time; the top-level steps
+// (no dot) add up to less than the process took.
+void ExpectStepTimes(const nlohmann::json& steps, const std::vector<std::string>& expected,
+                     double process_s) {
+  ASSERT_TRUE(steps.is_array()) << steps.dump();
+  std::vector<std::string> names;
+  double top = 0;
+  for (const auto& st : steps) {
+    names.push_back(st["step"]);
+    const double s = st["seconds"].get<double>();
+    EXPECT_GE(s, 0.0) << st.dump();
+    if (names.back().find('.') == std::string::npos) top += s;
+  }
+  size_t at = 0;
+  for (const std::string& e : expected) {
+    const auto it = std::find(names.begin() + at, names.end(), e);
+    EXPECT_NE(it, names.end()) << e << " missing or out of order in " << steps.dump();
+    if (it != names.end()) at = it - names.begin();
+  }
+  EXPECT_GT(top, 0.0);
+  EXPECT_LE(top, process_s);
+}
+
 TEST_F(PipelineTest, CalibrateWritesEveryExportAndAReport) {
   const std::string out_dir = Out("cal");
   std::string out;
@@ -84,7 +108,10 @@ TEST_F(PipelineTest, CalibrateWritesEveryExportAndAReport) {
 TEST_F(PipelineTest, FilterWritesTracksCsvsAndAReport) {
   const std::string out_dir = Out("filter");
   std::string out;
+  const auto start = std::chrono::steady_clock::now();
   ASSERT_EQ(RunCommand(NavfuseBinary() + " filter " + Drive() + " -o " + out_dir, &out), 0) << out;
+  const double process_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ExpectFiles(out_dir,
               {"trajectory.csv", "headings.csv", "velocity.csv", "lateral.csv", "tracks.geojson",
                "tracks.kml", "tracks.gpx", "tracks.csv", "summary.json", "report.html"});
@@ -92,6 +119,9 @@ TEST_F(PipelineTest, FilterWritesTracksCsvsAndAReport) {
   std::vector<std::string> names;
   for (const auto& f : geo["features"]) names.push_back(f["properties"]["name"]);
   EXPECT_EQ(names, (std::vector<std::string>{"GPS", "dead reckoning (baseline)"}));
+  ExpectStepTimes(Json(out_dir + "/summary.json")["solver"]["steps"],
+                  {"read", "prepare_drive", "circles", "baseline", "write.baseline", "report"},
+                  process_s);
   const std::string html = Slurp(out_dir + "/report.html");
   for (const char* id : kReportFigureIds)
     EXPECT_NE(html.find(std::string("<svg id=\"") + id + "\""), std::string::npos) << id;
@@ -101,11 +131,14 @@ TEST_F(PipelineTest, FilterWritesTracksCsvsAndAReport) {
 TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
   const std::string out_dir = Out("compare");
   std::string out;
+  const auto start = std::chrono::steady_clock::now();
   ASSERT_EQ(RunCommand(NavfuseBinary() + " compare " + Drive() + " -o " + out_dir +
                            " --outage 40:120 2>/dev/null",
                        &out),
             0)
       << out;
+  const double process_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ExpectFiles(out_dir,
               {"summary.json", "report.html", "trajectory.csv", "outage/trajectory.csv",
                "calibration.json", "calibration.yaml", "vn100_mag_compensation.txt",
@@ -151,6 +184,10 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
   const auto& o = s["metrics"]["gps_outage"];
   EXPECT_LT(o["smoother"]["rms_m"].get<double>(), o["dead_reckoning"]["rms_m"].get<double>());
   EXPECT_EQ(o["windows_s"].size(), o["per_window"].size());
+  ExpectStepTimes(s["solver"]["steps"],
+                  {"read", "prepare_drive", "baseline", "smoother", "smoother.solve_1",
+                   "smoother.covariance", "outage", "outage.solve_1", "write.tracks", "report"},
+                  process_s);
 
   // Map tracks: four named tracks, the smoother's inside the simulated town.
   const nlohmann::json geo = Json(out_dir + "/tracks.geojson");
