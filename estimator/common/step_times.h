@@ -10,7 +10,9 @@
 namespace navfuse {
 
 struct StepTime {
-  std::string step;  // "read", "smoother.solve", ...: a dot marks a step inside another
+  // "read", "solve.smoother", ...: a dot marks a step inside another; the steps inside one may
+  // run in parallel (then theirs add up to more than its time).
+  std::string step;
   double seconds = 0;
 };
 

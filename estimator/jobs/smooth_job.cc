@@ -1,6 +1,8 @@
 // smooth and compare: the baseline once (its series are the smoother's initial values, its dead
 // reckoning the outages' comparison), the smoother, the GPS-outage re-solve, then the files.
+#include <future>
 #include <memory>
+#include <mutex>
 
 #include "estimator/jobs/initial_values.h"
 #include "estimator/jobs/job_steps.h"
@@ -38,6 +40,57 @@ struct SmootherRun {
   }
 };
 
+// The smoother and the outage re-solve: independent solves of the same drive, so the re-solve
+// runs on a thread of its own beside the smoother (a machine's second core). Progress reaches
+// request.progress from both, one call at a time, the re-solve's stages named "outage ...".
+Status SolveBoth(const Drive& drive, const JobRequest& request,
+                 const SmootherInitialValues& initial, SmootherRun* run) {
+  std::mutex progress_mutex;
+  auto progress = [&](const SmootherProgress& p, const char* what) {
+    if (!request.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex);
+    SmootherProgress q = p;
+    q.stage = what + q.stage;
+    request.progress(q);
+  };
+  const auto t = StepTimes::Clock::now();
+  std::future<Status> outage;
+  double outage_s = 0;
+  if (request.outage_enabled) {
+    DeadReckoningTrack dr;
+    if (run->have_baseline) {
+      dr.t_s = run->baseline.series.t_s;
+      dr.east_m = run->baseline.series.dr_east_m;
+      dr.north_m = run->baseline.series.dr_north_m;
+    }
+    outage = std::async(std::launch::async, [&, dr = std::move(dr)]() {
+      const auto start = StepTimes::Clock::now();
+      const Status os = EvaluateOutages(
+          drive, request.smoother_options, run->prior.get(), &initial, request.outage, dr,
+          [&](const SmootherProgress& p) { progress(p, "outage "); }, &run->outage);
+      outage_s = std::chrono::duration<double>(StepTimes::Clock::now() - start).count();
+      return os;
+    });
+  }
+  const Status st = RunSmoother(
+      drive, request.smoother_options, run->prior.get(), &initial,
+      [&](const SmootherProgress& p) { progress(p, ""); }, &run->smoother);
+  const auto t_smoother = StepTimes::Clock::now();
+  if (outage.valid()) {
+    const Status os = outage.get();
+    run->have_outage = os.ok();
+    if (!os.ok()) run->outage_note = "outage evaluation skipped: " + os.message();
+  }
+  run->steps.Add("solve", t);
+  run->steps.Add("solve.smoother", std::chrono::duration<double>(t_smoother - t).count());
+  run->steps.AddAll("solve.smoother", run->smoother.steps);
+  if (request.outage_enabled) {
+    run->steps.Add("solve.outage", outage_s);
+    run->steps.AddAll("solve.outage", run->outage.solution.steps);
+  }
+  return st;
+}
+
 // The drive prepared, the baseline with the chosen calibration and the user's filter options,
 // the smoother from the baseline's initial values, and the outage re-solve when asked for. An
 // error only when the smoother fails.
@@ -61,27 +114,7 @@ Status Solve(const Drive& input, const JobRequest& request, SmootherRun* run) {
   run->have_baseline = baseline_status.ok();
   const SmootherInitialValues initial = InitialValuesFromBaseline(run->baseline, baseline_status);
   steps.Add("baseline", t);
-
-  t = StepTimes::Clock::now();
-  Status st = RunSmoother(drive, request.smoother_options, run->prior.get(), &initial,
-                          request.progress, &run->smoother);
-  steps.Add("smoother", t);
-  steps.AddAll("smoother", run->smoother.steps);
-  if (!st.ok() || !request.outage_enabled) return st;
-  t = StepTimes::Clock::now();
-  DeadReckoningTrack dr;
-  if (run->have_baseline) {
-    dr.t_s = run->baseline.series.t_s;
-    dr.east_m = run->baseline.series.dr_east_m;
-    dr.north_m = run->baseline.series.dr_north_m;
-  }
-  const Status os = EvaluateOutages(drive, request.smoother_options, run->prior.get(), &initial,
-                                    request.outage, dr, request.progress, &run->outage);
-  run->have_outage = os.ok();
-  if (!os.ok()) run->outage_note = "outage evaluation skipped: " + os.message();
-  steps.Add("outage", t);
-  steps.AddAll("outage", run->outage.solution.steps);
-  return Status::Ok();
+  return SolveBoth(drive, request, initial, run);
 }
 
 // trajectory.csv (and outage/), the calibration exports of the smoother's estimate (and of the

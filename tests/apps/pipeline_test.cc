@@ -185,8 +185,9 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
   EXPECT_LT(o["smoother"]["rms_m"].get<double>(), o["dead_reckoning"]["rms_m"].get<double>());
   EXPECT_EQ(o["windows_s"].size(), o["per_window"].size());
   ExpectStepTimes(s["solver"]["steps"],
-                  {"read", "prepare_drive", "baseline", "smoother", "smoother.solve_1",
-                   "smoother.covariance", "outage", "outage.solve_1", "write.tracks", "report"},
+                  {"read", "prepare_drive", "baseline", "solve", "solve.smoother",
+                   "solve.smoother.solve_1", "solve.smoother.covariance", "solve.outage",
+                   "solve.outage.solve_1", "write.tracks", "report"},
                   process_s);
 
   // Map tracks: four named tracks, the smoother's inside the simulated town.
