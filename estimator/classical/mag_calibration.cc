@@ -8,6 +8,7 @@
 #include <random>
 
 #include "drivers/format.h"
+#include "estimator/classical/body_frame_fit.h"
 #include "estimator/common/numeric.h"
 
 namespace navfuse {
@@ -39,67 +40,6 @@ void BodyCalibration(const EllipseFit& e, const Eigen::Matrix3d& r0, double mean
   s_level.topLeftCorner<2, 2>() = e.soft_iron;
   c->hard_iron_gauss = r0.transpose() * b_level;
   c->soft_iron = r0.transpose() * s_level * r0;
-}
-
-// Body-frame refinement: S = blockdiag(S2, 1) in the BODY frame (soft iron belongs to the car,
-// not to the level frame), per-sample tilt. Parameters: b (3), S2 = [[p3, p4], [p4, (1 +
-// p4^2) / p3]] (symmetric, det 1), B_h. Residuals: |h_xy| - B_h and h_z - B_h tan(I), with
-// h = R(roll_k, pitch_k) S (m_k - b). Gauss-Newton with a little damping, numeric Jacobian.
-struct BodyFit {
-  Eigen::Matrix<double, 6, 1> p;
-  double rms = 0;
-};
-
-Eigen::Matrix3d SoftFromParams(const Eigen::Matrix<double, 6, 1>& p) {
-  Eigen::Matrix3d s = Eigen::Matrix3d::Identity();
-  s(0, 0) = p(3);
-  s(0, 1) = s(1, 0) = p(4);
-  s(1, 1) = (1 + p(4) * p(4)) / p(3);
-  return s;
-}
-
-void BodyResiduals(const Eigen::Matrix<double, 6, 1>& p, const std::vector<Eigen::Vector3d>& m,
-                   const std::vector<Eigen::Matrix3d>& rot, double tan_inc,
-                   const std::vector<size_t>& idx, Eigen::VectorXd* r) {
-  Eigen::Matrix3d s = SoftFromParams(p);
-  Eigen::Vector3d b = p.head<3>();
-  r->resize(2 * idx.size());
-  for (size_t i = 0; i < idx.size(); ++i) {
-    Eigen::Vector3d h = rot[idx[i]] * (s * (m[idx[i]] - b));
-    (*r)(2 * i) = h.head<2>().norm() - p(5);
-    (*r)(2 * i + 1) = h.z() - p(5) * tan_inc;
-  }
-}
-
-BodyFit RefineBodyFrame(const Eigen::Matrix<double, 6, 1>& start,
-                        const std::vector<Eigen::Vector3d>& m,
-                        const std::vector<Eigen::Matrix3d>& rot, double tan_inc,
-                        const std::vector<size_t>& idx, int iterations) {
-  BodyFit fit;
-  fit.p = start;
-  Eigen::VectorXd r, rp, rm;
-  Eigen::MatrixXd j(2 * idx.size(), 6);
-  for (int it = 0; it < iterations; ++it) {
-    BodyResiduals(fit.p, m, rot, tan_inc, idx, &r);
-    for (int c = 0; c < 6; ++c) {
-      Eigen::Matrix<double, 6, 1> q = fit.p;
-      double h = 1e-6 * std::max(1.0, std::abs(q(c)));
-      q(c) += h;
-      BodyResiduals(q, m, rot, tan_inc, idx, &rp);
-      q(c) -= 2 * h;
-      BodyResiduals(q, m, rot, tan_inc, idx, &rm);
-      j.col(c) = (rp - rm) / (2 * h);
-    }
-    Eigen::Matrix<double, 6, 6> jtj = j.transpose() * j;
-    jtj.diagonal() *= 1.0 + 1e-6;
-    Eigen::Matrix<double, 6, 1> step = -jtj.ldlt().solve(j.transpose() * r);
-    if (!step.allFinite()) break;
-    fit.p += step;
-    if (step.norm() < 1e-10) break;
-  }
-  BodyResiduals(fit.p, m, rot, tan_inc, idx, &r);
-  fit.rms = std::sqrt(r.squaredNorm() / r.size());
-  return fit;
 }
 
 }  // namespace

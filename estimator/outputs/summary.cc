@@ -155,6 +155,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"initial_trust_region_radius", o.solver.initial_trust_region_radius},
           {"compute_covariance", o.marginals.compute_covariance},
           {"compute_trajectory_sigma", o.marginals.compute_trajectory_sigma},
+          {"min_pivot_ratio", o.marginals.min_pivot_ratio},
           {"min_imu_samples", o.prepare.min_imu_samples},
           {"gps_difference_max_span_s", o.prepare.gps_difference_max_span_s},
           {"gps_difference_course_min_speed_m_s", o.prepare.gps_difference_course_min_speed_m_s},

@@ -12,6 +12,7 @@ add_library(navfuse_smoother
   noise_adaptation.cc
   solution.cc
   marginals.cc
+  selected_inverse.cc
   outages.cc
   field_residual.cc
 )

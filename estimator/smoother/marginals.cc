@@ -1,7 +1,6 @@
 #include "estimator/smoother/marginals.h"
 
 #include <Eigen/Dense>
-#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -11,122 +10,104 @@
 
 namespace navfuse {
 namespace smoother {
-namespace {
-
-// Diagonal of H^-1 for every parameter of the problem (selected inversion of H = J^T J by the
-// Takahashi recursion on its sparse LDL^T factor), in the order of `blocks`.
-bool MarginalVariances(ceres::Problem& problem, const std::vector<double*>& blocks,
-                       std::vector<double>* variance) {
+bool Marginals::Compute(const Prepared& p, const SmootherOptions& o, const Built& built, State* s) {
+  ok_ = false;
+  ceres::Problem& problem = *built.problem;
+  blocks_.clear();
+  columns_.clear();
+  const int K = p.num_knots;
+  for (int k = 0; k < K; ++k) {
+    blocks_.push_back(s->position[k].data());
+    blocks_.push_back(&s->heading[k]);
+    blocks_.push_back(&s->speed[k]);
+  }
+  for (int j = 0; j < p.num_bias; ++j) {
+    blocks_.push_back(&s->gyro_bias[j]);
+    blocks_.push_back(&s->accel_bias[j]);
+  }
+  for (auto& w : s->wander) blocks_.push_back(w.data());
+  for (const GlobalBlock& g : GlobalBlocks(s, o))
+    if (g.estimated) blocks_.push_back(g.values);
+  int col = 0;
+  for (double* b : blocks_) {
+    const int t = problem.ParameterBlockTangentSize(b);
+    columns_[b] = {col, t};
+    col += t;
+  }
   ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = blocks;
+  eo.parameter_blocks = blocks_;
   eo.apply_loss_function = true;
-  eo.num_threads = 2;
+  eo.num_threads = o.solver.num_threads;
   ceres::CRSMatrix crs;
   double cost = 0;
-  if (!problem.Evaluate(eo, &cost, nullptr, nullptr, &crs)) return false;
-  const int n = crs.num_cols;
+  if (!problem.Evaluate(eo, &cost, nullptr, nullptr, &crs) || crs.num_cols != col) return false;
   std::vector<Eigen::Triplet<double>> trip;
   trip.reserve(crs.values.size());
   for (int r = 0; r < crs.num_rows; ++r)
     for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i)
       trip.emplace_back(r, crs.cols[i], crs.values[i]);
-  Eigen::SparseMatrix<double> j(crs.num_rows, n);
+  Eigen::SparseMatrix<double> j(crs.num_rows, col);
   j.setFromTriplets(trip.begin(), trip.end());
   const Eigen::SparseMatrix<double> h = Eigen::SparseMatrix<double>(j.transpose() * j);
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt;
-  ldlt.compute(h);
-  if (ldlt.info() != Eigen::Success) return false;
-  const Eigen::SparseMatrix<double>& l = ldlt.matrixL();  // unit lower, column-major
-  const Eigen::VectorXd d = ldlt.vectorD();
-  // Z = (P H P^T)^-1 on the pattern of L: for j from n-1 down,
-  //   Z_ij = -sum_{k>j, L_kj != 0} L_kj Z_ki  (i > j in the pattern of column j)
-  //   Z_jj = 1/d_j - sum_{k>j} L_kj Z_kj.
-  const int* outer = l.outerIndexPtr();
-  const int* inner = l.innerIndexPtr();
-  const double* val = l.valuePtr();
-  std::vector<double> z(l.nonZeros(), 0.0), zdiag(n, 0.0);
-  auto find = [&](int row, int col) -> double {  // Z(row, col), row >= col
-    if (row == col) return zdiag[col];
-    const int* b = inner + outer[col];
-    const int* e = inner + outer[col + 1];
-    const int* it = std::lower_bound(b, e, row);
-    if (it == e || *it != row) return 0.0;  // outside the pattern: not needed for the diagonal
-    return z[it - inner];
-  };
-  for (int c = n - 1; c >= 0; --c) {
-    const int b = outer[c], e = outer[c + 1];
-    int start = b;
-    while (start < e && inner[start] <= c) ++start;  // skip a stored unit diagonal if any
-    for (int a = e - 1; a >= start; --a) {
-      const int i = inner[a];
-      double sum = 0;
-      for (int q = start; q < e; ++q) {
-        const int k = inner[q];
-        sum += val[q] * (k >= i ? find(k, i) : find(i, k));
-      }
-      z[a] = -sum;
-    }
-    double sum = 0;
-    for (int q = start; q < e; ++q) sum += val[q] * z[q];
-    zdiag[c] = 1.0 / d[c] - sum;
-  }
-  // Undo the permutation: H^-1 = P^T Z P.
-  const auto& perm = ldlt.permutationP();
-  variance->assign(n, kNaN);
-  for (int i = 0; i < n; ++i) (*variance)[i] = zdiag[perm.indices()[i]];
+  problem_ = &problem;
+  ok_ = inverse_.Compute(h, o.marginals.min_pivot_ratio);
+  return ok_;
+}
+
+double Marginals::Variance(const double* block, int i) const {
+  const auto it = columns_.find(block);
+  if (!ok_ || it == columns_.end() || i >= it->second.second) return kNaN;
+  return inverse_.Diagonal(it->second.first + i);
+}
+
+bool Marginals::Block(const double* a, const double* b, double* out) const {
+  const int na = problem_ ? problem_->ParameterBlockSize(a) : 0;
+  const int nb = problem_ ? problem_->ParameterBlockSize(b) : 0;
+  Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> m(out, na, nb);
+  m.setZero();
+  const auto ia = columns_.find(a), ib = columns_.find(b);
+  if (!ok_) return false;
+  if (ia == columns_.end() || ib == columns_.end()) return true;  // held: no variance
+  const int ta = ia->second.second, tb = ib->second.second;
+  Eigen::MatrixXd ct(ta, tb);
+  for (int r = 0; r < ta; ++r)
+    for (int c = 0; c < tb; ++c)
+      if (!inverse_.Entry(ia->second.first + r, ib->second.first + c, &ct(r, c))) return false;
+  m = Lift(a, na, ta) * ct * Lift(b, nb, tb).transpose();
   return true;
 }
 
-}  // namespace
+Eigen::MatrixXd Marginals::Lift(const double* block, int ambient, int tangent) const {
+  const ceres::Manifold* manifold = problem_->GetManifold(block);
+  if (!manifold) return Eigen::MatrixXd::Identity(ambient, tangent);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> j(ambient, tangent);
+  manifold->PlusJacobian(block, j.data());
+  return j;
+}
 
-void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Built& built,
-                       const SmootherProgressCallback& progress, Clock::time_point t_start,
-                       State* sp, SmootherResult* result) {
+void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Marginals& cov, State* sp,
+                       SmootherResult* result) {
   State& s = *sp;
   Calibration& sg = result->sigma;
   const double kscale =
       std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
   const bool ba_levelled = o.model.use_imu_attitude && p.tilt.applied;
   if (o.marginals.compute_covariance) {
-    if (progress)
-      progress({"covariance", result->iterations, result->final_cost, Seconds(t_start)});
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::SPARSE_QR;
-    co.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    co.num_threads = o.solver.num_threads;
-    co.apply_loss_function = true;
-    ceres::Covariance cov(co);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (const GlobalBlock& g : GlobalBlocks(&s, o))
-      if (g.estimated) pairs.emplace_back(g.values, g.values);
-    // The soft iron's normalisation reads the whole 6x6 of (soft_h, soft_v), held or not.
-    pairs.emplace_back(s.soft_v.data(), s.soft_v.data());
-    pairs.emplace_back(s.soft_h.data(), s.soft_v.data());
     // A few bias knots: the mean's sigma is at most about theirs (neighbours correlate).
     std::vector<int> sample_j;
     for (int q = 1; q <= 5; ++q) sample_j.push_back(std::min(p.num_bias - 1, q * p.num_bias / 6));
-    for (int j : sample_j) {
-      pairs.emplace_back(&s.gyro_bias[j], &s.gyro_bias[j]);
-      pairs.emplace_back(&s.accel_bias[j], &s.accel_bias[j]);
-    }
-    std::sort(pairs.begin(), pairs.end());
-    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-    if (cov.Compute(pairs, built.problem.get())) {
-      auto var1 = [&](const double* b) {
-        double v = kNaN;
-        cov.GetCovarianceBlock(b, b, &v);
-        return v;
-      };
+    if (cov.ok()) {
+      auto var1 = [&](const double* b) { return cov.Variance(b); };
       Eigen::Matrix3d hb;
-      cov.GetCovarianceBlock(s.hard_iron.data(), s.hard_iron.data(), hb.data());
+      cov.Block(s.hard_iron.data(), s.hard_iron.data(), hb.data());
       for (int i = 0; i < 3; ++i) sg.hard_iron_gauss[i] = Sqrt0(hb(i, i));
       // Soft iron: propagate the 6x6 covariance of (soft_h, soft_v) through the normalisation.
       Eigen::Matrix<double, 6, 6> c6 = Eigen::Matrix<double, 6, 6>::Zero();
       Eigen::Matrix3d hh, vv, hv;
-      cov.GetCovarianceBlock(s.soft_h.data(), s.soft_h.data(), hh.data());
-      cov.GetCovarianceBlock(s.soft_v.data(), s.soft_v.data(), vv.data());
-      cov.GetCovarianceBlock(s.soft_h.data(), s.soft_v.data(), hv.data());
-      // Ceres returns row-major blocks; the maps above are column-major: transpose.
+      cov.Block(s.soft_h.data(), s.soft_h.data(), hh.data());
+      cov.Block(s.soft_v.data(), s.soft_v.data(), vv.data());
+      cov.Block(s.soft_h.data(), s.soft_v.data(), hv.data());
+      // Block writes row-major; the maps above are column-major: transpose.
       hh.transposeInPlace();
       vv.transposeInPlace();
       hv.transposeInPlace();
@@ -167,8 +148,8 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Built&
                                               : kGravity * o.priors.attitude_bias_sigma_deg * kDeg;
       sg.accel_bias_m_s2 = Sqrt0(va / sample_j.size() + pitch_term * pitch_term);
       result->sigma_method =
-          "ceres::Covariance (SPARSE_QR) of the global blocks at the solution, robust weights "
-          "applied; formal, from the white-noise model";
+          "selected inversion of J^T J's sparse LDL^T at the solution (every block, robust "
+          "weights applied); formal, from the white-noise model";
       const double d_arm = result->accel_x_arm_m - s.x_c;
       if (!o.model.accel_x_arm_is_x_c &&
           std::abs(d_arm) >
@@ -185,37 +166,16 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Built&
   }
 }
 
-void ComputeTrajectorySigma(const Prepared& p, const SmootherOptions& o, const Built& built,
+void ComputeTrajectorySigma(const Prepared& p, const SmootherOptions& o, const Marginals& cov,
                             State* sp, SmootherResult* result) {
   State& s = *sp;
-  const int K = p.num_knots;
-  if (o.marginals.compute_trajectory_sigma) {
-    std::vector<double*> blocks;
-    for (int k = 0; k < K; ++k) {
-      blocks.push_back(s.position[k].data());
-      blocks.push_back(&s.heading[k]);
-      blocks.push_back(&s.speed[k]);
-    }
-    const size_t traj_params = blocks.size() / 3 * 4;
-    for (int j = 0; j < p.num_bias; ++j) {
-      blocks.push_back(&s.gyro_bias[j]);
-      blocks.push_back(&s.accel_bias[j]);
-    }
-    for (auto& w : s.wander) blocks.push_back(w.data());
-    for (const GlobalBlock& g : GlobalBlocks(&s, o))
-      if (g.estimated) blocks.push_back(g.values);
-    std::vector<double> var;
-    // The hard iron block with a subset manifold has a constant column: skip the inversion then.
-    if (o.model.estimate_vertical_iron && MarginalVariances(*built.problem, blocks, &var) &&
-        var.size() >= traj_params) {
-      for (int k = 0; k < K; ++k) {
-        SmootherKnot& n = result->knots[k];
-        n.sigma_east_m = Sqrt0(var[4 * k]);
-        n.sigma_north_m = Sqrt0(var[4 * k + 1]);
-        n.sigma_heading_rad = Sqrt0(var[4 * k + 2]);
-        n.sigma_speed_m_s = Sqrt0(var[4 * k + 3]);
-      }
-    }
+  if (!o.marginals.compute_trajectory_sigma || !cov.ok()) return;
+  for (int k = 0; k < p.num_knots; ++k) {
+    SmootherKnot& n = result->knots[k];
+    n.sigma_east_m = Sqrt0(cov.Variance(s.position[k].data(), 0));
+    n.sigma_north_m = Sqrt0(cov.Variance(s.position[k].data(), 1));
+    n.sigma_heading_rad = Sqrt0(cov.Variance(&s.heading[k]));
+    n.sigma_speed_m_s = Sqrt0(cov.Variance(&s.speed[k]));
   }
 }
 

@@ -1,22 +1,50 @@
-// Marginals: the 1-sigma of the global blocks (ceres::Covariance) and of every knot's
-// position, heading and speed (selected inversion of J^T J), at the solution.
+// Marginals: the 1-sigma of the global blocks and of every knot's position, heading and speed at
+// the solution, from one selected inversion of J^T J (selected_inverse.h).
 #pragma once
 
+#include <Eigen/Core>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
 #include "estimator/smoother/problem_builder.h"
+#include "estimator/smoother/selected_inverse.h"
 #include "estimator/smoother/smoother_internal.h"
 
 namespace navfuse {
 namespace smoother {
 
+// H^-1 of the solved problem over every block that is estimated (the knots, the bias and wander
+// knots, the estimated global blocks), robust weights applied.
+class Marginals {
+ public:
+  // False when the Jacobian cannot be evaluated or H is rank deficient.
+  bool Compute(const Prepared& p, const SmootherOptions& o, const Built& built, State* s);
+  bool ok() const { return ok_; }
+  // The variance of the block's tangent coordinate i; NaN when not computed.
+  double Variance(const double* block, int i = 0) const;
+  // The ambient covariance of blocks a and b into out (row-major, size(a) x size(b)), zero for
+  // a held block; false when not computed.
+  bool Block(const double* a, const double* b, double* out) const;
+
+ private:
+  Eigen::MatrixXd Lift(const double* block, int ambient,
+                       int tangent) const;  // d ambient / d tangent
+
+  bool ok_ = false;
+  const ceres::Problem* problem_ = nullptr;
+  std::vector<double*> blocks_;
+  std::unordered_map<const double*, std::pair<int, int>> columns_;  // first column, tangent size
+  SelectedInverse inverse_;
+};
+
 // result->sigma (and the lateral bias and accel arm sigma) when compute_covariance; a note
 // where the problem is rank deficient. Reads result's solved values (WriteSolution first).
-void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Built& built,
-                       const SmootherProgressCallback& progress, Clock::time_point t_start,
-                       State* s, SmootherResult* result);
+void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Marginals& cov, State* s,
+                       SmootherResult* result);
 
-// Every knot's sigma_* when compute_trajectory_sigma (and the vertical iron is estimated: a
-// held hard-iron z is a constant column).
-void ComputeTrajectorySigma(const Prepared& p, const SmootherOptions& o, const Built& built,
+// Every knot's sigma_* when compute_trajectory_sigma.
+void ComputeTrajectorySigma(const Prepared& p, const SmootherOptions& o, const Marginals& cov,
                             State* s, SmootherResult* result);
 
 }  // namespace smoother

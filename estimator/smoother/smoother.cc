@@ -118,11 +118,15 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   smoother::WriteSolution(p, o, s, result);
   steps.Add("solution", t_step);
   const auto t_cov = Clock::now();
-  smoother::ComputeCovariance(p, o, built, progress, t_start, &s, result);
-  steps.Add("covariance", t_cov);
-  t_step = Clock::now();
-  smoother::ComputeTrajectorySigma(p, o, built, &s, result);
-  steps.Add("trajectory_sigma", t_step);
+  smoother::Marginals marginals;
+  if (o.marginals.compute_covariance || o.marginals.compute_trajectory_sigma) {
+    if (progress)
+      progress({"covariance", result->iterations, result->final_cost, Seconds(t_start)});
+    marginals.Compute(p, o, built, &s);
+  }
+  smoother::ComputeCovariance(p, o, marginals, &s, result);
+  smoother::ComputeTrajectorySigma(p, o, marginals, &s, result);
+  steps.Add("marginals", t_cov);
   result->covariance_s = Seconds(t_cov);
   result->wall_s = Seconds(t_start);
   return Status::Ok();

@@ -277,6 +277,9 @@ struct SmootherSolverOptions {
 struct SmootherMarginalOptions {
   bool compute_covariance = true;        // marginal 1-sigma of the global parameters
   bool compute_trajectory_sigma = true;  // per-knot 1-sigma (selected inversion)
+  // J^T J counts as rank deficient (no sigma, a note) with an LDL^T pivot at or below this
+  // times the largest: double precision's reach, as a QR's rank test would have it.
+  double min_pivot_ratio = 1e-14;
   // accel x's own arm further than this many sigma from x_c gets a note.
   double arm_note_sigmas = 3.0;
 };

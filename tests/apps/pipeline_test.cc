@@ -186,7 +186,7 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
   EXPECT_EQ(o["windows_s"].size(), o["per_window"].size());
   ExpectStepTimes(s["solver"]["steps"],
                   {"read", "prepare_drive", "baseline", "solve", "solve.smoother",
-                   "solve.smoother.solve_1", "solve.smoother.covariance", "solve.outage",
+                   "solve.smoother.solve_1", "solve.smoother.marginals", "solve.outage",
                    "solve.outage.solve_1", "write.tracks", "report"},
                   process_s);
 

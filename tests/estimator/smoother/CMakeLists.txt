@@ -4,6 +4,7 @@ navfuse_test_program(smoother_tests
     smoother_test.cc
     field_residual_test.cc
     knot_increments_test.cc
+    selected_inverse_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
   DRIVE
     Smoother.NoiseFreeHillyDriveRecoversTheModel

@@ -1,0 +1,61 @@
+#include "estimator/smoother/selected_inverse.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+namespace navfuse::smoother {
+namespace {
+
+// A banded SPD matrix with a few dense rows and columns at the front (the smoother's shape:
+// knots in a chain, global blocks seen by every factor), as J^T J of a random sparse J.
+Eigen::SparseMatrix<double> ChainWithGlobals(int n, int globals, double scale_last) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<Eigen::Triplet<double>> t;
+  int row = 0;
+  for (int k = 0; k + 1 < n; ++k, ++row) {
+    t.emplace_back(row, k, normal(rng));
+    t.emplace_back(row, k + 1, normal(rng));
+    t.emplace_back(row, k % globals, 0.3 * normal(rng));
+  }
+  for (int k = 0; k < n; ++k, ++row) t.emplace_back(row, k, k == n - 1 ? scale_last : 0.5);
+  Eigen::SparseMatrix<double> j(row, n);
+  j.setFromTriplets(t.begin(), t.end());
+  return Eigen::SparseMatrix<double>(j.transpose() * j);
+}
+
+TEST(SelectedInverse, MatchesTheDenseInverseOnThePattern) {
+  const Eigen::SparseMatrix<double> h = ChainWithGlobals(60, 4, 0.5);
+  const Eigen::MatrixXd inv = Eigen::MatrixXd(h).inverse();
+  SelectedInverse s;
+  ASSERT_TRUE(s.Compute(h));
+  ASSERT_EQ(s.size(), 60);
+  for (int i = 0; i < 60; ++i) EXPECT_NEAR(s.Diagonal(i), inv(i, i), 1e-9 * inv(i, i)) << i;
+  // Every pair that shares an entry of H is on the pattern.
+  int checked = 0;
+  for (int c = 0; c < h.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(h, c); it; ++it) {
+      double v = 0;
+      ASSERT_TRUE(s.Entry(it.row(), it.col(), &v)) << it.row() << "," << it.col();
+      EXPECT_NEAR(v, inv(it.row(), it.col()),
+                  1e-9 * std::sqrt(inv(it.row(), it.row()) * inv(it.col(), it.col())));
+      ++checked;
+    }
+  EXPECT_GT(checked, 200);
+}
+
+TEST(SelectedInverse, RefusesARankDeficientMatrix) {
+  // The last parameter measured by nothing: a zero row and column.
+  const Eigen::SparseMatrix<double> h = ChainWithGlobals(30, 3, 0.0);
+  Eigen::SparseMatrix<double> z = h;
+  for (int c = 0; c < z.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(z, c); it; ++it)
+      if (it.row() == 29 || it.col() == 29) it.valueRef() = 0.0;
+  SelectedInverse s;
+  EXPECT_FALSE(s.Compute(z));
+}
+
+}  // namespace
+}  // namespace navfuse::smoother
