@@ -1,11 +1,11 @@
 // The baseline's files: trajectory.csv rows and the per-epoch CSVs.
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <utility>
 
 #include "estimator/classical/baseline.h"
 #include "estimator/common/numeric.h"
+#include "estimator/common/text_output.h"
 
 namespace navfuse {
 namespace {
@@ -15,21 +15,24 @@ double Deg(double rad) { return std::isfinite(rad) ? rad * 180.0 / kPi : kNaN; }
 // A simple CSV: header then rows of numbers (NaN written as empty).
 Status WriteCsv(const std::string& path, const std::vector<std::string>& header,
                 const std::vector<const std::vector<double>*>& cols, size_t rows) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return Status::Error(path + ": cannot write");
-  for (size_t c = 0; c < header.size(); ++c) std::fprintf(f, c ? ",%s" : "%s", header[c].c_str());
-  std::fputc('\n', f);
+  std::string s;
+  s.reserve(16 * header.size() * (rows + 1));
+  for (size_t c = 0; c < header.size(); ++c) s.append(c ? "," : "").append(header[c]);
+  s += '\n';
   for (size_t k = 0; k < rows; ++k) {
     for (size_t c = 0; c < cols.size(); ++c) {
-      if (c) std::fputc(',', f);
-      double v = (*cols[c])[k];
-      if (std::isfinite(v)) std::fprintf(f, c == 0 ? "%.6f" : "%.9g", v);
+      if (c) s += ',';
+      const double v = (*cols[c])[k];
+      if (!std::isfinite(v)) continue;
+      if (c == 0) {
+        AppendFixed(&s, v, 6);
+      } else {
+        AppendGeneral(&s, v, 9);
+      }
     }
-    std::fputc('\n', f);
+    s += '\n';
   }
-  bool ok = std::ferror(f) == 0;
-  ok = (std::fclose(f) == 0) && ok;
-  return ok ? Status::Ok() : Status::Error(path + ": write failed");
+  return WriteTextFile(path, s);
 }
 
 std::vector<double> ToDeg(const std::vector<double>& v) {

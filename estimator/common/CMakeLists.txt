@@ -1,8 +1,10 @@
 # navfuse::estimator_common — plain types and small helpers every estimator shares: the
-# Calibration keys, the local ENU frame, trajectory.csv rows, sample attitude, numeric helpers.
+# Calibration keys, the local ENU frame, trajectory.csv rows, sample attitude, numeric helpers
+# and output text (numbers as printf writes them, fast).
 add_library(navfuse_estimator_common
   calibration.cc
   local_frame.cc
+  text_output.cc
   trajectory.cc
   attitude.cc
 )

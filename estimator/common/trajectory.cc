@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "estimator/common/text_output.h"
+
 namespace navfuse {
 namespace {
 constexpr const char* kColumns[] = {"time_s",  "lat_deg",     "lon_deg",  "east_m",
@@ -13,22 +15,32 @@ constexpr size_t kNumColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 }  // namespace
 
 Status WriteTrajectoryCsv(const Trajectory& t, const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) return Status::Error(path + ": cannot write");
-  for (size_t i = 0; i < kNumColumns; ++i) std::fprintf(f, i ? ",%s" : "%s", kColumns[i]);
-  for (const auto& c : t.extra_columns) std::fprintf(f, ",%s", c.c_str());
-  std::fputc('\n', f);
+  std::string s;
+  s.reserve((80 + 12 * t.extra_columns.size()) * (t.rows.size() + 1));
+  for (size_t i = 0; i < kNumColumns; ++i) s.append(i ? "," : "").append(kColumns[i]);
+  for (const auto& c : t.extra_columns) s.append(",").append(c);
+  s += '\n';
   for (const auto& r : t.rows) {
     double h = std::fmod(r.heading_deg, 360.0);
     if (h < 0) h += 360.0;
-    std::fprintf(f, "%.6f,%.9f,%.9f,%.4f,%.4f,%.4f,%.4f", r.time_s, r.lat_deg, r.lon_deg, r.east_m,
-                 r.north_m, h, r.speed_m_s);
-    for (double v : r.extra) std::fprintf(f, ",%.9g", v);
-    std::fputc('\n', f);
+    const auto field = [&s](double v, int decimals) {
+      s += ',';
+      AppendFixed(&s, v, decimals);
+    };
+    AppendFixed(&s, r.time_s, 6);
+    field(r.lat_deg, 9);
+    field(r.lon_deg, 9);
+    field(r.east_m, 4);
+    field(r.north_m, 4);
+    field(h, 4);
+    field(r.speed_m_s, 4);
+    for (double v : r.extra) {
+      s += ',';
+      AppendGeneral(&s, v, 9);
+    }
+    s += '\n';
   }
-  bool ok = std::ferror(f) == 0;
-  ok = (std::fclose(f) == 0) && ok;
-  return ok ? Status::Ok() : Status::Error(path + ": write failed");
+  return WriteTextFile(path, s);
 }
 
 Status ReadTrajectoryCsv(const std::string& path, Trajectory* t) {

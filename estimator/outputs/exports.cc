@@ -22,21 +22,24 @@ constexpr double kRadToDeg = 180.0 / kPi;
 constexpr double kDegToRad = kPi / 180.0;
 
 // Fixed-point text (no exponent: the VN-100 and xsd:decimal want plain decimals).
+void AddFixed(std::string* s, double v, int decimals) {
+  AppendFixed(s, v == 0 ? 0.0 : v, decimals);  // no "-0.000"
+}
 std::string Fixed(double v, int decimals) {
-  if (v == 0) v = 0;  // no "-0.000"
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
+  std::string s;
+  AddFixed(&s, v, decimals);
+  return s;
 }
 // Shortest text that reads back to the same double ("0.03", not "0.029999999999999999").
 std::string Exact(double v) {
   if (v == 0) v = 0;  // no "-0"
-  char buf[64];
+  std::string s;
   for (int digits = 15; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
+    s.clear();
+    AppendGeneral(&s, v, digits);
+    if (std::strtod(s.c_str(), nullptr) == v) break;
   }
-  return buf;
+  return s;
 }
 
 std::vector<std::string> SplitLines(const std::string& text) {
@@ -158,8 +161,6 @@ double WrapLon(double lon) {
   if (w < 0) w += 360.0;
   return w - 180.0;
 }
-
-double Round(double v, double step) { return std::round(v / step) * step; }
 
 }  // namespace
 
@@ -547,15 +548,6 @@ Status ParseMatlabScript(const std::string& text, Eigen::Matrix3d* a, Eigen::Row
 
 // ---- files -------------------------------------------------------------------------------
 
-Status WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return Status::Error(path + ": cannot open for writing");
-  out << text;
-  out.close();
-  if (!out) return Status::Error(path + ": write failed");
-  return Status::Ok();
-}
-
 Status WriteCalibrationExports(const Calibration& c, const Calibration* sigma,
                                const CalibrationProvenance& p, const std::string& out_dir,
                                std::vector<std::string>* written) {
@@ -584,8 +576,18 @@ Status WriteCalibrationExports(const Calibration& c, const Calibration* sigma,
 
 // ---- trajectories ------------------------------------------------------------------------
 
-std::string IsoUtcTime(double unix_s) {
-  if (!std::isfinite(unix_s)) return {};
+namespace {
+
+// Appends n as exactly width digits (n >= 0, below 10^width).
+void AppendDigits(std::string* s, long long n, int width) {
+  char buf[20];
+  for (int i = width - 1; i >= 0; --i, n /= 10) buf[i] = static_cast<char>('0' + n % 10);
+  s->append(buf, width);
+}
+
+// IsoUtcTime appended to s.
+void AppendIsoUtcTime(std::string* s, double unix_s) {
+  if (!std::isfinite(unix_s)) return;
   const long long ms_total = std::llround(unix_s * 1000.0);
   long long secs = ms_total / 1000, ms = ms_total % 1000;
   if (ms < 0) ms += 1000, secs -= 1;
@@ -602,10 +604,42 @@ std::string IsoUtcTime(double unix_s) {
   const long long d = doy - (153 * mp + 2) / 5 + 1;
   const long long m = mp < 10 ? mp + 3 : mp - 9;
   if (m <= 2) ++y;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%04lld-%02lld-%02lldT%02lld:%02lld:%02lld.%03lldZ", y, m, d,
-                sod / 3600, (sod / 60) % 60, sod % 60, ms);
-  return buf;
+  if (y < 0 || y > 9999) {  // beyond xsd:dateTime's four-digit years: as printf's %04lld
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%04lld", y);
+    *s += buf;
+  } else {
+    AppendDigits(s, y, 4);
+  }
+  const long long fields[] = {m, d, sod / 3600, (sod / 60) % 60, sod % 60};
+  const char separators[] = {'-', '-', 'T', ':', ':'};
+  for (int i = 0; i < 5; ++i) {
+    *s += separators[i];
+    AppendDigits(s, fields[i], 2);
+  }
+  *s += '.';
+  AppendDigits(s, ms, 3);
+  *s += 'Z';
+}
+
+// A GeoJSON coordinate: fixed decimals without trailing zeros, at least one decimal kept
+// ("-71.0", as a JSON library writes a whole double).
+void AppendJsonFixed(std::string* s, double v, int decimals) {
+  const size_t at = s->size();
+  AppendFixed(s, v, decimals);
+  const size_t point = s->find('.', at);
+  if (point == std::string::npos) return;
+  size_t end = s->size();
+  while (end > point + 2 && (*s)[end - 1] == '0') --end;
+  s->resize(end);
+}
+
+}  // namespace
+
+std::string IsoUtcTime(double unix_s) {
+  std::string s;
+  AppendIsoUtcTime(&s, unix_s);
+  return s;
 }
 
 Track TrackFromTrajectory(const std::string& name, const Trajectory& t) {
@@ -617,36 +651,42 @@ Track TrackFromTrajectory(const std::string& name, const Trajectory& t) {
 }
 
 std::string TracksToGeoJson(const std::vector<Track>& tracks) {
-  nlohmann::json features = nlohmann::json::array();
-  for (const Track& t : tracks) {
-    nlohmann::json lines = nlohmann::json::array();
+  // The key order of a sorted JSON object, no spaces, as nlohmann::json::dump() writes it.
+  std::string s = "{\"features\":[";
+  for (size_t i = 0; i < tracks.size(); ++i) {
+    const Track& t = tracks[i];
+    const auto segs = Segments(t);
+    s += i ? ",{" : "{";
+    s += segs.size() == 1 ? "\"geometry\":{\"coordinates\":" : "\"geometry\":{\"coordinates\":[";
     size_t n = 0;
-    for (const auto& seg : Segments(t)) {
-      nlohmann::json coords = nlohmann::json::array();
-      for (const TrackPoint& p : seg) {
-        nlohmann::json c = {Round(p.lon_deg, 1e-8), Round(p.lat_deg, 1e-8)};  // [lon, lat]
-        if (std::isfinite(p.alt_m)) c.push_back(Round(p.alt_m, 1e-3));
-        coords.push_back(std::move(c));
+    for (size_t k = 0; k < segs.size(); ++k) {
+      s += k ? ",[" : "[";
+      for (size_t j = 0; j < segs[k].size(); ++j) {
+        const TrackPoint& p = segs[k][j];
+        s += j ? ",[" : "[";
+        AppendJsonFixed(&s, p.lon_deg, 8);  // [lon, lat(, alt)]
+        s += ',';
+        AppendJsonFixed(&s, p.lat_deg, 8);
+        if (std::isfinite(p.alt_m)) {
+          s += ',';
+          AppendJsonFixed(&s, p.alt_m, 3);
+        }
+        s += ']';
       }
-      n += seg.size();
-      lines.push_back(std::move(coords));
+      s += ']';
+      n += segs[k].size();
     }
-    nlohmann::json geometry;
-    if (lines.size() == 1) {
-      geometry = {{"type", "LineString"}, {"coordinates", lines[0]}};
-    } else {
-      geometry = {{"type", "MultiLineString"}, {"coordinates", lines}};
-    }
-    nlohmann::json props = {{"name", t.name}, {"points", n}};
+    s += segs.size() == 1 ? ",\"type\":\"LineString\"}" : "],\"type\":\"MultiLineString\"}";
+    s += ",\"properties\":{\"name\":" + nlohmann::json(t.name).dump() +
+         ",\"points\":" + std::to_string(n);
     if (n > 0) {
-      const auto segs = Segments(t);
-      props["time_start"] = IsoUtcTime(segs.front().front().time_s);
-      props["time_end"] = IsoUtcTime(segs.back().back().time_s);
+      s += ",\"time_end\":\"" + IsoUtcTime(segs.back().back().time_s) + "\"";
+      s += ",\"time_start\":\"" + IsoUtcTime(segs.front().front().time_s) + "\"";
     }
-    features.push_back({{"type", "Feature"}, {"properties", props}, {"geometry", geometry}});
+    s += "},\"type\":\"Feature\"}";
   }
-  nlohmann::json fc = {{"type", "FeatureCollection"}, {"features", features}};
-  return fc.dump() + "\n";
+  s += "],\"type\":\"FeatureCollection\"}\n";
+  return s;
 }
 
 std::string TracksToKml(const std::vector<Track>& tracks, const std::string& document_name) {
@@ -669,9 +709,14 @@ std::string TracksToKml(const std::vector<Track>& tracks, const std::string& doc
     for (const auto& seg : segs) {
       s += "<LineString>\n<tessellate>1</tessellate>\n<coordinates>\n";
       for (const TrackPoint& p : seg) {
-        s += Fixed(p.lon_deg, 8) + "," + Fixed(p.lat_deg, 8);
-        if (std::isfinite(p.alt_m)) s += "," + Fixed(p.alt_m, 3);
-        s += "\n";
+        AddFixed(&s, p.lon_deg, 8);
+        s += ',';
+        AddFixed(&s, p.lat_deg, 8);
+        if (std::isfinite(p.alt_m)) {
+          s += ',';
+          AddFixed(&s, p.alt_m, 3);
+        }
+        s += '\n';
       }
       s += "</coordinates>\n</LineString>\n";
     }
@@ -695,10 +740,21 @@ std::string TracksToGpx(const std::vector<Track>& tracks, const std::string& cre
     for (const auto& seg : Segments(t)) {
       s += "    <trkseg>\n";
       for (const TrackPoint& p : seg) {
-        s += "      <trkpt lat=\"" + Fixed(p.lat_deg, 8) + "\" lon=\"" +
-             Fixed(WrapLon(p.lon_deg), 8) + "\">";
-        if (std::isfinite(p.alt_m)) s += "<ele>" + Fixed(p.alt_m, 3) + "</ele>";
-        if (std::isfinite(p.time_s)) s += "<time>" + IsoUtcTime(p.time_s) + "</time>";
+        s += "      <trkpt lat=\"";
+        AddFixed(&s, p.lat_deg, 8);
+        s += "\" lon=\"";
+        AddFixed(&s, WrapLon(p.lon_deg), 8);
+        s += "\">";
+        if (std::isfinite(p.alt_m)) {
+          s += "<ele>";
+          AddFixed(&s, p.alt_m, 3);
+          s += "</ele>";
+        }
+        if (std::isfinite(p.time_s)) {
+          s += "<time>";
+          AppendIsoUtcTime(&s, p.time_s);
+          s += "</time>";
+        }
         s += "</trkpt>\n";
       }
       s += "    </trkseg>\n";
@@ -720,8 +776,16 @@ std::string TracksToCsv(const std::vector<Track>& tracks) {
     }
     for (const TrackPoint& p : t.points) {
       if (IsGap(p)) continue;
-      s += name + "," + Fixed(p.time_s, 3) + "," + Fixed(p.lat_deg, 8) + "," + Fixed(p.lon_deg, 8) +
-           "," + (std::isfinite(p.alt_m) ? Fixed(p.alt_m, 3) : "") + "\n";
+      s += name;
+      s += ',';
+      AddFixed(&s, p.time_s, 3);
+      s += ',';
+      AddFixed(&s, p.lat_deg, 8);
+      s += ',';
+      AddFixed(&s, p.lon_deg, 8);
+      s += ',';
+      if (std::isfinite(p.alt_m)) AddFixed(&s, p.alt_m, 3);
+      s += '\n';
     }
   }
   return s;

@@ -31,6 +31,7 @@
 
 #include "drivers/status.h"
 #include "estimator/common/calibration.h"
+#include "estimator/common/text_output.h"  // WriteTextFile
 #include "estimator/common/trajectory.h"
 
 namespace navfuse {
@@ -163,8 +164,5 @@ Status WriteTrackExports(const std::vector<Track>& tracks, const std::string& ou
 
 // "2024-03-24T17:59:43.227Z" (xsd:dateTime, UTC, milliseconds).
 std::string IsoUtcTime(double unix_s);
-
-// Writes text to path; the error names the path.
-Status WriteTextFile(const std::string& path, const std::string& text);
 
 }  // namespace navfuse

@@ -2,4 +2,5 @@ navfuse_test_program(estimator_common_tests
   SOURCES
     ../../test_util.cc
     local_frame_test.cc
+    text_output_test.cc
   LIBS navfuse::estimator_common)

@@ -331,6 +331,25 @@ TEST(TrackExportTest, GeoJsonParsesBackWithLonLatOrder) {
   EXPECT_EQ(geom["coordinates"][1].size(), 29u);
 }
 
+// Coordinates at 8 decimals (a millimetre), not a double's binary noise, and the file as
+// compact as a JSON library writes it.
+TEST(TrackExportTest, GeoJsonCoordinatesAtFixedDecimals) {
+  Track t{"GPS",
+          {{1711303183.0, 42.337233330000004, -71.08951319, 11.6370000001},
+           {1711303184.0, 42.3, -71.0, std::numeric_limits<double>::quiet_NaN()}}};
+  const std::string geo = TracksToGeoJson({t});
+  EXPECT_NE(geo.find("[[-71.08951319,42.33723333,11.637],[-71.0,42.3]]"), std::string::npos) << geo;
+  EXPECT_EQ(geo.find("0000"), std::string::npos) << geo;
+  EXPECT_EQ(geo.find(' '), std::string::npos) << geo;
+  const nlohmann::json j = nlohmann::json::parse(geo);
+  EXPECT_EQ(j["features"][0]["properties"]["time_start"], "2024-03-24T17:59:43.000Z");
+  EXPECT_EQ(j["features"][0]["properties"]["points"], 2);
+  // No points: an empty MultiLineString.
+  const nlohmann::json e = nlohmann::json::parse(TracksToGeoJson({Track{"none", {}}}));
+  EXPECT_EQ(e["features"][0]["geometry"]["type"], "MultiLineString");
+  EXPECT_TRUE(e["features"][0]["geometry"]["coordinates"].empty());
+}
+
 TEST(TrackExportTest, GpxValidatesAgainstGpx11Schema) {
   if (!HaveTool("xmllint")) GTEST_SKIP() << "xmllint not installed (Debian libxml2-utils)";
   TempDir dir;
