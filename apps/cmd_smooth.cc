@@ -21,6 +21,7 @@ void AddSmootherCommand(CLI::App& app, const std::string& name, const std::strin
   CLI::App* sub = app.add_subcommand(name, help);
   AddInputOptions(sub, &args->input);
   AddOutputOption(sub, &args->job);
+  AddFullRateCsvOption(sub, &args->job);
   AddCalibrationOption(sub, &args->job,
                        "a weak prior on the hard iron, and the baseline's calibration; default: "
                        "the baseline calibrates on circles found in the drive itself");

@@ -50,8 +50,11 @@ const std::string& CommandLine();
 struct JobFlags {
   std::string out_dir;
   std::string calibration_path;
+  bool full_rate_csv = false;  // JobRequest::baseline_csv_interval_s = 0
 };
 void AddOutputOption(CLI::App* sub, JobFlags* flags);
+// --full-rate-csv (filter, smooth, compare): the baseline's CSVs at every IMU epoch.
+void AddFullRateCsvOption(CLI::App* sub, JobFlags* flags);
 void AddCalibrationOption(CLI::App* sub, JobFlags* flags, const std::string& what);
 
 // Fills the parts of a JobRequest every job shares (inputs, command line, --calibration).

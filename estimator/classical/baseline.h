@@ -183,9 +183,11 @@ Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterO
                    BaselineResult* result);
 
 // trajectory.csv rows: filter heading, dead-reckoned track (accel speed), with the other
-// headings, speeds and biases as extra columns.
-Trajectory BaselineTrajectory(const BaselineResult& r);
-// Writes trajectory.csv, headings.csv, velocity.csv, lateral.csv and gps.csv into dir.
-Status WriteBaselineCsvs(const BaselineResult& r, const std::string& dir);
+// headings, speeds and biases as extra columns. One row per IMU epoch, or with interval_s > 0
+// the epochs DecimatedRows keeps (estimator/common/decimation.h).
+Trajectory BaselineTrajectory(const BaselineResult& r, double interval_s = 0);
+// Writes trajectory.csv, headings.csv, velocity.csv, lateral.csv (the IMU epochs, as
+// BaselineTrajectory keeps them for interval_s) and gps.csv (every fix) into dir.
+Status WriteBaselineCsvs(const BaselineResult& r, const std::string& dir, double interval_s);
 
 }  // namespace navfuse

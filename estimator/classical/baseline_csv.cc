@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "estimator/classical/baseline.h"
+#include "estimator/common/decimation.h"
 #include "estimator/common/numeric.h"
 #include "estimator/common/text_output.h"
 
@@ -12,14 +13,15 @@ namespace {
 
 double Deg(double rad) { return std::isfinite(rad) ? rad * 180.0 / kPi : kNaN; }
 
-// A simple CSV: header then rows of numbers (NaN written as empty).
+// A simple CSV: header then the given rows of numbers (NaN written as empty).
 Status WriteCsv(const std::string& path, const std::vector<std::string>& header,
-                const std::vector<const std::vector<double>*>& cols, size_t rows) {
+                const std::vector<const std::vector<double>*>& cols,
+                const std::vector<size_t>& rows) {
   std::string s;
-  s.reserve(16 * header.size() * (rows + 1));
+  s.reserve(16 * header.size() * (rows.size() + 1));
   for (size_t c = 0; c < header.size(); ++c) s.append(c ? "," : "").append(header[c]);
   s += '\n';
-  for (size_t k = 0; k < rows; ++k) {
+  for (size_t k : rows) {
     for (size_t c = 0; c < cols.size(); ++c) {
       if (c) s += ',';
       const double v = (*cols[c])[k];
@@ -43,7 +45,7 @@ std::vector<double> ToDeg(const std::vector<double>& v) {
 
 }  // namespace
 
-Trajectory BaselineTrajectory(const BaselineResult& r) {
+Trajectory BaselineTrajectory(const BaselineResult& r, double interval_s) {
   const BaselineSeries& s = r.series;
   Trajectory t;
   t.extra_columns = {"mag_heading_raw_deg", "mag_heading_cal_deg", "gyro_heading_deg",
@@ -51,7 +53,9 @@ Trajectory BaselineTrajectory(const BaselineResult& r) {
                      "speed_gps_m_s",       "stationary"};
   size_t k0 = 0;
   while (k0 < s.t_s.size() && !std::isfinite(s.dr_east_m[k0])) ++k0;
-  for (size_t k = 0; k < s.t_s.size(); ++k) {
+  const std::vector<size_t> rows = DecimatedRows(s.t_s, interval_s);
+  t.rows.reserve(rows.size());
+  for (size_t k : rows) {
     TrajectoryRow row;
     row.time_s = s.t_s[k];
     size_t kk = std::max(k, std::min(k0, s.t_s.size() - 1));  // before the start: held there
@@ -79,10 +83,11 @@ Trajectory BaselineTrajectory(const BaselineResult& r) {
   return t;
 }
 
-Status WriteBaselineCsvs(const BaselineResult& r, const std::string& dir) {
+Status WriteBaselineCsvs(const BaselineResult& r, const std::string& dir, double interval_s) {
   const BaselineSeries& s = r.series;
   const size_t n = s.t_s.size();
-  Status st = WriteTrajectoryCsv(BaselineTrajectory(r), dir + "/trajectory.csv");
+  const std::vector<size_t> rows = DecimatedRows(s.t_s, interval_s);
+  Status st = WriteTrajectoryCsv(BaselineTrajectory(r, interval_s), dir + "/trajectory.csv");
   if (!st.ok()) return st;
   std::vector<double> raw = ToDeg(s.mag_heading_raw_rad), cal = ToDeg(s.mag_heading_cal_rad),
                       gyro = ToDeg(s.gyro_heading_rad), filt = ToDeg(s.filter_heading_rad),
@@ -94,7 +99,7 @@ Status WriteBaselineCsvs(const BaselineResult& r, const std::string& dir) {
                  "gyro_z_rad_s", "gyro_bias_rad_s"},
                 {&s.t_s, &raw, &cal, &s.mag_field_cal_gauss, &gyro, &filt, &vn, &roll, &pitch,
                  &s.gyro_z_rad_s, &s.gyro_bias_rad_s},
-                n);
+                rows);
   if (!st.ok()) return st;
   std::vector<double> stat(n);
   for (size_t k = 0; k < n; ++k) stat[k] = s.stationary[k];
@@ -104,12 +109,13 @@ Status WriteBaselineCsvs(const BaselineResult& r, const std::string& dir) {
        "speed_gps_m_s", "dr_east_m", "dr_north_m", "dr_gps_speed_east_m", "dr_gps_speed_north_m"},
       {&s.t_s, &s.accel_x_m_s2, &s.accel_bias_m_s2, &stat, &s.speed_accel_m_s, &s.speed_gps_m_s,
        &s.dr_east_m, &s.dr_north_m, &s.dr_gps_east_m, &s.dr_gps_north_m},
-      n);
+      rows);
   if (!st.ok()) return st;
   st = WriteCsv(
       dir + "/lateral.csv",
       {"time_s", "accel_y_m_s2", "accel_y_smooth_m_s2", "omega_v_m_s2", "yaw_accel_rad_s2"},
-      {&s.t_s, &s.accel_y_m_s2, &s.accel_y_smooth_m_s2, &s.omega_v_m_s2, &s.yaw_accel_rad_s2}, n);
+      {&s.t_s, &s.accel_y_m_s2, &s.accel_y_smooth_m_s2, &s.omega_v_m_s2, &s.yaw_accel_rad_s2},
+      rows);
   if (!st.ok()) return st;
   const GpsSeries& g = r.gps;
   std::vector<double> course = ToDeg(g.course_rad), rmc(g.t_s.size());
@@ -118,7 +124,7 @@ Status WriteBaselineCsvs(const BaselineResult& r, const std::string& dir) {
       dir + "/gps.csv",
       {"time_s", "lat_deg", "lon_deg", "east_m", "north_m", "speed_m_s", "course_deg", "from_rmc"},
       {&g.t_s, &g.lat_deg, &g.lon_deg, &g.east_m, &g.north_m, &g.speed_m_s, &course, &rmc},
-      g.t_s.size());
+      DecimatedRows(g.t_s, 0));
 }
 
 }  // namespace navfuse

@@ -1,9 +1,10 @@
 # navfuse::estimator_common — plain types and small helpers every estimator shares: the
-# Calibration keys, the local ENU frame, trajectory.csv rows, sample attitude, numeric helpers
-# and output text (numbers as printf writes them, fast).
+# Calibration keys, the local ENU frame, trajectory.csv rows, sample attitude, numeric helpers,
+# output text (numbers as printf writes them, fast) and the rows a decimated file keeps.
 add_library(navfuse_estimator_common
   calibration.cc
   local_frame.cc
+  decimation.cc
   text_output.cc
   trajectory.cc
   attitude.cc

@@ -26,7 +26,8 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   if (!(st = MakeDir(request.out_dir)).ok()) return st;
   FileList files(request.out_dir);
   t = StepTimes::Clock::now();
-  if (!(st = WriteBaselineCsvs(r, request.out_dir)).ok()) return st;
+  if (!(st = WriteBaselineCsvs(r, request.out_dir, request.baseline_csv_interval_s)).ok())
+    return st;
   std::vector<std::string> written;
   AddBaselineFiles(request.out_dir, &written);
   steps.Add("write.baseline", t);
@@ -41,6 +42,7 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   s.solver = {{"method", "complementary filter (causal, first order)"},
               {"calibration_source", res.baseline_calibration.source}};
   s.options = FilterOptionsToJson(request.filter_options);
+  s.options["outputs"] = OutputOptionsJson(request);
   s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
   s.notes.push_back("calibration: " + res.baseline_calibration.source);
   MakeSummary(s, out);

@@ -2,6 +2,7 @@
 
 #include "estimator/jobs/job_steps.h"
 #include "estimator/outputs/job_report.h"
+#include "estimator/outputs/map_tracks.h"
 #include "estimator/outputs/report.h"
 
 namespace navfuse {
@@ -26,6 +27,11 @@ void FileList::AddAll(const std::vector<std::string>& paths) {
 void AddBaselineFiles(const std::string& dir, std::vector<std::string>* written) {
   for (const char* f : {"trajectory.csv", "headings.csv", "velocity.csv", "lateral.csv"})
     if (std::filesystem::exists(dir + "/" + f)) written->push_back(dir + "/" + f);
+}
+
+nlohmann::json OutputOptionsJson(const JobRequest& request) {
+  return {{"baseline_csv_interval_s", request.baseline_csv_interval_s},
+          {"tracks_interval_s", kTrackIntervalS}};
 }
 
 Summary StartSummary(const std::string& command, const PreparedDrive& prepared,

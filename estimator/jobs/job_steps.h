@@ -55,6 +55,10 @@ class FileList {
 // The baseline's CSVs (WriteBaselineCsvs) that exist in dir, appended to written.
 void AddBaselineFiles(const std::string& dir, std::vector<std::string>* written);
 
+// summary.json options.outputs: the s between the rows of the baseline's CSVs and of the map
+// tracks (0: every epoch).
+nlohmann::json OutputOptionsJson(const JobRequest& request);
+
 // The fields every job's summary.json starts with: command, inputs, the calibration with sigma,
 // the preparation's notes and the data flags.
 Summary StartSummary(const std::string& command, const PreparedDrive& prepared,

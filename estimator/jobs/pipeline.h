@@ -9,8 +9,8 @@
 //   calibrate  calibration.json/.yaml, vn100_mag_compensation.txt, ardupilot.param, px4.params,
 //              magcal.m (the circles' calibration), summary.json, report.html
 //   filter     trajectory.csv (filter heading, dead-reckoned track), headings.csv, velocity.csv,
-//              lateral.csv, tracks.{geojson,kml,gpx,csv} (GPS, dead reckoning), summary.json,
-//              report.html
+//              lateral.csv (at JobRequest::baseline_csv_interval_s), gps.csv, tracks.{geojson,
+//              kml,gpx,csv} (GPS, dead reckoning; at kTrackIntervalS), summary.json, report.html
 //   smooth     trajectory.csv (smoother, with sigma), outage/trajectory.csv, the calibration
 //              exports of the smoother's estimate, tracks.* (GPS, dead reckoning, smoother),
 //              baseline/ (the filter's files), summary.json, report.html
@@ -54,7 +54,12 @@ struct JobRequest {
   bool outage_enabled = true;  // smooth/compare: the GPS-outage re-solve
   OutageOptions outage;
   std::string outage_text = "60:180";  // as given, for summary.json options
-  SmootherProgressCallback progress;   // may be empty
+  // s between the rows of the baseline's per-IMU-epoch CSVs (filter's trajectory, headings,
+  // velocity and lateral.csv; baseline/ of smooth and compare): each row the epoch nearest to
+  // its tick, never an average. 0.2 s (5 Hz) keeps an hour's drive at an eighth of the 70 MB
+  // the VN-100's 40 Hz takes; 0: every epoch (--full-rate-csv).
+  double baseline_csv_interval_s = 0.2;
+  SmootherProgressCallback progress;  // may be empty
   StepTimes steps;  // what ran before the job (reading the recordings): summary.json solver.steps
 };
 

@@ -122,7 +122,8 @@ Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, Fil
   if (run.have_baseline) {
     const std::string dir = request.out_dir + "/baseline";
     if (!(st = MakeDir(dir)).ok()) return st;
-    if (!(st = WriteBaselineCsvs(run.baseline, dir)).ok()) return st;
+    if (!(st = WriteBaselineCsvs(run.baseline, dir, request.baseline_csv_interval_s)).ok())
+      return st;
     AddBaselineFiles(dir, &written);
   }
   steps->Add("write.baseline", t);
@@ -152,7 +153,8 @@ Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool 
   s.options = {{"smoother", SmootherOptionsToJson(request.smoother_options)},
                {"filter", FilterOptionsToJson(request.filter_options)},
                {"calibration", CalibrationOptionsToJson(request.calibration_options)},
-               {"outage", request.outage_enabled ? request.outage_text : "off"}};
+               {"outage", request.outage_enabled ? request.outage_text : "off"},
+               {"outputs", OutputOptionsJson(request)}};
   if (!run.outage_note.empty()) s.notes.push_back(run.outage_note);
   s.notes.insert(s.notes.end(), sm.notes.begin(), sm.notes.end());
   if (run.have_baseline)

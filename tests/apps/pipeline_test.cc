@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -125,6 +126,63 @@ TEST_F(PipelineTest, FilterWritesTracksCsvsAndAReport) {
   const std::string html = Slurp(out_dir + "/report.html");
   for (const char* id : kReportFigureIds)
     EXPECT_NE(html.find(std::string("<svg id=\"") + id + "\""), std::string::npos) << id;
+}
+
+// The CSV's data rows (after the header), one string each.
+std::vector<std::string> CsvRows(const std::string& path) {
+  std::istringstream in(Slurp(path));
+  std::vector<std::string> rows;
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) rows.push_back(line);
+  return rows;
+}
+
+double RowTime(const std::string& row) { return std::stod(row.substr(0, row.find(','))); }
+
+// The baseline's per-IMU-epoch CSVs at 5 Hz by default, exact rows of the full-rate files with
+// both ends kept; --full-rate-csv writes every IMU sample. The map's dead-reckoning track is at
+// 5 Hz either way.
+TEST_F(PipelineTest, FilterCsvsAtFiveHertzUnlessFullRate) {
+  std::string out;
+  const std::string full_dir = Out("filter-full"), default_dir = Out("filter-5hz");
+  ASSERT_EQ(
+      RunCommand(NavfuseBinary() + " filter " + Drive() + " --full-rate-csv -o " + full_dir, &out),
+      0)
+      << out;
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " filter " + Drive() + " -o " + default_dir, &out), 0)
+      << out;
+  std::string info_text;
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " info " + Drive() + " --json", &info_text), 0)
+      << info_text;
+  const nlohmann::json info = nlohmann::json::parse(info_text, nullptr, false);
+  ASSERT_TRUE(info.contains("imu")) << info_text;
+  const double imu_samples = info["imu"]["count"].get<double>();
+  const double duration_s = info["imu"]["duration_s"].get<double>();
+  for (const char* name : {"trajectory.csv", "headings.csv", "velocity.csv", "lateral.csv"}) {
+    const std::vector<std::string> full = CsvRows(full_dir + "/" + name);
+    const std::vector<std::string> fewer = CsvRows(default_dir + "/" + name);
+    ASSERT_GT(fewer.size(), 2u) << name;
+    EXPECT_NEAR(full.size(), imu_samples, 0.001 * imu_samples) << name;
+    EXPECT_NEAR(fewer.size(), 5 * duration_s, 3) << name;
+    EXPECT_EQ(fewer.front(), full.front()) << name;
+    EXPECT_EQ(fewer.back(), full.back()) << name;
+    const std::set<std::string> full_rows(full.begin(), full.end());
+    for (size_t i = 0; i < fewer.size(); ++i) {
+      ASSERT_TRUE(full_rows.count(fewer[i])) << name << " row " << i << ": " << fewer[i];
+      if (i) {
+        EXPECT_NEAR(RowTime(fewer[i]) - RowTime(fewer[i - 1]), 0.2, 0.03) << name << " " << i;
+      }
+    }
+  }
+  EXPECT_EQ(Slurp(full_dir + "/gps.csv"), Slurp(default_dir + "/gps.csv"));
+  EXPECT_EQ(Slurp(full_dir + "/tracks.gpx"), Slurp(default_dir + "/tracks.gpx"));
+  const nlohmann::json geo = Json(default_dir + "/tracks.geojson");
+  ASSERT_EQ(geo["features"].size(), 2u);
+  EXPECT_NEAR(geo["features"][1]["properties"]["points"].get<double>(), 5 * duration_s, 3);
+  EXPECT_EQ(Json(default_dir + "/summary.json")["options"]["outputs"]["baseline_csv_interval_s"],
+            0.2);
+  EXPECT_EQ(Json(full_dir + "/summary.json")["options"]["outputs"]["baseline_csv_interval_s"], 0);
 }
 
 // compare: the table printed is the table in summary.json is the table in the report.

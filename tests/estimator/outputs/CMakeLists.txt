@@ -2,5 +2,6 @@ navfuse_test_program(outputs_tests
   SOURCES
     ../../test_util.cc
     exports_test.cc
+    map_tracks_test.cc
     report_test.cc
   LIBS navfuse::outputs)
