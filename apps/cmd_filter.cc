@@ -19,7 +19,6 @@ void AddFilterCommand(CLI::App& app) {
       "summary.json and report.html");
   AddInputOptions(sub, &args->input);
   AddOutputOption(sub, &args->job);
-  AddFullRateCsvOption(sub, &args->job);
   AddCalibrationOption(sub, &args->job,
                        "the magnetometer calibration to use; default: calibrate on circles "
                        "found in the drive itself, else none");

@@ -50,10 +50,10 @@ const std::string& CommandLine();
 struct JobFlags {
   std::string out_dir;
   std::string calibration_path;
-  bool full_rate_csv = false;  // JobRequest::baseline_csv_interval_s = 0
+  bool full_rate_csv = false;  // JobRequest::baseline_csv_interval_s = 0 (filter: always)
 };
 void AddOutputOption(CLI::App* sub, JobFlags* flags);
-// --full-rate-csv (filter, smooth, compare): the baseline's CSVs at every IMU epoch.
+// --full-rate-csv (smooth, compare): baseline/ at every IMU epoch (filter always writes them so).
 void AddFullRateCsvOption(CLI::App* sub, JobFlags* flags);
 void AddCalibrationOption(CLI::App* sub, JobFlags* flags, const std::string& what);
 

@@ -64,8 +64,8 @@ void AddOutputOption(CLI::App* sub, JobFlags* flags) {
 
 void AddFullRateCsvOption(CLI::App* sub, JobFlags* flags) {
   sub->add_flag("--full-rate-csv", flags->full_rate_csv,
-                "write the baseline's trajectory, headings, velocity and lateral CSVs at every "
-                "IMU sample; default: the sample nearest to every 0.2 s (5 Hz)");
+                "write baseline/ (the baseline's trajectory, headings, velocity and lateral "
+                "CSVs) at every IMU sample; default: the sample nearest to every 0.2 s (5 Hz)");
 }
 
 void AddCalibrationOption(CLI::App* sub, JobFlags* flags, const std::string& what) {
@@ -80,7 +80,7 @@ JobRequest MakeJobRequest(const std::string& command, const InputFlags& input,
   r.inputs = input.paths;
   r.command_line = CommandLine();
   r.out_dir = flags.out_dir;
-  if (flags.full_rate_csv) r.baseline_csv_interval_s = 0;
+  if (flags.full_rate_csv || command == "filter") r.baseline_csv_interval_s = 0;
   if (!flags.calibration_path.empty()) {
     CalibrationFile file;
     Status st = ReadCalibrationFile(flags.calibration_path, &file);

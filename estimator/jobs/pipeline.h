@@ -57,7 +57,8 @@ struct JobRequest {
   // s between the rows of the baseline's per-IMU-epoch CSVs (filter's trajectory, headings,
   // velocity and lateral.csv; baseline/ of smooth and compare): each row the epoch nearest to
   // its tick, never an average. 0.2 s (5 Hz) keeps an hour's drive at an eighth of the 70 MB
-  // the VN-100's 40 Hz takes; 0: every epoch (--full-rate-csv).
+  // the VN-100's 40 Hz takes; 0: every epoch (--full-rate-csv; the command sets 0 for filter,
+  // whose trajectory.csv DESIGN.md has at every IMU epoch).
   double baseline_csv_interval_s = 0.2;
   SmootherProgressCallback progress;  // may be empty
   StepTimes steps;  // what ran before the job (reading the recordings): summary.json solver.steps

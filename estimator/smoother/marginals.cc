@@ -41,13 +41,10 @@ bool Marginals::Compute(const Prepared& p, const SmootherOptions& o, const Built
   ceres::CRSMatrix crs;
   double cost = 0;
   if (!problem.Evaluate(eo, &cost, nullptr, nullptr, &crs) || crs.num_cols != col) return false;
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(crs.values.size());
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int i = crs.rows[r]; i < crs.rows[r + 1]; ++i)
-      trip.emplace_back(r, crs.cols[i], crs.values[i]);
-  Eigen::SparseMatrix<double> j(crs.num_rows, col);
-  j.setFromTriplets(trip.begin(), trip.end());
+  // J as it came (compressed rows), H = J^T J.
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> j(
+      crs.num_rows, col, static_cast<int>(crs.values.size()), crs.rows.data(), crs.cols.data(),
+      crs.values.data());
   const Eigen::SparseMatrix<double> h = Eigen::SparseMatrix<double>(j.transpose() * j);
   problem_ = &problem;
   ok_ = inverse_.Compute(h, o.marginals.min_pivot_ratio);

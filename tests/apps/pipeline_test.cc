@@ -143,14 +143,18 @@ double RowTime(const std::string& row) { return std::stod(row.substr(0, row.find
 // The baseline's per-IMU-epoch CSVs at 5 Hz by default, exact rows of the full-rate files with
 // both ends kept; --full-rate-csv writes every IMU sample. The map's dead-reckoning track is at
 // 5 Hz either way.
-TEST_F(PipelineTest, FilterCsvsAtFiveHertzUnlessFullRate) {
+// filter writes the baseline at every IMU sample (DESIGN.md's trajectory.csv); smooth and compare
+// write their baseline/ copy at 5 Hz, exact rows of it, unless --full-rate-csv.
+TEST_F(PipelineTest, BaselineCsvsOfCompareAtFiveHertzUnlessFullRate) {
   std::string out;
-  const std::string full_dir = Out("filter-full"), default_dir = Out("filter-5hz");
-  ASSERT_EQ(
-      RunCommand(NavfuseBinary() + " filter " + Drive() + " --full-rate-csv -o " + full_dir, &out),
-      0)
+  const std::string filter_dir = Out("filter-full"), compare_dir = Out("compare-5hz");
+  const std::string full_dir = filter_dir, default_dir = compare_dir + "/baseline";
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " filter " + Drive() + " -o " + filter_dir, &out), 0)
       << out;
-  ASSERT_EQ(RunCommand(NavfuseBinary() + " filter " + Drive() + " -o " + default_dir, &out), 0)
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " compare " + Drive() + " --outage off -o " + compare_dir +
+                           " 2>/dev/null",
+                       &out),
+            0)
       << out;
   std::string info_text;
   ASSERT_EQ(RunCommand(NavfuseBinary() + " info " + Drive() + " --json", &info_text), 0)
@@ -176,13 +180,13 @@ TEST_F(PipelineTest, FilterCsvsAtFiveHertzUnlessFullRate) {
     }
   }
   EXPECT_EQ(Slurp(full_dir + "/gps.csv"), Slurp(default_dir + "/gps.csv"));
-  EXPECT_EQ(Slurp(full_dir + "/tracks.gpx"), Slurp(default_dir + "/tracks.gpx"));
-  const nlohmann::json geo = Json(default_dir + "/tracks.geojson");
+  // The map's dead reckoning at 5 Hz in both.
+  const nlohmann::json geo = Json(filter_dir + "/tracks.geojson");
   ASSERT_EQ(geo["features"].size(), 2u);
   EXPECT_NEAR(geo["features"][1]["properties"]["points"].get<double>(), 5 * duration_s, 3);
-  EXPECT_EQ(Json(default_dir + "/summary.json")["options"]["outputs"]["baseline_csv_interval_s"],
+  EXPECT_EQ(Json(compare_dir + "/summary.json")["options"]["outputs"]["baseline_csv_interval_s"],
             0.2);
-  EXPECT_EQ(Json(full_dir + "/summary.json")["options"]["outputs"]["baseline_csv_interval_s"], 0);
+  EXPECT_EQ(Json(filter_dir + "/summary.json")["options"]["outputs"]["baseline_csv_interval_s"], 0);
 }
 
 // compare: the table printed is the table in summary.json is the table in the report.
