@@ -12,4 +12,4 @@ add_library(navfuse::classical ALIAS navfuse_classical)
 target_compile_features(navfuse_classical PUBLIC cxx_std_17)
 target_link_libraries(navfuse_classical
   PUBLIC navfuse::estimator_common
-  PRIVATE navfuse::build_flags)
+  PRIVATE navfuse::build_flags Threads::Threads)

@@ -5,7 +5,9 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
+#include <thread>
 
 #include "drivers/format.h"
 #include "estimator/classical/body_frame_fit.h"
@@ -344,61 +346,87 @@ struct BootstrapSums {
   int used = 0;
 };
 
-// Moving-block bootstrap: blocks of bootstrap_block_s keep the correlation along a turn. Each
-// replicate refines from the full body-frame solution (when refined) or refits the ellipse.
-BootstrapSums Bootstrap(const CalibrationOptions& options, const MagCalibrationResult& out,
-                        const std::vector<Eigen::Vector3d>& raw,
-                        const std::vector<Eigen::Matrix3d>& rot,
-                        const std::vector<Eigen::Vector2d>& level_xy,
-                        const std::vector<double>& level_z, const Eigen::Matrix3d& r0,
-                        const BodyFit& body, bool refined) {
-  BootstrapSums sums;
-  Eigen::Vector3d& sum_b = sums.sum_b;
-  Eigen::Vector3d& sum_b2 = sums.sum_b2;
-  Eigen::Matrix3d& sum_s = sums.sum_s;
-  Eigen::Matrix3d& sum_s2 = sums.sum_s2;
-  int& used = sums.used;
-  const size_t n = raw.size();
+// One bootstrap replicate: the samples drawn and the inclination it assumes.
+struct Replicate {
+  std::vector<size_t> idx;
+  double mean_uz = 0;
+  double inclination_rad = 0;
+};
+
+// The replicates, drawn in order from one generator (the same for any number of threads).
+std::vector<Replicate> DrawReplicates(const CalibrationOptions& options,
+                                      const MagCalibrationResult& out,
+                                      const std::vector<double>& level_z) {
+  const size_t n = level_z.size();
   double dur = out.circles.t_end_s - out.circles.t_begin_s;
   size_t block = std::clamp<size_t>(
       static_cast<size_t>(options.bootstrap_block_s * n / std::max(dur, 1e-6)), 1, n);
   std::mt19937_64 rng(options.seed);
   std::uniform_int_distribution<size_t> start_dist(0, n - block);
   std::normal_distribution<double> normal(0.0, 1.0);
-  std::vector<Eigen::Vector2d> bxy;
-  std::vector<size_t> idx;
-  bxy.reserve(n);
-  idx.reserve(n);
-  for (int rep = 0; rep < options.bootstrap_samples; ++rep) {
-    idx.clear();
-    bxy.clear();
+  std::vector<Replicate> reps(std::max(0, options.bootstrap_samples));
+  for (Replicate& r : reps) {
+    r.idx.reserve(n);
     double uz = 0;
-    while (idx.size() < n) {
+    while (r.idx.size() < n) {
       size_t s0 = start_dist(rng);
-      for (size_t k = s0; k < s0 + block && idx.size() < n; ++k) {
-        idx.push_back(k);
-        bxy.push_back(level_xy[k]);
+      for (size_t k = s0; k < s0 + block && r.idx.size() < n; ++k) {
+        r.idx.push_back(k);
         uz += level_z[k];
       }
     }
-    double inc = (out.inclination_deg + options.inclination_sigma_deg * normal(rng)) * kDeg;
+    r.mean_uz = uz / n;
+    r.inclination_rad = (out.inclination_deg + options.inclination_sigma_deg * normal(rng)) * kDeg;
+  }
+  return reps;
+}
+
+// Moving-block bootstrap: blocks of bootstrap_block_s keep the correlation along a turn. Each
+// replicate refines from the full body-frame solution (when refined) or refits the ellipse; the
+// replicates are fitted on bootstrap_threads threads and summed in order.
+BootstrapSums Bootstrap(const CalibrationOptions& options, const MagCalibrationResult& out,
+                        const std::vector<Eigen::Vector3d>& raw,
+                        const std::vector<Eigen::Matrix3d>& rot,
+                        const std::vector<Eigen::Vector2d>& level_xy,
+                        const std::vector<double>& level_z, const Eigen::Matrix3d& r0,
+                        const BodyFit& body, bool refined) {
+  const std::vector<Replicate> reps = DrawReplicates(options, out, level_z);
+  std::vector<std::optional<Calibration>> fits(reps.size());
+  auto fit = [&](size_t i) {
+    const Replicate& rep = reps[i];
     Calibration cb;
     if (refined) {
       // Started at the full solution: a few Gauss-Newton steps reach the replicate's optimum.
-      BodyFit bb = RefineBodyFrame(body.p, raw, rot, std::tan(inc), idx, 4);
-      if (!bb.p.allFinite()) continue;
+      BodyFit bb = RefineBodyFrame(body.p, raw, rot, std::tan(rep.inclination_rad), rep.idx, 4);
+      if (!bb.p.allFinite()) return;
       cb.hard_iron_gauss = bb.p.head<3>();
       cb.soft_iron = SoftFromParams(bb.p);
     } else {
+      std::vector<Eigen::Vector2d> bxy;
+      bxy.reserve(rep.idx.size());
+      for (size_t k : rep.idx) bxy.push_back(level_xy[k]);
       EllipseFit eb;
-      if (!FitEllipse(bxy, &eb)) continue;
-      BodyCalibration(eb, r0, uz / n, inc, &cb);
+      if (!FitEllipse(bxy, &eb)) return;
+      BodyCalibration(eb, r0, rep.mean_uz, rep.inclination_rad, &cb);
     }
-    sum_b += cb.hard_iron_gauss;
-    sum_b2 += cb.hard_iron_gauss.cwiseProduct(cb.hard_iron_gauss);
-    sum_s += cb.soft_iron;
-    sum_s2 += cb.soft_iron.cwiseProduct(cb.soft_iron);
-    ++used;
+    fits[i] = cb;
+  };
+  const int threads = std::max(1, std::min<int>(options.bootstrap_threads, reps.size()));
+  std::vector<std::thread> pool;
+  for (int w = 1; w < threads; ++w)
+    pool.emplace_back([&, w]() {
+      for (size_t i = w; i < reps.size(); i += threads) fit(i);
+    });
+  for (size_t i = 0; i < reps.size(); i += threads) fit(i);
+  for (std::thread& t : pool) t.join();
+  BootstrapSums sums;
+  for (const std::optional<Calibration>& cb : fits) {
+    if (!cb) continue;
+    sums.sum_b += cb->hard_iron_gauss;
+    sums.sum_b2 += cb->hard_iron_gauss.cwiseProduct(cb->hard_iron_gauss);
+    sums.sum_s += cb->soft_iron;
+    sums.sum_s2 += cb->soft_iron.cwiseProduct(cb->soft_iron);
+    ++sums.used;
   }
   return sums;
 }

@@ -40,14 +40,16 @@ struct CalibrationOptions {
   // |smoothed gyro z| while circling, rad/s (~4.6 deg/s): well below circling rates, so that
   // a rate sagging for a few seconds does not split the circles
   double min_turn_rate_rad_s = 0.08;
-  double max_dropout_s = 3.0;           // a slower stretch this long still belongs to the circles
-  double min_turns = 0.9;               // heading sweep the data must cover, turns
-  double min_field_gauss = 0.03;        // corrected horizontal field below this: not the Earth's
-  double max_field_gauss = 0.8;         // above this: not the Earth's (or wrong units)
-  double min_axis_ratio = 0.3;          // short/long axis below this: not a usable ellipse
-  int bootstrap_samples = 200;          // moving-block bootstrap replicates for sigma
-  double bootstrap_block_s = 5.0;       // block length (samples are correlated along a turn), s
-  uint64_t seed = 1;                    // bootstrap random seed
+  double max_dropout_s = 3.0;      // a slower stretch this long still belongs to the circles
+  double min_turns = 0.9;          // heading sweep the data must cover, turns
+  double min_field_gauss = 0.03;   // corrected horizontal field below this: not the Earth's
+  double max_field_gauss = 0.8;    // above this: not the Earth's (or wrong units)
+  double min_axis_ratio = 0.3;     // short/long axis below this: not a usable ellipse
+  int bootstrap_samples = 200;     // moving-block bootstrap replicates for sigma
+  double bootstrap_block_s = 5.0;  // block length (samples are correlated along a turn), s
+  uint64_t seed = 1;               // bootstrap random seed
+  // replicates fitted on this many threads (the result is the same for any number)
+  int bootstrap_threads = 2;
   double inclination_deg = kNaN;        // magnetic dip for b_z; NaN: dipole model at the GPS fix
   double default_inclination_deg = 65;  // used when NaN above and there is no GPS, deg
   double inclination_sigma_deg = 5.0;   // its uncertainty (dipole model error), deg

@@ -13,4 +13,4 @@ add_library(navfuse::jobs ALIAS navfuse_jobs)
 target_compile_features(navfuse_jobs PUBLIC cxx_std_17)
 target_link_libraries(navfuse_jobs
   PUBLIC navfuse::outputs navfuse::screening navfuse::smoother navfuse::classical
-  PRIVATE navfuse::build_flags)
+  PRIVATE navfuse::build_flags Threads::Threads)

@@ -196,6 +196,7 @@ nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {
           {"min_axis_ratio", o.min_axis_ratio},
           {"bootstrap_samples", o.bootstrap_samples},
           {"bootstrap_block_s", o.bootstrap_block_s},
+          {"bootstrap_threads", o.bootstrap_threads},
           {"seed", o.seed},
           {"inclination_deg", JsonNumber(o.inclination_deg)},
           {"default_inclination_deg", o.default_inclination_deg},
