@@ -1,4 +1,6 @@
 // navfuse: one program, one subcommand per step of the user's job (DESIGN.md).
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
@@ -6,6 +8,11 @@
 #include "apps/commands.h"
 
 int main(int argc, char** argv) {
+  // The solves allocate and free tens of MB per pass (Ceres' programs and Jacobians): keep
+  // freed memory in the heap (up to glibc's largest mmap threshold) rather than returning it
+  // to the kernel and faulting it back in, page by page.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{
       "navfuse: VN-100 IMU + GPS drives to calibration, heading, speed and trajectory, "
       "by factor-graph smoothing with a classical baseline beside it"};
