@@ -254,7 +254,9 @@ struct SmootherAdaptOptions {
 // Solve (solve.cc): Levenberg-Marquardt.
 struct SmootherSolverOptions {
   int max_iterations = 60;
-  int num_threads = 2;
+  // Ceres' evaluation threads. 1: a job solves the outage re-solve on the machine's second core
+  // beside the smoother, and two threads each were slower on two cores.
+  int num_threads = 1;
   double function_tolerance = 1e-9;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-10;
