@@ -6,6 +6,7 @@ add_library(navfuse_drivers
   drive_builder.cc
   field_picker.cc
   drive_log.cc
+  text_file.cc
   text_log.cc
   recording.cc
   info.cc

@@ -27,6 +27,11 @@ std::string Cut(std::string_view text) {
 
 double NsToS(int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
 
+// "file:line: ", how a note on the receive-time order starts.
+std::string OrderAt(const SourceRef& where) {
+  return where.file + ":" + std::to_string(where.line) + ": ";
+}
+
 // The Unix time of a UTC time of day: the day is the one that puts it nearest to t_ref_s.
 double UtcNear(double time_of_day_s, double t_ref_s) {
   if (!std::isfinite(time_of_day_s) || !std::isfinite(t_ref_s)) return kNaN;
@@ -140,7 +145,8 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
     s = stream.value_or(Stream::kImu);
     ImuSample sample = v->sample;
     sample.t_s = NsToS(t_ns);
-    imu_.push_back({t_ns, sample});
+    imu_.push_back(sample);
+    imu_t_ns_.push_back(t_ns);
     CheckOrder(t_ns, Stream::kImu, where);
   } else if (auto* g = std::get_if<GgaSentence>(&*r.sentence)) {
     s = stream.value_or(Stream::kGps);
@@ -180,22 +186,36 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
   if (keep_line) drive_->lines.push_back({t_ns, s, std::string(kept)});
 }
 
+void DriveBuilder::Reserve(size_t records) {
+  drive_->lines.reserve(drive_->lines.size() + records);
+  imu_.reserve(imu_.size() + records);
+  imu_t_ns_.reserve(imu_t_ns_.size() + records);
+}
+
 void DriveBuilder::CheckOrder(int64_t t_ns, Stream stream, const SourceRef& where) {
-  auto [it, first] = time_order_.try_emplace({where.file, static_cast<int>(stream)});
-  OrderState& o = it->second;
+  const int stream_key = static_cast<int>(stream);
+  bool first = false;
+  if (!last_order_ || last_order_key_->second != stream_key ||
+      last_order_key_->first != where.file) {
+    auto [it, inserted] = time_order_.try_emplace({where.file, stream_key});
+    last_order_key_ = &it->first;
+    last_order_ = &it->second;
+    first = inserted;
+  }
+  OrderState& o = *last_order_;
   if (!first) {
-    const std::string at = where.file + ":" + std::to_string(where.line) + ": ";
     if (t_ns < o.last_t_ns) {
       if (o.backwards++ == 0) {
         char b[64];
         // In doubles: the difference of two extreme times overflows int64.
         std::snprintf(b, sizeof b, "%.3f s", NsToS(o.last_t_ns) - NsToS(t_ns));
-        o.first_backwards = at + StreamName(stream) + " receive time " + b +
+        o.first_backwards = OrderAt(where) + StreamName(stream) + " receive time " + b +
                             " earlier than at line " + std::to_string(o.last_line);
       }
     } else if (t_ns == o.last_t_ns && stream == Stream::kImu) {
       if (o.repeats++ == 0)
-        o.first_repeat = at + "imu receive time the same as at line " + std::to_string(o.last_line);
+        o.first_repeat =
+            OrderAt(where) + "imu receive time the same as at line " + std::to_string(o.last_line);
     }
   }
   o.last_t_ns = t_ns;
@@ -215,6 +235,8 @@ void DriveBuilder::NoteOrder() {
     }
   }
   time_order_.clear();
+  last_order_key_ = nullptr;
+  last_order_ = nullptr;
 }
 
 void DriveBuilder::AddImu(int64_t t_ns, const ImuSample& s, MagUnit unit, const SourceRef& where) {
@@ -284,68 +306,89 @@ void DriveBuilder::JoinMagOnly() {
   mag_only_.clear();
 }
 
+// Numeric IMU records: the magnetometer unit settled per file, then re-encoded as sentences.
+void DriveBuilder::ReencodeNumericImu() {
+  if (numeric_imu_.empty()) return;
+  lines_from_log_only_ = false;
+  drive_->reencoded = true;
+  std::map<std::string, std::vector<double>> norms;
+  for (const auto& p : numeric_imu_) {
+    if (p.unit == MagUnit::kAuto && p.s.mag_gauss.allFinite())
+      norms[p.where.file].push_back(p.s.mag_gauss.norm());
+  }
+  std::map<std::string, MagUnit> unit_of;
+  for (auto& [file, v] : norms) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    unit_of[file] = GuessMagUnit(v[v.size() / 2]);
+  }
+  std::set<std::string> noted;
+  for (auto& p : numeric_imu_) {
+    MagUnit u = p.unit;
+    bool detected = false;
+    if (u == MagUnit::kAuto) {
+      auto it = unit_of.find(p.where.file);
+      u = it != unit_of.end() ? it->second : MagUnit::kGauss;
+      detected = true;
+    }
+    const std::string& key = p.where.file;
+    if (noted.insert(key).second) {
+      std::string what = std::string(MagUnitName(u)) +
+                         (u == MagUnit::kGauss ? "" : " (converted to gauss)") +
+                         (detected ? ", detected from the field magnitude" : ", as given");
+      Note(key + ": magnetometer in " + what);
+      if (drive_->mag_units_found.find(MagUnitName(u)) == std::string::npos) {
+        if (!drive_->mag_units_found.empty()) drive_->mag_units_found += ", ";
+        drive_->mag_units_found += MagUnitName(u);
+      }
+    }
+    ImuSample s = p.s;
+    s.mag_gauss *= ToGauss(u);
+    if (!s.gyro_rad_s.allFinite() || !s.accel_m_s2.allFinite() || !s.mag_gauss.allFinite()) {
+      Reject(p.where, "IMU record with a missing or non-numeric gyro/accel/mag value");
+      continue;
+    }
+    if (!s.has_attitude()) {
+      s.yaw_rad = s.pitch_rad = s.roll_rad = 0.0;
+      Note(p.where.file + ": no attitude in the recording; VNYMR yaw/pitch/roll written as 0");
+    }
+    AddParsed(p.t_ns, EncodeVnymr(s), p.where, true, Stream::kImu);
+  }
+  numeric_imu_.clear();
+}
+
+void DriveBuilder::SortImuByReceiveTime() {
+  size_t backwards = 0;
+  for (size_t i = 1; i < imu_t_ns_.size(); ++i) {
+    if (imu_t_ns_[i] < imu_t_ns_[i - 1]) ++backwards;
+  }
+  drive_->time_backwards += backwards;
+  if (backwards == 0) return;  // in order, the usual case
+  std::vector<size_t> order(imu_.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [this](size_t a, size_t b) { return imu_t_ns_[a] < imu_t_ns_[b]; });
+  std::vector<ImuSample> sorted;
+  sorted.reserve(imu_.size());
+  for (size_t i : order) sorted.push_back(imu_[i]);
+  imu_.swap(sorted);
+}
+
 void DriveBuilder::FinishImu() {
   // Samples parsed so far came from $VNYMR sentences, which are in gauss by definition.
   if (!imu_.empty()) drive_->mag_units_found = "gauss";
   JoinMagOnly();
-  // Numeric IMU records: settle the magnetometer unit per file, then re-encode.
-  if (!numeric_imu_.empty()) {
-    lines_from_log_only_ = false;
-    drive_->reencoded = true;
-    std::map<std::string, std::vector<double>> norms;
-    for (const auto& p : numeric_imu_) {
-      if (p.unit == MagUnit::kAuto && p.s.mag_gauss.allFinite())
-        norms[p.where.file].push_back(p.s.mag_gauss.norm());
-    }
-    std::map<std::string, MagUnit> unit_of;
-    for (auto& [file, v] : norms) {
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      unit_of[file] = GuessMagUnit(v[v.size() / 2]);
-    }
-    std::set<std::string> noted;
-    for (auto& p : numeric_imu_) {
-      MagUnit u = p.unit;
-      bool detected = false;
-      if (u == MagUnit::kAuto) {
-        auto it = unit_of.find(p.where.file);
-        u = it != unit_of.end() ? it->second : MagUnit::kGauss;
-        detected = true;
-      }
-      std::string key = p.where.file;
-      if (noted.insert(key).second) {
-        std::string what = std::string(MagUnitName(u)) +
-                           (u == MagUnit::kGauss ? "" : " (converted to gauss)") +
-                           (detected ? ", detected from the field magnitude" : ", as given");
-        Note(key + ": magnetometer in " + what);
-        if (drive_->mag_units_found.find(MagUnitName(u)) == std::string::npos) {
-          if (!drive_->mag_units_found.empty()) drive_->mag_units_found += ", ";
-          drive_->mag_units_found += MagUnitName(u);
-        }
-      }
-      ImuSample s = p.s;
-      s.mag_gauss *= ToGauss(u);
-      if (!s.gyro_rad_s.allFinite() || !s.accel_m_s2.allFinite() || !s.mag_gauss.allFinite()) {
-        Reject(p.where, "IMU record with a missing or non-numeric gyro/accel/mag value");
-        continue;
-      }
-      if (!s.has_attitude()) {
-        s.yaw_rad = s.pitch_rad = s.roll_rad = 0.0;
-        Note(p.where.file + ": no attitude in the recording; VNYMR yaw/pitch/roll written as 0");
-      }
-      AddParsed(p.t_ns, EncodeVnymr(s), p.where, true, Stream::kImu);
-    }
-    numeric_imu_.clear();
+  ReencodeNumericImu();
+  SortImuByReceiveTime();
+  if (drive_->imu.empty()) {
+    drive_->imu = std::move(imu_);
+  } else {
+    drive_->imu.insert(drive_->imu.end(), imu_.begin(), imu_.end());
   }
-  for (size_t i = 1; i < imu_.size(); ++i) {
-    if (imu_[i].first < imu_[i - 1].first) drive_->time_backwards++;
-  }
-  std::stable_sort(imu_.begin(), imu_.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
-  drive_->imu.reserve(drive_->imu.size() + imu_.size());
-  for (auto& [t, s] : imu_) drive_->imu.push_back(s);
-  std::stable_sort(drive_->imu.begin(), drive_->imu.end(),
-                   [](const ImuSample& a, const ImuSample& b) { return a.t_s < b.t_s; });
-  imu_.clear();
+  imu_ = {};
+  imu_t_ns_ = {};
+  auto by_time = [](const ImuSample& a, const ImuSample& b) { return a.t_s < b.t_s; };
+  if (!std::is_sorted(drive_->imu.begin(), drive_->imu.end(), by_time))
+    std::stable_sort(drive_->imu.begin(), drive_->imu.end(), by_time);
 }
 
 void DriveBuilder::FinishGps() {
@@ -436,8 +479,9 @@ void DriveBuilder::Finish() {
   if (!lines_from_log_only_) {
     // Merged inputs: comment positions no longer mean anything; keep them at the top.
     for (auto& c : drive_->comments) c.first = 0;
-    std::stable_sort(drive_->lines.begin(), drive_->lines.end(),
-                     [](const LogLine& a, const LogLine& b) { return a.t_ns < b.t_ns; });
+    auto by_time = [](const LogLine& a, const LogLine& b) { return a.t_ns < b.t_ns; };
+    if (!std::is_sorted(drive_->lines.begin(), drive_->lines.end(), by_time))
+      std::stable_sort(drive_->lines.begin(), drive_->lines.end(), by_time);
   }
   // Longitudes that lost their sign (numbers-only GPS): checked against the gyro.
   CheckGpsHandedness(drive_);

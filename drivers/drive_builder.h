@@ -57,6 +57,9 @@ class DriveBuilder {
     return imu_.size() + numeric_imu_.size() + nmea_.size() + mag_only_.size();
   }
 
+  // Room for this many more lines and IMU samples (a reader's estimate; only a hint).
+  void Reserve(size_t records);
+
   // Call once after all input has been added.
   void Finish();
 
@@ -80,11 +83,15 @@ class DriveBuilder {
   // Receive times that go back or repeat within one file and stream, noted with file and line.
   void CheckOrder(int64_t t_ns, Stream stream, const SourceRef& where);
   void NoteOrder();
+  void ReencodeNumericImu();
+  // imu_ in receive-time order (stable), counting the samples that went back in time.
+  void SortImuByReceiveTime();
   void FinishImu();
   void FinishGps();
 
   Drive* drive_;
-  std::vector<std::pair<int64_t, ImuSample>> imu_;  // parsed sentences
+  std::vector<ImuSample> imu_;     // parsed sentences
+  std::vector<int64_t> imu_t_ns_;  // their receive times, which order them
   std::vector<PendingImu> numeric_imu_;
   std::vector<PendingImu> mag_only_;
   std::vector<PendingNmea> nmea_;
@@ -97,6 +104,9 @@ class DriveBuilder {
     std::string first_backwards, first_repeat;  // "file:line: ..." of the first of each
   };
   std::map<std::pair<std::string, int>, OrderState> time_order_;  // by (file, stream)
+  // The entry CheckOrder used last, with its key: consecutive lines mostly share it.
+  const std::pair<std::string, int>* last_order_key_ = nullptr;
+  OrderState* last_order_ = nullptr;
 };
 
 }  // namespace navfuse

@@ -3,13 +3,14 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cinttypes>
+#include <charconv>
 #include <cstring>
 #include <ctime>
 #include <fstream>
 
 #include "drivers/drive_builder.h"
 #include "drivers/readers.h"
+#include "drivers/text_file.h"
 
 namespace navfuse {
 namespace {
@@ -33,15 +34,54 @@ constexpr std::string_view kSourcePrefix = "# source: ";
 constexpr std::string_view kReencodedLine =
     "# re-encoded: some lines were written from numbers; the recording kept no sentences";
 
-}  // namespace
-
-std::string FormatTimeNs(int64_t t_ns) {
-  char b[40];
+// FormatTimeNs appended to *out: "<seconds>.<9 digits>", '-' first when negative.
+void AppendTimeNs(int64_t t_ns, std::string* out) {
   bool neg = t_ns < 0;
   uint64_t a = neg ? static_cast<uint64_t>(-(t_ns + 1)) + 1 : static_cast<uint64_t>(t_ns);
   constexpr uint64_t kNsPerS = 1000000000;
-  std::snprintf(b, sizeof b, "%s%" PRIu64 ".%09" PRIu64, neg ? "-" : "", a / kNsPerS, a % kNsPerS);
-  return b;
+  char b[32];
+  char* p = b;
+  if (neg) *p++ = '-';
+  p = std::to_chars(p, b + sizeof b, a / kNsPerS).ptr;
+  *p++ = '.';
+  uint64_t frac = a % kNsPerS;
+  for (int i = 8; i >= 0; --i, frac /= 10) p[i] = static_cast<char>('0' + frac % 10);
+  out->append(b, static_cast<size_t>(p + 9 - b));
+}
+
+// A '#' line of a drive log: the header's origin and re-encoding, a sourceless reject, or a
+// comment of `record` kept for the import.
+void ReadComment(std::string_view l, DriveBuilder* out, bool* saw_origin) {
+  if (l.rfind(kSourcePrefix, 0) == 0) {
+    out->AddOrigin(std::string(l.substr(kSourcePrefix.size())));
+    *saw_origin = true;
+  } else if (l == kReencodedLine) {
+    out->SetReencoded();
+  } else if (l.rfind(kRejectedPrefix, 0) == 0) {
+    RejectedLine r;
+    std::string_view rest = l.substr(kRejectedPrefix.size());
+    std::string_view parts[4];
+    for (int k = 0; k < 4; ++k) {
+      size_t tab = k < 3 ? rest.find('\t') : std::string_view::npos;
+      parts[k] = rest.substr(0, tab);
+      rest = tab == std::string_view::npos ? std::string_view() : rest.substr(tab + 1);
+    }
+    r.source = std::string(parts[0]);
+    r.line = std::strtoll(std::string(parts[1]).c_str(), nullptr, 10);
+    r.reason = std::string(parts[2]);
+    r.text = std::string(parts[3]);
+    out->RestoreReject(std::move(r));
+  } else {
+    out->AddLogComment(std::string(l.substr(l.size() > 1 && l[1] == ' ' ? 2 : 1)));
+  }
+}
+
+}  // namespace
+
+std::string FormatTimeNs(int64_t t_ns) {
+  std::string s;
+  AppendTimeNs(t_ns, &s);
+  return s;
 }
 
 bool ParseTimeNs(std::string_view text, int64_t* t_ns) {
@@ -82,8 +122,16 @@ bool ParseTimeNs(std::string_view text, int64_t* t_ns) {
 Status WriteDriveLog(const Drive& drive, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) return Status::Error(path + ": cannot write: " + std::strerror(errno));
+  // Written in blocks: one buffer the size of the log would be as large again as the drive.
+  constexpr size_t kBlockBytes = 1 << 20;
   std::string out;
-  out.reserve(drive.lines.size() * 110 + 256);
+  out.reserve(kBlockBytes + 4096);
+  bool ok = true;
+  auto flush = [&](size_t at_least) {
+    if (out.size() < at_least) return;
+    ok = std::fwrite(out.data(), 1, out.size(), f) == out.size() && ok;
+    out.clear();
+  };
   out += kDriveLogMagic;
   out += '\n';
   for (const auto& o : drive.origin) {
@@ -100,6 +148,7 @@ Status WriteDriveLog(const Drive& drive, const std::string& path) {
     out += kRejectedPrefix;
     out += NoTabs(r.source) + "\t" + std::to_string(r.line) + "\t" + NoTabs(r.reason) + "\t" +
            NoTabs(r.text) + "\n";
+    flush(kBlockBytes);
   }
   size_t c = 0;
   for (size_t i = 0; i <= drive.lines.size(); ++i) {
@@ -109,68 +158,47 @@ Status WriteDriveLog(const Drive& drive, const std::string& path) {
     }
     if (i == drive.lines.size()) break;
     const LogLine& l = drive.lines[i];
-    out += FormatTimeNs(l.t_ns);
+    AppendTimeNs(l.t_ns, &out);
     out += ' ';
     out += StreamName(l.stream);
     out += ' ';
     out += l.text;
     out += '\n';
+    flush(kBlockBytes);
   }
-  bool ok = std::fwrite(out.data(), 1, out.size(), f) == out.size();
+  flush(0);
   ok = (std::fclose(f) == 0) && ok;
   return ok ? Status::Ok() : Status::Error(path + ": write failed: " + std::strerror(errno));
 }
 
 Status ReadDriveLog(const std::string& path, DriveBuilder* out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open: " + std::strerror(errno));
+  FileLineReader in;
+  if (!in.Open(path)) return Status::Error(path + ": cannot open: " + std::strerror(errno));
   out->AddSource(path);
-  std::string line;
-  int64_t n = 0;
+  out->Reserve(in.EstimatedLines());
+  std::string_view line;
+  SourceRef where{path, 0};
   bool saw_origin = false;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    SourceRef where{path, n};
+  while (in.Next(&line)) {
+    const int64_t n = ++where.line;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (n == 1) {
       if (line != kDriveLogMagic) return Status::Error(path + ":1: not a navfuse drive log");
       continue;
     }
     if (line.empty()) continue;
     if (line[0] == '#') {
-      std::string_view l = line;
-      if (l.rfind(kSourcePrefix, 0) == 0) {
-        out->AddOrigin(std::string(l.substr(kSourcePrefix.size())));
-        saw_origin = true;
-      } else if (l == kReencodedLine) {
-        out->SetReencoded();
-      } else if (l.rfind(kRejectedPrefix, 0) == 0) {
-        RejectedLine r;
-        std::string_view rest = l.substr(kRejectedPrefix.size());
-        std::string_view parts[4];
-        for (int k = 0; k < 4; ++k) {
-          size_t tab = k < 3 ? rest.find('\t') : std::string_view::npos;
-          parts[k] = rest.substr(0, tab);
-          rest = tab == std::string_view::npos ? std::string_view() : rest.substr(tab + 1);
-        }
-        r.source = std::string(parts[0]);
-        r.line = std::strtoll(std::string(parts[1]).c_str(), nullptr, 10);
-        r.reason = std::string(parts[2]);
-        r.text = std::string(parts[3]);
-        out->RestoreReject(std::move(r));
-      } else {
-        out->AddLogComment(line.substr(line.size() > 1 && line[1] == ' ' ? 2 : 1));
-      }
+      ReadComment(line, out, &saw_origin);
       continue;
     }
     size_t sp1 = line.find(' ');
-    size_t sp2 = sp1 == std::string::npos ? std::string::npos : line.find(' ', sp1 + 1);
+    size_t sp2 = sp1 == std::string_view::npos ? std::string_view::npos : line.find(' ', sp1 + 1);
     int64_t t_ns;
-    if (sp2 == std::string::npos || !ParseTimeNs(std::string_view(line).substr(0, sp1), &t_ns)) {
+    if (sp2 == std::string_view::npos || !ParseTimeNs(line.substr(0, sp1), &t_ns)) {
       out->Reject(where, "drive log line not '<time> <stream> <sentence>'", line);
       continue;
     }
-    std::string_view stream = std::string_view(line).substr(sp1 + 1, sp2 - sp1 - 1);
+    std::string_view stream = line.substr(sp1 + 1, sp2 - sp1 - 1);
     Stream s;
     if (stream == "imu") {
       s = Stream::kImu;
@@ -180,7 +208,7 @@ Status ReadDriveLog(const std::string& path, DriveBuilder* out) {
       out->Reject(where, "unknown stream '" + std::string(stream) + "'", line);
       continue;
     }
-    out->AddLogLine(t_ns, s, std::string_view(line).substr(sp2 + 1), where);
+    out->AddLogLine(t_ns, s, line.substr(sp2 + 1), where);
   }
   if (!saw_origin) out->AddOrigin(path);
   return Status::Ok();

@@ -1,11 +1,11 @@
 #include "drivers/sentences.h"
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
-#include <vector>
 
 #include "drivers/format.h"
 
@@ -16,17 +16,37 @@ constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kKnotsToMs = 1852.0 / 3600.0;
 constexpr double kKmhToMs = 1000.0 / 3600.0;
 
-// Splits on ',' without allocating per field.
-std::vector<std::string_view> SplitFields(std::string_view s) {
-  std::vector<std::string_view> out;
+// The fields of a sentence body split on ',': all are counted, the first kMaxFields kept (no
+// parser reads further).
+struct Fields {
+  static constexpr size_t kMaxFields = 24;
+  std::string_view kept[kMaxFields];
+  size_t count = 0;
+  size_t size() const { return count; }
+  std::string_view operator[](size_t i) const { return kept[i]; }
+};
+
+Fields SplitFields(std::string_view s) {
+  Fields out;
   size_t start = 0;
-  for (size_t i = 0; i <= s.size(); ++i) {
-    if (i == s.size() || s[i] == ',') {
-      out.push_back(s.substr(start, i - start));
-      start = i + 1;
-    }
+  while (true) {
+    size_t comma = s.find(',', start);
+    size_t end = comma == std::string_view::npos ? s.size() : comma;
+    if (out.count < Fields::kMaxFields) out.kept[out.count] = s.substr(start, end - start);
+    ++out.count;
+    if (comma == std::string_view::npos) return out;
+    start = comma + 1;
   }
-  return out;
+}
+
+// strtod's reading of a whole field (which also takes hexadecimal), for what from_chars refuses.
+bool StrtodWhole(std::string_view f, double* v) {
+  char buf[48];
+  f.copy(buf, f.size());
+  buf[f.size()] = '\0';
+  char* end = nullptr;
+  *v = std::strtod(buf, &end);
+  return end == buf + f.size();
 }
 
 // A number field: true with *out set, or false for non-numeric text. Empty gives NaN (true).
@@ -38,12 +58,17 @@ bool ParseNumber(std::string_view f, double* out) {
     return true;
   }
   if (f.size() > 40) return false;
-  char buf[48];
-  f.copy(buf, f.size());
-  buf[f.size()] = '\0';
-  char* end = nullptr;
-  double v = std::strtod(buf, &end);
-  if (end != buf + f.size() || !std::isfinite(v)) return false;
+  // from_chars reads what strtod reads, to the same double, except a leading '+', hexadecimal
+  // and out-of-range values: those go to strtod.
+  std::string_view digits = f;
+  if (digits.size() > 1 && digits[0] == '+' && digits[1] != '+' && digits[1] != '-')
+    digits.remove_prefix(1);
+  double v;
+  auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (ec != std::errc() || ptr != digits.data() + digits.size()) {
+    if (!StrtodWhole(f, &v)) return false;
+  }
+  if (!std::isfinite(v)) return false;
   *out = v;
   return true;
 }
@@ -101,7 +126,7 @@ SentenceResult Fail(std::string why) {
   return r;
 }
 
-SentenceResult ParseVnymr(const std::vector<std::string_view>& f) {
+SentenceResult ParseVnymr(const Fields& f) {
   if (f.size() != 13) {
     return Fail("VNYMR with " + std::to_string(f.size() - 1) + " fields (12 expected)");
   }
@@ -132,7 +157,7 @@ SentenceResult ParseVnymr(const std::vector<std::string_view>& f) {
   return r;
 }
 
-SentenceResult ParseGga(std::string_view talker, const std::vector<std::string_view>& f) {
+SentenceResult ParseGga(std::string_view talker, const Fields& f) {
   // $xxGGA,time,lat,N,lon,W,quality,sats,hdop,alt,M,geoid,M,age,station
   if (f.size() < 10)
     return Fail("GGA with " + std::to_string(f.size() - 1) + " fields (14 expected)");
@@ -164,7 +189,7 @@ SentenceResult ParseGga(std::string_view talker, const std::vector<std::string_v
   return r;
 }
 
-SentenceResult ParseRmc(std::string_view talker, const std::vector<std::string_view>& f) {
+SentenceResult ParseRmc(std::string_view talker, const Fields& f) {
   // $xxRMC,time,status,lat,N,lon,W,speed_kn,course,ddmmyy,magvar,E[,mode]
   if (f.size() < 10)
     return Fail("RMC with " + std::to_string(f.size() - 1) + " fields (11+ expected)");
@@ -201,7 +226,7 @@ SentenceResult ParseRmc(std::string_view talker, const std::vector<std::string_v
   return r;
 }
 
-SentenceResult ParseVtg(std::string_view talker, const std::vector<std::string_view>& f) {
+SentenceResult ParseVtg(std::string_view talker, const Fields& f) {
   // $xxVTG,course,T,course_m,M,speed_kn,N,speed_kmh,K[,mode]   (old form: $xxVTG,c,cm,kn,kmh)
   VtgSentence v;
   v.talker = std::string(talker);
@@ -266,6 +291,22 @@ double TimeOfDayOf(const GpsFix& fix) {
   return tod < 0 ? tod + 86400.0 : tod;
 }
 
+std::optional<std::string_view> ExtractSentenceView(std::string_view text) {
+  size_t dollar = text.find('$');
+  if (dollar == std::string_view::npos) return std::nullopt;
+  std::string_view s = text.substr(dollar);
+  // Python bytes repr: b'$VNYMR,...*5C\r\n' — cut at the literal "\r" / "\n" escapes or quote.
+  size_t esc = s.find("\\r");
+  if (esc == std::string_view::npos) esc = s.find("\\n");
+  if (esc != std::string_view::npos) s = s.substr(0, esc);
+  while (!s.empty() &&
+         (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' || s.back() == '\t' ||
+          s.back() == '\'' || s.back() == '"' || s.back() == '\0')) {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
 }  // namespace
 
 unsigned char NmeaChecksum(std::string_view body) {
@@ -287,23 +328,13 @@ std::string WithChecksum(std::string_view dollar_body) {
 }
 
 std::optional<std::string> ExtractSentence(std::string_view text) {
-  size_t dollar = text.find('$');
-  if (dollar == std::string_view::npos) return std::nullopt;
-  std::string_view s = text.substr(dollar);
-  // Python bytes repr: b'$VNYMR,...*5C\r\n' — cut at the literal "\r" / "\n" escapes or quote.
-  size_t esc = s.find("\\r");
-  if (esc == std::string_view::npos) esc = s.find("\\n");
-  if (esc != std::string_view::npos) s = s.substr(0, esc);
-  while (!s.empty() &&
-         (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' || s.back() == '\t' ||
-          s.back() == '\'' || s.back() == '"' || s.back() == '\0')) {
-    s.remove_suffix(1);
-  }
-  return std::string(s);
+  std::optional<std::string_view> s = ExtractSentenceView(text);
+  if (!s) return std::nullopt;
+  return std::string(*s);
 }
 
 SentenceResult ParseSentence(std::string_view text) {
-  std::optional<std::string> extracted = ExtractSentence(text);
+  std::optional<std::string_view> extracted = ExtractSentenceView(text);
   if (!extracted) return Fail(text.empty() ? "empty line" : "no '$' sentence start");
   std::string_view s = *extracted;
   // A second '$' means two sentences ran together (a lost line end): reject the pair.
@@ -328,7 +359,7 @@ SentenceResult ParseSentence(std::string_view text) {
     if (want != got)
       return Fail("checksum mismatch (" + Hex2(want) + " given, " + Hex2(got) + " computed)");
   }
-  std::vector<std::string_view> f = SplitFields(body);
+  Fields f = SplitFields(body);
   std::string_view type = f[0];
   if (type.size() < 3) return Fail("sentence type '" + std::string(type) + "' too short");
   if (type == "VNYMR") return ParseVnymr(f);
