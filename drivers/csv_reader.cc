@@ -11,10 +11,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "drivers/readers.h"
+#include "drivers/text_file.h"
 
 namespace navfuse {
 namespace {
@@ -279,13 +278,7 @@ enum class Dialect { kHeader, kRostopic, kHeaderless };
 
 Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
   std::string data;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Status::Error(path + ": cannot open file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    data = std::move(ss).str();
-  }
+  if (!ReadWholeFile(path, &data)) return Status::Error(path + ": cannot open file");
   std::string_view view(data);
   if (view.size() >= 3 && std::memcmp(view.data(), "\xEF\xBB\xBF", 3) == 0) view.remove_prefix(3);
   if (Trim(view).empty()) return Status::Error(path + ": empty file");
@@ -372,10 +365,11 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
   std::vector<FieldValue> values(names.size());
   bool pending = !header;  // a headerless first record is data
   int64_t rows = 0;
+  SourceRef where{path, 0};
   while (pending || scanner.Next(&rec)) {
     pending = false;
     ++rows;
-    SourceRef where{path, rec.line};
+    where.line = rec.line;
     if (!rec.error.empty()) {
       out->Reject(where, rec.error, RecordText(view, rec));
       continue;

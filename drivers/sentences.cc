@@ -249,9 +249,27 @@ SentenceResult ParseVtg(std::string_view talker, const Fields& f) {
 }
 
 std::string Hex2(unsigned v) {
-  char b[3];
-  std::snprintf(b, sizeof b, "%02X", v & 0xFF);
-  return b;
+  static constexpr char kDigits[] = "0123456789ABCDEF";
+  return {kDigits[(v >> 4) & 0xF], kDigits[v & 0xF]};
+}
+
+// Appends printf's "%+0<width>.<precision>f" of v: sign always, zeros after it up to the width.
+// to_chars gives printf's digits (both round the exact binary value, ties to even).
+void AppendSignedFixed(double v, int width, int precision, std::string* out) {
+  char digits[336];  // the largest double in full, with up to 16 decimals
+  std::to_chars_result r{digits, std::errc::value_too_large};
+  if (std::isfinite(v) && precision <= 16) {
+    r = std::to_chars(digits, digits + sizeof digits, std::fabs(v), std::chars_format::fixed,
+                      precision);
+  }
+  if (r.ec != std::errc()) {
+    *out += Printf("%+0*.*f", width, precision, v);  // inf and nan are padded with blanks
+    return;
+  }
+  const int n = static_cast<int>(r.ptr - digits);
+  out->push_back(std::signbit(v) ? '-' : '+');
+  if (n + 1 < width) out->append(static_cast<size_t>(width - n - 1), '0');
+  out->append(digits, static_cast<size_t>(n));
 }
 
 void FormatLatLon(double deg, bool is_lat, std::string* out) {
@@ -380,12 +398,20 @@ SentenceResult ParseSentence(std::string_view text) {
 
 std::string EncodeVnymr(const ImuSample& s) {
   constexpr double kRadToDeg = 180.0 / M_PI;
-  return WithChecksum(
-      Printf("VNYMR,%+08.3f,%+08.3f,%+08.3f,%+08.4f,%+08.4f,%+08.4f,%+07.3f,%+07.3f,%+07.3f,"
-             "%+09.6f,%+09.6f,%+09.6f",
-             s.yaw_rad * kRadToDeg, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
-             s.mag_gauss.x(), s.mag_gauss.y(), s.mag_gauss.z(), s.accel_m_s2.x(), s.accel_m_s2.y(),
-             s.accel_m_s2.z(), s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z()));
+  const double v[12] = {s.yaw_rad * kRadToDeg, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
+                        s.mag_gauss.x(),       s.mag_gauss.y(),         s.mag_gauss.z(),
+                        s.accel_m_s2.x(),      s.accel_m_s2.y(),        s.accel_m_s2.z(),
+                        s.gyro_rad_s.x(),      s.gyro_rad_s.y(),        s.gyro_rad_s.z()};
+  // %+08.3f for yaw/pitch/roll, %+08.4f mag, %+07.3f accel, %+09.6f gyro.
+  static constexpr int kWidth[12] = {8, 8, 8, 8, 8, 8, 7, 7, 7, 9, 9, 9};
+  static constexpr int kPrecision[12] = {3, 3, 3, 4, 4, 4, 3, 3, 3, 6, 6, 6};
+  std::string body = "VNYMR";
+  body.reserve(128);
+  for (int i = 0; i < 12; ++i) {
+    body += ',';
+    AppendSignedFixed(v[i], kWidth[i], kPrecision[i], &body);
+  }
+  return WithChecksum(body);
 }
 
 std::string EncodeGga(const GpsFix& fix, std::string_view talker) {

@@ -42,4 +42,7 @@ class FileLineReader {
 // data where it happened.
 bool ReadWholeFile(const std::string& path, std::string* data);
 
+// The lines of text held in memory, split as FileLineReader splits a file's.
+std::vector<std::string_view> SplitLines(std::string_view text);
+
 }  // namespace navfuse

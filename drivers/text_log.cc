@@ -6,11 +6,11 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <optional>
 
 #include "drivers/readers.h"
 #include "drivers/sentences.h"
+#include "drivers/text_file.h"
 
 namespace navfuse {
 namespace {
@@ -104,11 +104,10 @@ Stamped SplitLine(std::string_view line) {
 }  // namespace
 
 Status ReadTextLog(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open: " + std::strerror(errno));
-  std::vector<std::string> lines;
-  std::string line;
-  while (std::getline(in, line)) lines.push_back(std::move(line));
+  std::string data;
+  if (!ReadWholeFile(path, &data))
+    return Status::Error(path + ": cannot open: " + std::strerror(errno));
+  const std::vector<std::string_view> lines = SplitLines(data);
   out->AddSource(path);
 
   // Pass 1: do the lines carry receive times? Majority vote over lines with a sentence.
@@ -149,10 +148,11 @@ Status ReadTextLog(const std::string& path, const ReadOptions& options, DriveBui
   double imu_base_s = kNaN;  // time of the last fix, to which following IMU lines are spaced
   int64_t imu_since_fix = 0;
   int64_t last_t_ns = 0;
+  SourceRef where{path, 0};
   for (size_t i = 0; i < lines.size(); ++i) {
     std::string_view l = lines[i];
     if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
-    SourceRef where{path, static_cast<int64_t>(i + 1)};
+    where.line = static_cast<int64_t>(i + 1);
     if (l.find_first_not_of(" \t") == std::string_view::npos) continue;
     Stamped st = SplitLine(l);
     if (st.sentence.empty()) {
