@@ -355,6 +355,9 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
                          "); name them with --columns role=column,...");
   }
   out->AddSource(path);
+  const size_t rows_in_file = static_cast<size_t>(std::count(view.begin(), view.end(), '\n')) + 1;
+  out->Reserve(rows_in_file,
+               picker.numeric_kind() == FieldPicker::Kind::kImuNumbers ? rows_in_file : 0);
   const char* dialect_name = dialect == Dialect::kRostopic     ? "rostopic echo -p"
                              : dialect == Dialect::kHeaderless ? "no header row"
                                                                : "header row";

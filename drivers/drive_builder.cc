@@ -186,7 +186,8 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
   if (keep_line) drive_->lines.push_back({t_ns, s, std::string(kept)});
 }
 
-void DriveBuilder::Reserve(size_t records) {
+void DriveBuilder::Reserve(size_t records, size_t numeric_imu) {
+  numeric_imu_.reserve(numeric_imu_.size() + numeric_imu);
   drive_->lines.reserve(drive_->lines.size() + records);
   imu_.reserve(imu_.size() + records);
   imu_t_ns_.reserve(imu_t_ns_.size() + records);
@@ -309,6 +310,7 @@ void DriveBuilder::JoinMagOnly() {
 // Numeric IMU records: the magnetometer unit settled per file, then re-encoded as sentences.
 void DriveBuilder::ReencodeNumericImu() {
   if (numeric_imu_.empty()) return;
+  Reserve(numeric_imu_.size());
   lines_from_log_only_ = false;
   drive_->reencoded = true;
   std::map<std::string, std::vector<double>> norms;
@@ -353,7 +355,7 @@ void DriveBuilder::ReencodeNumericImu() {
     }
     AddParsed(p.t_ns, EncodeVnymr(s), p.where, true, Stream::kImu);
   }
-  numeric_imu_.clear();
+  numeric_imu_ = {};
 }
 
 void DriveBuilder::SortImuByReceiveTime() {

@@ -57,8 +57,9 @@ class DriveBuilder {
     return imu_.size() + numeric_imu_.size() + nmea_.size() + mag_only_.size();
   }
 
-  // Room for this many more lines and IMU samples (a reader's estimate; only a hint).
-  void Reserve(size_t records);
+  // Room for this many more lines and IMU samples, of which numeric_imu come as numbers
+  // (AddImu). A reader's estimate; only a hint.
+  void Reserve(size_t records, size_t numeric_imu = 0);
 
   // Call once after all input has been added.
   void Finish();

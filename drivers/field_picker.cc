@@ -273,7 +273,7 @@ FieldPicker::FieldPicker(const std::vector<std::string>& names, std::string_view
 }
 
 int FieldPicker::Find(std::string_view role) const {
-  auto it = role_index_.find(std::string(role));
+  auto it = role_index_.find(role);
   return it == role_index_.end() ? -1 : it->second;
 }
 

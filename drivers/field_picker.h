@@ -51,6 +51,8 @@ class FieldPicker {
               const ColumnMap* user = nullptr);
 
   Kind kind() const { return kind_; }
+  // What the numeric fields hold (used for records without a sentence).
+  Kind numeric_kind() const { return numeric_kind_; }
   // e.g. "raw sentence in column 'raw'", "VN-100 numbers (gyro_x...)"; for messages and info.
   std::string Describe() const;
 
@@ -63,7 +65,7 @@ class FieldPicker {
   Kind kind_ = Kind::kNothing;
   Kind numeric_kind_ = Kind::kNothing;  // what the numbers hold, used when no sentence is found
   std::vector<std::string> names_;
-  std::map<std::string, int> role_index_;  // role -> field index
+  std::map<std::string, int, std::less<>> role_index_;  // role -> field index
   MagUnit mag_unit_ = MagUnit::kAuto;
   std::string description_;
 };
