@@ -89,6 +89,37 @@ MagUnit GuessMagUnit(double median_norm) {
   return MagUnit::kMilligauss;
 }
 
+// Indices of fixes in receive-time order.
+std::vector<size_t> IndicesByTime(const std::vector<GpsFix>& fixes) {
+  std::vector<size_t> order(fixes.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return fixes[a].t_s < fixes[b].t_s; });
+  return order;
+}
+
+// The fix nearest in receive time to t_s and nearer than max_dt_s, the first in *fixes of
+// equally near ones: what a scan of every fix finds, looking only at those around t_s.
+GpsFix* NearestFix(std::vector<GpsFix>* fixes, const std::vector<size_t>& by_time, double t_s,
+                   double max_dt_s) {
+  const std::vector<GpsFix>& f = *fixes;
+  // The window is wider than max_dt_s so that rounding in t_s - max_dt_s loses no candidate.
+  auto it = std::lower_bound(by_time.begin(), by_time.end(), t_s - max_dt_s - 1.0,
+                             [&](size_t i, double t) { return f[i].t_s < t; });
+  GpsFix* best = nullptr;
+  size_t best_i = 0;
+  double best_dt = max_dt_s;
+  for (; it != by_time.end() && f[*it].t_s <= t_s + max_dt_s + 1.0; ++it) {
+    double dt = std::fabs(f[*it].t_s - t_s);
+    if (dt < best_dt || (best && dt == best_dt && *it < best_i)) {
+      best_dt = dt;
+      best_i = *it;
+      best = &(*fixes)[*it];
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 DriveBuilder::DriveBuilder(Drive* drive) : drive_(drive) {}
@@ -416,6 +447,7 @@ void DriveBuilder::FinishGps() {
     fixes.push_back(f);
   }
   // Merge RMC and VTG into the GGA of the same fix time (VTG has none: nearest receive time).
+  std::vector<size_t> by_time;  // for VTG, made when the first comes
   for (const auto& p : nmea_) {
     if (p.kind == kGga || !p.valid || (p.kind == kRmc && gga_count == 0)) continue;
     GpsFix* best = nullptr;
@@ -430,13 +462,8 @@ void DriveBuilder::FinishGps() {
         }
       }
     } else if (p.kind == kVtg) {
-      for (auto& f : fixes) {
-        double dt = std::fabs(f.t_s - p.fix.t_s);
-        if (dt < best_dt) {
-          best_dt = dt;
-          best = &f;
-        }
-      }
+      if (by_time.size() != fixes.size()) by_time = IndicesByTime(fixes);
+      best = NearestFix(&fixes, by_time, p.fix.t_s, best_dt);
     }
     if (!best) continue;
     if (std::isfinite(p.fix.speed_m_s)) best->speed_m_s = p.fix.speed_m_s;
