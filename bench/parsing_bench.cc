@@ -1,5 +1,6 @@
-// Parsing speed: sentences/s of ParseSentence and MB/s of reading a whole drive log
-// (ReadRecordings: read, parse, merge, order). The drive log is datasets/default/drive.log, or
+// Parsing speed: sentences/s of ParseSentence, MB/s of reading a whole drive log
+// (ReadRecordings: read, parse, merge, order) and of writing it back (WriteDriveLog, what
+// `import` does after reading). The drive log is datasets/default/drive.log, or
 // NAVFUSE_BENCH_LOG, or a synthetic 10-minute 40 Hz drive when neither exists.
 #include <benchmark/benchmark.h>
 
@@ -98,6 +99,25 @@ void BM_ReadDriveLog(benchmark::State& state) {
   state.SetLabel(path);
 }
 BENCHMARK(BM_ReadDriveLog)->Unit(benchmark::kMillisecond);
+
+void BM_WriteDriveLog(benchmark::State& state) {
+  Drive d;
+  Status st = ReadRecordings({LogPath()}, ReadOptions{}, &d);
+  if (!st.ok()) {
+    state.SkipWithError(st.message().c_str());
+    return;
+  }
+  const std::string out =
+      (std::filesystem::temp_directory_path() / "navfuse_bench_write.log").string();
+  for (auto _ : state) {
+    Status ws = WriteDriveLog(d, out);
+    if (!ws.ok()) state.SkipWithError(ws.message().c_str());
+  }
+  state.SetItemsProcessed(state.iterations() * d.lines.size());
+  state.SetBytesProcessed(state.iterations() * std::filesystem::file_size(out));
+  std::filesystem::remove(out);
+}
+BENCHMARK(BM_WriteDriveLog)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace navfuse
