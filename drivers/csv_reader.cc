@@ -11,10 +11,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "drivers/readers.h"
+#include "drivers/text_file.h"
 
 namespace navfuse {
 namespace {
@@ -279,13 +278,7 @@ enum class Dialect { kHeader, kRostopic, kHeaderless };
 
 Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
   std::string data;
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return Status::Error(path + ": cannot open file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    data = std::move(ss).str();
-  }
+  if (!ReadWholeFile(path, &data)) return Status::Error(path + ": cannot open file");
   std::string_view view(data);
   if (view.size() >= 3 && std::memcmp(view.data(), "\xEF\xBB\xBF", 3) == 0) view.remove_prefix(3);
   if (Trim(view).empty()) return Status::Error(path + ": empty file");
@@ -362,6 +355,9 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
                          "); name them with --columns role=column,...");
   }
   out->AddSource(path);
+  const size_t rows_in_file = static_cast<size_t>(std::count(view.begin(), view.end(), '\n')) + 1;
+  out->Reserve(rows_in_file,
+               picker.numeric_kind() == FieldPicker::Kind::kImuNumbers ? rows_in_file : 0);
   const char* dialect_name = dialect == Dialect::kRostopic     ? "rostopic echo -p"
                              : dialect == Dialect::kHeaderless ? "no header row"
                                                                : "header row";
@@ -372,10 +368,11 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
   std::vector<FieldValue> values(names.size());
   bool pending = !header;  // a headerless first record is data
   int64_t rows = 0;
+  SourceRef where{path, 0};
   while (pending || scanner.Next(&rec)) {
     pending = false;
     ++rows;
-    SourceRef where{path, rec.line};
+    where.line = rec.line;
     if (!rec.error.empty()) {
       out->Reject(where, rec.error, RecordText(view, rec));
       continue;

@@ -1,11 +1,11 @@
 #include "drivers/sentences.h"
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
-#include <vector>
 
 #include "drivers/format.h"
 
@@ -16,17 +16,37 @@ constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kKnotsToMs = 1852.0 / 3600.0;
 constexpr double kKmhToMs = 1000.0 / 3600.0;
 
-// Splits on ',' without allocating per field.
-std::vector<std::string_view> SplitFields(std::string_view s) {
-  std::vector<std::string_view> out;
+// The fields of a sentence body split on ',': all are counted, the first kMaxFields kept (no
+// parser reads further).
+struct Fields {
+  static constexpr size_t kMaxFields = 24;
+  std::string_view kept[kMaxFields];
+  size_t count = 0;
+  size_t size() const { return count; }
+  std::string_view operator[](size_t i) const { return kept[i]; }
+};
+
+Fields SplitFields(std::string_view s) {
+  Fields out;
   size_t start = 0;
-  for (size_t i = 0; i <= s.size(); ++i) {
-    if (i == s.size() || s[i] == ',') {
-      out.push_back(s.substr(start, i - start));
-      start = i + 1;
-    }
+  while (true) {
+    size_t comma = s.find(',', start);
+    size_t end = comma == std::string_view::npos ? s.size() : comma;
+    if (out.count < Fields::kMaxFields) out.kept[out.count] = s.substr(start, end - start);
+    ++out.count;
+    if (comma == std::string_view::npos) return out;
+    start = comma + 1;
   }
-  return out;
+}
+
+// strtod's reading of a whole field (which also takes hexadecimal), for what from_chars refuses.
+bool StrtodWhole(std::string_view f, double* v) {
+  char buf[48];
+  f.copy(buf, f.size());
+  buf[f.size()] = '\0';
+  char* end = nullptr;
+  *v = std::strtod(buf, &end);
+  return end == buf + f.size();
 }
 
 // A number field: true with *out set, or false for non-numeric text. Empty gives NaN (true).
@@ -38,12 +58,17 @@ bool ParseNumber(std::string_view f, double* out) {
     return true;
   }
   if (f.size() > 40) return false;
-  char buf[48];
-  f.copy(buf, f.size());
-  buf[f.size()] = '\0';
-  char* end = nullptr;
-  double v = std::strtod(buf, &end);
-  if (end != buf + f.size() || !std::isfinite(v)) return false;
+  // from_chars reads what strtod reads, to the same double, except a leading '+', hexadecimal
+  // and out-of-range values: those go to strtod.
+  std::string_view digits = f;
+  if (digits.size() > 1 && digits[0] == '+' && digits[1] != '+' && digits[1] != '-')
+    digits.remove_prefix(1);
+  double v;
+  auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (ec != std::errc() || ptr != digits.data() + digits.size()) {
+    if (!StrtodWhole(f, &v)) return false;
+  }
+  if (!std::isfinite(v)) return false;
   *out = v;
   return true;
 }
@@ -101,7 +126,7 @@ SentenceResult Fail(std::string why) {
   return r;
 }
 
-SentenceResult ParseVnymr(const std::vector<std::string_view>& f) {
+SentenceResult ParseVnymr(const Fields& f) {
   if (f.size() != 13) {
     return Fail("VNYMR with " + std::to_string(f.size() - 1) + " fields (12 expected)");
   }
@@ -132,7 +157,7 @@ SentenceResult ParseVnymr(const std::vector<std::string_view>& f) {
   return r;
 }
 
-SentenceResult ParseGga(std::string_view talker, const std::vector<std::string_view>& f) {
+SentenceResult ParseGga(std::string_view talker, const Fields& f) {
   // $xxGGA,time,lat,N,lon,W,quality,sats,hdop,alt,M,geoid,M,age,station
   if (f.size() < 10)
     return Fail("GGA with " + std::to_string(f.size() - 1) + " fields (14 expected)");
@@ -164,7 +189,7 @@ SentenceResult ParseGga(std::string_view talker, const std::vector<std::string_v
   return r;
 }
 
-SentenceResult ParseRmc(std::string_view talker, const std::vector<std::string_view>& f) {
+SentenceResult ParseRmc(std::string_view talker, const Fields& f) {
   // $xxRMC,time,status,lat,N,lon,W,speed_kn,course,ddmmyy,magvar,E[,mode]
   if (f.size() < 10)
     return Fail("RMC with " + std::to_string(f.size() - 1) + " fields (11+ expected)");
@@ -201,7 +226,7 @@ SentenceResult ParseRmc(std::string_view talker, const std::vector<std::string_v
   return r;
 }
 
-SentenceResult ParseVtg(std::string_view talker, const std::vector<std::string_view>& f) {
+SentenceResult ParseVtg(std::string_view talker, const Fields& f) {
   // $xxVTG,course,T,course_m,M,speed_kn,N,speed_kmh,K[,mode]   (old form: $xxVTG,c,cm,kn,kmh)
   VtgSentence v;
   v.talker = std::string(talker);
@@ -224,9 +249,27 @@ SentenceResult ParseVtg(std::string_view talker, const std::vector<std::string_v
 }
 
 std::string Hex2(unsigned v) {
-  char b[3];
-  std::snprintf(b, sizeof b, "%02X", v & 0xFF);
-  return b;
+  static constexpr char kDigits[] = "0123456789ABCDEF";
+  return {kDigits[(v >> 4) & 0xF], kDigits[v & 0xF]};
+}
+
+// Appends printf's "%+0<width>.<precision>f" of v: sign always, zeros after it up to the width.
+// to_chars gives printf's digits (both round the exact binary value, ties to even).
+void AppendSignedFixed(double v, int width, int precision, std::string* out) {
+  char digits[336];  // the largest double in full, with up to 16 decimals
+  std::to_chars_result r{digits, std::errc::value_too_large};
+  if (std::isfinite(v) && precision <= 16) {
+    r = std::to_chars(digits, digits + sizeof digits, std::fabs(v), std::chars_format::fixed,
+                      precision);
+  }
+  if (r.ec != std::errc()) {
+    *out += Printf("%+0*.*f", width, precision, v);  // inf and nan are padded with blanks
+    return;
+  }
+  const int n = static_cast<int>(r.ptr - digits);
+  out->push_back(std::signbit(v) ? '-' : '+');
+  if (n + 1 < width) out->append(static_cast<size_t>(width - n - 1), '0');
+  out->append(digits, static_cast<size_t>(n));
 }
 
 void FormatLatLon(double deg, bool is_lat, std::string* out) {
@@ -266,6 +309,22 @@ double TimeOfDayOf(const GpsFix& fix) {
   return tod < 0 ? tod + 86400.0 : tod;
 }
 
+std::optional<std::string_view> ExtractSentenceView(std::string_view text) {
+  size_t dollar = text.find('$');
+  if (dollar == std::string_view::npos) return std::nullopt;
+  std::string_view s = text.substr(dollar);
+  // Python bytes repr: b'$VNYMR,...*5C\r\n' — cut at the literal "\r" / "\n" escapes or quote.
+  size_t esc = s.find("\\r");
+  if (esc == std::string_view::npos) esc = s.find("\\n");
+  if (esc != std::string_view::npos) s = s.substr(0, esc);
+  while (!s.empty() &&
+         (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' || s.back() == '\t' ||
+          s.back() == '\'' || s.back() == '"' || s.back() == '\0')) {
+    s.remove_suffix(1);
+  }
+  return s;
+}
+
 }  // namespace
 
 unsigned char NmeaChecksum(std::string_view body) {
@@ -287,23 +346,13 @@ std::string WithChecksum(std::string_view dollar_body) {
 }
 
 std::optional<std::string> ExtractSentence(std::string_view text) {
-  size_t dollar = text.find('$');
-  if (dollar == std::string_view::npos) return std::nullopt;
-  std::string_view s = text.substr(dollar);
-  // Python bytes repr: b'$VNYMR,...*5C\r\n' — cut at the literal "\r" / "\n" escapes or quote.
-  size_t esc = s.find("\\r");
-  if (esc == std::string_view::npos) esc = s.find("\\n");
-  if (esc != std::string_view::npos) s = s.substr(0, esc);
-  while (!s.empty() &&
-         (s.back() == '\r' || s.back() == '\n' || s.back() == ' ' || s.back() == '\t' ||
-          s.back() == '\'' || s.back() == '"' || s.back() == '\0')) {
-    s.remove_suffix(1);
-  }
-  return std::string(s);
+  std::optional<std::string_view> s = ExtractSentenceView(text);
+  if (!s) return std::nullopt;
+  return std::string(*s);
 }
 
 SentenceResult ParseSentence(std::string_view text) {
-  std::optional<std::string> extracted = ExtractSentence(text);
+  std::optional<std::string_view> extracted = ExtractSentenceView(text);
   if (!extracted) return Fail(text.empty() ? "empty line" : "no '$' sentence start");
   std::string_view s = *extracted;
   // A second '$' means two sentences ran together (a lost line end): reject the pair.
@@ -328,7 +377,7 @@ SentenceResult ParseSentence(std::string_view text) {
     if (want != got)
       return Fail("checksum mismatch (" + Hex2(want) + " given, " + Hex2(got) + " computed)");
   }
-  std::vector<std::string_view> f = SplitFields(body);
+  Fields f = SplitFields(body);
   std::string_view type = f[0];
   if (type.size() < 3) return Fail("sentence type '" + std::string(type) + "' too short");
   if (type == "VNYMR") return ParseVnymr(f);
@@ -349,12 +398,20 @@ SentenceResult ParseSentence(std::string_view text) {
 
 std::string EncodeVnymr(const ImuSample& s) {
   constexpr double kRadToDeg = 180.0 / M_PI;
-  return WithChecksum(
-      Printf("VNYMR,%+08.3f,%+08.3f,%+08.3f,%+08.4f,%+08.4f,%+08.4f,%+07.3f,%+07.3f,%+07.3f,"
-             "%+09.6f,%+09.6f,%+09.6f",
-             s.yaw_rad * kRadToDeg, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
-             s.mag_gauss.x(), s.mag_gauss.y(), s.mag_gauss.z(), s.accel_m_s2.x(), s.accel_m_s2.y(),
-             s.accel_m_s2.z(), s.gyro_rad_s.x(), s.gyro_rad_s.y(), s.gyro_rad_s.z()));
+  const double v[12] = {s.yaw_rad * kRadToDeg, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
+                        s.mag_gauss.x(),       s.mag_gauss.y(),         s.mag_gauss.z(),
+                        s.accel_m_s2.x(),      s.accel_m_s2.y(),        s.accel_m_s2.z(),
+                        s.gyro_rad_s.x(),      s.gyro_rad_s.y(),        s.gyro_rad_s.z()};
+  // %+08.3f for yaw/pitch/roll, %+08.4f mag, %+07.3f accel, %+09.6f gyro.
+  static constexpr int kWidth[12] = {8, 8, 8, 8, 8, 8, 7, 7, 7, 9, 9, 9};
+  static constexpr int kPrecision[12] = {3, 3, 3, 4, 4, 4, 3, 3, 3, 6, 6, 6};
+  std::string body = "VNYMR";
+  body.reserve(128);
+  for (int i = 0; i < 12; ++i) {
+    body += ',';
+    AppendSignedFixed(v[i], kWidth[i], kPrecision[i], &body);
+  }
+  return WithChecksum(body);
 }
 
 std::string EncodeGga(const GpsFix& fix, std::string_view talker) {
