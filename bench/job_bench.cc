@@ -1,7 +1,8 @@
 // Whole-process timing of the navfuse program: wall time, the child's user + system CPU time and
-// peak resident set (wait4), and MB/s of input for the readers. The program run is NAVFUSE_BIN,
-// else the navfuse of this build tree. With NAVFUSE_BIN_BEFORE=/path/to/navfuse every job is
-// registered twice, /before then /after, so that one run measures both under the same load:
+// peak resident set (wait4), and MB/s of input for the readers, per second of wall and of CPU. The
+// program run is NAVFUSE_BIN, else the navfuse of this build tree. With
+// NAVFUSE_BIN_BEFORE=/path/to/navfuse every job is registered twice, /before then /after, so that
+// one run measures both under the same load:
 //   NAVFUSE_BIN_BEFORE=old/navfuse bench_jobs --benchmark_repetitions=5
 //     --benchmark_report_aggregates_only=true --benchmark_enable_random_interleaving=true
 // (scripts/bench_jobs.sh builds the old program and runs this). The simulated drives are made
@@ -234,6 +235,9 @@ void RunJob(benchmark::State& state, const Job& job, const std::string& binary,
     const double mb = InputMb(input);
     state.counters["input_mb"] = mb;
     state.counters["MB/s"] = Counter(mb, Counter::kIsIterationInvariantRate);
+    // Per second of the child's CPU: steadier than wall time on a loaded machine.
+    const double cpu_s = user_s + sys_s;
+    if (cpu_s > 0) state.counters["cpu_MB/s"] = mb * state.iterations() / cpu_s;
   }
 }
 

@@ -79,6 +79,6 @@ build/bench/bench_jobs --benchmark_repetitions="$reps" --benchmark_report_aggreg
 echo
 # Random interleaving reports the jobs in random order: one line each, sorted by name.
 echo "bench_jobs: medians of $reps, by name (wall time, then the parent's CPU time, iterations;"
-echo "cpu_s = user_s + sys_s and peak_rss_mb are the child's)"
+echo "cpu_s = user_s + sys_s, peak_rss_mb and cpu_MB/s are the child's; MB/s is per second of wall)"
 if [ "$reps" -gt 1 ]; then pattern='_median'; else pattern='/real_time '; fi
 grep -E "$pattern" build-before/jobs.txt | sort
