@@ -161,7 +161,7 @@ Input Freecode23() {
   const fs::path dir =
       fs::path(NAVFUSE_SOURCE_DIR) / "../shared/datasets/nu-s24-freecode23/first_test";
   return Existing({dir / "town_imu.csv", dir / "town_gps.csv"},
-                  "freecode23 recording (../shared/datasets is absent?)");
+                  "freecode23 recording of ../shared/datasets");
 }
 
 enum class Output { kNone, kFolder, kDriveLog };
