@@ -54,20 +54,23 @@ void BodyResiduals(const BodyParams& p, const std::vector<Eigen::Vector3d>& m,
 
 BodyFit RefineBodyFrame(const BodyParams& start, const std::vector<Eigen::Vector3d>& m,
                         const std::vector<Eigen::Matrix3d>& rot, double tan_inc,
-                        const std::vector<size_t>& idx, int iterations) {
+                        const std::vector<size_t>& idx, int iterations,
+                        const std::vector<double>* weight) {
   BodyFit fit;
   fit.p = start;
   Eigen::Vector2d ri;
   Eigen::Matrix<double, 2, 6> ji;
+  auto w = [&](size_t q) { return weight ? (*weight)[q] : 1.0; };
   for (int it = 0; it < iterations; ++it) {
     // The normal equations summed sample by sample (J is never stored).
     const Eigen::Matrix3d s = SoftFromParams(fit.p);
     Eigen::Matrix<double, 6, 6> jtj = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> jtr = Eigen::Matrix<double, 6, 1>::Zero();
-    for (size_t i : idx) {
-      SampleResidual(fit.p, s, m[i], rot[i], tan_inc, &ri, &ji);
-      jtj.noalias() += ji.transpose() * ji;
-      jtr.noalias() += ji.transpose() * ri;
+    for (size_t q = 0; q < idx.size(); ++q) {
+      SampleResidual(fit.p, s, m[idx[q]], rot[idx[q]], tan_inc, &ri, &ji);
+      const Eigen::Matrix<double, 2, 6> wji = w(q) * ji;
+      jtj.noalias() += wji.transpose() * ji;
+      jtr.noalias() += wji.transpose() * ri;
     }
     jtj.diagonal() *= 1.0 + 1e-6;
     BodyParams step = -jtj.ldlt().solve(jtr);
@@ -76,12 +79,13 @@ BodyFit RefineBodyFrame(const BodyParams& start, const std::vector<Eigen::Vector
     if (step.norm() < 1e-10) break;
   }
   const Eigen::Matrix3d s = SoftFromParams(fit.p);
-  double sum2 = 0;
-  for (size_t i : idx) {
-    SampleResidual(fit.p, s, m[i], rot[i], tan_inc, &ri, nullptr);
-    sum2 += ri.squaredNorm();
+  double sum2 = 0, sum_w = 0;
+  for (size_t q = 0; q < idx.size(); ++q) {
+    SampleResidual(fit.p, s, m[idx[q]], rot[idx[q]], tan_inc, &ri, nullptr);
+    sum2 += w(q) * ri.squaredNorm();
+    sum_w += w(q);
   }
-  fit.rms = std::sqrt(sum2 / (2.0 * idx.size()));
+  fit.rms = std::sqrt(sum2 / (2.0 * sum_w));
   return fit;
 }
 

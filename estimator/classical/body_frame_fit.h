@@ -26,9 +26,11 @@ void BodyResiduals(const BodyParams& p, const std::vector<Eigen::Vector3d>& m,
                    const std::vector<Eigen::Matrix3d>& rot, double tan_inc,
                    const std::vector<size_t>& idx, Eigen::VectorXd* r, Eigen::MatrixXd* j);
 
-// Gauss-Newton with a little damping from start, at most iterations steps.
+// Gauss-Newton with a little damping from start, at most iterations steps, over the samples idx,
+// each counted weight[q] times (null: once; a bootstrap replicate's repeated draws).
 BodyFit RefineBodyFrame(const BodyParams& start, const std::vector<Eigen::Vector3d>& m,
                         const std::vector<Eigen::Matrix3d>& rot, double tan_inc,
-                        const std::vector<size_t>& idx, int iterations);
+                        const std::vector<size_t>& idx, int iterations,
+                        const std::vector<double>* weight = nullptr);
 
 }  // namespace navfuse

@@ -346,9 +346,11 @@ struct BootstrapSums {
   int used = 0;
 };
 
-// One bootstrap replicate: the samples drawn and the inclination it assumes.
+// One bootstrap replicate: the samples drawn (each sample once, with how often it was drawn)
+// and the inclination it assumes.
 struct Replicate {
   std::vector<size_t> idx;
+  std::vector<double> count;
   double mean_uz = 0;
   double inclination_rad = 0;
 };
@@ -365,16 +367,22 @@ std::vector<Replicate> DrawReplicates(const CalibrationOptions& options,
   std::uniform_int_distribution<size_t> start_dist(0, n - block);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::vector<Replicate> reps(std::max(0, options.bootstrap_samples));
+  std::vector<int> drawn(n);
   for (Replicate& r : reps) {
-    r.idx.reserve(n);
+    std::fill(drawn.begin(), drawn.end(), 0);
     double uz = 0;
-    while (r.idx.size() < n) {
+    for (size_t count = 0; count < n;) {
       size_t s0 = start_dist(rng);
-      for (size_t k = s0; k < s0 + block && r.idx.size() < n; ++k) {
-        r.idx.push_back(k);
+      for (size_t k = s0; k < s0 + block && count < n; ++k, ++count) {
+        ++drawn[k];
         uz += level_z[k];
       }
     }
+    for (size_t k = 0; k < n; ++k)
+      if (drawn[k] > 0) {
+        r.idx.push_back(k);
+        r.count.push_back(drawn[k]);
+      }
     r.mean_uz = uz / n;
     r.inclination_rad = (out.inclination_deg + options.inclination_sigma_deg * normal(rng)) * kDeg;
   }
@@ -397,14 +405,15 @@ BootstrapSums Bootstrap(const CalibrationOptions& options, const MagCalibrationR
     Calibration cb;
     if (refined) {
       // Started at the full solution: a few Gauss-Newton steps reach the replicate's optimum.
-      BodyFit bb = RefineBodyFrame(body.p, raw, rot, std::tan(rep.inclination_rad), rep.idx, 4);
+      BodyFit bb =
+          RefineBodyFrame(body.p, raw, rot, std::tan(rep.inclination_rad), rep.idx, 4, &rep.count);
       if (!bb.p.allFinite()) return;
       cb.hard_iron_gauss = bb.p.head<3>();
       cb.soft_iron = SoftFromParams(bb.p);
     } else {
       std::vector<Eigen::Vector2d> bxy;
-      bxy.reserve(rep.idx.size());
-      for (size_t k : rep.idx) bxy.push_back(level_xy[k]);
+      for (size_t q = 0; q < rep.idx.size(); ++q)
+        bxy.insert(bxy.end(), rep.count[q], level_xy[rep.idx[q]]);
       EllipseFit eb;
       if (!FitEllipse(bxy, &eb)) return;
       BodyCalibration(eb, r0, rep.mean_uz, rep.inclination_rad, &cb);
