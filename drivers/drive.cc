@@ -23,6 +23,24 @@ Drive DriveWindow(const Drive& d, double t0_s, double t1_s) {
   return w;
 }
 
+Drive DriveWithoutLines(const Drive& d) {
+  Drive c;
+  c.imu = d.imu;
+  c.gps = d.gps;
+  c.rejects = d.rejects;
+  c.sources = d.sources;
+  c.origin = d.origin;
+  c.comments = d.comments;
+  c.notes = d.notes;
+  c.mag_units_found = d.mag_units_found;
+  c.reencoded = d.reencoded;
+  c.no_fix_count = d.no_fix_count;
+  c.ignored_sentences = d.ignored_sentences;
+  c.duplicates_dropped = d.duplicates_dropped;
+  c.time_backwards = d.time_backwards;
+  return c;
+}
+
 StreamStats ComputeStats(const std::vector<double>& times_s, double gap_threshold_s) {
   StreamStats st;
   st.count = times_s.size();

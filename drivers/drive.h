@@ -44,6 +44,7 @@ struct StreamStats {
   std::vector<TimeGap> gaps;
 };
 
+// A new field goes into DriveWithoutLines (below) too.
 struct Drive {
   std::vector<ImuSample> imu;  // time-ordered
   std::vector<GpsFix> gps;     // time-ordered, fixes only (no-fix GGA counted below)
@@ -68,6 +69,9 @@ struct Drive {
 // and rejects are left out; they point into the whole). For cutting a drive into pieces that
 // are solved alone (bench/smoother_real --halves).
 Drive DriveWindow(const Drive& d, double t0_s, double t1_s);
+
+// d with every field but lines (the estimators' copy: an hour's lines are 150k strings).
+Drive DriveWithoutLines(const Drive& d);
 
 StreamStats ComputeStats(const std::vector<double>& times_s, double gap_threshold_s = 0.5);
 StreamStats ImuStats(const Drive& d, double gap_threshold_s = 0.5);

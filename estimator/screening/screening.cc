@@ -36,9 +36,10 @@ std::vector<std::pair<double, double>> Spans(const std::vector<double>& t, doubl
 }
 
 // --- receive clock, from a drive log's arrival order (Drive::lines of a log are not sorted).
-// Returns true when it shifted lines (then the samples must be rebuilt).
-bool RepairClock(Drive* d, const ScreeningOptions& o, std::vector<DataFlag>* flags) {
-  std::vector<LogLine>& lines = d->lines;
+// Returns true when it shifted lines: then d->lines holds them, shifted (the samples must be
+// rebuilt); else d->lines is left as it was.
+bool RepairClock(const std::vector<LogLine>& lines, Drive* d, const ScreeningOptions& o,
+                 std::vector<DataFlag>* flags) {
   if (lines.empty()) return false;
   const int64_t min_jump_ns = static_cast<int64_t>(o.clock_jump_min_s * 1e9);
   // Median IMU interval, to place the first line after a jump one interval after the last one
@@ -57,7 +58,7 @@ bool RepairClock(Drive* d, const ScreeningOptions& o, std::vector<DataFlag>* fla
   int64_t offset = 0;
   std::vector<double> small_back;  // times of small steps back
   for (size_t i = 0; i < lines.size(); ++i) {
-    LogLine& l = lines[i];
+    LogLine l = lines[i];
     l.t_ns += offset;
     if (l.t_ns < max_ns - min_jump_ns) {
       // The step: from the newest time so far to this line, one IMU interval added.
@@ -72,10 +73,12 @@ bool RepairClock(Drive* d, const ScreeningOptions& o, std::vector<DataFlag>* fla
                  step * 1e-9, at));
       offset += step;
       l.t_ns += step;
+      if (!shifted) d->lines = lines;  // copied once the first line moves
       shifted = true;
     } else if (last_of[static_cast<int>(l.stream)] > l.t_ns) {
       small_back.push_back(l.t_ns * 1e-9);
     }
+    if (shifted) d->lines[i].t_ns = l.t_ns;
     last_of[static_cast<int>(l.stream)] = std::max(last_of[static_cast<int>(l.stream)], l.t_ns);
     max_ns = std::max(max_ns, l.t_ns);
     if (l.stream == Stream::kImu) last_imu = l.t_ns;
@@ -624,14 +627,14 @@ void ScreenWholeDrive(const Drive& d, const Motion& motion, const ScreeningOptio
 
 Status ScreenDrive(const Drive& in, const ScreeningOptions& o, ScreenedDrive* out) {
   ScreenedDrive res;
-  res.drive = in;
+  res.drive = DriveWithoutLines(in);
   Drive& d = res.drive;
   std::vector<DataFlag>& flags = res.flags;
   DropUntimed(&d);
   if (d.imu.empty()) return Status::Error("screening: the drive has no IMU samples");
 
   // 1. Receive clock (arrival order of a drive log's lines), then the samples again.
-  if (RepairClock(&d, o, &flags)) RebuildFromLines(&d);
+  if (RepairClock(in.lines, &d, o, &flags)) RebuildFromLines(&d);
   if (d.time_backwards > 0 && std::none_of(flags.begin(), flags.end(), [](const DataFlag& f) {
         return f.kind == "time_backwards" || f.kind == "out_of_order";
       })) {

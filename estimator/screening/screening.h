@@ -73,7 +73,8 @@ struct DataFlag {
 };
 
 struct ScreenedDrive {
-  Drive drive;  // cleaned
+  Drive drive;  // cleaned; its lines only where the receive clock was repaired (the estimators
+                // read the samples and fixes; copying an hour's lines is most of screening)
   std::vector<DataFlag> flags;
 };
 
