@@ -7,11 +7,9 @@ namespace navfuse {
 
 Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput* out) {
   StepTimes steps = request.steps;
-  auto t = StepTimes::Clock::now();
-  const PreparedDrive prepared = PrepareDrive(input);
+  const PreparedDrive prepared = PrepareDrive(input, &steps);
   const Drive& drive = prepared.drive;
-  steps.Add("prepare_drive", t);
-  t = StepTimes::Clock::now();
+  auto t = StepTimes::Clock::now();
   MagCalibrationResult r;
   Status st = CalibrateMagnetometer(drive, request.calibration_options, &r);
   if (!st.ok()) return st;

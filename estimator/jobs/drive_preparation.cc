@@ -6,7 +6,8 @@
 
 namespace navfuse {
 
-PreparedDrive PrepareDrive(const Drive& input) {
+PreparedDrive PrepareDrive(const Drive& input, StepTimes* steps) {
+  const auto start = StepTimes::Clock::now();
   PreparedDrive p;
   ScreenedDrive screened;
   if (ScreenDrive(input, ScreeningOptions(), &screened).ok()) {
@@ -20,6 +21,7 @@ PreparedDrive PrepareDrive(const Drive& input) {
     p.notes.push_back("GPS longitudes negated: the track mirrored the gyro's turns" +
                       Printf(" (correlation %.2f over %zu turn samples)", p.handedness.correlation,
                              p.handedness.pairs));
+  steps->Add("prepare_drive", start);
   return p;
 }
 

@@ -8,11 +8,9 @@ namespace navfuse {
 
 Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* out) {
   StepTimes steps = request.steps;
-  auto t = StepTimes::Clock::now();
-  const PreparedDrive prepared = PrepareDrive(input);
+  const PreparedDrive prepared = PrepareDrive(input, &steps);
   const Drive& drive = prepared.drive;
-  steps.Add("prepare_drive", t);
-  t = StepTimes::Clock::now();
+  auto t = StepTimes::Clock::now();
   JobResults res;
   res.drive = &drive;
   res.baseline_calibration = ChooseCalibration(drive, request);

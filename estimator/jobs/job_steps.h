@@ -26,7 +26,8 @@ struct PreparedDrive {
 // Screening (estimator/screening/screening.h) cleans what it can and flags it; then the GPS
 // track's handedness is checked once (estimator/screening/handedness.h) and a mirrored track
 // mended before anything uses the fixes.
-PreparedDrive PrepareDrive(const Drive& input);
+// steps gains "prepare_drive".
+PreparedDrive PrepareDrive(const Drive& input, StepTimes* steps);
 
 // The file the user gave, else the circles found in the drive, else none.
 BaselineCalibration ChooseCalibration(const Drive& drive, const JobRequest& request);

@@ -96,11 +96,9 @@ Status SolveBoth(const Drive& drive, const JobRequest& request,
 // error only when the smoother fails.
 Status Solve(const Drive& input, const JobRequest& request, SmootherRun* run) {
   StepTimes& steps = run->steps;
-  auto t = StepTimes::Clock::now();
-  run->prepared = PrepareDrive(input);
+  run->prepared = PrepareDrive(input, &steps);
   const Drive& drive = run->prepared.drive;
-  steps.Add("prepare_drive", t);
-  t = StepTimes::Clock::now();
+  auto t = StepTimes::Clock::now();
   run->baseline_calibration = ChooseCalibration(drive, request);
   steps.Add("circles", t);
   t = StepTimes::Clock::now();
