@@ -58,30 +58,31 @@ bool RepairClock(const std::vector<LogLine>& lines, Drive* d, const ScreeningOpt
   int64_t offset = 0;
   std::vector<double> small_back;  // times of small steps back
   for (size_t i = 0; i < lines.size(); ++i) {
-    LogLine l = lines[i];
-    l.t_ns += offset;
-    if (l.t_ns < max_ns - min_jump_ns) {
+    const Stream stream = lines[i].stream;
+    const int si = static_cast<int>(stream);
+    int64_t t = lines[i].t_ns + offset;
+    if (t < max_ns - min_jump_ns) {
       // The step: from the newest time so far to this line, one IMU interval added.
-      const int64_t ref = (l.stream == Stream::kImu && last_imu >= 0) ? last_imu : max_ns;
+      const int64_t ref = (stream == Stream::kImu && last_imu >= 0) ? last_imu : max_ns;
       const int64_t step =
-          ref - l.t_ns + (l.stream == Stream::kImu ? static_cast<int64_t>(imu_dt * 1e9) : 0);
+          ref - t + (stream == Stream::kImu ? static_cast<int64_t>(imu_dt * 1e9) : 0);
       const double at = ref * 1e-9;
       AddFlag(
-          flags, "time_backwards", l.t_ns * 1e-9, at,
+          flags, "time_backwards", t * 1e-9, at,
           Printf("receive clock stepped back %.3f s at %.3f (the reader's notes name the line); "
                  "later lines shifted forward by that step",
                  step * 1e-9, at));
       offset += step;
-      l.t_ns += step;
+      t += step;
       if (!shifted) d->lines = lines;  // copied once the first line moves
       shifted = true;
-    } else if (last_of[static_cast<int>(l.stream)] > l.t_ns) {
-      small_back.push_back(l.t_ns * 1e-9);
+    } else if (last_of[si] > t) {
+      small_back.push_back(t * 1e-9);
     }
-    if (shifted) d->lines[i].t_ns = l.t_ns;
-    last_of[static_cast<int>(l.stream)] = std::max(last_of[static_cast<int>(l.stream)], l.t_ns);
-    max_ns = std::max(max_ns, l.t_ns);
-    if (l.stream == Stream::kImu) last_imu = l.t_ns;
+    if (shifted) d->lines[i].t_ns = t;
+    last_of[si] = std::max(last_of[si], t);
+    max_ns = std::max(max_ns, t);
+    if (stream == Stream::kImu) last_imu = t;
   }
   // Lines received a little out of order: the readers re-order the samples, which is harmless
   // for the estimators, but the recording deserves a word.

@@ -13,29 +13,29 @@ namespace smoother {
 bool Marginals::Compute(const Prepared& p, const SmootherOptions& o, const Built& built, State* s) {
   ok_ = false;
   ceres::Problem& problem = *built.problem;
-  blocks_.clear();
+  std::vector<double*> blocks;
   columns_.clear();
   const int K = p.num_knots;
   for (int k = 0; k < K; ++k) {
-    blocks_.push_back(s->position[k].data());
-    blocks_.push_back(&s->heading[k]);
-    blocks_.push_back(&s->speed[k]);
+    blocks.push_back(s->position[k].data());
+    blocks.push_back(&s->heading[k]);
+    blocks.push_back(&s->speed[k]);
   }
   for (int j = 0; j < p.num_bias; ++j) {
-    blocks_.push_back(&s->gyro_bias[j]);
-    blocks_.push_back(&s->accel_bias[j]);
+    blocks.push_back(&s->gyro_bias[j]);
+    blocks.push_back(&s->accel_bias[j]);
   }
-  for (auto& w : s->wander) blocks_.push_back(w.data());
+  for (auto& w : s->wander) blocks.push_back(w.data());
   for (const GlobalBlock& g : GlobalBlocks(s, o))
-    if (g.estimated) blocks_.push_back(g.values);
+    if (g.estimated) blocks.push_back(g.values);
   int col = 0;
-  for (double* b : blocks_) {
+  for (double* b : blocks) {
     const int t = problem.ParameterBlockTangentSize(b);
     columns_[b] = {col, t};
     col += t;
   }
   ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = blocks_;
+  eo.parameter_blocks = blocks;
   eo.apply_loss_function = true;
   eo.num_threads = o.solver.num_threads;
   ceres::CRSMatrix crs;

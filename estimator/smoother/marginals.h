@@ -33,7 +33,6 @@ class Marginals {
 
   bool ok_ = false;
   const ceres::Problem* problem_ = nullptr;
-  std::vector<double*> blocks_;
   std::unordered_map<const double*, std::pair<int, int>> columns_;  // first column, tangent size
   SelectedInverse inverse_;
 };
