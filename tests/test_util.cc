@@ -79,6 +79,61 @@ int DumpDomWithChromium(const std::string& html_path, const std::string& work_di
   return rc;
 }
 
+std::string MeasureLayoutWithChromium(const std::string& html_path, const std::string& work_dir,
+                                      int width_px, std::string* log) {
+  static const char* kProbe = R"js(<script>
+(function () {
+  const w = window.innerWidth, out = {inner_width: w, too_wide: [], bottom: {},
+    best_cells: document.querySelectorAll("td.best").length};
+  for (const id of ["headline", "comparison", "figure-fig-heading", "figure-fig-heading-error"]) {
+    const e = document.getElementById(id);
+    out.bottom[id] = e ? e.getBoundingClientRect().bottom + window.scrollY : -1;
+  }
+  for (const d of document.querySelectorAll("details")) d.open = true;
+  out.scroll_width = document.documentElement.scrollWidth;
+  for (const e of document.querySelectorAll("body *")) {
+    if (e.closest("svg") && e.tagName.toLowerCase() != "svg") continue;  // clipped to its plot
+    const r = e.getBoundingClientRect();
+    const overflows = e.scrollWidth > e.clientWidth + 1 && getComputedStyle(e).overflowX != "visible";
+    if ((r.width > 0 && r.right > w + 0.5) || overflows)
+      out.too_wide.push(e.tagName.toLowerCase() + (e.id ? "#" + e.id : ""));
+  }
+  const p = document.createElement("pre");
+  p.id = "layout-probe";
+  p.textContent = JSON.stringify(out);
+  document.body.appendChild(p);
+})();
+</script>)js";
+  std::string html = Slurp(html_path);
+  const size_t end = html.rfind("</body>");
+  if (end == std::string::npos) return "";
+  html.insert(end, kProbe);
+  const std::string probe_path = work_dir + "/probed.html", dom_path = work_dir + "/probed.dom";
+  std::ofstream(probe_path) << html;
+  const std::string cmd =
+      "(timeout 30 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
+      "--disable-background-networking --disable-component-update --disable-sync "
+      "--disable-dev-shm-usage --window-size=" +
+      std::to_string(width_px) + ",1500 --user-data-dir=" + work_dir +
+      "/profile --dump-dom file://" + probe_path + " > " + dom_path + " 2> " + work_dir +
+      "/probe.log)";
+  RunCommand(cmd);
+  if (log) *log = Slurp(work_dir + "/probe.log");
+  const std::string dom = Slurp(dom_path);
+  const size_t at = dom.find("<pre id=\"layout-probe\">");
+  if (at == std::string::npos) return "";
+  const size_t from = dom.find('>', at) + 1, to = dom.find("</pre>", from);
+  std::string json = dom.substr(from, to - from);
+  for (const auto& [esc, ch] : {std::pair<std::string, std::string>{"&quot;", "\""},
+                                {"&lt;", "<"},
+                                {"&gt;", ">"},
+                                {"&amp;", "&"}}) {
+    for (size_t k = json.find(esc); k != std::string::npos; k = json.find(esc, k + ch.size()))
+      json.replace(k, esc.size(), ch);
+  }
+  return json;
+}
+
 std::string CheckReportFigures(const std::string& dom, const std::vector<std::string>& also) {
   if (dom.find("</html>") == std::string::npos) return "no complete page: " + dom.substr(0, 300);
   std::vector<std::string> ids(std::begin(kReportFigureIds), std::end(kReportFigureIds));

@@ -42,15 +42,22 @@ bool HaveTool(const std::string& tool);
 std::string Slurp(const std::string& path);
 
 // The figure ids of report.html (estimator/report.h).
-inline const char* const kReportFigureIds[] = {"fig-mag-xy",    "fig-mag-time", "fig-heading",
-                                               "fig-velocity",  "fig-lateral",  "fig-xc",
-                                               "fig-trajectory"};
+inline const char* const kReportFigureIds[] = {
+    "fig-mag-xy",   "fig-mag-time", "fig-heading", "fig-heading-error", "fig-heading-sources",
+    "fig-velocity", "fig-lateral",  "fig-xc",      "fig-trajectory"};
 // data-points of every <g class="series"> in text, in order.
 std::vector<int> SvgDataPoints(const std::string& text);
 // Opens html_path in headless Chromium (Debian's chromium) and puts the DOM the browser built
 // into *dom. Returns chromium's exit status; its log goes to *log. work_dir holds its profile.
 int DumpDomWithChromium(const std::string& html_path, const std::string& work_dir, std::string* dom,
                         std::string* log);
+// Lays html_path out in headless Chromium in a window width_px wide and returns what the page
+// measured of itself, as JSON: {"inner_width", "scroll_width", "too_wide": ["tag#id" of each
+// element reaching past the window], "best_cells", "bottom": {"headline": px, "comparison": px,
+// "figure-fig-heading-error": px, ...}} (bottom edges from the top of the page; -1 where the
+// element is absent). A copy of the page with a measuring script added is what is opened.
+std::string MeasureLayoutWithChromium(const std::string& html_path, const std::string& work_dir,
+                                      int width_px, std::string* log);
 // Checks, in a DOM from DumpDomWithChromium, that every figure (kReportFigureIds and `also`) is
 // present with every series non-empty; "" when all are, else what is wrong.
 std::string CheckReportFigures(const std::string& dom, const std::vector<std::string>& also = {});

@@ -6,6 +6,9 @@ add_library(navfuse_outputs
   exports.cc
   svg_plot.cc
   report.cc
+  report_figures.cc
+  report_flags.cc
+  report_headline.cc
   comparison.cc
   provenance.cc
   map_tracks.cc

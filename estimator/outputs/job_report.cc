@@ -3,11 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <vector>
 
 #include "drivers/format.h"
 #include "estimator/outputs/comparison.h"
 #include "estimator/outputs/report_data.h"
+#include "estimator/outputs/report_flags.h"
+#include "estimator/outputs/report_headline.h"
 #include "estimator/smoother/field_residual.h"
 
 namespace navfuse {
@@ -49,11 +53,43 @@ std::string VelocityScaleNote(const Drive& drive, const SmootherOptions& o) {
          "pitch is used and s_a is close to the accelerometer's own scale.";
 }
 
-// The recording, the calibration the baseline used, and the comparison table.
+// The comparison table with the best value of each row in bold.
+ReportTable MarkedComparison(const nlohmann::json& cmp) {
+  ReportTable t = ComparisonTable(cmp);
+  std::map<std::string, std::string> label;  // column key -> header text
+  for (const auto& c : cmp["columns"]) label[c.value("key", "")] = c.value("label", "");
+  const auto& rows = cmp["rows"];
+  for (size_t i = 0; i < rows.size() && i < t.rows.size(); ++i) {
+    const std::string best = BestColumn(rows[i]);
+    if (best.empty()) continue;
+    const auto at = std::find(t.header.begin(), t.header.end(), label[best]);
+    if (at != t.header.end()) t.marked.push_back({i, static_cast<size_t>(at - t.header.begin())});
+  }
+  if (!t.marked.empty())
+    t.note = "Bold: the best value of each row." + (t.note.empty() ? "" : " " + t.note);
+  return t;
+}
+
+// The figures of the given ids side by side, in that order.
+ReportFigureRow FigureRow(const std::vector<ReportFigure>& figs,
+                          const std::vector<std::string>& ids) {
+  ReportFigureRow row;
+  for (const std::string& id : ids)
+    for (const ReportFigure& f : figs)
+      if (f.plot.id == id) row.figures.push_back(f);
+  return row;
+}
+
+// The answer's evidence: the marked comparison table, heading and heading error side by side,
+// the recording, the calibration the baseline used and which calibration the exports hold.
 ReportSection OverviewSection(const JobResults& r, const nlohmann::json& summary,
-                              const nlohmann::json* comparison) {
+                              const nlohmann::json* comparison,
+                              const std::vector<ReportFigure>& figs) {
   const Drive& drive = *r.drive;
   ReportSection overview{"overview", "Overview", {}};
+  if (comparison) overview.items.push_back(MarkedComparison(*comparison));
+  ReportFigureRow heading = FigureRow(figs, {"fig-heading", "fig-heading-error"});
+  if (!heading.figures.empty()) overview.items.push_back(std::move(heading));
   std::string inputs;
   for (const auto& s : summary["inputs"])
     inputs += (inputs.empty() ? "" : ", ") + s.get<std::string>();
@@ -63,40 +99,79 @@ ReportSection OverviewSection(const JobResults& r, const nlohmann::json& summary
       std::to_string(drive.rejects.size()) + " lines rejected by the readers."});
   overview.items.push_back(ReportText{
       "Magnetometer calibration for the baseline: " + r.baseline_calibration.source + "."});
-  if (comparison) overview.items.push_back(ComparisonTable(*comparison));
+  if (summary.contains("exports_note") && summary["exports_note"].is_string())
+    overview.items.push_back(ReportText{summary["exports_note"].get<std::string>()});
   return overview;
 }
 
-// The smoother's, the baseline's or the circles' estimates with 1σ; empty when none.
+// The truth of a simulated drive: truth.json, TRUTH.json or <name>_truth.json beside the first
+// input, when it holds a calibration. False when there is none.
+bool TruthBeside(const std::string& input, Calibration* truth, std::string* path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (input.empty() || !fs::is_regular_file(input, ec)) return false;
+  const fs::path dir = fs::path(input).parent_path();
+  const std::string stem = fs::path(input).stem().string();
+  for (const std::string& name :
+       {std::string("truth.json"), std::string("TRUTH.json"), stem + "_truth.json"}) {
+    const fs::path p = dir / name;
+    if (!fs::is_regular_file(p, ec)) continue;
+    std::ifstream in(p);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded() || !j.contains("calibration") || !j.contains("trajectory_csv")) continue;
+    if (!CalibrationFromJson(j["calibration"], truth).empty()) continue;
+    *path = p.string();
+    return true;
+  }
+  return false;
+}
+
+// One table: a row per quantity, a column per estimator (the baseline, the smoother ± 1σ, the
+// circles' fit where the baseline did not run, the truth of a simulated drive).
 ReportSection EstimatesSection(const ReportRequest& request, const JobResults& r) {
   ReportSection est{"estimates", "Estimates with 1σ", {}};
-  if (r.smoother) {
-    est.items.push_back(ReportText{"Smoother: every quantity jointly from the whole drive."});
-    ReportTable t = CalibrationTable(r.smoother->calibration, &r.smoother->sigma, nullptr,
-                                     "estimates-smoother");
-    t.caption = "smoother";
-    est.items.push_back(t);
-    est.items.push_back(ReportText{VelocityScaleNote(*r.drive, request.smoother_options)});
-  }
-  if (r.baseline) {
-    ReportTable t = CalibrationTable(r.baseline->calibration, &r.baseline->sigma, nullptr,
-                                     "estimates-baseline");
-    t.caption = "baseline (classical method)";
-    est.items.push_back(t);
-  }
+  std::vector<EstimateColumn> cols;
   const BaselineCalibration& c = r.baseline_calibration;
-  if (c.have_circles && !r.baseline) {
-    ReportTable t = CalibrationTable(c.calibration, &c.sigma, nullptr, "estimates-circles");
-    t.caption = "ellipse fit on the circles";
-    est.items.push_back(t);
+  const bool have_mag = c.have_circles || c.source.rfind("none", 0) != 0;
+  // The baseline's own sigma holds its heading offset, biases and x_c; the magnetometer's is
+  // the circles' bootstrap (or the calibration file's).
+  Calibration baseline_sigma;
+  if (r.baseline) {
+    baseline_sigma = r.baseline->sigma;
+    baseline_sigma.hard_iron_gauss = c.sigma.hard_iron_gauss;
+    baseline_sigma.soft_iron = c.sigma.soft_iron;
+    cols.push_back({"baseline (classical) ± 1σ", &r.baseline->calibration, &baseline_sigma,
+                    have_mag ? kMagTerms | kMotionTerms : kMotionTerms});
+  } else if (c.have_circles) {
+    cols.push_back({"ellipse fit on the circles ± 1σ", &c.calibration, &c.sigma, kMagTerms});
   }
+  if (r.smoother) cols.push_back({"smoother ± 1σ", &r.smoother->calibration, &r.smoother->sigma});
+  if (cols.empty()) return est;
+  Calibration truth;
+  std::string truth_path;
+  const bool have_truth = TruthBeside(request.first_input, &truth, &truth_path);
+  if (have_truth) cols.push_back({"truth", &truth, nullptr});
+  ReportTable t = EstimatesTable(cols, "estimates-table");
+  if (r.baseline)
+    t.note = "The baseline's magnetometer calibration: " + c.source +
+             "; its heading offset, biases and x_c are its own. \"—\": not estimated by it.";
+  else
+    t.note = "\"—\": not estimated by this command.";
+  if (have_truth) t.note += " Truth from " + truth_path + ".";
+  est.items.push_back(std::move(t));
+  if (r.smoother)
+    est.items.push_back(ReportText{VelocityScaleNote(*r.drive, request.smoother_options)});
   return est;
 }
 
 // The standard figures, with the velocity axis fitted to the measured speeds and the field
 // residual's spread in its caption.
-std::vector<ReportFigure> JobFigures(const JobResults& r, const nlohmann::json& flags) {
-  const ReportData data = MakeReportData(r, flags);
+std::vector<ReportFigure> JobFigures(const JobResults& r, const nlohmann::json& summary) {
+  const nlohmann::json filter =
+      summary.value("options", nlohmann::json::object()).value("filter", nlohmann::json::object());
+  const ReportData data =
+      MakeReportData(r, summary["flags"],
+                     filter.value("min_course_speed_m_s", FilterOptions{}.min_course_speed_m_s));
   std::vector<ReportFigure> figs = BuildStandardFigures(data);
   // The unadjusted accel integral runs away within a minute (the point of the seed's plot): the
   // speed axis follows the measured speeds and lets that line leave the plot.
@@ -138,7 +213,7 @@ void AddFigureSections(const std::vector<ReportFigure>& figs, Report* rep) {
   AddFigure(&mag, figs, "fig-mag-time", "");
   AddFigure(&mag, figs, "fig-field-residual", "");
   ReportSection heading{"heading", "Heading", {}};
-  AddFigure(&heading, figs, "fig-heading", "");
+  AddFigure(&heading, figs, "fig-heading-sources", "");
   ReportSection velocity{"velocity", "Forward velocity", {}};
   AddFigure(&velocity, figs, "fig-velocity", "");
   ReportSection lateral{"lateral", "Lateral acceleration and x_c", {}};
@@ -148,28 +223,6 @@ void AddFigureSections(const std::vector<ReportFigure>& figs, Report* rep) {
   AddFigure(&map, figs, "fig-trajectory", "");
   for (ReportSection* s : {&mag, &heading, &velocity, &lateral, &map})
     if (!s->items.empty()) rep->sections.push_back(*s);
-}
-
-// summary.json flags as a table, times from the first IMU sample.
-ReportSection FlagsSection(const Drive& drive, const nlohmann::json& flags) {
-  ReportSection fl{"flags", "Data flags", {}};
-  fl.items.push_back(
-      ReportText{"What data screening found before the estimators ran, and what was done about "
-                 "it. The spans are shaded red on the time plots."});
-  ReportTable t;
-  t.id = "flags-table";
-  t.header = {"kind", "from (s)", "to (s)", "what"};
-  const double t0 = drive.imu.empty() ? 0.0 : drive.imu.front().t_s;
-  for (const auto& f : flags) {
-    auto rel = [&](const char* key) {
-      return f.contains(key) && f[key].is_number() ? Printf("%.1f", f[key].get<double>() - t0)
-                                                   : std::string();
-    };
-    t.rows.push_back(
-        {f.value("kind", ""), rel("t_begin_s"), rel("t_end_s"), f.value("detail", "")});
-  }
-  fl.items.push_back(t);
-  return fl;
 }
 
 }  // namespace
@@ -182,17 +235,28 @@ Report BuildJobReport(const ReportRequest& request, const JobResults& r,
                    ? std::string("drive")
                    : std::filesystem::path(request.first_input).filename().string());
   rep.subtitle = request.command_line.empty() ? request.command : request.command_line;
-  rep.sections.push_back(OverviewSection(r, summary, comparison));
+  rep.headline = ReportHeadline(r, summary, comparison);
+  const std::vector<ReportFigure> figs = JobFigures(r, summary);
+  rep.sections.push_back(OverviewSection(r, summary, comparison, figs));
+  // A calibration is judged by its figures first; a drive by its numbers.
+  const bool figures_first = request.command == "calibrate";
+  if (figures_first) AddFigureSections(figs, &rep);
   ReportSection est = EstimatesSection(request, r);
   if (!est.items.empty()) rep.sections.push_back(est);
-  AddFigureSections(JobFigures(r, summary["flags"]), &rep);
+  if (!figures_first) AddFigureSections(figs, &rep);
 
   ReportSection metrics{"metrics", "All metrics", {}};
-  metrics.items.push_back(
-      JsonColumnsTable("metrics-table", "summary.json metrics, flattened",
-                       {{"value", summary.value("metrics", nlohmann::json::object())}}));
+  ReportDetails all;
+  all.id = "metrics-details";
+  all.summary = "Every number of summary.json metrics, flattened (open for the table)";
+  nlohmann::json m = summary.value("metrics", nlohmann::json::object());
+  m.erase("comparison");  // the table above
+  all.tables.push_back(JsonColumnsTable("metrics-table", "", {{"value", m}}));
+  metrics.items.push_back(std::move(all));
   rep.sections.push_back(metrics);
-  if (!summary["flags"].empty()) rep.sections.push_back(FlagsSection(*r.drive, summary["flags"]));
+  if (!summary["flags"].empty())
+    rep.sections.push_back(
+        FlagsSection(summary["flags"], r.drive->imu.empty() ? 0.0 : r.drive->imu.front().t_s));
   if (!summary["notes"].empty()) {
     ReportSection notes{"notes", "Notes", {}};
     for (const auto& n : summary["notes"]) notes.items.push_back(ReportText{n.get<std::string>()});

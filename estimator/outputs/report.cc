@@ -14,20 +14,34 @@ namespace {
 const char* kCss = R"css(
 body { font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; color: #222; background: #fafafa;
        margin: 0; line-height: 1.45; }
-main { max-width: 980px; margin: 0 auto; padding: 12px 24px 40px; background: #fff; }
+main { max-width: 1240px; margin: 0 auto; padding: 12px 24px 40px; background: #fff;
+       box-sizing: border-box; overflow-wrap: anywhere; }
 h1 { font-size: 1.6em; margin: 0.6em 0 0.1em; }
 h2 { font-size: 1.25em; border-bottom: 1px solid #ddd; padding-bottom: 3px; margin-top: 1.6em; }
-p.subtitle { color: #555; margin-top: 0; font-size: 0.95em; word-break: break-all; }
-nav ul { padding-left: 1.2em; columns: 2; }
-figure { margin: 1em 0 1.6em; }
+p.subtitle { color: #555; margin-top: 0; font-size: 0.9em; }
+div.headline { border-left: 5px solid #2b7a3d; background: #f1f7f2; padding: 6px 16px;
+               margin: 0.8em 0; font-size: 1.05em; }
+div.headline ul { margin: 0.3em 0; padding-left: 1.1em; }
+div.headline li { margin: 0.2em 0; }
+nav { font-size: 0.9em; color: #555; }
+nav a { margin-right: 1em; white-space: nowrap; }
+figure { margin: 1em 0 1.6em; min-width: 0; }
 figure svg.plot { max-width: 100%; height: auto; border: 1px solid #eee; }
 figcaption { font-size: 0.9em; color: #444; margin-top: 4px; }
-table.data { border-collapse: collapse; margin: 0.8em 0 1.4em; font-size: 0.9em; }
+div.figrow { display: flex; flex-wrap: wrap; gap: 16px; }
+div.figrow figure { flex: 1 1 480px; margin-top: 0.4em; }
+div.table-wrap { max-width: 100%; overflow-x: auto; }
+table.data { border-collapse: collapse; margin: 0.8em 0 0.4em; font-size: 0.9em; }
 table.data caption { text-align: left; font-weight: bold; padding-bottom: 4px; }
-table.data th, table.data td { border: 1px solid #ccc; padding: 3px 8px; }
+table.data th, table.data td { border: 1px solid #ccc; padding: 3px 8px; vertical-align: top; }
 table.data th { background: #f0f0f0; text-align: left; }
+table.data td { overflow-wrap: anywhere; }
 table.data td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
-pre { background: #f5f5f5; padding: 8px; overflow-x: auto; font-size: 0.85em; }
+table.data td.best { font-weight: bold; background: #dcefdc; }
+p.table-note { font-size: 0.85em; color: #555; margin: 0 0 1.2em; }
+details { margin: 0.8em 0 1.2em; }
+details summary { cursor: pointer; color: #234; }
+pre { background: #f5f5f5; padding: 8px; overflow-x: auto; font-size: 0.85em; white-space: pre-wrap; }
 footer { color: #777; font-size: 0.85em; margin-top: 2em; }
 )css";
 
@@ -74,17 +88,22 @@ std::string ValueText(const nlohmann::json& v) {
 
 void Flatten(const nlohmann::json& j, const std::string& prefix,
              std::vector<std::pair<std::string, std::string>>* out) {
+  const auto key = [&](const std::string& k) { return prefix.empty() ? k : prefix + "." + k; };
+  const bool numbers =
+      j.is_array() && std::all_of(j.begin(), j.end(), [](const auto& e) { return e.is_number(); });
   if (j.is_object()) {
-    for (auto it = j.begin(); it != j.end(); ++it)
-      Flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
+    for (auto it = j.begin(); it != j.end(); ++it) Flatten(it.value(), key(it.key()), out);
+  } else if (j.is_array() && !numbers && !j.empty()) {
+    // Arrays of objects or of arrays by index ("per_window.0.rms_m"), never as raw JSON.
+    for (size_t i = 0; i < j.size(); ++i) Flatten(j[i], key(std::to_string(i)), out);
   } else {
     out->push_back({prefix, ValueText(j)});
   }
 }
 
 void RenderTable(const ReportTable& t, std::string* h) {
-  *h += "<table class=\"data\"" + (t.id.empty() ? std::string() : " id=\"" + Esc(t.id) + "\"") +
-        ">\n";
+  *h += "<div class=\"table-wrap\"><table class=\"data\"" +
+        (t.id.empty() ? std::string() : " id=\"" + Esc(t.id) + "\"") + ">\n";
   if (!t.caption.empty()) *h += "<caption>" + Esc(t.caption) + "</caption>\n";
   if (!t.header.empty()) {
     *h += "<thead><tr>";
@@ -92,52 +111,54 @@ void RenderTable(const ReportTable& t, std::string* h) {
     *h += "</tr></thead>\n";
   }
   *h += "<tbody>\n";
-  for (const auto& row : t.rows) {
+  for (size_t r = 0; r < t.rows.size(); ++r) {
     *h += "<tr>";
-    for (const std::string& c : row)
-      *h += (LooksNumeric(c) ? "<td class=\"num\">" : "<td>") + Esc(c) + "</td>";
+    for (size_t c = 0; c < t.rows[r].size(); ++c) {
+      const std::string& cell = t.rows[r][c];
+      const bool best =
+          std::find(t.marked.begin(), t.marked.end(), std::make_pair(r, c)) != t.marked.end();
+      // Numbers stay on one line and right-aligned; a long list of them wraps like text.
+      std::string cls = LooksNumeric(cell) && cell.size() <= 32 ? "num" : "";
+      if (best) cls += cls.empty() ? "best" : " best";
+      *h +=
+          (cls.empty() ? std::string("<td>") : "<td class=\"" + cls + "\">") + Esc(cell) + "</td>";
+    }
     *h += "</tr>\n";
   }
-  *h += "</tbody></table>\n";
+  *h += "</tbody></table></div>\n";
+  if (!t.note.empty()) *h += "<p class=\"table-note\">" + Esc(t.note) + "</p>\n";
 }
 
-// ---- standard figures ---------------------------------------------------------------------
-
-struct TimeAxis {
-  double t0 = 0, scale = 1;  // shown = (t - t0) / scale
-  std::string label;
-  double Map(double t) const { return (t - t0) / scale; }
-};
-
-PlotSeries FromTime(const TimeSeries& ts, const TimeAxis& ax) {
-  PlotSeries s;
-  s.name = ts.name;
-  s.color = ts.color;
-  s.dashed = ts.dashed;
-  s.style = ts.markers ? SeriesStyle::kMarkers : SeriesStyle::kLine;
-  const size_t n = std::min(ts.t_s.size(), ts.value.size());
-  s.x.reserve(n);
-  for (size_t i = 0; i < n; ++i) s.x.push_back(ax.Map(ts.t_s[i]));
-  s.y.assign(ts.value.begin(), ts.value.begin() + n);
-  return s;
+void RenderFigure(const ReportFigure& f, std::string* h) {
+  *h += "<figure id=\"figure-" + Esc(f.plot.id) + "\">" + RenderSvg(f.plot);
+  if (!f.caption.empty()) *h += "<figcaption>" + Esc(f.caption) + "</figcaption>\n";
+  *h += "</figure>\n";
 }
 
-void AddWindows(const std::vector<TimeWindow>& w, const std::string& label,
-                const std::string& color, const TimeAxis& ax, Plot* p) {
-  for (const TimeWindow& win : w) {
-    PlotSpan sp;
-    sp.x_begin = ax.Map(win.begin_s);
-    sp.x_end = ax.Map(win.end_s);
-    sp.label = label;
-    sp.color = color;
-    p->spans.push_back(sp);
+void RenderDetails(const ReportDetails& d, std::string* h) {
+  *h += "<details" + (d.id.empty() ? std::string() : " id=\"" + Esc(d.id) + "\"") + "><summary>" +
+        Esc(d.summary) + "</summary>\n";
+  for (const ReportTable& t : d.tables) RenderTable(t, h);
+  if (!d.pre.empty()) *h += "<pre>" + Esc(d.pre) + "</pre>\n";
+  *h += "</details>\n";
+}
+
+void RenderItem(const ReportItem& item, std::string* h) {
+  if (const auto* t = std::get_if<ReportText>(&item)) {
+    *h += "<p>" + Esc(t->text) + "</p>\n";
+  } else if (const auto* p = std::get_if<ReportPre>(&item)) {
+    *h += "<pre>" + Esc(p->text) + "</pre>\n";
+  } else if (const auto* f = std::get_if<ReportFigure>(&item)) {
+    RenderFigure(*f, h);
+  } else if (const auto* tb = std::get_if<ReportTable>(&item)) {
+    RenderTable(*tb, h);
+  } else if (const auto* row = std::get_if<ReportFigureRow>(&item)) {
+    *h += "<div class=\"figrow\">\n";
+    for (const ReportFigure& fig : row->figures) RenderFigure(fig, h);
+    *h += "</div>\n";
+  } else if (const auto* d = std::get_if<ReportDetails>(&item)) {
+    RenderDetails(*d, h);
   }
-}
-
-bool HasData(const std::vector<TimeSeries>& v) {
-  for (const TimeSeries& s : v)
-    if (!s.t_s.empty() && !s.value.empty()) return true;
-  return false;
 }
 
 }  // namespace
@@ -165,38 +186,64 @@ std::string FormatWithSigma(double value, double sigma, int digits) {
   return buf;
 }
 
-ReportTable CalibrationTable(const Calibration& e, const Calibration* sigma,
-                             const Calibration* truth, const std::string& id) {
+namespace {
+
+struct EstimateRow {
+  std::string name, unit;
+  EstimateTerms kind;
+};
+
+// The calibration keys in the estimates table's order, and their values.
+std::vector<EstimateRow> EstimateRows() {
+  std::vector<EstimateRow> rows;
+  const char axes[] = {'x', 'y', 'z'};
+  for (char a : axes) rows.push_back({std::string("hard iron b_") + a, "gauss", kMagTerms});
+  for (char r : axes)
+    for (char k : axes) rows.push_back({std::string("soft iron S_") + r + k, "—", kMagTerms});
+  rows.push_back({"heading offset D", "deg", kMotionTerms});
+  rows.push_back({"gyro z bias", "rad/s", kMotionTerms});
+  rows.push_back({"accel x bias", "m/s²", kMotionTerms});
+  rows.push_back({"velocity scale s_a", "—", kVehicleTerms});
+  rows.push_back({"lever arm x_c", "m", kMotionTerms});
+  rows.push_back({"GPS time offset τ", "s", kVehicleTerms});
+  rows.push_back({"GPS antenna ahead of the axle", "m", kVehicleTerms});
+  return rows;
+}
+std::vector<double> EstimateValues(const Calibration& c) {
+  std::vector<double> v(c.hard_iron_gauss.data(), c.hard_iron_gauss.data() + 3);
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k) v.push_back(c.soft_iron(r, k));
+  for (double x : {c.heading_offset_deg, c.gyro_bias_rad_s, c.accel_bias_m_s2, c.velocity_scale,
+                   c.x_c_m, c.gps_time_offset_s, c.gps_antenna_x_m})
+    v.push_back(x);
+  return v;
+}
+
+}  // namespace
+
+ReportTable EstimatesTable(const std::vector<EstimateColumn>& columns, const std::string& id) {
   ReportTable t;
   t.id = id;
   t.caption = "Estimates (± 1σ)";
-  t.header = {"quantity", "estimate", "unit"};
-  if (truth) t.header.insert(t.header.begin() + 2, "truth");
-  auto add = [&](const std::string& name, double v, double s, double tv, const std::string& unit) {
-    std::vector<std::string> row = {name, FormatWithSigma(v, sigma ? s : kNaN)};
-    if (truth) row.push_back(FormatWithSigma(tv, kNaN, 6));
-    row.push_back(unit);
-    t.rows.push_back(row);
-  };
-  const Calibration zero;
-  const Calibration& s = sigma ? *sigma : zero;
-  const Calibration& tr = truth ? *truth : zero;
-  const char axes[] = {'x', 'y', 'z'};
-  for (int i = 0; i < 3; ++i)
-    add(std::string("hard iron b_") + axes[i], e.hard_iron_gauss[i], s.hard_iron_gauss[i],
-        tr.hard_iron_gauss[i], "gauss");
-  for (int r = 0; r < 3; ++r)
-    for (int k = 0; k < 3; ++k)
-      add(std::string("soft iron S_") + axes[r] + axes[k], e.soft_iron(r, k), s.soft_iron(r, k),
-          tr.soft_iron(r, k), "—");
-  add("heading offset D", e.heading_offset_deg, s.heading_offset_deg, tr.heading_offset_deg, "deg");
-  add("gyro z bias", e.gyro_bias_rad_s, s.gyro_bias_rad_s, tr.gyro_bias_rad_s, "rad/s");
-  add("accel x bias", e.accel_bias_m_s2, s.accel_bias_m_s2, tr.accel_bias_m_s2, "m/s²");
-  add("velocity scale s_a", e.velocity_scale, s.velocity_scale, tr.velocity_scale, "—");
-  add("lever arm x_c", e.x_c_m, s.x_c_m, tr.x_c_m, "m");
-  add("GPS time offset τ", e.gps_time_offset_s, s.gps_time_offset_s, tr.gps_time_offset_s, "s");
-  add("GPS antenna ahead of the axle", e.gps_antenna_x_m, s.gps_antenna_x_m, tr.gps_antenna_x_m,
-      "m");
+  t.header = {"quantity"};
+  for (const EstimateColumn& c : columns) t.header.push_back(c.name);
+  t.header.push_back("unit");
+  const std::vector<EstimateRow> rows = EstimateRows();
+  std::vector<std::vector<double>> values, sigmas;
+  for (const EstimateColumn& c : columns) {
+    values.push_back(EstimateValues(*c.value));
+    sigmas.push_back(c.sigma ? EstimateValues(*c.sigma) : std::vector<double>(rows.size(), kNaN));
+  }
+  for (size_t i = 0; i < rows.size(); ++i) {
+    std::vector<std::string> row = {rows[i].name};
+    for (size_t j = 0; j < columns.size(); ++j) {
+      const EstimateColumn& c = columns[j];
+      const bool absent = (c.terms & rows[i].kind) == 0;
+      row.push_back(absent ? "—" : FormatWithSigma(values[j][i], sigmas[j][i], c.sigma ? 5 : 6));
+    }
+    row.push_back(rows[i].unit);
+    t.rows.push_back(std::move(row));
+  }
   return t;
 }
 
@@ -236,37 +283,34 @@ std::string RenderReportHtml(const Report& r) {
       "<title>" + Esc(r.title) + "</title>\n<style>" + kCss + "</style>\n</head>\n<body>\n<main>\n";
   h += "<h1>" + Esc(r.title) + "</h1>\n";
   if (!r.subtitle.empty()) h += "<p class=\"subtitle\">" + Esc(r.subtitle) + "</p>\n";
+  if (!r.headline.empty()) {
+    h += "<div class=\"headline\" id=\"headline\"><ul>\n";
+    for (const std::string& line : r.headline) h += "<li>" + Esc(line) + "</li>\n";
+    h += "</ul></div>\n";
+  }
   if (r.sections.size() > 1) {
-    h += "<nav><ul>\n";
+    h += "<nav>";
     for (const ReportSection& s : r.sections)
-      h += "<li><a href=\"#" + Esc(s.id) + "\">" + Esc(s.title) + "</a></li>\n";
-    if (!r.options.empty()) h += "<li><a href=\"#options\">Options used</a></li>\n";
-    h += "</ul></nav>\n";
+      h += "<a href=\"#" + Esc(s.id) + "\">" + Esc(s.title) + "</a> ";
+    if (!r.options.empty()) h += "<a href=\"#options\">Options used</a>";
+    h += "</nav>\n";
   }
   for (const ReportSection& s : r.sections) {
     h += "<section id=\"" + Esc(s.id) + "\">\n<h2>" + Esc(s.title) + "</h2>\n";
-    for (const ReportItem& item : s.items) {
-      if (const auto* t = std::get_if<ReportText>(&item)) {
-        h += "<p>" + Esc(t->text) + "</p>\n";
-      } else if (const auto* p = std::get_if<ReportPre>(&item)) {
-        h += "<pre>" + Esc(p->text) + "</pre>\n";
-      } else if (const auto* f = std::get_if<ReportFigure>(&item)) {
-        h += "<figure id=\"figure-" + Esc(f->plot.id) + "\">" + RenderSvg(f->plot);
-        if (!f->caption.empty()) h += "<figcaption>" + Esc(f->caption) + "</figcaption>\n";
-        h += "</figure>\n";
-      } else if (const auto* tb = std::get_if<ReportTable>(&item)) {
-        RenderTable(*tb, &h);
-      }
-    }
+    for (const ReportItem& item : s.items) RenderItem(item, &h);
     h += "</section>\n";
   }
   if (!r.options.empty()) {
+    ReportDetails d;
+    d.id = "options-details";
+    d.summary = "The options this run used (summary.json options)";
     ReportTable t;
     t.id = "options-table";
     t.header = {"option", "value"};
     for (const auto& [k, v] : FlattenJson(r.options)) t.rows.push_back({k, v});
+    d.tables.push_back(std::move(t));
     h += "<section id=\"options\">\n<h2>Options used</h2>\n";
-    RenderTable(t, &h);
+    RenderDetails(d, &h);
     h += "</section>\n";
   }
   h += "<footer>" + Esc(r.generator) + "</footer>\n</main>\n</body>\n</html>\n";
@@ -280,161 +324,6 @@ Status WriteReportHtml(const Report& report, const std::string& path) {
   out.close();
   if (!out) return Status::Error(path + ": write failed");
   return Status::Ok();
-}
-
-std::vector<ReportFigure> BuildStandardFigures(const ReportData& d) {
-  // One time axis for every time plot.
-  double t_lo = d.t0_s, t_hi = kNaN;
-  auto see = [&](const std::vector<double>& t) {
-    for (double v : t) {
-      if (!std::isfinite(v)) continue;
-      if (!std::isfinite(d.t0_s) && !(t_lo <= v)) t_lo = v;
-      if (!(t_hi >= v)) t_hi = v;
-    }
-  };
-  see(d.mag_t_s);
-  for (const auto* group :
-       {&d.heading_deg, &d.speed_m_s, &d.lateral_m_s2, &d.x_c_m, &d.field_residual_gauss})
-    for (const TimeSeries& s : *group) see(s.t_s);
-  for (const EnuTrack& tr : d.tracks) see(tr.t_s);
-  TimeAxis ax;
-  ax.t0 = std::isfinite(t_lo) ? t_lo : 0;
-  const double span = std::isfinite(t_hi) ? t_hi - ax.t0 : 0;
-  if (span > 900) {
-    ax.scale = 60;
-    ax.label = "time since start (min)";
-  } else {
-    ax.label = "time since start (s)";
-  }
-  const std::string outage_label = "GPS outage";
-  const std::string outage_color = "#9aa7b8";
-  const std::string flag_label = "flagged data (see Data flags)";
-  const std::string flag_color = "#d62728";
-
-  std::vector<ReportFigure> figs;
-
-  if (!d.mag_raw_x_gauss.empty() && d.mag_raw_x_gauss.size() == d.mag_raw_y_gauss.size()) {
-    ReportFigure f;
-    f.plot.id = "fig-mag-xy";
-    f.plot.title = "Magnetometer x/y before and after calibration";
-    f.plot.x_label = "mag x (gauss)";
-    f.plot.y_label = "mag y (gauss)";
-    f.plot.equal_aspect = true;
-    f.plot.height_px = 560;
-    PlotSeries raw{"raw", d.mag_raw_x_gauss, d.mag_raw_y_gauss, SeriesStyle::kMarkers, "#7f7f7f"};
-    raw.marker_radius_px = 1.3;
-    f.plot.series.push_back(raw);
-    if (!d.mag_cal_x_gauss.empty()) {
-      PlotSeries cal{"calibrated, levelled", d.mag_cal_x_gauss, d.mag_cal_y_gauss,
-                     SeriesStyle::kMarkers, "#d62728"};
-      cal.marker_radius_px = 1.3;
-      f.plot.series.push_back(cal);
-    }
-    f.caption =
-        "Horizontal magnetometer components. A good calibration turns the off-centre ellipse of "
-        "the raw data into a circle centred on the origin.";
-    figs.push_back(std::move(f));
-  }
-
-  if (!d.mag_t_s.empty() && !d.mag_raw_x_gauss.empty()) {
-    ReportFigure f;
-    f.plot.id = "fig-mag-time";
-    f.plot.title = "Magnetometer x and y against time";
-    f.plot.x_label = ax.label;
-    f.plot.y_label = "magnetic field (gauss)";
-    TimeSeries x{"mag x (raw)", d.mag_t_s, d.mag_raw_x_gauss, "#1f77b4"};
-    TimeSeries y{"mag y (raw)", d.mag_t_s, d.mag_raw_y_gauss, "#ff7f0e"};
-    f.plot.series.push_back(FromTime(x, ax));
-    f.plot.series.push_back(FromTime(y, ax));
-    AddWindows(d.calibration_windows, "calibration window", "#f2b134", ax, &f.plot);
-    AddWindows(d.flagged, flag_label, flag_color, ax, &f.plot);
-    f.caption = "Raw magnetometer x and y; the shaded span is the data the calibration used.";
-    figs.push_back(std::move(f));
-  }
-
-  auto time_plot = [&](const std::vector<TimeSeries>& group, const std::string& id,
-                       const std::string& title, const std::string& ylabel,
-                       const std::string& caption, double wrap) {
-    if (!HasData(group)) return;
-    ReportFigure f;
-    f.plot.id = id;
-    f.plot.title = title;
-    f.plot.x_label = ax.label;
-    f.plot.y_label = ylabel;
-    for (const TimeSeries& ts : group) {
-      PlotSeries s = FromTime(ts, ax);
-      s.wrap_period = wrap;
-      if (ts.markers) s.marker_radius_px = 2.2;
-      f.plot.series.push_back(std::move(s));
-    }
-    AddWindows(d.gps_outages, outage_label, outage_color, ax, &f.plot);
-    AddWindows(d.flagged, flag_label, flag_color, ax, &f.plot);
-    f.caption = caption;
-    figs.push_back(std::move(f));
-  };
-  time_plot(d.heading_deg, "fig-heading", "Heading against time", "heading (deg, from true north)",
-            "Heading from the raw and calibrated magnetometer, the integrated gyro, the "
-            "complementary filter, the smoother and the VN-100's own yaw.",
-            360);
-  time_plot(d.speed_m_s, "fig-velocity", "Forward velocity", "speed (m/s)",
-            "GPS speed against the integrated accelerometer before and after the adjustments.", 0);
-  time_plot(d.lateral_m_s2, "fig-lateral", "Lateral acceleration: ω·Ẋ against a_y",
-            "acceleration (m/s²)",
-            "Yaw rate times forward speed against the measured lateral acceleration.", 0);
-  time_plot(d.x_c_m, "fig-xc", "Lever arm x_c", "x_c (m)",
-            "IMU position ahead of the centre of rotation.", 0);
-  time_plot(d.field_residual_gauss, "fig-field-residual",
-            "Magnetometer: the field against the smoothed heading", "field residual (gauss)",
-            "The corrected, levelled horizontal field minus the Earth field the smoother's heading "
-            "and calibration give, along magnetic north and across it (east of it): the fields "
-            "fixed to places along the road, and the transients left out of the solve.",
-            0);
-
-  if (!d.tracks.empty()) {
-    ReportFigure f;
-    f.plot.id = "fig-trajectory";
-    f.plot.title = "Trajectories";
-    f.plot.x_label = "east (m)";
-    f.plot.y_label = "north (m)";
-    f.plot.equal_aspect = true;
-    f.plot.height_px = 680;
-    // The outage stretches of the last track that has times, drawn wide underneath.
-    if (!d.gps_outages.empty()) {
-      const EnuTrack* ref = nullptr;
-      for (const EnuTrack& tr : d.tracks)
-        if (tr.t_s.size() == tr.east_m.size() && !tr.t_s.empty()) ref = &tr;
-      if (ref) {
-        PlotSeries o;
-        o.name = outage_label + " (GPS removed)";
-        o.color = outage_color;
-        o.line_width_px = 10;
-        o.opacity = 0.55;
-        for (const TimeWindow& w : d.gps_outages) {
-          for (size_t i = 0; i < ref->t_s.size(); ++i) {
-            if (ref->t_s[i] < w.begin_s || ref->t_s[i] > w.end_s) continue;
-            o.x.push_back(ref->east_m[i]);
-            o.y.push_back(ref->north_m[i]);
-          }
-          o.x.push_back(kNaN);
-          o.y.push_back(kNaN);
-        }
-        f.plot.series.push_back(std::move(o));
-      }
-    }
-    for (const EnuTrack& tr : d.tracks) {
-      PlotSeries s;
-      s.name = tr.name;
-      s.color = tr.color;
-      s.x = tr.east_m;
-      s.y = tr.north_m;
-      s.style = tr.markers ? SeriesStyle::kMarkers : SeriesStyle::kLine;
-      s.marker_radius_px = 2.0;
-      f.plot.series.push_back(std::move(s));
-    }
-    f.caption = "Tracks in the local east/north frame of the first good fix.";
-    figs.push_back(std::move(f));
-  }
-  return figs;
 }
 
 }  // namespace navfuse

@@ -15,6 +15,9 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
+// Degrees wrapped into (-180, 180].
+double Wrap180(double deg) { return WrapAngle(deg / kRadToDeg) * kRadToDeg; }
+
 TimeSeries Series(std::string name, const std::vector<double>& t, const std::vector<double>& v,
                   double scale = 1.0, bool wrap = false) {
   TimeSeries s;
@@ -134,23 +137,49 @@ void AddSpans(const JobResults& r, const nlohmann::json& flags, ReportData* d) {
         f.contains("t_begin_s") && f["t_begin_s"].is_number() ? f["t_begin_s"].get<double>() : kNaN;
     const double t1 =
         f.contains("t_end_s") && f["t_end_s"].is_number() ? f["t_end_s"].get<double>() : kNaN;
+    // Whole-drive facts are not spans; samples re-ordered by the reader are harmless, and the
+    // reader's notes (not a span) say where.
     if (std::isfinite(t0) && std::isfinite(t1) && kind != "no_circles" && kind != "no_gps" &&
-        kind != "never_moves")  // whole-drive facts, not spans
+        kind != "never_moves" && kind != "out_of_order")
       d->flagged.push_back({std::min(t0, t1 - 1.0), std::max(t1, t0 + 1.0)});
   }
 }
 
-// Every heading the baseline has (the VN-100's with its constant offset applied), and the GPS
-// course.
-void AddBaselineHeadings(const BaselineResult& b, ReportData* d) {
+// Colours kept by each estimator in every heading figure.
+const char* kCourseColor = "#444444";
+const char* kFilterColor = "#1f77b4";
+const char* kSmootherColor = "#2ca02c";
+const char* kVnColor = "#9467bd";
+const char* kMagCalColor = "#ff7f0e";
+const char* kMagRawColor = "#7f7f7f";
+const char* kGyroColor = "#8c564b";
+
+TimeSeries Colored(TimeSeries s, const char* color) {
+  s.color = color;
+  return s;
+}
+
+// The lab's headings (raw and, where a calibration exists, calibrated magnetometer, gyro,
+// filter), the VN-100's with its constant offset applied, and the GPS course.
+void AddBaselineHeadings(const BaselineResult& b, bool have_calibration, ReportData* d) {
   const BaselineSeries& s = b.series;
-  d->heading_deg.push_back(
-      Series("magnetometer, raw", s.t_s, s.mag_heading_raw_rad, kRadToDeg, true));
-  d->heading_deg.push_back(
-      Series("magnetometer, calibrated", s.t_s, s.mag_heading_cal_rad, kRadToDeg, true));
-  d->heading_deg.push_back(Series("gyro", s.t_s, s.gyro_heading_rad, kRadToDeg, true));
-  d->heading_deg.push_back(
-      Series("complementary filter", s.t_s, s.filter_heading_rad, kRadToDeg, true));
+  d->heading_sources_deg.push_back(Colored(
+      Series("magnetometer, raw", s.t_s, s.mag_heading_raw_rad, kRadToDeg, true), kMagRawColor));
+  if (have_calibration)
+    d->heading_sources_deg.push_back(
+        Colored(Series("magnetometer, calibrated", s.t_s, s.mag_heading_cal_rad, kRadToDeg, true),
+                kMagCalColor));
+  d->heading_sources_deg.push_back(
+      Colored(Series("gyro", s.t_s, s.gyro_heading_rad, kRadToDeg, true), kGyroColor));
+  const TimeSeries filter = Colored(
+      Series("complementary filter", s.t_s, s.filter_heading_rad, kRadToDeg, true), kFilterColor);
+  d->heading_sources_deg.push_back(filter);
+  if (b.has_gps) {
+    TimeSeries course = Series("GPS course", b.gps.t_s, b.gps.course_rad, kRadToDeg, true);
+    course.markers = true;
+    d->heading_deg.push_back(Colored(course, kCourseColor));
+  }
+  d->heading_deg.push_back(filter);
   if (AnyFinite(s.vn_yaw_rad)) {
     // The sensor's yaw is against its own idea of north: drawn with the constant offset the
     // metrics remove, so that its shape can be compared.
@@ -161,12 +190,53 @@ void AddBaselineHeadings(const BaselineResult& b, ReportData* d) {
     TimeSeries vn = Series("VN-100 yaw (" + Printf("%+.1f", -off) + " deg offset applied)", s.t_s,
                            s.vn_yaw_rad, kRadToDeg, true);
     for (double& v : vn.value) v = Wrap360(v - off);
-    d->heading_deg.push_back(vn);
+    d->heading_deg.push_back(Colored(vn, kVnColor));
   }
-  if (b.has_gps) {
-    TimeSeries course = Series("GPS course", b.gps.t_s, b.gps.course_rad, kRadToDeg, true);
-    course.markers = true;
-    d->heading_deg.push_back(course);
+}
+
+// A heading series (degrees) at time t, interpolated along the shorter arc between the samples
+// either side; NaN outside the series or across a gap of more than max_gap_s.
+double HeadingAt(const TimeSeries& s, double t, double max_gap_s) {
+  const auto it = std::upper_bound(s.t_s.begin(), s.t_s.end(), t);
+  if (it == s.t_s.end() || it == s.t_s.begin()) return kNaN;
+  const size_t k = static_cast<size_t>(it - s.t_s.begin());
+  const double t0 = s.t_s[k - 1], t1 = s.t_s[k];
+  if (t1 - t0 > max_gap_s) return kNaN;
+  const double a0 = s.value[k - 1], a1 = s.value[k];
+  const double f = t1 > t0 ? (t - t0) / (t1 - t0) : 0.0;
+  return a0 + f * Wrap180(a1 - a0);
+}
+
+// Each estimator's heading minus the GPS course at the fixes faster than min_speed_m_s (slower,
+// the course is noise), wrapped to (-180, 180]; a gap of more than 3 s between such fixes
+// breaks the line.
+void AddHeadingErrors(const BaselineResult& b, double min_speed_m_s, ReportData* d) {
+  if (!b.has_gps) return;
+  std::vector<const TimeSeries*> estimates;
+  for (const TimeSeries& s : d->heading_deg)
+    if (s.name != "GPS course") estimates.push_back(&s);
+  for (const TimeSeries& s : d->heading_sources_deg)
+    if (s.name == "magnetometer, calibrated") estimates.push_back(&s);
+  for (const TimeSeries* s : estimates) {
+    TimeSeries e;
+    e.name = s->name;
+    e.color = s->color;
+    double last_t = kNaN;
+    for (size_t i = 0; i < b.gps.t_s.size(); ++i) {
+      const double course = b.gps.course_rad[i] * kRadToDeg;
+      if (!std::isfinite(course) || !(b.gps.speed_m_s[i] >= min_speed_m_s)) continue;
+      const double t = b.gps.t_s[i];
+      const double h = HeadingAt(*s, t, 1.0);
+      if (!std::isfinite(h)) continue;
+      if (std::isfinite(last_t) && t - last_t > 3.0) {
+        e.t_s.push_back(0.5 * (t + last_t));
+        e.value.push_back(kNaN);
+      }
+      e.t_s.push_back(t);
+      e.value.push_back(Wrap180(h - course));
+      last_t = t;
+    }
+    if (!e.t_s.empty()) d->heading_error_deg.push_back(std::move(e));
   }
 }
 
@@ -214,7 +284,7 @@ void AddSmoother(const SmootherResult& sm, const OutageResult* outage, ReportDat
     h.push_back(k.heading_rad);
     v.push_back(k.speed_m_s);
   }
-  d->heading_deg.push_back(Series("smoother", t, h, kRadToDeg, true));
+  d->heading_deg.push_back(Colored(Series("smoother", t, h, kRadToDeg, true), kSmootherColor));
   d->speed_m_s.push_back(Series("smoother", t, v));
   if (!t.empty())
     d->x_c_m.push_back(Constant("smoother", t.front(), t.back(), sm.calibration.x_c_m));
@@ -241,15 +311,19 @@ void AddSmoother(const SmootherResult& sm, const OutageResult* outage, ReportDat
 
 }  // namespace
 
-ReportData MakeReportData(const JobResults& r, const nlohmann::json& flags) {
+ReportData MakeReportData(const JobResults& r, const nlohmann::json& flags,
+                          double min_course_speed_m_s) {
   ReportData d;
   AddMagnetometer(r, &d);
   AddSpans(r, flags, &d);
+  const BaselineCalibration& c = r.baseline_calibration;
+  const bool have_calibration = c.have_circles || c.source.rfind("none", 0) != 0;
   if (const BaselineResult* b = r.baseline) {
-    AddBaselineHeadings(*b, &d);
+    AddBaselineHeadings(*b, have_calibration, &d);
     AddBaselineMotion(*b, r.smoother ? r.smoother->frame : b->frame, &d);
   }
   if (r.smoother) AddSmoother(*r.smoother, r.outage, &d);
+  if (r.baseline) AddHeadingErrors(*r.baseline, min_course_speed_m_s, &d);
   return d;
 }
 

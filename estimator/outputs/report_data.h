@@ -11,6 +11,9 @@
 namespace navfuse {
 
 // flags: summary.json "flags" ([{kind, t_begin_s, t_end_s, ...}]); their spans are shaded.
-ReportData MakeReportData(const JobResults& r, const nlohmann::json& flags);
+// Heading errors are taken at the GPS fixes at least min_course_speed_m_s fast (the filter's
+// option of that name).
+ReportData MakeReportData(const JobResults& r, const nlohmann::json& flags,
+                          double min_course_speed_m_s);
 
 }  // namespace navfuse

@@ -4,5 +4,7 @@ navfuse_test_program(apps_tests
     cli_test.cc
     import_test.cc
     pipeline_test.cc
+    report_layout_test.cc
   LIBS navfuse::drivers
-  ONE_PROCESS PipelineTest.*)
+  ONE_PROCESS PipelineTest.*
+  DRIVE ReportLayout.*)

@@ -179,9 +179,20 @@ TEST(ReportTest, Tables) {
   Calibration e, s;
   e.x_c_m = 1.234;
   s.x_c_m = 0.15;
-  const ReportTable t = CalibrationTable(e, &s);
+  s.velocity_scale = 0;  // a sigma: no "± 1" for the scale
+  Calibration truth;
+  truth.x_c_m = 1.2;
+  const ReportTable t =
+      EstimatesTable({{"baseline", &e, &s, kMotionTerms}, {"smoother", &e, &s}, {"truth", &truth}});
   ASSERT_EQ(t.rows.size(), 19u);
-  EXPECT_EQ(t.rows[16], (std::vector<std::string>{"lever arm x_c", "1.23 ± 0.15", "m"}));
+  EXPECT_EQ(t.header,
+            (std::vector<std::string>{"quantity", "baseline", "smoother", "truth", "unit"}));
+  EXPECT_EQ(t.rows[16],
+            (std::vector<std::string>{"lever arm x_c", "1.23 ± 0.15", "1.23 ± 0.15", "1.2", "m"}));
+  // What an estimator does not estimate shows "—", not a default value.
+  EXPECT_EQ(t.rows[0][1], "—");
+  EXPECT_EQ(t.rows[15][1], "—");
+  EXPECT_EQ(t.rows[15][2], "1");
   const ReportTable m = JsonColumnsTable(
       "metrics", "Metrics",
       {{"filter", {{"heading", {{"rms_deg", 3.1}}}, {"return_m", 40.0}}},
@@ -267,7 +278,15 @@ ReportData DemoData() {
   xc_ls.value = {1.25, 1.25};
   d.calibration_windows = {{t0, t0 + 120}};
   d.gps_outages = {{t0 + 600, t0 + 660}, {t0 + 900, t0 + 960}};
-  d.heading_deg = {mag_raw, mag_cal, gyro, filt, smooth, vn};
+  d.heading_deg = {filt, smooth, vn};
+  d.heading_sources_deg = {mag_raw, mag_cal, gyro, filt};
+  // Errors against the smoother's heading, which is the truth here.
+  for (const TimeSeries* s : {&filt, &vn}) {
+    TimeSeries e{s->name, s->t_s, {}};
+    for (size_t i = 0; i < s->value.size(); ++i)
+      e.value.push_back(std::remainder(s->value[i] - smooth.value[i], 360.0));
+    d.heading_error_deg.push_back(std::move(e));
+  }
   d.speed_m_s = {gps_speed, imu_raw, imu_adj};
   d.lateral_m_s2 = {ay, wv};  // the model on top of the noisy measurement
   d.x_c_m = {xc_win, xc_ls};
@@ -291,7 +310,7 @@ Report DemoReport() {
   s.velocity_scale = 0;
   e.x_c_m = 1.25, s.x_c_m = 0.2;
   cal.items.insert(cal.items.begin(), ReportText{"Fit on 1200 samples of the circles."});
-  cal.items.push_back(CalibrationTable(e, &s));
+  cal.items.push_back(EstimatesTable({{"estimate", &e, &s}}));
   ReportSection metrics{"metrics", "Metrics", {}};
   metrics.items.push_back(
       JsonColumnsTable("metrics-table", "Filter against smoother",
@@ -304,7 +323,7 @@ Report DemoReport() {
 
 TEST(ReportTest, StandardFiguresAndSelfContainedHtml) {
   const auto figs = BuildStandardFigures(DemoData());
-  ASSERT_EQ(figs.size(), 7u);
+  ASSERT_EQ(figs.size(), std::size(kFigureIds));
   for (size_t i = 0; i < figs.size(); ++i) EXPECT_EQ(figs[i].plot.id, kFigureIds[i]);
   EXPECT_TRUE(BuildStandardFigures(ReportData{}).empty());
   const std::string html = RenderReportHtml(DemoReport());
