@@ -11,7 +11,7 @@ trap 'rm -rf "$profile"' EXIT
 mkdir -p docs
 timeout 60 chromium --headless --no-sandbox --disable-gpu --no-first-run --hide-scrollbars \
   --disable-background-networking --disable-component-update --disable-sync \
-  --disable-dev-shm-usage --user-data-dir="$profile" --window-size=1100,2300 \
+  --disable-dev-shm-usage --user-data-dir="$profile" --window-size=1400,1500 \
   --screenshot="$PWD/docs/report.png" "file://$report" 2> "$profile/chromium.log" ||
   { cat "$profile/chromium.log" >&2; exit 1; }
 echo "wrote docs/report.png from $report"
