@@ -177,6 +177,14 @@ DeadReckoningError DeadReckoningErrorAgainstGps(const std::vector<double>& t_s,
                                                 const std::vector<double>& east_m,
                                                 const std::vector<double>& north_m,
                                                 const GpsSeries& gps, double start_s);
+// |(p(t1) - p(t0)) - (g1 - g0)|, m: a track's end-to-start vector against GPS's over the same
+// span, t0 and t1 the first and last fixes g0, g1 at which the track (t on GPS's clock, east,
+// north) has a position. NaN with fewer than two such fixes. Where GPS does not end where it
+// started, a track that does is wrong by GPS's own end-to-start distance, not right.
+double EndToStartErrorAgainstGps(const std::vector<double>& t_s, const std::vector<double>& east_m,
+                                 const std::vector<double>& north_m, const GpsSeries& gps);
+// Distance from GPS's last fix to its first, m (NaN without fixes).
+double GpsEndToStartDistance(const GpsSeries& gps);
 
 // Runs the whole baseline on a drive. mag_cal: hard/soft iron to apply (identity if none).
 Status RunBaseline(const Drive& drive, const Calibration& mag_cal, const FilterOptions& options,

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <utility>
+#include <vector>
 
 #include "estimator/classical/baseline.h"
 #include "estimator/classical/series.h"
@@ -117,6 +118,38 @@ DeadReckoningError DeadReckoningErrorAgainstGps(const std::vector<double>& t_s,
   e.distance_m = dist;
   if (dist > 0) e.end_percent_of_distance = 100.0 * e.at_end_m / dist;
   return e;
+}
+
+double EndToStartErrorAgainstGps(const std::vector<double>& t_s, const std::vector<double>& east_m,
+                                 const std::vector<double>& north_m, const GpsSeries& gps) {
+  size_t first = SIZE_MAX, last = SIZE_MAX;
+  double e0 = kNaN, n0 = kNaN, e1 = kNaN, n1 = kNaN;
+  for (size_t i = 0; i < gps.t_s.size(); ++i) {
+    const double e = InterpLinear(t_s, east_m, gps.t_s[i]);
+    const double n = InterpLinear(t_s, north_m, gps.t_s[i]);
+    if (!std::isfinite(e) || !std::isfinite(n) || !std::isfinite(gps.east_m[i])) continue;
+    if (first == SIZE_MAX) {
+      first = i;
+      e0 = e;
+      n0 = n;
+    }
+    last = i;
+    e1 = e;
+    n1 = n;
+  }
+  if (first == SIZE_MAX || first == last) return kNaN;
+  const double de = (e1 - e0) - (gps.east_m[last] - gps.east_m[first]);
+  const double dn = (n1 - n0) - (gps.north_m[last] - gps.north_m[first]);
+  return std::hypot(de, dn);
+}
+
+double GpsEndToStartDistance(const GpsSeries& gps) {
+  std::vector<size_t> fixes;
+  for (size_t i = 0; i < gps.t_s.size(); ++i)
+    if (std::isfinite(gps.east_m[i]) && std::isfinite(gps.north_m[i])) fixes.push_back(i);
+  if (fixes.empty()) return kNaN;
+  const size_t a = fixes.front(), b = fixes.back();
+  return std::hypot(gps.east_m[b] - gps.east_m[a], gps.north_m[b] - gps.north_m[a]);
 }
 
 }  // namespace navfuse

@@ -322,6 +322,34 @@ double HorizontalSoftIronError(const Eigen::Matrix3d& est, const Eigen::Matrix3d
 
 // Simulated drives (circles, then a city loop) with truth: calibrate on the drive's own circles,
 // then filter it.
+// GPS ends 21 m from where it started (a drive ended down the road): a track that follows GPS
+// has no end-to-start error, and one that returns to its start is wrong by 21 m.
+TEST(EndToStartTest, MeasuredAgainstWhereGpsEndsNotAgainstTheStart) {
+  GpsSeries gps;
+  std::vector<double> t, e_follow, n_follow, e_closed, n_closed;
+  for (int i = 0; i <= 100; ++i) {
+    const double a = 2 * kPi * i / 100.0;
+    gps.t_s.push_back(1000.0 + i);
+    // A circle of 100 m radius, its end moved 21 m east of its start.
+    gps.east_m.push_back(100 * std::sin(a) + 0.21 * i);
+    gps.north_m.push_back(100 * (1 - std::cos(a)));
+    t.push_back(1000.0 + i);
+    // The same track 5 m off (an origin error does not count), and the closed circle.
+    e_follow.push_back(gps.east_m.back() + 5);
+    n_follow.push_back(gps.north_m.back() - 5);
+    e_closed.push_back(100 * std::sin(a));
+    n_closed.push_back(100 * (1 - std::cos(a)));
+  }
+  EXPECT_NEAR(GpsEndToStartDistance(gps), 21.0, 1e-9);
+  EXPECT_NEAR(EndToStartErrorAgainstGps(t, e_follow, n_follow, gps), 0.0, 1e-9);
+  EXPECT_NEAR(EndToStartErrorAgainstGps(t, e_closed, n_closed, gps), 21.0, 1e-9);
+  // A track that starts late (NaN before alignment) is held against GPS over its own span.
+  for (int i = 0; i < 50; ++i) e_follow[i] = kNaN;
+  EXPECT_NEAR(EndToStartErrorAgainstGps(t, e_follow, n_follow, gps), 0.0, 1e-9);
+  // Fewer than two fixes in its span: no number.
+  EXPECT_TRUE(std::isnan(EndToStartErrorAgainstGps({0.0, 1.0}, {0.0, 1.0}, {0.0, 1.0}, gps)));
+}
+
 TEST(SimulatedDriveTest, CalibrateAndFilterAgainstTruth) {
   for (uint64_t seed : {1, 2, 3}) {
     SimulatorOptions o;
