@@ -44,7 +44,8 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
   s.notes.push_back("calibration: " + res.baseline_calibration.source);
   MakeSummary(s, out);
-  const nlohmann::json comparison = ComparisonJson(s.metrics);
+  const nlohmann::json comparison =
+      ComparisonJson(s.metrics, res.baseline_calibration.have_circles || request.calibration);
   steps.Add("summary", t);
   t = StepTimes::Clock::now();
   if (!(st = WriteReport(request, res, &comparison, &files, out)).ok()) return st;

@@ -7,6 +7,7 @@
 #include "estimator/jobs/initial_values.h"
 #include "estimator/jobs/job_steps.h"
 #include "estimator/outputs/comparison.h"
+#include "estimator/outputs/export_choice.h"
 #include "estimator/outputs/exports.h"
 #include "estimator/outputs/map_tracks.h"
 #include "estimator/outputs/provenance.h"
@@ -175,7 +176,8 @@ Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool 
   const JobResults r = run.Results();
   s.metrics = SmootherMetrics(sm, r.baseline, r.outage, request.filter_options.min_course_speed_m_s,
                               request.outage);
-  s.metrics["comparison"] = ComparisonJson(s.metrics);
+  s.metrics["comparison"] =
+      ComparisonJson(s.metrics, run.baseline_calibration.have_circles || request.calibration);
   const std::string& source = run.baseline_calibration.source;
   s.solver =
       SmootherSolverJson(sm, request.smoother_options,
@@ -205,6 +207,10 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
   const Summary s = SmootherSummary(run, request, compare);
   const nlohmann::json& comparison = s.metrics["comparison"];
   MakeSummary(s, out);
+  const ExportChoice exports{run.baseline_calibration.have_circles,
+                             request.calibration ? request.calibration->path : std::string()};
+  out->summary["exports"] = ExportsJson(exports);
+  out->summary["exports_note"] = ExportsNote(exports);
   run.steps.Add("summary", t);
   t = StepTimes::Clock::now();
   if (!(st = WriteReport(request, run.Results(), &comparison, &files, out)).ok()) return st;
@@ -213,6 +219,7 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
   out->files = files.files();
   out->text = SmootherText(run.smoother, compare, comparison, s.metrics,
                            run.have_outage ? &run.outage : nullptr, request.outage) +
+              ExportsLine(exports) +
               ClosingLines(out->summary["flags"], files.files().size(), request.out_dir, "",
                            out->report_path);
   return Status::Ok();

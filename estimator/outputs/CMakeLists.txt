@@ -7,6 +7,7 @@ add_library(navfuse_outputs
   svg_plot.cc
   report.cc
   comparison.cc
+  export_choice.cc
   provenance.cc
   map_tracks.cc
   report_data.cc

@@ -44,21 +44,42 @@ void AddHeadingMetrics(const SmootherResult& r, const BaselineResult& baseline, 
       axle.time_offset_s, axle.antenna_x_m);
 }
 
-nlohmann::json ReturnToStartJson(const SmootherResult& r, const BaselineResult* baseline,
-                                 const OutageResult* out) {
-  nlohmann::json rts = {{"smoother_m", JsonNumber(ReturnToStartError(r))}};
-  if (baseline && !baseline->series.dr_east_m.empty()) {
-    // From the first dead-reckoned epoch (before alignment the track is NaN).
-    const auto& e = baseline->series.dr_east_m;
-    const auto& n = baseline->series.dr_north_m;
-    size_t k0 = 0;
-    while (k0 < e.size() && !std::isfinite(e[k0])) ++k0;
-    if (k0 < e.size())
-      rts["baseline_dead_reckoning_m"] = JsonNumber(std::hypot(e.back() - e[k0], n.back() - n[k0]));
+// The smoother's antenna track on GPS's clock (a knot at t is the fix logged at t + tau).
+void AntennaTrack(const SmootherResult& r, std::vector<double>* t_s, std::vector<double>* east_m,
+                  std::vector<double>* north_m) {
+  const double tau =
+      std::isfinite(r.calibration.gps_time_offset_s) ? r.calibration.gps_time_offset_s : 0.0;
+  for (const SmootherKnot& k : r.knots) {
+    const Eigen::Vector2d p = AntennaPositionAt(r, k.t_s);
+    t_s->push_back(k.t_s + tau);
+    east_m->push_back(p.x());
+    north_m->push_back(p.y());
   }
+}
+
+double SmootherEndToStart(const SmootherResult& r, const GpsSeries& gps) {
+  std::vector<double> t, e, n;
+  AntennaTrack(r, &t, &e, &n);
+  return EndToStartErrorAgainstGps(t, e, n, gps);
+}
+
+// metrics.end_to_start_vs_gps: each track's end-to-start vector against GPS's.
+nlohmann::json EndToStartJson(const SmootherResult& r, const BaselineResult& baseline,
+                              const OutageResult* out) {
+  const GpsSeries& gps = baseline.gps;
+  nlohmann::json j = {
+      {"gps_end_to_start_m", JsonNumber(GpsEndToStartDistance(gps))},
+      {"smoother_m", JsonNumber(SmootherEndToStart(r, gps))},
+      {"baseline_dead_reckoning_m",
+       JsonNumber(EndToStartErrorAgainstGps(baseline.series.t_s, baseline.series.dr_east_m,
+                                            baseline.series.dr_north_m, gps))},
+      {"note",
+       "|(track end - track start) - (GPS end - GPS start)| between the first and the last GPS "
+       "fix the track covers (the smoother's antenna at t - tau); gps_end_to_start_m: how far "
+       "GPS's last fix lies from its first"}};
   if (out && !out->solution.knots.empty())
-    rts["smoother_with_outages_m"] = JsonNumber(ReturnToStartError(out->solution));
-  return rts;
+    j["smoother_with_outages_m"] = JsonNumber(SmootherEndToStart(out->solution, gps));
+  return j;
 }
 
 // metrics.gps_outage: the windows, the smoother's and the dead reckoning's drift in them.
@@ -69,6 +90,7 @@ nlohmann::json OutageJson(const OutageResult& out, const OutageOptions& options)
     per.push_back({{"start_s", w.start_s},
                    {"end_s", w.end_s},
                    {"fixes", w.fixes},
+                   {"dead_reckoning_fixes", w.dr_fixes},
                    {"distance_m", w.distance_m},
                    {"smoother",
                     {{"rms_m", JsonNumber(w.rms_m)},
@@ -85,13 +107,17 @@ nlohmann::json OutageJson(const OutageResult& out, const OutageOptions& options)
           {"smoother",
            {{"rms_m", JsonNumber(out.rms_m)},
             {"max_m", JsonNumber(out.max_m)},
-            {"mean_percent_of_distance", JsonNumber(out.mean_percent)}}},
+            {"percent_of_distance", JsonNumber(out.percent_of_distance)}}},
           {"dead_reckoning",
            {{"rms_m", JsonNumber(out.dr_rms_m)},
             {"max_m", JsonNumber(out.dr_max_m)},
-            {"mean_percent_of_distance", JsonNumber(out.dr_mean_percent)},
+            {"percent_of_distance", JsonNumber(out.dr_percent_of_distance)},
             {"method", out.dead_reckoning_method}}},
           {"per_window", per},
+          {"percent_of_distance_note",
+           "100 x (sum over the windows of the largest error in each) / (sum of the GPS distance "
+           "travelled in them); per_window holds each window's own 100 max / distance (null "
+           "below 1 m of travel)"},
           {"solver",
            {{"iterations", out.solution.iterations},
             {"wall_seconds", out.solution.wall_s},
@@ -122,7 +148,8 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
   nlohmann::json metrics = baseline ? BaselineMetricsJson(*baseline) : nlohmann::json::object();
   if (baseline && baseline->has_gps)
     AddHeadingMetrics(r, *baseline, min_course_speed_m_s, &metrics);
-  metrics["return_to_start"] = ReturnToStartJson(r, baseline, out);
+  if (baseline && baseline->has_gps)
+    metrics["end_to_start_vs_gps"] = EndToStartJson(r, *baseline, out);
   if (out) metrics["gps_outage"] = OutageJson(*out, outage_options);
   metrics["lateral_bias_m_s2"] = {{"value", r.lateral_bias_m_s2},
                                   {"sigma", JsonNumber(r.lateral_bias_sigma_m_s2)}};

@@ -1,6 +1,6 @@
 // The smoother's part of summary.json: its metrics next to the baseline's (heading against the
-// GPS course and against the rear axle's course, return to start, the GPS-outage drift, the
-// lateral bias, the antenna arm, the field residual) and its "solver" object.
+// GPS course and against the rear axle's course, the end-to-start vector against GPS's, the
+// GPS-outage drift, the lateral bias, the antenna arm, the field residual) and its "solver" object.
 #pragma once
 
 #include <nlohmann/json.hpp>

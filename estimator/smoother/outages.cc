@@ -26,6 +26,31 @@ std::vector<std::pair<double, double>> OutageWindows(const Drive& drive, const O
   return w;
 }
 
+void SumOutageWindows(OutageResult* result) {
+  double sum2 = 0, dsum2 = 0, max_sum = 0, dmax_sum = 0, dist = 0, ddist = 0;
+  size_t n = 0, dn = 0;
+  result->max_m = result->dr_max_m = kNaN;
+  for (const OutageWindow& w : result->windows) {
+    if (w.fixes == 0) continue;
+    sum2 += w.rms_m * w.rms_m * w.fixes;
+    n += w.fixes;
+    max_sum += w.max_m;
+    dist += w.distance_m;
+    result->max_m = std::isfinite(result->max_m) ? std::max(result->max_m, w.max_m) : w.max_m;
+    if (w.dr_fixes == 0) continue;
+    dsum2 += w.dr_rms_m * w.dr_rms_m * w.dr_fixes;
+    dn += w.dr_fixes;
+    dmax_sum += w.dr_max_m;
+    ddist += w.distance_m;
+    result->dr_max_m =
+        std::isfinite(result->dr_max_m) ? std::max(result->dr_max_m, w.dr_max_m) : w.dr_max_m;
+  }
+  result->rms_m = n > 0 ? std::sqrt(sum2 / n) : kNaN;
+  result->dr_rms_m = dn > 0 ? std::sqrt(dsum2 / dn) : kNaN;
+  result->percent_of_distance = dist > 1 ? 100.0 * max_sum / dist : kNaN;
+  result->dr_percent_of_distance = ddist > 1 ? 100.0 * dmax_sum / ddist : kNaN;
+}
+
 Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
                        const SmootherPrior* prior, const SmootherInitialValues* initial,
                        const OutageOptions& outage, const DeadReckoningTrack& dr,
@@ -58,16 +83,11 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
                      : "the baseline's dead-reckoned track (complementary-filter heading, "
                        "accel speed), started at the smoother's position at the window start";
   const LocalFrame& frame = sol.frame;
-  double sum2 = 0, dsum2 = 0, pct = 0, dpct = 0;
-  size_t n = 0, dn = 0, nw = 0, dnw = 0;
-  result->max_m = 0;
-  result->dr_max_m = 0;
   for (const auto& w : o.gps_excluded_s) {
     OutageWindow ow;
     ow.start_s = w.first;
     ow.end_s = w.second;
     double s2 = 0, ds2 = 0, mx = 0, dmx = 0;
-    size_t dcount = 0;
     Eigen::Vector2d prev = Eigen::Vector2d::Constant(kNaN);
     const Eigen::Vector2d start = AntennaPositionAt(sol, w.first - tau);
     Eigen::Vector2d dr0;
@@ -86,42 +106,21 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
         const double de = (start + (d - dr0) - z).norm();
         ds2 += de * de;
         dmx = std::max(dmx, de);
-        ++dcount;
+        ++ow.dr_fixes;
       }
     }
     if (ow.fixes == 0) continue;
     ow.rms_m = std::sqrt(s2 / ow.fixes);
     ow.max_m = mx;
     ow.percent_of_distance = ow.distance_m > 1 ? 100.0 * mx / ow.distance_m : kNaN;
-    sum2 += s2;
-    n += ow.fixes;
-    result->max_m = std::max(result->max_m, mx);
-    if (std::isfinite(ow.percent_of_distance)) {
-      pct += ow.percent_of_distance;
-      ++nw;
-    }
-    if (dcount > 0) {
-      ow.dr_rms_m = std::sqrt(ds2 / dcount);
+    if (ow.dr_fixes > 0) {
+      ow.dr_rms_m = std::sqrt(ds2 / ow.dr_fixes);
       ow.dr_max_m = dmx;
       ow.dr_percent_of_distance = ow.distance_m > 1 ? 100.0 * dmx / ow.distance_m : kNaN;
-      dsum2 += ds2;
-      dn += dcount;
-      result->dr_max_m = std::max(result->dr_max_m, dmx);
-      if (std::isfinite(ow.dr_percent_of_distance)) {
-        dpct += ow.dr_percent_of_distance;
-        ++dnw;
-      }
     }
     result->windows.push_back(ow);
   }
-  if (n > 0) result->rms_m = std::sqrt(sum2 / n);
-  if (nw > 0) result->mean_percent = pct / nw;
-  if (dn > 0) {
-    result->dr_rms_m = std::sqrt(dsum2 / dn);
-    if (dnw > 0) result->dr_mean_percent = dpct / dnw;
-  } else {
-    result->dr_max_m = kNaN;
-  }
+  SumOutageWindows(result);
   return Status::Ok();
 }
 

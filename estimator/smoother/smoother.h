@@ -409,15 +409,21 @@ struct OutageOptions {
 struct OutageWindow {
   double start_s = 0, end_s = 0;  // Unix s
   size_t fixes = 0;               // removed fixes compared
+  size_t dr_fixes = 0;            // of those, the ones the dead reckoning covers
   double distance_m = 0;          // GPS path length through the window
+  // percent_of_distance: 100 max / distance_m, NaN below 1 m of travel.
   double rms_m = kNaN, max_m = kNaN, percent_of_distance = kNaN;           // smoother
   double dr_rms_m = kNaN, dr_max_m = kNaN, dr_percent_of_distance = kNaN;  // dead reckoning
 };
 
+// Over all windows: RMS over every removed fix, the largest error, and percent_of_distance =
+// 100 (sum of the windows' max errors) / (sum of their distances), so that a window with little
+// travel weighs by its distance, not as one window in a mean. dr_*: over the windows the dead
+// reckoning covers.
 struct OutageResult {
   std::vector<OutageWindow> windows;
-  double rms_m = kNaN, max_m = kNaN, mean_percent = kNaN;
-  double dr_rms_m = kNaN, dr_max_m = kNaN, dr_mean_percent = kNaN;
+  double rms_m = kNaN, max_m = kNaN, percent_of_distance = kNaN;
+  double dr_rms_m = kNaN, dr_max_m = kNaN, dr_percent_of_distance = kNaN;
   std::string dead_reckoning_method;
   SmootherResult solution;  // the re-solve without the removed fixes
 };
@@ -426,6 +432,9 @@ struct OutageResult {
 // the last fix.
 std::vector<std::pair<double, double>> OutageWindows(const Drive& drive,
                                                      const OutageOptions& options);
+
+// The totals of OutageResult from its windows (rms_m, max_m, percent_of_distance, dr_*).
+void SumOutageWindows(OutageResult* result);
 
 // Dead reckoning through a window, for the comparison: a track (t, east, north) from another
 // estimator; it is started at the smoother's position at the window start and only its

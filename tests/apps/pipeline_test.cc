@@ -233,6 +233,35 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
     }
   }
   EXPECT_GE(numbers, 10u);
+  // The best value of each row (where two or more compete) is marked with a '*' in the terminal.
+  size_t marked = 0;
+  for (const auto& row : cmp["rows"]) {
+    ASSERT_TRUE(row.contains("best")) << row.dump();
+    if (row["best"].is_null()) continue;
+    const std::string label = row["label"];
+    const size_t at = out.find(label);
+    const std::string line = out.substr(at, out.find('\n', at) - at);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f*",
+                  row["values"][row["best"].get<std::string>()].get<double>());
+    EXPECT_NE(line.find(buf), std::string::npos) << line;
+    ++marked;
+  }
+  EXPECT_GE(marked, 5u);
+  // Which calibration the exports hold, in the terminal and in summary.json.
+  EXPECT_NE(out.find("exports: the smoother's calibration (whole drive); circles/: the circles' "
+                     "ellipse fit"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(s["exports"]["top_level"]["source"], "smoother");
+  EXPECT_EQ(s["exports"]["circles"]["source"], "circles");
+  EXPECT_GT(s["exports_note"].get<std::string>().size(), 100u);
+  // End to start against where GPS ends: the smoother follows GPS there, dead reckoning not.
+  const auto& ets = s["metrics"]["end_to_start_vs_gps"];
+  EXPECT_FALSE(s["metrics"].contains("return_to_start"));
+  EXPECT_GT(ets["gps_end_to_start_m"].get<double>(), 0.0);
+  EXPECT_LT(ets["smoother_m"].get<double>(), 3.0);
+  EXPECT_GT(ets["baseline_dead_reckoning_m"].get<double>(), ets["smoother_m"].get<double>());
   // The magnetometer's field residual: its spread in summary.json (the simulated town's field is
   // 0.01 G per axis), per knot in trajectory.csv.
   const auto& fr = s["metrics"]["field_residual"];
@@ -246,6 +275,14 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
   const auto& o = s["metrics"]["gps_outage"];
   EXPECT_LT(o["smoother"]["rms_m"].get<double>(), o["dead_reckoning"]["rms_m"].get<double>());
   EXPECT_EQ(o["windows_s"].size(), o["per_window"].size());
+  // The outage percentage: the windows' max errors over their distance, not a mean of windows.
+  double max_sum = 0, distance = 0;
+  for (const auto& w : o["per_window"]) {
+    max_sum += w["smoother"]["max_m"].get<double>();
+    distance += w["distance_m"].get<double>();
+  }
+  EXPECT_NEAR(o["smoother"]["percent_of_distance"].get<double>(), 100 * max_sum / distance, 1e-6);
+  EXPECT_FALSE(o["smoother"].contains("mean_percent_of_distance"));
   ExpectStepTimes(s["solver"]["steps"],
                   {"read", "prepare_drive", "baseline", "solve", "solve.smoother",
                    "solve.smoother.solve_1", "solve.smoother.marginals", "solve.outage",
@@ -290,6 +327,11 @@ TEST_F(PipelineTest, SmoothTakesACalibrationFileAsPrior) {
   const nlohmann::json s = Json(out_dir + "/summary.json");
   EXPECT_EQ(s["command"], "smooth");
   EXPECT_EQ(s["solver"]["calibration_prior"], cal_dir + "/calibration.yaml");
+  EXPECT_EQ(s["exports"]["top_level"]["prior"], cal_dir + "/calibration.yaml");
+  EXPECT_TRUE(s["exports"]["circles"]["source"].is_null());
+  EXPECT_NE(out.find("circles/: not written (circles not searched: --calibration"),
+            std::string::npos)
+      << out;
   EXPECT_FALSE(s["metrics"].contains("gps_outage"));
   EXPECT_FALSE(std::filesystem::exists(out_dir + "/outage"));
   ExpectFiles(out_dir, {"calibration.json", "report.html", "tracks.gpx"});

@@ -4,4 +4,6 @@ navfuse_test_program(outputs_tests
     exports_test.cc
     map_tracks_test.cc
     report_test.cc
+    comparison_test.cc
+    export_choice_test.cc
   LIBS navfuse::outputs)

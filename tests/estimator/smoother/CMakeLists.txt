@@ -5,6 +5,7 @@ navfuse_test_program(smoother_tests
     field_residual_test.cc
     knot_increments_test.cc
     selected_inverse_test.cc
+    outage_totals_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
   DRIVE
     Smoother.NoiseFreeHillyDriveRecoversTheModel
