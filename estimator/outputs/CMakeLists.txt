@@ -10,6 +10,7 @@ add_library(navfuse_outputs
   report_flags.cc
   report_headline.cc
   comparison.cc
+  export_choice.cc
   provenance.cc
   map_tracks.cc
   report_data.cc

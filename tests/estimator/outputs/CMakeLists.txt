@@ -5,4 +5,6 @@ navfuse_test_program(outputs_tests
     map_tracks_test.cc
     report_first_screen_test.cc
     report_test.cc
+    comparison_test.cc
+    export_choice_test.cc
   LIBS navfuse::outputs)
