@@ -2,6 +2,7 @@
 # complementary filter, integrated velocity, dead reckoning, least-squares x_c.
 add_library(navfuse_classical
   mag_calibration.cc
+  calibration_verdict.cc
   body_frame_fit.cc
   baseline.cc
   baseline_metrics.cc

@@ -326,6 +326,10 @@ Status CheckEllipse(const EllipseFit& e, const CalibrationOptions& options) {
 void ChooseInclination(const Drive& drive, const CalibrationOptions& options,
                        MagCalibrationResult* result) {
   MagCalibrationResult& out = *result;
+  if (!drive.gps.empty()) {
+    out.gps_lat_deg = drive.gps[drive.gps.size() / 2].lat_deg;
+    out.gps_lon_deg = drive.gps[drive.gps.size() / 2].lon_deg;
+  }
   if (std::isfinite(options.inclination_deg)) {
     out.inclination_deg = options.inclination_deg;
     out.inclination_source = "option";

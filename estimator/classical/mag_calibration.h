@@ -97,6 +97,8 @@ struct MagCalibrationResult {
   TiltCorrection tilt_correction;                // the shift in it (if level_from_gyro)
   double inclination_deg = 0;                    // assumed dip
   std::string inclination_source;                // "dipole model at lat .. lon ..", "option"
+  // Where the circles were (the GPS fix the dipole model is taken at); NaN without GPS.
+  double gps_lat_deg = kNaN, gps_lon_deg = kNaN;
   EllipseFit ellipse;
   EllipsoidFit ellipsoid;
   double body_fit_rms_gauss = kNaN;  // RMS residual of the body-frame refinement

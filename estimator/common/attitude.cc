@@ -136,13 +136,28 @@ void SampleTilt(const ImuSample& s, const TiltCorrection& c, double* roll_rad, d
   }
 }
 
-double DipoleInclinationDeg(double lat_deg, double lon_deg) {
+namespace {
+double GeomagneticLatitudeRad(double lat_deg, double lon_deg) {
   const double pole_lat = 80.7 * kDeg, pole_lon = -72.7 * kDeg;
   double lat = lat_deg * kDeg, lon = lon_deg * kDeg;
   double sin_gm = std::sin(lat) * std::sin(pole_lat) +
                   std::cos(lat) * std::cos(pole_lat) * std::cos(lon - pole_lon);
-  double gm_lat = std::asin(std::clamp(sin_gm, -1.0, 1.0));
-  return std::atan(2.0 * std::tan(gm_lat)) / kDeg;
+  return std::asin(std::clamp(sin_gm, -1.0, 1.0));
+}
+}  // namespace
+
+double DipoleInclinationDeg(double lat_deg, double lon_deg) {
+  return std::atan(2.0 * std::tan(GeomagneticLatitudeRad(lat_deg, lon_deg))) / kDeg;
+}
+
+DipoleField DipoleFieldAt(double lat_deg, double lon_deg) {
+  constexpr double kB0Gauss = 0.298;  // |(g10, g11, h11)| of IGRF 2020, 29806 nT
+  const double gm = GeomagneticLatitudeRad(lat_deg, lon_deg);
+  DipoleField f;
+  f.inclination_deg = DipoleInclinationDeg(lat_deg, lon_deg);
+  f.horizontal_gauss = kB0Gauss * std::cos(gm);
+  f.total_gauss = kB0Gauss * std::sqrt(1 + 3 * std::sin(gm) * std::sin(gm));
+  return f;
 }
 
 }  // namespace navfuse

@@ -41,4 +41,15 @@ TiltCorrection EstimateTiltCorrection(const std::vector<ImuSample>& imu);
 // of the geomagnetic latitude. Good to a few degrees in mid-latitudes.
 double DipoleInclinationDeg(double lat_deg, double lon_deg);
 
+// The same centred dipole's field strength, gauss: B0 sqrt(1 + 3 sin^2 of the geomagnetic
+// latitude) in total, B0 cos(geomagnetic latitude) horizontally, B0 = 0.298 G (IGRF 2020
+// g10, g11, h11). The real field departs from it by up to about 15% in mid-latitudes (the
+// non-dipole part; more over the South Atlantic).
+struct DipoleField {
+  double inclination_deg = 0;
+  double horizontal_gauss = 0;
+  double total_gauss = 0;
+};
+DipoleField DipoleFieldAt(double lat_deg, double lon_deg);
+
 }  // namespace navfuse
