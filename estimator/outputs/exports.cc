@@ -156,6 +156,34 @@ std::vector<std::vector<TrackPoint>> Segments(const Track& t) {
 }
 
 // GPX's longitudeType is [-180, 180).
+// "# text\n" (prefix "# " or "% "), nothing for empty text.
+std::string CommentLine(const std::string& prefix, const std::string& text) {
+  return text.empty() ? std::string() : prefix + text + "\n";
+}
+
+// value with a YAML comment after a space outside JSON quotes removed.
+std::string StripYamlComment(const std::string& value) {
+  bool quoted = false;
+  for (size_t i = 0; i < value.size(); ++i) {
+    if (value[i] == '"' && (i == 0 || value[i - 1] != '\\')) quoted = !quoted;
+    if (!quoted && value[i] == '#' && i > 0 && value[i - 1] == ' ') return Trim(value.substr(0, i));
+  }
+  return value;
+}
+
+// The YAML of an export: the verdict as a header comment, the b_z note after the hard iron.
+std::string CalibrationYaml(const nlohmann::json& j, const ExportNotes& notes) {
+  std::string yaml = JsonToYaml(j);
+  const std::string key = "hard_iron_gauss: ";
+  const size_t at = yaml.find("\n  " + key);
+  if (!notes.b_z.empty() && at != std::string::npos) {
+    const size_t end = yaml.find('\n', at + 1);
+    yaml.insert(end, "  # hard_iron_gauss[2] (b_z) " + notes.b_z);
+  }
+  return "# navfuse calibration (same content as calibration.json)\n" +
+         CommentLine("# ", notes.verdict.empty() ? "" : VerdictComment(notes.verdict)) + yaml;
+}
+
 double WrapLon(double lon) {
   double w = std::fmod(lon + 180.0, 360.0);
   if (w < 0) w += 360.0;
@@ -196,6 +224,26 @@ Status DecomposeSoftIron(const Eigen::Matrix3d& s, SoftIronPolar* polar) {
   return Status::Ok();
 }
 
+// ---- comments ----------------------------------------------------------------------------
+
+ExportNotes ExportNotesOf(const CalibrationProvenance& p) {
+  ExportNotes n;
+  if (p.verdict.is_object() && p.verdict.contains("summary"))
+    n.verdict = p.verdict["summary"].get<std::string>();
+  n.b_z = p.b_z_note;
+  return n;
+}
+
+std::string VerdictComment(const std::string& summary) { return "calibration verdict: " + summary; }
+
+std::string GradeOfVerdictComment(const std::string& line) {
+  const std::string key = "calibration verdict: ";
+  const size_t at = line.find(key);
+  if (at == std::string::npos || line.find_first_not_of("#%/ ") < at) return "";
+  const std::string rest = line.substr(at + key.size());
+  return rest.substr(0, rest.find(':'));
+}
+
 // ---- JSON / YAML -----------------------------------------------------------------------------
 
 nlohmann::json CalibrationExportJson(const Calibration& c, const Calibration* sigma,
@@ -227,6 +275,8 @@ nlohmann::json CalibrationExportJson(const Calibration& c, const Calibration* si
   } else {
     j["soft_iron_polar"] = nullptr;
   }
+  if (!p.verdict.is_null()) j["verdict"] = p.verdict;
+  if (!p.b_z_note.empty()) j["b_z_note"] = "hard_iron_gauss[2] (b_z) " + p.b_z_note;
   return j;
 }
 
@@ -253,6 +303,7 @@ Status YamlToJson(const std::string& text, nlohmann::json* j) {
     ++line_no;
     std::string t = Trim(raw);
     if (t.empty() || t[0] == '#' || t == "---") continue;
+    t = StripYamlComment(t);
     const int indent = static_cast<int>(raw.find_first_not_of(' '));
     const auto where = [&] { return "YAML line " + std::to_string(line_no); };
     if (expect_child) {
@@ -315,8 +366,10 @@ std::vector<std::string> Vn100MagCompensationCommands(const Calibration& c) {
   return {WithChecksum("$VNWRG,23," + Vn100MagCompensationValues(c)), WithChecksum("$VNWNV")};
 }
 
-std::string Vn100CommandScript(const Calibration& c) {
+std::string Vn100CommandScript(const Calibration& c, const ExportNotes& notes) {
   std::string s;
+  if (!notes.verdict.empty()) s += "# " + VerdictComment(notes.verdict) + "\r\n";
+  if (!notes.b_z.empty()) s += "# B2 (b_z) " + notes.b_z + "\r\n";
   for (const std::string& cmd : Vn100MagCompensationCommands(c)) s += cmd + "\r\n";
   return s;
 }
@@ -329,7 +382,7 @@ Status ParseVn100CommandScript(const std::string& text, Eigen::Matrix3d* c, Eige
   for (const std::string& raw : SplitLines(text)) {
     ++line_no;
     const std::string line = Trim(raw);
-    if (line.empty()) continue;
+    if (line.empty() || line[0] == '#') continue;
     const std::string where = "VN-100 script line " + std::to_string(line_no);
     size_t star = line.rfind('*');
     if (line[0] != '$' || star == std::string::npos || star + 3 != line.size())
@@ -369,7 +422,8 @@ std::string ArduPilotScaleName(int index) {
 }
 }  // namespace
 
-Status ArduPilotParams(const Calibration& c, int index, std::string* text) {
+Status ArduPilotParams(const Calibration& c, int index, std::string* text,
+                       const ExportNotes& notes) {
   if (index < 1 || index > 3) return Status::Error("ArduPilot compass index must be 1, 2 or 3");
   SoftIronPolar polar;
   Status st = DecomposeSoftIron(c.soft_iron, &polar);
@@ -379,13 +433,17 @@ Status ArduPilotParams(const Calibration& c, int index, std::string* text) {
   std::string s;
   s += "# navfuse magnetometer calibration for ArduPilot (Mission Planner .param format)\n";
   s += "# ArduPilot: field = M * (raw + OFS), milligauss; OFS = -hard iron.\n";
+  s += CommentLine("# ", notes.verdict.empty() ? "" : VerdictComment(notes.verdict));
   s += PolarComments(polar);
   s += "# navfuse: misalignment roll " + Fixed(polar.roll_deg, 3) + " deg, pitch " +
        Fixed(polar.pitch_deg, 3) + " deg, yaw " + Fixed(polar.yaw_deg, 3) +
        " deg (not applied here)\n";
   const char axes[3] = {'X', 'Y', 'Z'};
-  for (int i = 0; i < 3; ++i)
-    s += ArduPilotName("OFS", index, axes[i]) + "," + Fixed(ofs[i], 6) + "\n";
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = ArduPilotName("OFS", index, axes[i]);
+    if (i == 2) s += CommentLine("# " + name + " ", notes.b_z);
+    s += name + "," + Fixed(ofs[i], 6) + "\n";
+  }
   for (int i = 0; i < 3; ++i)
     s += ArduPilotName("DIA", index, axes[i]) + "," + Fixed(m(i, i), 9) + "\n";
   s += ArduPilotName("ODI", index, 'X') + "," + Fixed(m(0, 1), 9) + "\n";
@@ -440,7 +498,7 @@ std::string Px4Name(int index, const std::string& suffix) {
 }
 }  // namespace
 
-Status Px4Params(const Calibration& c, int index, std::string* text) {
+Status Px4Params(const Calibration& c, int index, std::string* text, const ExportNotes& notes) {
   if (index < 0 || index > 3) return Status::Error("PX4 magnetometer index must be 0..3");
   SoftIronPolar polar;
   Status st = DecomposeSoftIron(c.soft_iron, &polar);
@@ -452,6 +510,7 @@ Status Px4Params(const Calibration& c, int index, std::string* text) {
   s += "# navfuse magnetometer calibration for PX4 (QGroundControl parameter file)\n";
   s += "# PX4: corrected = Scale * (raw - OFF), gauss. Set CAL_MAG" + std::to_string(index) +
        "_ID to your sensor's device id before loading.\n";
+  s += CommentLine("# ", notes.verdict.empty() ? "" : VerdictComment(notes.verdict));
   s += PolarComments(polar);
   s += "#\n";
   s += "# Vehicle-Id\tComponent-Id\tName\tValue\tType\n";
@@ -459,7 +518,10 @@ Status Px4Params(const Calibration& c, int index, std::string* text) {
     s += "1\t1\t" + Px4Name(index, name) + "\t" + Fixed(v, 9) + "\t9\n";  // 9: REAL32
   };
   const char* axes[3] = {"X", "Y", "Z"};
-  for (int i = 0; i < 3; ++i) row(std::string(axes[i]) + "OFF", c.hard_iron_gauss[i]);
+  for (int i = 0; i < 3; ++i) {
+    if (i == 2) s += CommentLine("# " + Px4Name(index, "ZOFF") + " ", notes.b_z);
+    row(std::string(axes[i]) + "OFF", c.hard_iron_gauss[i]);
+  }
   for (int i = 0; i < 3; ++i) row(std::string(axes[i]) + "SCALE", m(i, i));
   row("XODIAG", m(0, 1));
   row("YODIAG", m(0, 2));
@@ -501,19 +563,21 @@ Eigen::Vector3d ApplyPx4(const Px4Mag& p, const Eigen::Vector3d& raw_gauss) {
 
 // ---- MATLAB ------------------------------------------------------------------------------
 
-std::string MatlabScript(const Calibration& c) {
+std::string MatlabScript(const Calibration& c, const ExportNotes& notes) {
   const Eigen::Matrix3d a = c.soft_iron.transpose();
   const Eigen::Vector3d& b = c.hard_iron_gauss;
   std::string s;
   s += "% navfuse magnetometer calibration in the convention of MATLAB's magcal:\n";
   s += "%   C = (D - b) * A   D: N-by-3 raw samples (one per row), gauss; C: corrected.\n";
   s += "% navfuse writes corrected = S * (m - b) for column vectors m, so A = S' (transposed).\n";
+  s += CommentLine("% ", notes.verdict.empty() ? "" : VerdictComment(notes.verdict));
   s += "A = [";
   for (int r = 0; r < 3; ++r) {
     for (int k = 0; k < 3; ++k) s += Exact(a(r, k)) + (k < 2 ? " " : "");
     s += r < 2 ? "; " : "";
   }
   s += "];\n";
+  s += CommentLine("% b(3) (b_z) ", notes.b_z);
   s += "b = [" + Exact(b.x()) + " " + Exact(b.y()) + " " + Exact(b.z()) + "];\n";
   return s;
 }
@@ -552,19 +616,19 @@ Status WriteCalibrationExports(const Calibration& c, const Calibration* sigma,
                                const CalibrationProvenance& p, const std::string& out_dir,
                                std::vector<std::string>* written) {
   const nlohmann::json j = CalibrationExportJson(c, sigma, p);
+  const ExportNotes notes = ExportNotesOf(p);
   std::vector<std::pair<std::string, std::string>> files;
   files.push_back({"calibration.json", j.dump(2) + "\n"});
-  files.push_back({"calibration.yaml",
-                   "# navfuse calibration (same content as calibration.json)\n" + JsonToYaml(j)});
-  files.push_back({"vn100_mag_compensation.txt", Vn100CommandScript(c)});
+  files.push_back({"calibration.yaml", CalibrationYaml(j, notes)});
+  files.push_back({"vn100_mag_compensation.txt", Vn100CommandScript(c, notes)});
   std::string text;
-  Status st = ArduPilotParams(c, 1, &text);
+  Status st = ArduPilotParams(c, 1, &text, notes);
   if (!st) return Status::Error("ardupilot.param: " + st.message());
   files.push_back({"ardupilot.param", text});
-  st = Px4Params(c, 0, &text);
+  st = Px4Params(c, 0, &text, notes);
   if (!st) return Status::Error("px4.params: " + st.message());
   files.push_back({"px4.params", text});
-  files.push_back({"magcal.m", MatlabScript(c)});
+  files.push_back({"magcal.m", MatlabScript(c, notes)});
   for (const auto& [name, content] : files) {
     const std::string path = out_dir + "/" + name;
     Status w = WriteTextFile(path, content);

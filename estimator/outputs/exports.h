@@ -48,7 +48,23 @@ struct CalibrationProvenance {
   double heading_sweep_turns = std::numeric_limits<double>::quiet_NaN();
   std::string sigma_method;  // how the 1-sigma was obtained ("bootstrap", "covariance")
   std::vector<std::string> notes;
+  // The calibration verdict (calibration_verdict.h VerdictToJson); null where none was made.
+  nlohmann::json verdict;
+  // Where b_z was assumed, not measured: "from an assumed dip of ...". Empty otherwise.
+  std::string b_z_note;
 };
+
+// The comments every export carries: the verdict's summary ("poor: the fit residual ...") and,
+// next to the z value, where b_z came from. Empty strings are left out.
+struct ExportNotes {
+  std::string verdict;
+  std::string b_z;
+};
+ExportNotes ExportNotesOf(const CalibrationProvenance& p);
+// The verdict comment as written: "calibration verdict: poor: ...".
+std::string VerdictComment(const std::string& summary);
+// The grade word of a verdict comment line ("# calibration verdict: poor: ..."), else empty.
+std::string GradeOfVerdictComment(const std::string& line);
 
 // S = R P with R a rotation and P symmetric positive definite, P = k Pn with trace(Pn) = 3.
 struct SoftIronPolar {
@@ -66,12 +82,14 @@ Eigen::Matrix3d RotationFromRpyDeg(double roll_deg, double pitch_deg, double yaw
 // ---- calibration.json / calibration.yaml -------------------------------------------------
 
 // {"format", "convention", "calibration": {...navfuse keys, "sigma"}, "fit", "source",
-//  "soft_iron_polar"}. sigma may be null.
+//  "soft_iron_polar"}, and "verdict" and "b_z_note" where the provenance has them. sigma may be
+// null.
 nlohmann::json CalibrationExportJson(const Calibration& c, const Calibration* sigma,
                                      const CalibrationProvenance& p);
 // The same content as YAML (block mappings, arrays in flow style).
 std::string JsonToYaml(const nlohmann::json& j);
-// Reads YAML written by JsonToYaml (a subset: block mappings of scalars and flow values).
+// Reads YAML written by JsonToYaml (a subset: block mappings of scalars and flow values; a
+// '#' after a space outside quotes starts a comment).
 Status YamlToJson(const std::string& text, nlohmann::json* j);
 
 // ---- VN-100 --------------------------------------------------------------------------------
@@ -80,9 +98,11 @@ Status YamlToJson(const std::string& text, nlohmann::json* j);
 std::string Vn100MagCompensationValues(const Calibration& c);
 // {"$VNWRG,23,C00,...,B2*CS", "$VNWNV*57"}: complete sentences without CR/LF.
 std::vector<std::string> Vn100MagCompensationCommands(const Calibration& c);
-// The script file: one command per line, CR LF line ends (what the sensor's port expects).
-std::string Vn100CommandScript(const Calibration& c);
-// Parses a script (checksums verified) and returns C and B of its register-23 write.
+// The script file: one command per line, CR LF line ends (what the sensor's port expects),
+// after '#' comment lines with the notes (a sender passes on only the $VN lines).
+std::string Vn100CommandScript(const Calibration& c, const ExportNotes& notes = {});
+// Parses a script (checksums verified; '#' lines are comments) and returns C and B of its
+// register-23 write.
 Status ParseVn100CommandScript(const std::string& text, Eigen::Matrix3d* c, Eigen::Vector3d* b,
                                bool* has_write_settings);
 
@@ -91,7 +111,8 @@ Status ParseVn100CommandScript(const std::string& text, Eigen::Matrix3d* c, Eige
 // "NAME,VALUE" lines (Mission Planner's format, '#' comments) with COMPASS_OFS_*, DIA_*, ODI_*,
 // COMPASS_SCALE = 1, and comments giving k and the misalignment. compass_index 1 writes
 // COMPASS_OFS_X etc., 2 COMPASS_OFS2_X, 3 COMPASS_OFS3_X.
-Status ArduPilotParams(const Calibration& c, int compass_index, std::string* text);
+Status ArduPilotParams(const Calibration& c, int compass_index, std::string* text,
+                       const ExportNotes& notes = {});
 struct ArduPilotCompass {
   Eigen::Vector3d offsets_mgauss = Eigen::Vector3d::Zero();  // COMPASS_OFS_*
   Eigen::Vector3d diagonals = Eigen::Vector3d::Ones();       // COMPASS_DIA_*
@@ -109,7 +130,8 @@ Eigen::Vector3d ApplyArduPilot(const ArduPilotCompass& p, const Eigen::Vector3d&
 
 // QGroundControl parameter file (tab separated "1 1 NAME VALUE 9" rows) with CAL_MAG<i>_XOFF..,
 // XSCALE.., XODIAG.. in gauss; comments give k and the misalignment as for ArduPilot.
-Status Px4Params(const Calibration& c, int mag_index, std::string* text);
+Status Px4Params(const Calibration& c, int mag_index, std::string* text,
+                 const ExportNotes& notes = {});
 struct Px4Mag {
   Eigen::Vector3d offsets_gauss = Eigen::Vector3d::Zero();  // CAL_MAGn_[XYZ]OFF
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();          // CAL_MAGn_[XYZ]SCALE
@@ -123,7 +145,7 @@ Eigen::Vector3d ApplyPx4(const Px4Mag& p, const Eigen::Vector3d& raw_gauss);
 // ---- MATLAB --------------------------------------------------------------------------------
 
 // A .m script assigning A (3x3) and b (1x3) for C = (D - b) * A.
-std::string MatlabScript(const Calibration& c);
+std::string MatlabScript(const Calibration& c, const ExportNotes& notes = {});
 Status ParseMatlabScript(const std::string& text, Eigen::Matrix3d* a, Eigen::RowVector3d* b);
 
 // ---- all of them ---------------------------------------------------------------------------

@@ -274,6 +274,55 @@ TEST(CalibrationExportTest, WritesAllFiles) {
   EXPECT_FALSE(WriteCalibrationExports(Calibration{}, nullptr, {}, dir.File("missing/dir")));
 }
 
+// The verdict and the b_z note as comments: every export still parses back to the same numbers.
+TEST(CalibrationExportTest, VerdictAndBzCommentsInEveryExport) {
+  TempDir dir;
+  const Calibration c = RandomCalibration(21);
+  CalibrationProvenance p;
+  p.verdict = {{"grade", "poor"}, {"summary", "poor: the fit residual is 17.2% # of the field"}};
+  p.b_z_note = "from an assumed dip of 68.4 deg (dipole model at 42.34 N -71.09 E), not measured";
+  ASSERT_TRUE(WriteCalibrationExports(c, nullptr, p, dir.path().string()));
+  const std::string verdict = "calibration verdict: poor: the fit residual is 17.2% # of the field";
+  for (const char* name : {"calibration.yaml", "vn100_mag_compensation.txt", "ardupilot.param",
+                           "px4.params", "magcal.m"}) {
+    const std::string text = Slurp(dir.File(name));
+    EXPECT_NE(text.find(verdict), std::string::npos) << name << "\n" << text;
+    EXPECT_NE(text.find(p.b_z_note), std::string::npos) << name << "\n" << text;
+  }
+  const std::string ap = Slurp(dir.File("ardupilot.param"));
+  EXPECT_NE(ap.find("# COMPASS_OFS_Z " + p.b_z_note + "\nCOMPASS_OFS_Z,"), std::string::npos) << ap;
+  ArduPilotCompass apc;
+  ASSERT_TRUE(ParseArduPilotParams(ap, 1, &apc));
+  EXPECT_NEAR(apc.offsets_mgauss.z(), -1000 * c.hard_iron_gauss.z(), 1e-3);
+  const std::string px4 = Slurp(dir.File("px4.params"));
+  EXPECT_NE(px4.find("# CAL_MAG0_ZOFF " + p.b_z_note + "\n1\t1\tCAL_MAG0_ZOFF"), std::string::npos)
+      << px4;
+  Px4Mag pm;
+  ASSERT_TRUE(ParsePx4Params(px4, 0, &pm));
+  Eigen::Matrix3d a, cm;
+  Eigen::RowVector3d b;
+  ASSERT_TRUE(ParseMatlabScript(Slurp(dir.File("magcal.m")), &a, &b));
+  EXPECT_NEAR(b.z(), c.hard_iron_gauss.z(), 1e-12);
+  Eigen::Vector3d bv;
+  bool wnv = false;
+  const std::string script = Slurp(dir.File("vn100_mag_compensation.txt"));
+  ASSERT_TRUE(ParseVn100CommandScript(script, &cm, &bv, &wnv));
+  EXPECT_EQ(GradeOfVerdictComment(script.substr(0, script.find('\r'))), "poor");
+  EXPECT_EQ(GradeOfVerdictComment("$VNWNV*57"), "");
+  nlohmann::json yaml_j;
+  const std::string yaml = Slurp(dir.File("calibration.yaml"));
+  const size_t hard = yaml.find("\n  hard_iron_gauss: [");
+  ASSERT_NE(hard, std::string::npos) << yaml;
+  const std::string line = yaml.substr(hard + 1, yaml.find('\n', hard + 1) - hard - 1);
+  EXPECT_NE(line.find("]  # hard_iron_gauss[2] (b_z) " + p.b_z_note), std::string::npos) << line;
+  Status st = YamlToJson(yaml, &yaml_j);
+  ASSERT_TRUE(st) << st.message() << "\n" << yaml;
+  const nlohmann::json j = nlohmann::json::parse(Slurp(dir.File("calibration.json")));
+  EXPECT_EQ(yaml_j, j);
+  EXPECT_EQ(j["verdict"]["grade"], "poor");
+  EXPECT_EQ(j["b_z_note"], "hard_iron_gauss[2] (b_z) " + p.b_z_note);
+}
+
 // ---- tracks ------------------------------------------------------------------------------
 
 std::vector<Track> DemoTracks() {
