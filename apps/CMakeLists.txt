@@ -11,6 +11,7 @@ add_executable(navfuse
   cmd_filter.cc
   cmd_smooth.cc
   vn100_send.cc
+  verdict_flags.cc
 )
 target_compile_features(navfuse PRIVATE cxx_std_17)
 target_include_directories(navfuse PRIVATE ${PROJECT_SOURCE_DIR})

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/commands.h"
+#include "apps/verdict_flags.h"
 #include "apps/vn100_send.h"
 #include "estimator/outputs/exports.h"
 
@@ -14,6 +15,7 @@ void AddCalibrateCommand(CLI::App& app) {
     InputFlags input;
     JobFlags job;
     CalibrationOptions options;
+    VerdictOptions verdict;
     Vn100SendFlags send;
   };
   auto args = std::make_shared<Args>();
@@ -42,17 +44,15 @@ void AddCalibrateCommand(CLI::App& app) {
                   "then write the calibration into the VN-100 on this serial port (register 23, "
                   "then $VNWNV unless --no-save)");
   AddVn100SendOptions(sub, &args->send);
+  AddVerdictOptions(sub, &args->verdict);
   sub->callback([args]() {
     JobRequest request = MakeJobRequest("calibrate", args->input, args->job);
     const Drive drive = ReadInputs(args->input, &request.steps);
     request.calibration_options = args->options;
+    request.verdict_options = args->verdict;
     RunJobOrThrow(RunCalibrateJob, drive, request);
-    if (!args->send.device.empty()) {
-      CalibrationFile file;
-      Status st = ReadCalibrationFile(args->job.out_dir + "/calibration.json", &file);
-      if (!st.ok()) throw CommandError{st.message(), 1};
-      SendToVn100(Vn100MagCompensationCommands(file.calibration), args->send);
-    }
+    if (!args->send.device.empty())
+      SendCalibrationFile(args->job.out_dir + "/calibration.json", args->send);
   });
 }
 

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/commands.h"
+#include "apps/verdict_flags.h"
 
 namespace navfuse::apps {
 namespace {
@@ -16,6 +17,7 @@ void AddSmootherCommand(CLI::App& app, const std::string& name, const std::strin
     std::string outage = "60:180";
     SmootherOptions options;
     FilterOptions filter;
+    VerdictOptions verdict;
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(name, help);
@@ -44,6 +46,7 @@ void AddSmootherCommand(CLI::App& app, const std::string& name, const std::strin
   sub->add_option("--crossover", args->filter.crossover_hz,
                   "the baseline's complementary-filter crossover (Hz)")
       ->capture_default_str();
+  AddVerdictOptions(sub, &args->verdict);
   sub->callback([args, name, job]() {
     JobRequest request = MakeJobRequest(name, args->input, args->job);
     if (!ParseOutageSpec(args->outage, &request.outage, &request.outage_enabled))
@@ -51,6 +54,7 @@ void AddSmootherCommand(CLI::App& app, const std::string& name, const std::strin
     request.outage_text = args->outage;
     request.smoother_options = args->options;
     request.filter_options = args->filter;
+    request.verdict_options = args->verdict;
     request.progress = PrintSmootherProgress;
     const Drive drive = ReadInputs(args->input, &request.steps);
     RunJobOrThrow(job, drive, request);

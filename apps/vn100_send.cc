@@ -22,6 +22,8 @@ void AddVn100SendOptions(CLI::App* sub, Vn100SendFlags* flags) {
                 "do not send $VNWNV: the calibration then lasts until the sensor is reset");
   sub->add_option("--reply-timeout", flags->reply_timeout_s, "wait per answer (s)")
       ->capture_default_str();
+  sub->add_flag("--force", flags->force,
+                "send the calibration even when its verdict is poor (refused without)");
 }
 
 void SendToVn100(const std::vector<std::string>& commands, const Vn100SendFlags& flags) {
@@ -46,34 +48,83 @@ void SendToVn100(const std::vector<std::string>& commands, const Vn100SendFlags&
 
 namespace {
 
-std::vector<std::string> CommandsFromFile(const std::string& path) {
+// The commands to send and the verdict the file states ("" where it states none).
+struct FileToSend {
+  std::vector<std::string> commands;
+  std::string grade, summary;
+};
+
+// calibration.json/.yaml "verdict"; a summary.json's "calibration_verdict" only when calibrate
+// wrote it (smooth and compare hold the smoother's calibration, not the graded circles').
+void VerdictOfJson(const nlohmann::json& j, FileToSend* out) {
+  nlohmann::json v;
+  if (j.contains("verdict")) {
+    v = j["verdict"];
+  } else if (j.value("command", "") == "calibrate" && j.contains("calibration_verdict")) {
+    v = j["calibration_verdict"];
+  }
+  if (!v.is_object() || !v.contains("grade") || !v["grade"].is_string()) return;
+  out->grade = v["grade"].get<std::string>();
+  if (v.contains("summary") && v["summary"].is_string())
+    out->summary = v["summary"].get<std::string>();
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw CommandError{path + ": cannot read", 1};
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+FileToSend ReadFileToSend(const std::string& path) {
+  FileToSend out;
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext == ".json" || ext == ".yaml" || ext == ".yml") {
     CalibrationFile file;
     Status st = ReadCalibrationFile(path, &file);
     if (!st.ok()) throw CommandError{st.message(), 1};
-    return Vn100MagCompensationCommands(file.calibration);
+    out.commands = Vn100MagCompensationCommands(file.calibration);
+    nlohmann::json j;
+    if (ext == ".json") {
+      j = nlohmann::json::parse(Slurp(path), nullptr, false);
+    } else if (!YamlToJson(Slurp(path), &j).ok()) {
+      j = nullptr;
+    }
+    if (j.is_object()) VerdictOfJson(j, &out);
+    return out;
   }
-  std::ifstream f(path);
-  if (!f) throw CommandError{path + ": cannot read", 1};
-  std::stringstream ss;
-  ss << f.rdbuf();
+  const std::string text = Slurp(path);
   Eigen::Matrix3d c;
   Eigen::Vector3d b;
   bool has_wnv = false;
-  Status st = ParseVn100CommandScript(ss.str(), &c, &b, &has_wnv);
+  Status st = ParseVn100CommandScript(text, &c, &b, &has_wnv);
   if (!st.ok()) throw CommandError{path + ": " + st.message(), 1};
-  std::vector<std::string> commands;
-  std::istringstream lines(ss.str());
+  std::istringstream lines(text);
   std::string line;
   while (std::getline(lines, line)) {
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    if (line.rfind("$VN", 0) == 0) commands.push_back(line);
+    if (line.rfind("$VN", 0) == 0) out.commands.push_back(line);
+    const std::string grade = GradeOfVerdictComment(line);
+    if (!grade.empty()) {
+      out.grade = grade;
+      out.summary = line.substr(line.find(grade));
+    }
   }
-  return commands;
+  return out;
 }
 
 }  // namespace
+
+void SendCalibrationFile(const std::string& path, const Vn100SendFlags& flags) {
+  const FileToSend file = ReadFileToSend(path);
+  if (file.grade == "poor" && !flags.force) {
+    throw CommandError{path + ": the calibration's verdict is " + file.summary +
+                           "; not sent: calibrate again, or add --force to send it anyway",
+                       1};
+  }
+  SendToVn100(file.commands, flags);
+}
 
 void AddSendCalibrationCommand(CLI::App& app) {
   struct Args {
@@ -89,7 +140,7 @@ void AddSendCalibrationCommand(CLI::App& app) {
       ->required();
   sub->add_option("--imu", args->send.device, "serial port of the VN-100")->required();
   AddVn100SendOptions(sub, &args->send);
-  sub->callback([args]() { SendToVn100(CommandsFromFile(args->file), args->send); });
+  sub->callback([args]() { SendCalibrationFile(args->file, args->send); });
 }
 
 }  // namespace navfuse::apps

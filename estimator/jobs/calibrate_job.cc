@@ -13,13 +13,14 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
   MagCalibrationResult r;
   Status st = CalibrateMagnetometer(drive, request.calibration_options, &r);
   if (!st.ok()) return st;
+  const CalibrationVerdict verdict = GradeCalibration(r, request.verdict_options);
   steps.Add("circles", t);
   if (!(st = MakeDir(request.out_dir)).ok()) return st;
   FileList files(request.out_dir);
   std::vector<std::string> written;
-  st =
-      WriteCalibrationExports(r.calibration, &r.sigma, CirclesProvenance(r, Inputs(drive, request)),
-                              request.out_dir, &written);
+  st = WriteCalibrationExports(r.calibration, &r.sigma,
+                               CirclesProvenance(r, verdict, Inputs(drive, request)),
+                               request.out_dir, &written);
   if (!st.ok()) return st;
   files.AddAll(written);
 
@@ -29,7 +30,8 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
                "direct least-squares ellipse fit (Halir-Flusser), algebraic ellipsoid fit; sigma "
                "by moving-block bootstrap"},
               {"bootstrap_replicates", r.bootstrap_used}};
-  s.options = CalibrationOptionsToJson(request.calibration_options);
+  s.options = CalibrationOptionsToJson(request.calibration_options, request.verdict_options);
+  s.calibration_verdict = VerdictToJson(verdict);
   s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
   MakeSummary(s, out);
 
@@ -37,6 +39,7 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
   res.drive = &drive;
   res.baseline_calibration.have_circles = true;
   res.baseline_calibration.circles = r;
+  res.baseline_calibration.verdict = verdict;
   res.baseline_calibration.calibration = r.calibration;
   res.baseline_calibration.sigma = r.sigma;
   res.baseline_calibration.source = "ellipse fit on the circles found in the recording";
@@ -47,7 +50,7 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
   out->files = files.files();
 
   const double t0 = drive.imu.empty() ? 0.0 : drive.imu.front().t_s;
-  out->text = CalibrateText(r, t0) +
+  out->text = CalibrateText(r, verdict, t0) +
               ClosingLines(out->summary["flags"], files.files().size(), request.out_dir,
                            " (calibration.json/.yaml, VN-100 script, ArduPilot, PX4, MATLAB)",
                            out->report_path);

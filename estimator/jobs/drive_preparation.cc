@@ -45,6 +45,7 @@ BaselineCalibration ChooseCalibration(const Drive& drive, const JobRequest& requ
     c.have_circles = true;
     c.calibration = c.circles.calibration;
     c.sigma = c.circles.sigma;
+    c.verdict = GradeCalibration(c.circles, request.verdict_options);
     c.source = "circles found in the drive itself";
   }
   return c;

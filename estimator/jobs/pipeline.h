@@ -26,6 +26,7 @@
 #include "drivers/drive.h"
 #include "drivers/status.h"
 #include "estimator/classical/baseline.h"
+#include "estimator/classical/calibration_verdict.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/calibration.h"
 #include "estimator/common/step_times.h"
@@ -49,6 +50,7 @@ struct JobRequest {
   std::string out_dir;
   std::optional<CalibrationFile> calibration;  // --calibration; none: circles in the drive
   CalibrationOptions calibration_options;
+  VerdictOptions verdict_options;  // grading the circles' calibration
   FilterOptions filter_options;
   SmootherOptions smoother_options;
   bool outage_enabled = true;  // smooth/compare: the GPS-outage re-solve

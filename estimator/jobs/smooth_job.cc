@@ -144,8 +144,8 @@ Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, Fil
   if (c.have_circles) {
     const std::string dir = request.out_dir + "/circles";
     if (!(st = MakeDir(dir)).ok()) return st;
-    st = WriteCalibrationExports(c.calibration, &c.sigma, CirclesProvenance(c.circles, inputs), dir,
-                                 &written);
+    st = WriteCalibrationExports(c.calibration, &c.sigma,
+                                 CirclesProvenance(c.circles, c.verdict, inputs), dir, &written);
     if (!st.ok()) return st;
   }
   steps->Add("write.calibration", t);
@@ -183,7 +183,8 @@ Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool 
                                              : "none (" + source + " used by the baseline only)");
   s.options = {{"smoother", SmootherOptionsToJson(request.smoother_options)},
                {"filter", FilterOptionsToJson(request.filter_options)},
-               {"calibration", CalibrationOptionsToJson(request.calibration_options)},
+               {"calibration",
+                CalibrationOptionsToJson(request.calibration_options, request.verdict_options)},
                {"outage", request.outage_enabled ? request.outage_text : "off"},
                {"outputs", OutputOptionsJson(request)}};
   if (!run.outage_note.empty()) s.notes.push_back(run.outage_note);
@@ -191,6 +192,8 @@ Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool 
   if (run.have_baseline)
     for (const std::string& n : run.baseline.notes) s.notes.push_back("baseline: " + n);
   s.notes.push_back("baseline calibration: " + source);
+  if (run.baseline_calibration.have_circles)
+    s.calibration_verdict = VerdictToJson(run.baseline_calibration.verdict);
   return s;
 }
 

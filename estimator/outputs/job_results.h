@@ -6,6 +6,7 @@
 
 #include "drivers/drive.h"
 #include "estimator/classical/baseline.h"
+#include "estimator/classical/calibration_verdict.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/calibration.h"
 #include "estimator/smoother/smoother.h"
@@ -20,6 +21,7 @@ struct BaselineCalibration {
   std::string source = "none (raw magnetometer)";
   bool have_circles = false;  // circles found in the drive; then circles holds their fit
   MagCalibrationResult circles;
+  CalibrationVerdict verdict;  // of the circles' fit, where have_circles
 };
 
 // Pointers are null where the job did not run that part (or it failed).

@@ -1,8 +1,11 @@
 #include "estimator/outputs/provenance.h"
 
+#include "drivers/format.h"
+
 namespace navfuse {
 
 CalibrationProvenance CirclesProvenance(const MagCalibrationResult& r,
+                                        const CalibrationVerdict& verdict,
                                         const std::vector<std::string>& inputs) {
   CalibrationProvenance p;
   p.method = "2-D ellipse fit of the levelled field on the circles (lab's form)";
@@ -15,6 +18,8 @@ CalibrationProvenance CirclesProvenance(const MagCalibrationResult& r,
   p.heading_sweep_turns = r.ellipse.heading_sweep_turns;
   p.sigma_method = "moving-block bootstrap (" + std::to_string(r.bootstrap_used) + " replicates)";
   p.notes = r.notes;
+  p.verdict = VerdictToJson(verdict);
+  p.b_z_note = verdict.b_z_note;
   return p;
 }
 
@@ -31,6 +36,11 @@ CalibrationProvenance SmootherProvenance(const SmootherResult& r, const Drive& d
   p.field_gauss = r.horizontal_field_gauss;
   p.sigma_method = r.sigma_method;
   p.notes = r.notes;
+  // The smoother holds b_z to a prior: driving tilts too little to move it far.
+  p.b_z_note = Printf(
+      "from a prior (the dipole model's dip, or the --calibration file's b_z), barely measured "
+      "(a car tilts a few degrees): sigma %.0f mG",
+      1000 * r.sigma.hard_iron_gauss.z());
   return p;
 }
 

@@ -19,6 +19,7 @@ nlohmann::json SummaryToJson(const Summary& s) {
   j["options"] = s.options;
   j["notes"] = s.notes;
   j["flags"] = s.flags;
+  if (!s.calibration_verdict.is_null()) j["calibration_verdict"] = s.calibration_verdict;
   return j;
 }
 
@@ -186,7 +187,8 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
           {"arm_note_sigmas", o.marginals.arm_note_sigmas}};
 }
 
-nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {
+nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o,
+                                        const VerdictOptions& verdict) {
   return {{"smoothing_s", o.smoothing_s},
           {"min_turn_rate_rad_s", o.min_turn_rate_rad_s},
           {"max_dropout_s", o.max_dropout_s},
@@ -201,7 +203,8 @@ nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o) {
           {"inclination_deg", JsonNumber(o.inclination_deg)},
           {"default_inclination_deg", o.default_inclination_deg},
           {"inclination_sigma_deg", o.inclination_sigma_deg},
-          {"level_from_gyro", o.level_from_gyro}};
+          {"level_from_gyro", o.level_from_gyro},
+          {"verdict", VerdictOptionsToJson(verdict)}};
 }
 
 nlohmann::json FilterOptionsToJson(const FilterOptions& o) {

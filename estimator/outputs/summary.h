@@ -11,6 +11,7 @@
 
 #include "drivers/status.h"
 #include "estimator/classical/baseline.h"
+#include "estimator/classical/calibration_verdict.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/calibration.h"
 #include "estimator/common/step_times.h"
@@ -30,6 +31,9 @@ struct Summary {
   std::vector<std::string> notes;
   // What data screening found (estimator/screening.h FlagsToJson): [{kind, t_begin_s, ...}].
   nlohmann::json flags = nlohmann::json::array();
+  // The circles calibration's verdict (calibration_verdict.h VerdictToJson), written as top-level
+  // "calibration_verdict"; null (left out) where no circles were fitted.
+  nlohmann::json calibration_verdict;
 };
 
 // NaN is written as null (JSON has no NaN).
@@ -46,7 +50,8 @@ nlohmann::json DeadReckoningErrorToJson(const DeadReckoningError& e);
 nlohmann::json LateralCheckToJson(const LateralCheck& l);
 // [{"step": name, "seconds": s}, ...] in the order the steps ran.
 nlohmann::json StepTimesToJson(const StepTimes& steps);
-nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o);
+// With the verdict's thresholds as "verdict".
+nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o, const VerdictOptions& verdict);
 nlohmann::json FilterOptionsToJson(const FilterOptions& o);
 // The smoother's options as summary.json "options" (every field, to reproduce a run).
 nlohmann::json SmootherOptionsToJson(const SmootherOptions& o);

@@ -78,7 +78,8 @@ std::string ClosingLines(const nlohmann::json& flags, size_t files, const std::s
          "report: " + report + "\n";
 }
 
-std::string CalibrateText(const MagCalibrationResult& r, double t0_s) {
+std::string CalibrateText(const MagCalibrationResult& r, const CalibrationVerdict& verdict,
+                          double t0_s) {
   const Eigen::Vector3d& b = r.calibration.hard_iron_gauss;
   const Eigen::Vector3d& sb = r.sigma.hard_iron_gauss;
   std::ostringstream t;
@@ -95,6 +96,10 @@ std::string CalibrateText(const MagCalibrationResult& r, double t0_s) {
       r.ellipse.semi_minor_gauss / r.ellipse.semi_major_gauss, r.ellipse.tilt_rad * kRadToDeg,
       r.ellipse.field_gauss, 100 * r.ellipse.residual_rel);
   t << buf;
+  t << "verdict: " << verdict.summary << "\n";
+  for (const VerdictCheck& c : verdict.checks)
+    t << "  " << GradeName(c.grade) << std::string(9 - std::string(GradeName(c.grade)).size(), ' ')
+      << c.text << "\n";
   return t.str();
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "estimator/classical/baseline.h"
+#include "estimator/classical/calibration_verdict.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/smoother/smoother.h"
 
@@ -18,7 +19,8 @@ std::string ClosingLines(const nlohmann::json& flags, size_t files, const std::s
                          const std::string& what, const std::string& report);
 
 // calibrate: the circles' span (from t0_s, the first IMU sample), hard iron, the ellipse.
-std::string CalibrateText(const MagCalibrationResult& r, double t0_s);
+std::string CalibrateText(const MagCalibrationResult& r, const CalibrationVerdict& verdict,
+                          double t0_s);
 // filter: heading errors, dead reckoning drift, x_c.
 std::string FilterText(const BaselineResult& r);
 // smooth and compare: the solve and the estimates; then compare's comparison table
