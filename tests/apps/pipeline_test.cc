@@ -211,6 +211,10 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
 
   const nlohmann::json s = Json(out_dir + "/summary.json");
   ASSERT_EQ(s["command"], "compare");
+  // The circles fitted in the drive are graded, as calibrate grades them.
+  EXPECT_EQ(s["calibration_verdict"], Json(out_dir + "/circles/calibration.json")["verdict"]);
+  EXPECT_TRUE(s["calibration_verdict"]["grade"].is_string()) << s["calibration_verdict"].dump();
+  EXPECT_TRUE(s["options"]["calibration"]["verdict"].contains("good_turns"));
   const nlohmann::json& cmp = s["metrics"]["comparison"];
   ASSERT_TRUE(cmp["rows"].is_array());
   ASSERT_GE(cmp["rows"].size(), 5u);
