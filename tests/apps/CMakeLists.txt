@@ -5,6 +5,7 @@ navfuse_test_program(apps_tests
     import_test.cc
     pipeline_test.cc
     report_layout_test.cc
+    verdict_test.cc
   LIBS navfuse::drivers
   ONE_PROCESS PipelineTest.*
   DRIVE ReportLayout.*)
