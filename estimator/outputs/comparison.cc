@@ -204,17 +204,21 @@ ReportTable ComparisonTable(const nlohmann::json& cmp) {
   ReportTable t;
   t.id = "comparison";
   t.caption = "Every estimator on the same data (the numbers of summary.json metrics.comparison)";
-  for (const auto& n : cmp.value("notes", nlohmann::json::array()))
-    t.caption += ". " + n.get<std::string>();
   const auto cols = UsedColumns(cmp);
   t.header.push_back("metric");
   for (const auto& c : cols) t.header.push_back(c.second);
   for (const auto& r : cmp["rows"]) {
     std::vector<std::string> row{r["label"]};
-    for (const auto& c : cols)
-      row.push_back(ColumnAvailable(cmp, c.first) ? Cell(r["values"], c.first) : kUnavailable);
+    for (size_t j = 0; j < cols.size(); ++j) {
+      const std::string& key = cols[j].first;
+      row.push_back(ColumnAvailable(cmp, key) ? Cell(r["values"], key) : kUnavailable);
+      if (r.contains("best") && r["best"] == key) t.marked.push_back({t.rows.size(), j + 1});
+    }
     t.rows.push_back(row);
   }
+  if (!t.marked.empty()) t.note = "Bold: the best value of each row.";
+  for (const auto& n : cmp.value("notes", nlohmann::json::array()))
+    t.note += (t.note.empty() ? "" : " ") + n.get<std::string>();
   return t;
 }
 

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <vector>
 
 #include "drivers/format.h"
@@ -53,23 +52,6 @@ std::string VelocityScaleNote(const Drive& drive, const SmootherOptions& o) {
          "pitch is used and s_a is close to the accelerometer's own scale.";
 }
 
-// The comparison table with the best value of each row in bold.
-ReportTable MarkedComparison(const nlohmann::json& cmp) {
-  ReportTable t = ComparisonTable(cmp);
-  std::map<std::string, std::string> label;  // column key -> header text
-  for (const auto& c : cmp["columns"]) label[c.value("key", "")] = c.value("label", "");
-  const auto& rows = cmp["rows"];
-  for (size_t i = 0; i < rows.size() && i < t.rows.size(); ++i) {
-    const std::string best = BestColumn(rows[i]);
-    if (best.empty()) continue;
-    const auto at = std::find(t.header.begin(), t.header.end(), label[best]);
-    if (at != t.header.end()) t.marked.push_back({i, static_cast<size_t>(at - t.header.begin())});
-  }
-  if (!t.marked.empty())
-    t.note = "Bold: the best value of each row." + (t.note.empty() ? "" : " " + t.note);
-  return t;
-}
-
 // The figures of the given ids side by side, in that order.
 ReportFigureRow FigureRow(const std::vector<ReportFigure>& figs,
                           const std::vector<std::string>& ids) {
@@ -87,7 +69,7 @@ ReportSection OverviewSection(const JobResults& r, const nlohmann::json& summary
                               const std::vector<ReportFigure>& figs) {
   const Drive& drive = *r.drive;
   ReportSection overview{"overview", "Overview", {}};
-  if (comparison) overview.items.push_back(MarkedComparison(*comparison));
+  if (comparison) overview.items.push_back(ComparisonTable(*comparison));
   ReportFigureRow heading = FigureRow(figs, {"fig-heading", "fig-heading-error"});
   if (!heading.figures.empty()) overview.items.push_back(std::move(heading));
   std::string inputs;

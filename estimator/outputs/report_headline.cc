@@ -58,10 +58,13 @@ std::string CalibrationLine(const JobResults& r, const nlohmann::json& summary) 
 
 std::string HeadingLine(const nlohmann::json& cmp) {
   const nlohmann::json* row = Row(&cmp, "heading_rms_deg");
-  const std::string best = row ? BestColumn(*row) : "";
+  const std::string best = row && row->contains("best") && (*row)["best"].is_string()
+                               ? (*row)["best"].get<std::string>()
+                               : "";
   if (best.empty()) return "";
-  std::string text = "Best heading: " + Label(cmp, best) +
-                     Printf(", %.2f° RMS against the GPS course", Value(row, best));
+  std::string text =
+      "Best heading: " + Label(cmp, best) +
+      Printf(", %.2f° RMS against the GPS course with its mean offset removed", Value(row, best));
   std::string others;
   for (const char* col : {"smoother", "filter", "vn100_yaw"}) {
     const double v = Value(row, col);
@@ -100,21 +103,6 @@ std::string RecordingLine(const Drive& d, const nlohmann::json& summary) {
 }
 
 }  // namespace
-
-std::string BestColumn(const nlohmann::json& row) {
-  if (row.contains("best")) return row["best"].is_string() ? row["best"].get<std::string>() : "";
-  if (!row.contains("values")) return "";
-  std::string best;
-  double best_v = kNaN;
-  size_t n = 0;
-  for (auto it = row["values"].begin(); it != row["values"].end(); ++it) {
-    if (!it.value().is_number()) continue;
-    const double v = std::abs(it.value().get<double>());
-    ++n;
-    if (!(v >= best_v)) best_v = v, best = it.key();
-  }
-  return n >= 2 ? best : "";
-}
 
 std::vector<std::string> ReportHeadline(const JobResults& r, const nlohmann::json& summary,
                                         const nlohmann::json* comparison) {

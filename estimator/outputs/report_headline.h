@@ -11,10 +11,6 @@
 
 namespace navfuse {
 
-// The column key of a comparison row's best value: the row's "best" where summary.json gives
-// one, else the smallest magnitude among at least two values; "" when the row has no such.
-std::string BestColumn(const nlohmann::json& row);
-
 // summary: what summary.json holds; comparison: metrics.comparison or null.
 std::vector<std::string> ReportHeadline(const JobResults& r, const nlohmann::json& summary,
                                         const nlohmann::json* comparison);

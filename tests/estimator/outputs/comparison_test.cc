@@ -108,7 +108,7 @@ TEST(Comparison, WithoutACalibrationTheCalibratedColumnIsADashWithANote) {
   ASSERT_GE(t.header.size(), 3u);
   EXPECT_EQ(t.header[2], "cal. mag");
   for (const auto& row : t.rows) EXPECT_EQ(row[2], "\xe2\x80\x94");
-  EXPECT_NE(t.caption.find(note), std::string::npos);
+  EXPECT_NE(t.note.find(note), std::string::npos);
 }
 
 TEST(Comparison, WithACalibrationTheColumnHoldsItsNumbersAndNoNote) {

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "estimator/outputs/comparison.h"
 #include "estimator/outputs/report.h"
 #include "estimator/outputs/report_flags.h"
 #include "estimator/outputs/report_headline.h"
@@ -16,26 +17,21 @@ nlohmann::json Comparison() {
     "columns": [{"key": "filter", "label": "filter"}, {"key": "vn100_yaw", "label": "VN-100"},
                 {"key": "dead_reckoning", "label": "DR"}, {"key": "smoother", "label": "smoother"}],
     "rows": [
-      {"key": "heading_rms_deg", "label": "heading RMS",
+      {"key": "heading_rms_deg", "label": "heading RMS", "best": "smoother",
        "values": {"filter": 3.26, "vn100_yaw": 3.57, "smoother": 2.97}},
-      {"key": "heading_offset_deg", "label": "offset",
-       "values": {"filter": -0.41, "vn100_yaw": 23.1, "smoother": -0.06}},
-      {"key": "outage_rms_m", "label": "outage RMS",
+      {"key": "outage_rms_m", "label": "outage RMS", "best": "smoother",
        "values": {"dead_reckoning": 33.6, "smoother": 3.75}},
-      {"key": "outage_max_m", "label": "outage max",
+      {"key": "outage_max_m", "label": "outage max", "best": "smoother",
        "values": {"dead_reckoning": 81.4, "smoother": 7.34}},
-      {"key": "dr_60_s_m", "label": "DR after 60 s", "values": {"dead_reckoning": 32.2}},
-      {"key": "given", "label": "with best given", "best": "filter",
-       "values": {"filter": 5.0, "smoother": 1.0}}]})");
+      {"key": "dr_60_s_m", "label": "DR after 60 s", "best": null,
+       "values": {"dead_reckoning": 32.2}}]})");
 }
 
-TEST(ReportFirstScreen, BestColumnIsTheSmallestMagnitudeOrTheOneGiven) {
-  const nlohmann::json cmp = Comparison();
-  EXPECT_EQ(BestColumn(cmp["rows"][0]), "smoother");
-  EXPECT_EQ(BestColumn(cmp["rows"][1]), "smoother");  // |-0.06| < |-0.41|
-  EXPECT_EQ(BestColumn(cmp["rows"][2]), "smoother");
-  EXPECT_EQ(BestColumn(cmp["rows"][4]), "");  // one value: nothing to compare
-  EXPECT_EQ(BestColumn(cmp["rows"][5]), "filter");
+TEST(ReportFirstScreen, ComparisonTableMarksEachRowsBest) {
+  const ReportTable t = ComparisonTable(Comparison());
+  EXPECT_EQ(t.header, (std::vector<std::string>{"metric", "filter", "VN-100", "DR", "smoother"}));
+  EXPECT_EQ(t.marked, (std::vector<std::pair<size_t, size_t>>{{0, 4}, {1, 4}, {2, 4}}));
+  EXPECT_EQ(t.note, "Bold: the best value of each row.");
 }
 
 TEST(ReportFirstScreen, HeadlineSaysWhichHeadingIsBestAndHowFarTheyDrift) {
@@ -48,8 +44,8 @@ TEST(ReportFirstScreen, HeadlineSaysWhichHeadingIsBestAndHowFarTheyDrift) {
   ASSERT_EQ(h.size(), 3u);
   EXPECT_NE(h[0].find("No magnetometer calibration"), std::string::npos) << h[0];
   EXPECT_EQ(h[1],
-            "Best heading: the smoother, 2.97° RMS against the GPS course (the complementary "
-            "filter 3.26°, the VN-100's own yaw 3.57°).");
+            "Best heading: the smoother, 2.97° RMS against the GPS course with its mean offset "
+            "removed (the complementary filter 3.26°, the VN-100's own yaw 3.57°).");
   EXPECT_EQ(h[2],
             "Without GPS for 60 s in every 180 s, the smoother stays within 3.8 m RMS (7.3 m at "
             "worst); dead reckoning drifts 33.6 m RMS (81 m at worst).");
