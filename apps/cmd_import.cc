@@ -2,6 +2,7 @@
 
 #include "apps/commands.h"
 #include "drivers/drive_log.h"
+#include "drivers/repeated_lines.h"
 
 namespace navfuse::apps {
 
@@ -16,11 +17,19 @@ void AddImportCommand(CLI::App& app) {
   sub->add_option("-o,--output", flags->output, "the drive log to write")->required();
   sub->callback([flags]() {
     Drive drive = ReadInputs(flags->input);
+    const size_t repeated = DropRepeatedGpsLines(&drive);
+    std::string dropped;
+    if (repeated > 0) {
+      dropped = std::to_string(repeated) +
+                " repeated GPS lines (the fix time and position of the line before) left out";
+      drive.comments.insert(drive.comments.begin(), {0, "note: " + dropped});
+      dropped = "; " + dropped;
+    }
     Status st = WriteDriveLog(drive, flags->output);
     if (!st.ok()) throw CommandError{st.message()};
-    std::fprintf(stderr, "wrote %s: %zu lines (%zu IMU samples, %zu GPS fixes, %zu rejected)\n",
+    std::fprintf(stderr, "wrote %s: %zu lines (%zu IMU samples, %zu GPS fixes, %zu rejected%s)\n",
                  flags->output.c_str(), drive.lines.size(), drive.imu.size(), drive.gps.size(),
-                 drive.rejects.size());
+                 drive.rejects.size(), dropped.c_str());
   });
 }
 

@@ -3,6 +3,7 @@ add_library(navfuse_drivers
   format.cc
   sentences.cc
   drive.cc
+  repeated_lines.cc
   drive_builder.cc
   field_picker.cc
   drive_log.cc

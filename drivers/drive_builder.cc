@@ -164,14 +164,17 @@ void DriveBuilder::AddLogLine(int64_t t_ns, Stream stream, std::string_view text
 
 void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRef& where,
                              bool keep_line, std::optional<Stream> stream) {
-  // Keep the text as received, without line-end bytes.
+  // Keep the text as received, without line-end bytes; a reader's sentence also without the
+  // Python bytes form a bag export wraps it in (a drive log's line stays byte for byte).
   std::string_view kept = text;
   while (!kept.empty() && (kept.back() == '\n' || kept.back() == '\r')) kept.remove_suffix(1);
+  if (!stream) kept = StripBytesRepr(kept);
   SentenceResult r = ParseSentence(kept);
   Stream s =
       stream.value_or(kept.find("VN") != std::string_view::npos ? Stream::kImu : Stream::kGps);
   if (!r) {
-    drive_->rejects.push_back({where.file, where.line, r.error, Cut(kept), keep_line});
+    drive_->rejects.push_back(
+        {where.file, where.line, r.error, Cut(StripBytesRepr(kept)), keep_line});
   } else if (auto* v = std::get_if<VnymrSentence>(&*r.sentence)) {
     s = stream.value_or(Stream::kImu);
     ImuSample sample = v->sample;

@@ -327,6 +327,24 @@ std::optional<std::string_view> ExtractSentenceView(std::string_view text) {
 
 }  // namespace
 
+std::string_view StripBytesRepr(std::string_view s) {
+  auto is_quote = [](char c) { return c == '\'' || c == '"'; };
+  auto ends_in_escape = [](std::string_view t) {
+    return t.size() >= 2 && t[t.size() - 2] == '\\' && (t.back() == 'r' || t.back() == 'n');
+  };
+  if (s.size() >= 2 && s[0] == 'b' && is_quote(s[1])) {
+    const char quote = s[1];
+    s.remove_prefix(2);
+    if (!s.empty() && s.back() == quote) s.remove_suffix(1);
+  } else if (!s.empty() && is_quote(s.back()) && ends_in_escape(s.substr(0, s.size() - 1))) {
+    s.remove_suffix(1);
+  } else {
+    return s;
+  }
+  while (ends_in_escape(s)) s.remove_suffix(2);
+  return s;
+}
+
 unsigned char NmeaChecksum(std::string_view body) {
   unsigned char c = 0;
   for (char ch : body) c ^= static_cast<unsigned char>(ch);

@@ -22,6 +22,10 @@ unsigned char NmeaChecksum(std::string_view body);
 // Appends "*CS" to "$BODY" (body without '$'), giving a complete sentence without CR/LF.
 std::string WithChecksum(std::string_view dollar_body);
 
+// text without the Python bytes form around it: b'$VNYMR,...*CS\r\n' (or the part a reader
+// left of it, $VNYMR,...*CS\r\n') -> $VNYMR,...*CS; any other text as it is.
+std::string_view StripBytesRepr(std::string_view text);
+
 // The sentence stripped of its wrapping (bytes form, garbage, CR/LF): "$....*CS", or nullopt
 // if there is no '$' in the text.
 std::optional<std::string> ExtractSentence(std::string_view text);

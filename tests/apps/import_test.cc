@@ -100,6 +100,32 @@ INSTANTIATE_TEST_SUITE_P(
              1270}),
     [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
+// shrirag10's GPS rows repeat each fix about 3.6 times: the log gets one GGA per fix, and says
+// how many it left out.
+TEST(Import, RepeatedGpsRowsWrittenOnce) {
+  NAVFUSE_REQUIRE_DATASET("nu-f24-shrirag10/circles.mat");
+  TempDir dir;
+  std::string out;
+  ASSERT_EQ(
+      RunCommand(NavfuseBinary() + " import " + SharedDataset("nu-f24-shrirag10/circles.mat") +
+                     " -o " + dir.File("a.log"),
+                 &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("128 GPS fixes, 0 rejected; 332 repeated GPS lines"), std::string::npos)
+      << out;
+  const std::string log = Slurp(dir.File("a.log"));
+  size_t gga = 0;
+  for (size_t at = log.find(" gps $GPGGA"); at != std::string::npos;
+       at = log.find(" gps $GPGGA", at + 1))
+    ++gga;
+  EXPECT_EQ(gga, 128u);
+  EXPECT_NE(log.find("# note: 332 repeated GPS lines"), std::string::npos);
+  nlohmann::json j = Info(dir.File("a.log"));
+  EXPECT_EQ(j["gps"]["count"], 128);
+  EXPECT_EQ(j["gps"]["duplicates_dropped"], 0);
+}
+
 // MATLAB table objects are read (drivers/mat_table); info says so in a note.
 TEST(Info, TableObjectMatIsRead) {
   NAVFUSE_REQUIRE_DATASET("nu-f22-rahulkumar/imucircle1.mat");

@@ -207,6 +207,36 @@ TEST(TextLog, WithAndWithoutTimestampsAndBytesForm) {
   EXPECT_NEAR(b.imu[1].t_s - b.imu[0].t_s, 0.025, 1e-6);
 }
 
+// A bag export's b'...\r\n' field: the sentence goes into the log without the wrapper, and a
+// rejected one is echoed without it.
+TEST(DriveBuilder, BytesFormIsUnwrappedInLinesAndRejects) {
+  Drive d;
+  DriveBuilder b(&d);
+  std::string bad = kVnymr;
+  bad.replace(bad.size() - 2, 2, "00");
+  b.AddSentence(1711303183000000000LL, "b'" + std::string(kVnymr) + "\\r\\n'", {"x.csv", 2});
+  b.AddSentence(1711303183025000000LL, "b'" + bad + "\\r\\n'", {"x.csv", 3});
+  b.AddSentence(1711303183050000000LL, std::string(kVnymr) + "\\r\\n'", {"x.txt", 1});
+  b.Finish();
+  ASSERT_EQ(d.imu.size(), 2u);
+  ASSERT_EQ(d.lines.size(), 3u);
+  EXPECT_EQ(d.lines[0].text, kVnymr);
+  EXPECT_EQ(d.lines[1].text, bad);
+  EXPECT_EQ(d.lines[2].text, kVnymr);
+  ASSERT_EQ(d.rejects.size(), 1u);
+  EXPECT_EQ(d.rejects[0].text, bad);
+  EXPECT_EQ(d.rejects[0].line, 3);
+  // A drive log's line stays byte for byte; only its echo loses the wrapper.
+  Drive l;
+  DriveBuilder lb(&l);
+  lb.AddLogLine(1711303183000000000LL, Stream::kImu, "b'" + bad + "'", {"d.log", 3});
+  lb.Finish();
+  ASSERT_EQ(l.lines.size(), 1u);
+  EXPECT_EQ(l.lines[0].text, "b'" + bad + "'");
+  ASSERT_EQ(l.rejects.size(), 1u);
+  EXPECT_EQ(l.rejects[0].text, bad);
+}
+
 TEST(DriveBuilder, NoFixDuplicatesAndTimeGoingBackwards) {
   Drive d;
   DriveBuilder b(&d);

@@ -46,6 +46,19 @@ TEST(Sentences, ToleratesWrappingAndGarbage) {
   }
 }
 
+TEST(Sentences, StripBytesReprLeavesTheSentence) {
+  const std::string v = kVnymr;
+  EXPECT_EQ(StripBytesRepr("b'" + v + "\\r\\n'"), v);
+  EXPECT_EQ(StripBytesRepr("b\"" + v + "\\n\""), v);
+  EXPECT_EQ(StripBytesRepr("b'" + v + "'"), v);
+  // What a reader left after cutting the sentence at its '$'.
+  EXPECT_EQ(StripBytesRepr(v + "\\r\\n'"), v);
+  // Anything else as it is.
+  for (std::string text : {v, std::string(kGga), std::string("bogus'"), std::string("b"),
+                           std::string("$GPGGA,1,2\\r\\n"), std::string()})
+    EXPECT_EQ(StripBytesRepr(text), text);
+}
+
 TEST(Sentences, RejectsBadChecksumTruncationAndFields) {
   std::string bad = kGga;
   bad[bad.size() - 1] = '1';
