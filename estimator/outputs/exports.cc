@@ -329,7 +329,7 @@ Status ParseVn100CommandScript(const std::string& text, Eigen::Matrix3d* c, Eige
   for (const std::string& raw : SplitLines(text)) {
     ++line_no;
     const std::string line = Trim(raw);
-    if (line.empty()) continue;
+    if (line.empty() || line[0] == '#' || line[0] == '%' || line.rfind("//", 0) == 0) continue;
     const std::string where = "VN-100 script line " + std::to_string(line_no);
     size_t star = line.rfind('*');
     if (line[0] != '$' || star == std::string::npos || star + 3 != line.size())

@@ -82,7 +82,8 @@ std::string Vn100MagCompensationValues(const Calibration& c);
 std::vector<std::string> Vn100MagCompensationCommands(const Calibration& c);
 // The script file: one command per line, CR LF line ends (what the sensor's port expects).
 std::string Vn100CommandScript(const Calibration& c);
-// Parses a script (checksums verified) and returns C and B of its register-23 write.
+// Parses a script (checksums verified; blank lines and comments starting with #, % or // skipped)
+// and returns C and B of its register-23 write.
 Status ParseVn100CommandScript(const std::string& text, Eigen::Matrix3d* c, Eigen::Vector3d* b,
                                bool* has_write_settings);
 

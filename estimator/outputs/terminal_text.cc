@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "drivers/format.h"
 #include "estimator/outputs/comparison.h"
 
 namespace navfuse {
@@ -119,14 +120,26 @@ std::string FilterText(const BaselineResult& r) {
   return t.str();
 }
 
+std::string SolverOutcomeLine(const SmootherResult& r) {
+  const char* plural = r.iterations == 1 ? "" : "s";
+  if (r.converged)
+    return Printf("smoother: converged after %d iteration%s in %.2f s\n", r.iterations, plural,
+                  r.wall_s);
+  if (r.termination == "NO_CONVERGENCE")
+    return Printf(
+        "smoother: not converged: stopped at the iteration limit after %d iteration%s in %.2f s "
+        "(raise --max-iterations)\n",
+        r.iterations, plural, r.wall_s);
+  return Printf("smoother: stopped after %d iteration%s in %.2f s, not converged (Ceres: %s)\n",
+                r.iterations, plural, r.wall_s, r.termination.c_str());
+}
+
 std::string SmootherText(const SmootherResult& r, bool compare, const nlohmann::json& comparison,
                          const nlohmann::json& metrics, const OutageResult* outage,
                          const OutageOptions& outage_options) {
   std::ostringstream t;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%s after %d iterations, %.2f s\n", r.termination.c_str(),
-                r.iterations, r.wall_s);
-  t << buf << CalibrationLines(r.calibration, r.sigma);
+  t << SolverOutcomeLine(r) << CalibrationLines(r.calibration, r.sigma);
   if (compare) {
     t << "\n" << ComparisonText(comparison) << "\n";
     return t.str();

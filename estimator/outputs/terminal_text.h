@@ -21,6 +21,8 @@ std::string ClosingLines(const nlohmann::json& flags, size_t files, const std::s
 std::string CalibrateText(const MagCalibrationResult& r, double t0_s);
 // filter: heading errors, dead reckoning drift, x_c.
 std::string FilterText(const BaselineResult& r);
+// "smoother: converged after 6 iterations in 0.64 s" (or why it stopped), with a line end.
+std::string SolverOutcomeLine(const SmootherResult& r);
 // smooth and compare: the solve and the estimates; then compare's comparison table
 // (comparison), or smooth's heading errors from metrics and the outage drift (outage may be
 // null; outage_options as requested).

@@ -4,4 +4,5 @@ navfuse_test_program(outputs_tests
     exports_test.cc
     map_tracks_test.cc
     report_test.cc
+    terminal_text_test.cc
   LIBS navfuse::outputs)

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -348,6 +349,41 @@ TEST(TrackExportTest, GeoJsonCoordinatesAtFixedDecimals) {
   const nlohmann::json e = nlohmann::json::parse(TracksToGeoJson({Track{"none", {}}}));
   EXPECT_EQ(e["features"][0]["geometry"]["type"], "MultiLineString");
   EXPECT_TRUE(e["features"][0]["geometry"]["coordinates"].empty());
+}
+
+// The most decimals any number in text has.
+size_t MostDecimals(const std::string& text) {
+  size_t most = 0;
+  for (size_t i = 0; i + 1 < text.size(); ++i) {
+    if (text[i] != '.' || !std::isdigit(static_cast<unsigned char>(text[i + 1]))) continue;
+    size_t n = 0;
+    while (i + 1 + n < text.size() && std::isdigit(static_cast<unsigned char>(text[i + 1 + n])))
+      ++n;
+    most = std::max(most, n);
+  }
+  return most;
+}
+
+// Every track format: coordinates at 1e-8 degree, altitudes at a millimetre, times at a
+// millisecond, whatever binary noise the doubles carry.
+TEST(TrackExportTest, EveryFormatAtFixedDecimals) {
+  const std::vector<Track> tracks = {
+      Track{"GPS",
+            {{1711303183.0000001, 42.337233330000004, -71.08951319000001, 11.6370000001},
+             {1711303184.1234567, 42.30000000000001, -71.0, 10.299999999999999}}}};
+  const std::pair<const char*, std::string> files[] = {{"geojson", TracksToGeoJson(tracks)},
+                                                       {"kml", TracksToKml(tracks, "t")},
+                                                       {"gpx", TracksToGpx(tracks, "t")},
+                                                       {"csv", TracksToCsv(tracks)}};
+  for (const auto& [name, text] : files) {
+    EXPECT_LE(MostDecimals(text), 8u) << name << "\n" << text;
+    EXPECT_NE(text.find("42.33723333"), std::string::npos) << name << "\n" << text;
+    EXPECT_NE(text.find("-71.08951319"), std::string::npos) << name << "\n" << text;
+    EXPECT_NE(text.find("11.637"), std::string::npos) << name << "\n" << text;
+    EXPECT_NE(text.find("10.3"), std::string::npos) << name << "\n" << text;
+    EXPECT_EQ(text.find("10.29"), std::string::npos) << name << "\n" << text;
+    EXPECT_EQ(text.find("0000001"), std::string::npos) << name << "\n" << text;
+  }
 }
 
 TEST(TrackExportTest, GpxValidatesAgainstGpx11Schema) {

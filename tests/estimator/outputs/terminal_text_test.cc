@@ -1,0 +1,40 @@
+// What the jobs print: the solver's outcome in words, not Ceres' termination type.
+#include "estimator/outputs/terminal_text.h"
+
+#include <gtest/gtest.h>
+
+namespace navfuse {
+namespace {
+
+SmootherResult Solved(const std::string& termination, bool converged, int iterations) {
+  SmootherResult r;
+  r.termination = termination;
+  r.converged = converged;
+  r.iterations = iterations;
+  r.wall_s = 0.644;
+  return r;
+}
+
+TEST(SolverOutcomeLine, SaysWhatHappenedInWords) {
+  EXPECT_EQ(SolverOutcomeLine(Solved("CONVERGENCE", true, 6)),
+            "smoother: converged after 6 iterations in 0.64 s\n");
+  EXPECT_EQ(SolverOutcomeLine(Solved("CONVERGENCE", true, 1)),
+            "smoother: converged after 1 iteration in 0.64 s\n");
+  EXPECT_EQ(SolverOutcomeLine(Solved("NO_CONVERGENCE", false, 50)),
+            "smoother: not converged: stopped at the iteration limit after 50 iterations in "
+            "0.64 s (raise --max-iterations)\n");
+  EXPECT_EQ(SolverOutcomeLine(Solved("USER_FAILURE", false, 3)),
+            "smoother: stopped after 3 iterations in 0.64 s, not converged (Ceres: "
+            "USER_FAILURE)\n");
+}
+
+TEST(SolverOutcomeLine, OpensTheSmootherText) {
+  const SmootherResult r = Solved("CONVERGENCE", true, 6);
+  const std::string text = SmootherText(r, false, nlohmann::json::object(),
+                                        nlohmann::json::object(), nullptr, OutageOptions());
+  EXPECT_EQ(text.rfind("smoother: converged after 6 iterations in 0.64 s\n", 0), 0u) << text;
+  EXPECT_EQ(text.find("CONVERGENCE"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace navfuse
