@@ -63,6 +63,10 @@ JobRequest MakeJobRequest(const std::string& command, const InputFlags& input,
 // Runs a job, prints its summary, and turns an error into a CommandError naming the input.
 using JobFunction = Status (*)(const Drive&, const JobRequest&, JobOutput*);
 void RunJobOrThrow(JobFunction job, const Drive& drive, const JobRequest& request);
+// "unknown command 'foo'; commands: info, import, ..." when argv[1] names no subcommand of app,
+// "no command given; commands: ..." when there is no argv[1]; "" for a subcommand or an option
+// (--help, --version: CLI11's).
+std::string UnknownCommandMessage(CLI::App& app, int argc, char** argv);
 // The smoother's progress on stderr: one rewritten line on a terminal, else a line each.
 void PrintSmootherProgress(const SmootherProgress& p);
 

@@ -70,7 +70,9 @@ void AddFullRateCsvOption(CLI::App* sub, JobFlags* flags) {
 
 void AddCalibrationOption(CLI::App* sub, JobFlags* flags, const std::string& what) {
   sub->add_option("--calibration", flags->calibration_path,
-                  "calibration.json/.yaml (or a summary.json) from navfuse calibrate: " + what);
+                  "calibration.json/.yaml, a summary.json or vn100_mag_compensation.txt from "
+                  "navfuse calibrate: " +
+                      what);
 }
 
 JobRequest MakeJobRequest(const std::string& command, const InputFlags& input,
@@ -98,12 +100,28 @@ void RunJobOrThrow(JobFunction job, const Drive& drive, const JobRequest& reques
   if (!st.ok()) {
     // Errors about an output file already name it; data errors get the recording's name.
     const bool names_output = st.message().rfind(request.out_dir, 0) == 0;
-    const std::string what =
-        names_output || request.inputs.empty() ? "" : request.inputs.front() + ": ";
+    std::string what;
+    for (const std::string& in : request.inputs) what += (what.empty() ? "" : ", ") + in;
+    if (names_output || what.empty())
+      what.clear();
+    else
+      what += ": ";
     throw CommandError{what + st.message(), 1};
   }
   std::fputs(out.text.c_str(), stdout);
   std::fflush(stdout);
+}
+
+std::string UnknownCommandMessage(CLI::App& app, int argc, char** argv) {
+  if (argc >= 2 && argv[1][0] == '-') return "";
+  const std::string given = argc >= 2 ? argv[1] : "";
+  std::string names;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (argc >= 2 && sub->check_name(given)) return "";
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  }
+  const std::string what = argc >= 2 ? "unknown command '" + given + "'" : "no command given";
+  return what + "; commands: " + names + " (navfuse COMMAND --help)";
 }
 
 void PrintSmootherProgress(const SmootherProgress& p) {

@@ -29,6 +29,11 @@ int main(int argc, char** argv) {
   navfuse::apps::AddSmoothCommand(app);
   navfuse::apps::AddCompareCommand(app);
   navfuse::apps::AddSendCalibrationCommand(app);
+  const std::string unknown = navfuse::apps::UnknownCommandMessage(app, argc, argv);
+  if (!unknown.empty()) {
+    std::fprintf(stderr, "navfuse: %s\n", unknown.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

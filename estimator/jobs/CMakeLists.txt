@@ -5,6 +5,7 @@ add_library(navfuse_jobs
   drive_preparation.cc
   filter_job.cc
   initial_values.cc
+  input_check.cc
   job_files.cc
   job_request.cc
   smooth_job.cc

@@ -6,12 +6,14 @@
 namespace navfuse {
 
 Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput* out) {
+  Status st = CheckJobInputs(input, "calibrate");
+  if (!st.ok()) return st;
   StepTimes steps = request.steps;
   const PreparedDrive prepared = PrepareDrive(input, &steps);
   const Drive& drive = prepared.drive;
   auto t = StepTimes::Clock::now();
   MagCalibrationResult r;
-  Status st = CalibrateMagnetometer(drive, request.calibration_options, &r);
+  st = CalibrateMagnetometer(drive, request.calibration_options, &r);
   if (!st.ok()) return st;
   steps.Add("circles", t);
   if (!(st = MakeDir(request.out_dir)).ok()) return st;

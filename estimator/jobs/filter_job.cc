@@ -7,6 +7,8 @@
 namespace navfuse {
 
 Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* out) {
+  Status st = CheckJobInputs(input, "filter");
+  if (!st.ok()) return st;
   StepTimes steps = request.steps;
   const PreparedDrive prepared = PrepareDrive(input, &steps);
   const Drive& drive = prepared.drive;
@@ -17,7 +19,7 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   steps.Add("circles", t);
   t = StepTimes::Clock::now();
   BaselineResult r;
-  Status st = RunBaseline(drive, res.baseline_calibration.calibration, request.filter_options, &r);
+  st = RunBaseline(drive, res.baseline_calibration.calibration, request.filter_options, &r);
   if (!st.ok()) return st;
   res.baseline = &r;
   steps.Add("baseline", t);

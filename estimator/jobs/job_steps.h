@@ -29,6 +29,11 @@ struct PreparedDrive {
 // steps gains "prepare_drive".
 PreparedDrive PrepareDrive(const Drive& input, StepTimes* steps);
 
+// What the job (its command name) needs from the recording: calibrate the IMU's samples,
+// filter, smooth and compare both IMU samples and GPS fixes. The error says what the recording
+// holds instead and what to do.
+Status CheckJobInputs(const Drive& drive, const std::string& command);
+
 // The file the user gave, else the circles found in the drive, else none.
 BaselineCalibration ChooseCalibration(const Drive& drive, const JobRequest& request);
 

@@ -33,13 +33,16 @@
 
 namespace navfuse {
 
-// A calibration read from a file the user gave (calibration.json or a summary.json).
+// A calibration read from a file the user gave (calibration.json, a summary.json, or the VN-100
+// script that calibrate exports).
 struct CalibrationFile {
   std::string path;
   Calibration calibration;
   Calibration sigma;  // zero where the file has none
 };
-// Reads calibration.json, calibration.yaml or summary.json; errors name the file.
+// Reads calibration.json, calibration.yaml, summary.json or vn100_mag_compensation.txt (its
+// register-23 values: soft and hard iron, every other field at Calibration's defaults); errors
+// are one line naming the file and the formats accepted.
 Status ReadCalibrationFile(const std::string& path, CalibrationFile* out);
 
 struct JobRequest {

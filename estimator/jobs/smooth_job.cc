@@ -195,9 +195,11 @@ Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool 
 }
 
 Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compare, JobOutput* out) {
+  Status st = CheckJobInputs(input, compare ? "compare" : "smooth");
+  if (!st.ok()) return st;
   SmootherRun run;
   run.steps = request.steps;
-  Status st = Solve(input, request, &run);
+  st = Solve(input, request, &run);
   if (!st.ok()) return st;
   FileList files(request.out_dir);
   if (!(st = WriteSmootherFiles(run, request, &files, &run.steps)).ok()) return st;
