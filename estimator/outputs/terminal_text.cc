@@ -49,6 +49,18 @@ std::string CalibrationLines(const Calibration& c, const Calibration& s) {
   return o.str();
 }
 
+// An estimator's summary.json key in words ("vn100_yaw" -> "VN-100 yaw").
+std::string EstimatorLabel(const std::string& key) {
+  static const std::pair<const char*, const char*> kLabels[] = {
+      {"raw_mag", "raw magnetometer"},
+      {"calibrated_mag", "calibrated magnetometer"},
+      {"vn100_yaw", "VN-100 yaw"},
+      {"dead_reckoning", "dead reckoning"}};
+  for (const auto& [k, label] : kLabels)
+    if (key == k) return label;
+  return key;
+}
+
 // Against the GPS course, and against that course moved to the rear axle.
 std::string HeadingErrorLines(const nlohmann::json& metrics) {
   if (!metrics.contains("heading_error_deg")) return "";
@@ -64,7 +76,7 @@ std::string HeadingErrorLines(const nlohmann::json& metrics) {
           axle.contains(name) && axle[name].contains("rms_deg") && axle[name]["rms_deg"].is_number()
               ? axle[name]["rms_deg"].get<double>()
               : kNaN;
-      std::snprintf(buf, sizeof buf, "  %-15s %7.2f %7.2f\n", name.c_str(),
+      std::snprintf(buf, sizeof buf, "  %-23s %7.2f %7.2f\n", EstimatorLabel(name).c_str(),
                     e["rms_deg"].get<double>(), at);
       t << buf;
     }
@@ -104,8 +116,8 @@ std::string FilterText(const BaselineResult& r) {
   char buf[256];
   t << "heading error against GPS course (RMS deg, offset deg):\n";
   for (const auto& [name, e] : r.heading_errors) {
-    std::snprintf(buf, sizeof buf, "  %-15s %7.2f %8.2f  (%zu fixes)\n", name.c_str(), e.rms_deg,
-                  e.offset_deg, e.count);
+    std::snprintf(buf, sizeof buf, "  %-23s %7.2f %8.2f  (%zu fixes)\n",
+                  EstimatorLabel(name).c_str(), e.rms_deg, e.offset_deg, e.count);
     t << buf;
   }
   std::snprintf(buf, sizeof buf,

@@ -36,5 +36,22 @@ TEST(SolverOutcomeLine, OpensTheSmootherText) {
   EXPECT_EQ(text.find("CONVERGENCE"), std::string::npos) << text;
 }
 
+// The estimators by name, not by their summary.json keys.
+TEST(SmootherText, NamesTheEstimatorsInWords) {
+  const nlohmann::json metrics = {{"heading_error_deg",
+                                   {{"raw_mag", {{"rms_deg", 39.5}}},
+                                    {"vn100_yaw", {{"rms_deg", 3.81}}},
+                                    {"calibrated_mag", {{"rms_deg", 3.42}}},
+                                    {"smoother", {{"rms_deg", 1.89}}}}}};
+  const std::string text =
+      SmootherText(Solved("CONVERGENCE", true, 6), false, nlohmann::json::object(), metrics,
+                   nullptr, OutageOptions());
+  for (const char* label :
+       {"raw magnetometer", "VN-100 yaw", "calibrated magnetometer", "smoother"})
+    EXPECT_NE(text.find(std::string("\n  ") + label + " "), std::string::npos) << text;
+  for (const char* key : {"raw_mag", "vn100_yaw", "calibrated_mag"})
+    EXPECT_EQ(text.find(key), std::string::npos) << text;
+}
+
 }  // namespace
 }  // namespace navfuse
