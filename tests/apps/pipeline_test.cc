@@ -128,6 +128,31 @@ TEST_F(PipelineTest, FilterWritesTracksCsvsAndAReport) {
     EXPECT_NE(html.find(std::string("<svg id=\"") + id + "\""), std::string::npos) << id;
 }
 
+// The VN-100 script calibrate exports is a --calibration of its own: the filter runs with the
+// same hard and soft iron as from calibration.json.
+TEST_F(PipelineTest, FilterTakesTheVn100ScriptAsCalibration) {
+  const std::string cal_dir = Out("cal-vn100");
+  std::string out;
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " calibrate " + Drive() + " -o " + cal_dir, &out), 0)
+      << out;
+  const std::string script = cal_dir + "/vn100_mag_compensation.txt";
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " filter " + Drive() + " --calibration " + script +
+                           " -o " + Out("filter-vn100"),
+                       &out),
+            0)
+      << out;
+  const nlohmann::json s = Json(Out("filter-vn100") + "/summary.json");
+  const nlohmann::json cal = Json(cal_dir + "/calibration.json");
+  EXPECT_EQ(s["solver"]["calibration_source"], script);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(s["calibration"]["hard_iron_gauss"][i].get<double>(),
+                cal["calibration"]["hard_iron_gauss"][i].get<double>(), 1e-8);
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(s["calibration"]["soft_iron"][i][k].get<double>(),
+                  cal["calibration"]["soft_iron"][i][k].get<double>(), 1e-8);
+  }
+}
+
 // The CSV's data rows (after the header), one string each.
 std::vector<std::string> CsvRows(const std::string& path) {
   std::istringstream in(Slurp(path));
