@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "drivers/format.h"
 #include "estimator/outputs/comparison.h"
 
 namespace navfuse {
@@ -48,6 +49,18 @@ std::string CalibrationLines(const Calibration& c, const Calibration& s) {
   return o.str();
 }
 
+// An estimator's summary.json key in words ("vn100_yaw" -> "VN-100 yaw").
+std::string EstimatorLabel(const std::string& key) {
+  static const std::pair<const char*, const char*> kLabels[] = {
+      {"raw_mag", "raw magnetometer"},
+      {"calibrated_mag", "calibrated magnetometer"},
+      {"vn100_yaw", "VN-100 yaw"},
+      {"dead_reckoning", "dead reckoning"}};
+  for (const auto& [k, label] : kLabels)
+    if (key == k) return label;
+  return key;
+}
+
 // Against the GPS course, and against that course moved to the rear axle.
 std::string HeadingErrorLines(const nlohmann::json& metrics) {
   if (!metrics.contains("heading_error_deg")) return "";
@@ -63,7 +76,7 @@ std::string HeadingErrorLines(const nlohmann::json& metrics) {
           axle.contains(name) && axle[name].contains("rms_deg") && axle[name]["rms_deg"].is_number()
               ? axle[name]["rms_deg"].get<double>()
               : kNaN;
-      std::snprintf(buf, sizeof buf, "  %-15s %7.2f %7.2f\n", name.c_str(),
+      std::snprintf(buf, sizeof buf, "  %-23s %7.2f %7.2f\n", EstimatorLabel(name).c_str(),
                     e["rms_deg"].get<double>(), at);
       t << buf;
     }
@@ -108,8 +121,8 @@ std::string FilterText(const BaselineResult& r) {
   char buf[256];
   t << "heading error against GPS course (RMS deg, offset deg):\n";
   for (const auto& [name, e] : r.heading_errors) {
-    std::snprintf(buf, sizeof buf, "  %-15s %7.2f %8.2f  (%zu fixes)\n", name.c_str(), e.rms_deg,
-                  e.offset_deg, e.count);
+    std::snprintf(buf, sizeof buf, "  %-23s %7.2f %8.2f  (%zu fixes)\n",
+                  EstimatorLabel(name).c_str(), e.rms_deg, e.offset_deg, e.count);
     t << buf;
   }
   std::snprintf(buf, sizeof buf,
@@ -124,14 +137,26 @@ std::string FilterText(const BaselineResult& r) {
   return t.str();
 }
 
+std::string SolverOutcomeLine(const SmootherResult& r) {
+  const char* plural = r.iterations == 1 ? "" : "s";
+  if (r.converged)
+    return Printf("smoother: converged after %d iteration%s in %.2f s\n", r.iterations, plural,
+                  r.wall_s);
+  if (r.termination == "NO_CONVERGENCE")
+    return Printf(
+        "smoother: not converged: stopped at the iteration limit after %d iteration%s in %.2f s "
+        "(raise --max-iterations)\n",
+        r.iterations, plural, r.wall_s);
+  return Printf("smoother: stopped after %d iteration%s in %.2f s, not converged (Ceres: %s)\n",
+                r.iterations, plural, r.wall_s, r.termination.c_str());
+}
+
 std::string SmootherText(const SmootherResult& r, bool compare, const nlohmann::json& comparison,
                          const nlohmann::json& metrics, const OutageResult* outage,
                          const OutageOptions& outage_options) {
   std::ostringstream t;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%s after %d iterations, %.2f s\n", r.termination.c_str(),
-                r.iterations, r.wall_s);
-  t << buf << CalibrationLines(r.calibration, r.sigma);
+  t << SolverOutcomeLine(r) << CalibrationLines(r.calibration, r.sigma);
   if (compare) {
     t << "\n" << ComparisonText(comparison) << "\n";
     return t.str();

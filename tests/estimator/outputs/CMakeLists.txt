@@ -7,4 +7,5 @@ navfuse_test_program(outputs_tests
     report_test.cc
     comparison_test.cc
     export_choice_test.cc
+    terminal_text_test.cc
   LIBS navfuse::outputs)
