@@ -8,6 +8,7 @@
 
 #include "drivers/drive.h"
 #include "drivers/recording.h"
+#include "drivers/recording_groups.h"
 #include "estimator/jobs/pipeline.h"
 
 namespace navfuse::apps {
@@ -38,13 +39,19 @@ struct InputFlags {
 };
 // Adds RECORDING... and the shared reading options to sub.
 void AddInputOptions(CLI::App* sub, InputFlags* flags);
-// Reads the recordings; throws CommandError with the reader's one-line message on failure.
+// The reading options the flags give; throws CommandError for a bad --columns.
+ReadOptions MakeReadOptions(const InputFlags& flags);
+// Reads each input alone and groups them into recordings; throws CommandError on failure.
+RecordingGroups GroupInputs(const InputFlags& flags);
+// Reads the one recording the inputs hold; throws CommandError with the reader's one-line
+// message on failure, or with the list of recordings when they hold several.
 // steps (may be null) gains "read".
 Drive ReadInputs(const InputFlags& flags, StepTimes* steps = nullptr);
 
 // The command line as typed (for reports); main sets it before parsing.
 void SetCommandLine(int argc, char** argv);
 const std::string& CommandLine();
+const std::vector<std::string>& CommandArgs();  // the same, one argument each
 
 // -o/--output and --calibration, shared by calibrate, filter, smooth and compare.
 struct JobFlags {

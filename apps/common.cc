@@ -21,8 +21,7 @@ void AddInputOptions(CLI::App* sub, InputFlags* flags) {
                   "NMEA text with no date and no timestamps: the UTC date YYYY-MM-DD");
 }
 
-Drive ReadInputs(const InputFlags& flags, StepTimes* steps) {
-  const auto start = StepTimes::Clock::now();
+ReadOptions MakeReadOptions(const InputFlags& flags) {
   ReadOptions options;
   options.text_imu_rate_hz = flags.text_imu_rate_hz;
   options.date = flags.date;
@@ -30,8 +29,23 @@ Drive ReadInputs(const InputFlags& flags, StepTimes* steps) {
     std::string err = ParseColumnMap(flags.columns, &options.columns);
     if (!err.empty()) throw CommandError{"--columns: " + err, 2};
   }
+  return options;
+}
+
+RecordingGroups GroupInputs(const InputFlags& flags) {
+  RecordingGroups groups;
+  Status st = GroupRecordings(flags.paths, MakeReadOptions(flags), GroupingOptions(), &groups);
+  if (!st.ok()) throw CommandError{st.message(), 1};
+  return groups;
+}
+
+Drive ReadInputs(const InputFlags& flags, StepTimes* steps) {
+  const auto start = StepTimes::Clock::now();
+  RecordingGroups groups = GroupInputs(flags);
+  Status st = RequireOneRecording(groups, flags.paths, CommandArgs());
+  if (!st.ok()) throw CommandError{st.message(), 1};
   Drive drive;
-  Status st = ReadRecordings(flags.paths, options, &drive);
+  st = ReadGroupedRecording(&groups, 0, MakeReadOptions(flags), &drive);
   if (!st.ok()) throw CommandError{st.message(), 1};
   if (steps) steps->Add("read", start);
   return drive;
@@ -44,12 +58,18 @@ std::string& CommandLineStorage() {
   static std::string line;
   return line;
 }
+std::vector<std::string>& CommandArgsStorage() {
+  static std::vector<std::string> args;
+  return args;
+}
 }  // namespace
 
 void SetCommandLine(int argc, char** argv) {
   std::string line;
+  CommandArgsStorage().clear();
   for (int i = 0; i < argc; ++i) {
     std::string a = i == 0 ? std::string("navfuse") : std::string(argv[i]);
+    CommandArgsStorage().push_back(a);
     const bool quote = a.find_first_of(" \t\"'") != std::string::npos;
     line += (i ? " " : "") + (quote ? "'" + a + "'" : a);
   }
@@ -57,6 +77,7 @@ void SetCommandLine(int argc, char** argv) {
 }
 
 const std::string& CommandLine() { return CommandLineStorage(); }
+const std::vector<std::string>& CommandArgs() { return CommandArgsStorage(); }
 
 void AddOutputOption(CLI::App* sub, JobFlags* flags) {
   sub->add_option("-o,--output", flags->out_dir, "output folder (created if missing)")->required();

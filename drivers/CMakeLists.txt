@@ -9,6 +9,7 @@ add_library(navfuse_drivers
   text_file.cc
   text_log.cc
   recording.cc
+  recording_groups.cc
   info.cc
   csv_reader.cc
   mat_reader.cc

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "drivers/drive_builder.h"
@@ -216,84 +217,151 @@ Format DetectFormat(const std::string& path) {
   return DetectTextFormat(head, path);
 }
 
-Status ReadRecordings(const std::vector<std::string>& paths, const ReadOptions& options,
-                      Drive* drive) {
+Status CollectInputs(const std::vector<std::string>& paths, std::vector<InputUnit>* units) {
   if (paths.empty()) return Status::Error("no recording given");
-  DriveBuilder builder(drive);
   for (const auto& arg : paths) {
     fs::path p(arg);
     std::error_code ec;
     if (!fs::exists(p, ec)) return Status::Error(arg + ": no such file or folder");
+    if (!fs::is_directory(p)) {
+      units->push_back({arg, {arg}, false, "", arg});
+      continue;
+    }
+    if (fs::exists(p / "metadata.yaml")) {
+      InputUnit u{arg, {}, false, "", arg};
+      Status st = Ros2BagFiles(p, &u.files);
+      if (!st.ok()) return st;
+      units->push_back(u);
+      continue;
+    }
     std::vector<std::string> files;
-    bool from_folder = false;
-    if (fs::is_directory(p)) {
-      if (fs::exists(p / "metadata.yaml")) {
-        Status st = Ros2BagFiles(p, &files);
-        if (!st.ok()) return st;
+    CollectFolder(p, &files, 0);
+    size_t first = units->size();
+    for (const auto& f : files) {
+      InputUnit u{f, {}, true, "", arg};
+      if (fs::is_directory(f)) {  // a ROS 2 bag inside the folder
+        Status st = Ros2BagFiles(f, &u.files);
+        if (!st.ok()) u.skip_note = st.message() + " (skipped)";
       } else {
-        CollectFolder(p, &files, 0);
-        from_folder = true;
+        u.files.push_back(f);
       }
-    } else {
-      files.push_back(arg);
+      units->push_back(u);
     }
-    size_t used = 0;
-    std::vector<std::string> skipped;
-    for (const auto& file : files) {
-      if (fs::is_directory(file)) {  // a ROS 2 bag inside a folder
-        std::vector<std::string> bag_files;
-        Status st = Ros2BagFiles(file, &bag_files);
-        if (!st.ok()) {
-          builder.Note(st.message() + " (skipped)");
-          continue;
-        }
-        for (const auto& bf : bag_files) {
-          size_t before = builder.accepted();
-          Status rs = ReadOneFile(bf, DetectFormat(bf), options, &builder);
-          if (!rs.ok()) return rs;
-          builder.AddOrigin(bf + " (" + FormatName(DetectFormat(bf)) + ")");
-          used += builder.accepted() > before;
-        }
+    if (units->size() == first) return Status::Error(arg + ": an empty folder");
+  }
+  return Status::Ok();
+}
+
+namespace {
+
+const char* ArchiveKind(const std::string& path) {
+  const std::string head = Head(path, 512);
+  if (StartsWith(head, "PK\x03\x04") || StartsWith(head, "PK\x05\x06")) return "a zip archive";
+  if (StartsWith(head, "\x1f\x8b")) return "a gzip archive";
+  if (StartsWith(head, "BZh")) return "a bzip2 archive";
+  if (StartsWith(head, std::string("\xFD"
+                                   "7zXZ\0",
+                                   6)))
+    return "an xz archive";
+  if (StartsWith(head, "7z\xBC\xAF\x27\x1C")) return "a 7-Zip archive";
+  if (StartsWith(head, "Rar!")) return "a RAR archive";
+  if (StartsWith(head, "\x28\xB5\x2F\xFD")) return "a zstd archive";
+  if (head.size() >= 262 && head.compare(257, 5, "ustar") == 0) return "a tar archive";
+  return nullptr;
+}
+
+bool IsDocument(const std::string& path) {
+  static const std::set<std::string> kDocExt = {
+      ".md", ".markdown", ".rst", ".pdf",  ".html", ".htm", ".png",   ".jpg",  ".jpeg", ".svg",
+      ".py", ".m",        ".sh",  ".json", ".yaml", ".yml", ".ipynb", ".docx", ".tex",  ".gif"};
+  const fs::path p(path);
+  const std::string name = Lower(p.filename().string());
+  return kDocExt.count(Lower(p.extension().string())) > 0 || StartsWith(name, "readme") ||
+         StartsWith(name, "license") || StartsWith(name, "copying");
+}
+
+Status ReadInputUnit(const InputUnit& unit, const ReadOptions& options, DriveBuilder* builder,
+                     Drive* drive, bool* used) {
+  *used = false;
+  const std::string name = fs::path(unit.path).filename().string();
+  if (!unit.skip_note.empty()) {
+    builder->Note(unit.skip_note);
+    return Status::Ok();
+  }
+  std::error_code ec;
+  for (const auto& file : unit.files) {
+    Format f = DetectFormat(file);
+    if (f == Format::kUnknown || (unit.from_folder && IsDocument(file))) {
+      const char* archive = ArchiveKind(file);
+      if (unit.from_folder) {
+        builder->Note("skipped " + name + ": " +
+                      (archive ? std::string(archive) + "; unpack it to read what it holds"
+                       : IsDocument(file) || LooksText(Head(file, 8192))
+                           ? std::string("text, not a recording")
+                           : std::string("not a recording navfuse knows")));
         continue;
       }
-      Format f = DetectFormat(file);
-      if (f == Format::kUnknown) {
-        if (fs::file_size(file, ec) == 0 && !from_folder)
-          return Status::Error(file + ": empty file");
-        if (!from_folder) return ReadOneFile(file, f, options, &builder);
-        skipped.push_back(fs::path(file).filename().string());
-        continue;
-      }
-      size_t before = builder.accepted();
-      size_t rejects_before = drive->rejects.size();
-      Status st = ReadOneFile(file, f, options, &builder);
-      if (!st.ok()) {
-        if (!from_folder) return st;
-        builder.Note(st.message() + " (skipped)");
-        continue;
-      }
-      if (f != Format::kDriveLog) builder.AddOrigin(file + " (" + FormatName(f) + ")");
-      if (builder.accepted() == before && !from_folder) {
-        // Nothing usable in a file the user named: say why, with the first rejected line.
-        if (drive->rejects.size() > rejects_before) {
-          const RejectedLine& r = drive->rejects[rejects_before];
-          return Status::Error(file + ":" + std::to_string(r.line) +
-                               ": no usable VN-100 or GPS "
-                               "data (" +
-                               std::to_string(drive->rejects.size() - rejects_before) +
-                               " lines rejected, the first: " + r.reason + ")");
-        }
-        if (f != Format::kDriveLog || drive->lines.empty())
-          return Status::Error(file + ": no VN-100 or GPS data found");
-      }
-      used += builder.accepted() > before;
+      if (archive)
+        return Status::Error(file + ": " + archive + "; unpack it and give the files it holds");
+      if (fs::file_size(file, ec) == 0) return Status::Error(file + ": empty file");
+      return ReadOneFile(file, f, options, builder);
     }
-    if (from_folder && used == 0) {
-      return Status::Error(arg + ": folder holds no recording navfuse can read" +
-                           (skipped.empty() ? std::string()
-                                            : " (not recognised: " + skipped.front() +
-                                                  (skipped.size() > 1 ? ", ..." : "") + ")"));
+    size_t before = builder->accepted();
+    size_t rejects_before = drive->rejects.size();
+    Status st = ReadOneFile(file, f, options, builder);
+    if (!st.ok()) {
+      if (!unit.from_folder) return st;
+      builder->Note(st.message() + " (skipped)");
+      continue;
     }
+    if (f != Format::kDriveLog) builder->AddOrigin(file + " (" + FormatName(f) + ")");
+    if (builder->accepted() == before && !unit.from_folder) {
+      // Nothing usable in a file the user named: say why, with the first rejected line.
+      if (drive->rejects.size() > rejects_before) {
+        const RejectedLine& r = drive->rejects[rejects_before];
+        return Status::Error(file + ":" + std::to_string(r.line) +
+                             ": no usable VN-100 or GPS "
+                             "data (" +
+                             std::to_string(drive->rejects.size() - rejects_before) +
+                             " lines rejected, the first: " + r.reason + ")");
+      }
+      if (f != Format::kDriveLog || drive->lines.empty())
+        return Status::Error(file + ": no VN-100 or GPS data found");
+    }
+    *used = *used || builder->accepted() > before;
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ReadInputUnits(const std::vector<InputUnit>& units, const std::vector<ReadOptions>& options,
+                      Drive* drive) {
+  DriveBuilder builder(drive);
+  for (size_t i = 0; i < units.size(); ++i) {
+    bool used = false;
+    Status st = ReadInputUnit(units[i], options[i], &builder, drive, &used);
+    if (!st.ok()) return st;
+  }
+  builder.Finish();
+  return Status::Ok();
+}
+
+Status ReadRecordings(const std::vector<std::string>& paths, const ReadOptions& options,
+                      Drive* drive) {
+  std::vector<InputUnit> units;
+  Status st = CollectInputs(paths, &units);
+  if (!st.ok()) return st;
+  DriveBuilder builder(drive);
+  std::map<std::string, bool> folder_used;  // per folder argument: some file in it was read
+  for (const auto& unit : units) {
+    bool used = false;
+    st = ReadInputUnit(unit, options, &builder, drive, &used);
+    if (!st.ok()) return st;
+    if (unit.from_folder) folder_used[unit.argument] = folder_used[unit.argument] || used;
+  }
+  for (const auto& [folder, used] : folder_used) {
+    if (!used) return Status::Error(folder + ": folder holds no recording navfuse can read");
   }
   builder.Finish();
   return Status::Ok();

@@ -34,6 +34,23 @@ const char* FormatName(Format f);
 // Looks at the file's first bytes (and the name only to break ties).
 Format DetectFormat(const std::string& path);
 
+// One thing read on its own: a file, or a ROS 2 bag folder (its data files).
+struct InputUnit {
+  std::string path;                // the file or bag folder
+  std::vector<std::string> files;  // what is read: path itself, or the bag's data files
+  bool from_folder = false;        // found in a folder given: unreadable files are noted, skipped
+  std::string skip_note;           // non-empty: a bag folder found broken, said instead of read
+  std::string argument;            // the path given that led here
+};
+
+// Expands the paths given (files, ROS 2 bag folders, folders searched to depth 4) into units,
+// sorted by path within each folder. A missing path or an empty folder is an error.
+Status CollectInputs(const std::vector<std::string>& paths, std::vector<InputUnit>* units);
+
+// Reads the units (options[i] for units[i]) into one Drive, then finishes it.
+Status ReadInputUnits(const std::vector<InputUnit>& units, const std::vector<ReadOptions>& options,
+                      Drive* drive);
+
 // Reads every path (files or folders) into one Drive, then finishes it. Rejected lines are
 // recorded in the drive; an unusable input returns an error naming the file.
 Status ReadRecordings(const std::vector<std::string>& paths, const ReadOptions& options,

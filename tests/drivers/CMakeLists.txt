@@ -15,6 +15,7 @@ navfuse_test_program(drivers_tests
     record_replay_test.cc
     fuzz_regressions_test.cc
     time_order_test.cc
+    recording_groups_test.cc
     decompress_test.cc
   LIBS navfuse::drivers SQLite::SQLite3 PkgConfig::LZ4 PkgConfig::ZSTD
        BZip2::BZip2 PkgConfig::MATIO ZLIB::ZLIB)
