@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <map>
@@ -85,17 +86,35 @@ bool NearSome(const std::vector<double>& sorted, double t, double tol) {
   return it != sorted.end() && *it <= t + tol;
 }
 
-// b's samples are a's: counts, first and last times agree, and so do five sampled times.
+size_t CountIn(const std::vector<double>& sorted, double t0, double t1) {
+  return static_cast<size_t>(std::upper_bound(sorted.begin(), sorted.end(), t1) -
+                             std::lower_bound(sorted.begin(), sorted.end(), t0));
+}
+
+// a and b hold the same samples where they overlap, and one's span lies inside the other's (a
+// bag trimmed from a longer CSV export, or the reverse): counts in the overlap agree, and so do
+// five sampled times of each.
 bool SameStream(const std::vector<double>& a, const std::vector<double>& b,
                 const GroupingOptions& o) {
   if (a.empty() || b.empty()) return false;
-  const double n = static_cast<double>(std::max(a.size(), b.size()));
-  const double dn = std::fabs(static_cast<double>(a.size()) - static_cast<double>(b.size()));
-  if (dn > std::max(1.0, o.duplicate_count_tolerance * n)) return false;
   const double tol = o.duplicate_time_tolerance_s;
-  if (std::fabs(a.front() - b.front()) > tol || std::fabs(a.back() - b.back()) > tol) return false;
-  for (int k = 0; k <= 4; ++k) {
-    if (!NearSome(a, b[(b.size() - 1) * k / 4], tol)) return false;
+  const double t0 = std::max(a.front(), b.front()) - tol, t1 = std::min(a.back(), b.back()) + tol;
+  const bool inside = (a.front() - tol <= b.front() && b.back() <= a.back() + tol) ||
+                      (b.front() - tol <= a.front() && a.back() <= b.back() + tol);
+  if (!inside || t1 <= t0) return false;
+  const double na = static_cast<double>(CountIn(a, t0, t1));
+  const double nb = static_cast<double>(CountIn(b, t0, t1));
+  if (std::fabs(na - nb) > std::max(1.0, o.duplicate_count_tolerance * std::max(na, nb)))
+    return false;
+  for (const auto* pair : {&a, &b}) {
+    const std::vector<double>& from = *pair;
+    const std::vector<double>& in = pair == &a ? b : a;
+    const size_t i0 = std::lower_bound(from.begin(), from.end(), t0) - from.begin();
+    const size_t i1 = std::upper_bound(from.begin(), from.end(), t1) - from.begin();
+    if (i1 <= i0) return false;
+    for (size_t k = 0; k <= 4; ++k) {
+      if (!NearSome(in, from[i0 + (i1 - 1 - i0) * k / 4], tol)) return false;
+    }
   }
   return true;
 }
@@ -143,6 +162,15 @@ Status ReadPart(const InputUnit& unit, const ReadOptions& options, RecordingGrou
   return Status::Ok();
 }
 
+// ", 2.6 s more than X" where the copy dropped covers more time than the one kept.
+std::string SpanDifference(const RecordingPart& kept, const RecordingPart& dropped) {
+  const double more = (dropped.last_s() - dropped.first_s()) - (kept.last_s() - kept.first_s());
+  if (more < 0.5) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, " where both have data; it covers %.1f s more", more);
+  return b;
+}
+
 // Drops each part whose every stream a richer part holds too, with a note naming the kept copy.
 void DropCopies(const GroupingOptions& o, std::vector<RecordingPart>* parts,
                 std::vector<std::string>* notes) {
@@ -167,8 +195,9 @@ void DropCopies(const GroupingOptions& o, std::vector<RecordingPart>* parts,
       continue;
     }
     notes->push_back(Name(p.unit) + " holds the same data as " + Name(copy_of->unit) + " (" +
-                     StreamsText(p.imu, p.gps) + ", same times): read once, from " +
-                     Name(copy_of->unit) + " (" + FormatName(copy_of->format) +
+                     StreamsText(p.imu, p.gps) + ", same times" + SpanDifference(*copy_of, p) +
+                     "): read once, from " + Name(copy_of->unit) + " (" +
+                     FormatName(copy_of->format) +
                      (FormatRank(copy_of->format) > FormatRank(p.format)
                           ? std::string(", the richer format than ") + FormatName(p.format)
                           : std::string(", which holds more streams")) +

@@ -18,9 +18,9 @@ struct GroupingOptions {
   // Files whose spans are closer than this are one recording (s): an IMU log and a GPS log
   // started by hand a moment apart still touch.
   double touch_gap_s = 2.0;
-  // Two copies of one stream agree in their first, last and sampled times to within this (s):
-  // a CSV export rounds the bag's stamps to about 1e-5 s.
-  double duplicate_time_tolerance_s = 0.05;
+  // Two copies of one stream agree in their sampled times to within this (s): a CSV export
+  // rounds the bag's stamps to about 1e-5 s; a fifth of a 40 Hz interval keeps neighbours apart.
+  double duplicate_time_tolerance_s = 0.005;
   // ... and in their sample counts to within this fraction (an export may drop a last row).
   double duplicate_count_tolerance = 0.01;
 };

@@ -118,13 +118,12 @@ TEST(RecordingGroups, AnImuLogAndAGpsLogOfOneDriveAreOneRecording) {
   EXPECT_EQ(d.gps.size(), 20u);
 }
 
-TEST(RecordingGroups, ACsvExportOfALogIsReadOnceWithANote) {
-  TempDir dir;
-  WriteLog(dir.File("drive.log"), kT0, 10, true, false);
+// An IMU CSV in the freecode23 dialect: 40 Hz from kT0 for `seconds` s.
+void WriteImuCsv(const std::string& path, int seconds) {
   std::string csv =
       "seq,stamp,elapsed_time,yaw,pitch,roll,mag_x,mag_y,mag_z,accel_x,accel_y,"
       "accel_z,gyro_x,gyro_y,gyro_z\n";
-  for (int i = 0; i < 400; ++i) {
+  for (int i = 0; i < seconds * 40; ++i) {
     const double t = 1711303183.0 + i * 0.025;
     char row[256];
     std::snprintf(row, sizeof row,
@@ -132,19 +131,47 @@ TEST(RecordingGroups, ACsvExportOfALogIsReadOnceWithANote) {
                   i * 0.025);
     csv += row;
   }
-  std::ofstream(dir.File("drive_imu.csv"), std::ios::binary) << csv;
+  std::ofstream(path, std::ios::binary) << csv;
+}
+
+TEST(RecordingGroups, ACsvExportOfALogIsReadOnceWithANote) {
+  TempDir dir;
+  WriteLog(dir.File("drive.log"), kT0, 10, true, false);
+  WriteImuCsv(dir.File("drive_imu.csv"), 10);
   RecordingGroups g;
   ASSERT_TRUE(Group({dir.path().string()}, &g).ok());
   ASSERT_EQ(g.recordings.size(), 1u);
   ASSERT_EQ(g.recordings[0].parts.size(), 1u);
   EXPECT_EQ(g.recordings[0].parts[0].unit.path, dir.File("drive.log"));
   EXPECT_NE(Joined(g.notes).find("drive_imu.csv holds the same data as drive.log (imu 400, same "
-                                 "times): read once, from drive.log"),
+                                 "times): read once, from drive.log (navfuse drive log, the "
+                                 "richer format than CSV)"),
             std::string::npos)
       << Joined(g.notes);
   Drive d;
   ASSERT_TRUE(ReadGroupedRecording(&g, 0, ReadOptions(), &d).ok());
   EXPECT_EQ(d.imu.size(), 400u);
+}
+
+TEST(RecordingGroups, ALogTrimmedFromALongerExportIsTheSameData) {
+  TempDir dir;
+  WriteLog(dir.File("drive.log"), kT0 + 1000 * kMs, 8, true, false);
+  WriteImuCsv(dir.File("drive_imu.csv"), 10);
+  RecordingGroups g;
+  ASSERT_TRUE(Group({dir.path().string()}, &g).ok());
+  ASSERT_EQ(g.recordings.size(), 1u);
+  EXPECT_EQ(g.recordings[0].paths(), std::vector<std::string>{dir.File("drive.log")});
+  EXPECT_NE(Joined(g.notes).find("same times where both have data; it covers 2.0 s more"),
+            std::string::npos)
+      << Joined(g.notes);
+  // Other samples in the same span are not a copy: the two files are one recording of both.
+  TempDir other;
+  WriteLog(other.File("drive.log"), kT0 + 12 * kMs, 8, true, false);
+  WriteImuCsv(other.File("drive_imu.csv"), 10);
+  RecordingGroups h;
+  ASSERT_TRUE(Group({other.path().string()}, &h).ok());
+  ASSERT_EQ(h.recordings.size(), 1u);
+  EXPECT_EQ(h.recordings[0].parts.size(), 2u);
 }
 
 TEST(RecordingGroups, DatelessGpsIsKeptApartUnlessADatedRecordingPlacesIt) {
