@@ -4,5 +4,6 @@ navfuse_test_program(apps_tests
     cli_test.cc
     import_test.cc
     pipeline_test.cc
+    inputs_test.cc
   LIBS navfuse::drivers
   ONE_PROCESS PipelineTest.*)
