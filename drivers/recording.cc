@@ -361,7 +361,10 @@ Status ReadRecordings(const std::vector<std::string>& paths, const ReadOptions& 
     if (unit.from_folder) folder_used[unit.argument] = folder_used[unit.argument] || used;
   }
   for (const auto& [folder, used] : folder_used) {
-    if (!used) return Status::Error(folder + ": folder holds no recording navfuse can read");
+    if (!used) {
+      return Status::Error(folder + ": folder holds no recording navfuse can read" +
+                           (drive->notes.empty() ? "" : " (" + drive->notes.front() + ")"));
+    }
   }
   builder.Finish();
   return Status::Ok();

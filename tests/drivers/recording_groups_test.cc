@@ -250,6 +250,20 @@ TEST(RecordingGroups, DocumentsAndArchivesInAFolderAreOneNoteEach) {
             dir.File("data.zip") + ": a zip archive; unpack it and give the files it holds");
 }
 
+TEST(RecordingGroups, AFolderOfDocumentsOnlyIsAnErrorNamingWhatWasSkipped) {
+  TempDir dir;
+  std::ofstream(dir.File("README.md")) << "# notes, with, commas\n";
+  RecordingGroups g;
+  const Status st = Group({dir.path().string()}, &g);
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.message(), dir.path().string() +
+                              ": folder holds no recording navfuse can read (skipped README.md: "
+                              "text, not a recording)");
+  Drive d;
+  const Status read = ReadRecordings({dir.path().string()}, ReadOptions(), &d);
+  EXPECT_EQ(read.message(), st.message());
+}
+
 TEST(RecordingGroupsReal, FreecodeFolderIsRefusedWithItsThreeRecordings) {
   NAVFUSE_REQUIRE_DATASET("nu-s24-freecode23");
   const std::string dir = SharedDataset("nu-s24-freecode23");
