@@ -139,7 +139,8 @@ void FillSpans(RecordingPart* p) {
   p->gps = SpanOf(GpsTimes(p->drive));
 }
 
-// Reads one unit alone. Parts with no samples only leave their notes.
+// Reads one unit alone. Parts of a folder with no samples only leave their notes; a file named
+// is kept as it is (the job then says what it lacks).
 Status ReadPart(const InputUnit& unit, const ReadOptions& options, RecordingGroups* groups,
                 std::vector<RecordingPart>* parts) {
   if (!unit.skip_note.empty()) {
@@ -151,7 +152,7 @@ Status ReadPart(const InputUnit& unit, const ReadOptions& options, RecordingGrou
   Status st = ReadInputUnits({unit}, {options}, &part.drive);
   if (!st.ok()) return st;
   FillSpans(&part);
-  if (part.imu.count == 0 && part.gps.count == 0) {
+  if (part.imu.count == 0 && part.gps.count == 0 && unit.from_folder) {
     for (auto& n : part.drive.notes) groups->notes.push_back(n);
     return Status::Ok();
   }

@@ -264,6 +264,20 @@ TEST(RecordingGroups, AFolderOfDocumentsOnlyIsAnErrorNamingWhatWasSkipped) {
   EXPECT_EQ(read.message(), st.message());
 }
 
+TEST(RecordingGroups, ANamedFileWithNoSamplesIsStillOneRecording) {
+  TempDir dir;
+  std::ofstream(dir.File("nofix.log"))
+      << kDriveLogMagic << "\n"
+      << FormatTimeNs(kT0) << " gps $GPGGA,175943.000,,,,,0,00,,,M,,M,,*75\n";
+  RecordingGroups g;
+  ASSERT_TRUE(Group({dir.File("nofix.log")}, &g).ok());
+  ASSERT_EQ(g.recordings.size(), 1u);
+  Drive d;
+  ASSERT_TRUE(ReadGroupedRecording(&g, 0, ReadOptions(), &d).ok());
+  EXPECT_TRUE(d.imu.empty() && d.gps.empty());
+  EXPECT_EQ(d.lines.size(), 1u);
+}
+
 TEST(RecordingGroupsReal, FreecodeFolderIsRefusedWithItsThreeRecordings) {
   NAVFUSE_REQUIRE_DATASET("nu-s24-freecode23");
   const std::string dir = SharedDataset("nu-s24-freecode23");
