@@ -6,6 +6,7 @@ navfuse_test_program(apps_tests
     pipeline_test.cc
     report_layout_test.cc
     verdict_test.cc
+    inputs_test.cc
   LIBS navfuse::drivers
   ONE_PROCESS PipelineTest.*
   DRIVE ReportLayout.*)
