@@ -215,6 +215,9 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
   EXPECT_EQ(s["calibration_verdict"], Json(out_dir + "/circles/calibration.json")["verdict"]);
   EXPECT_TRUE(s["calibration_verdict"]["grade"].is_string()) << s["calibration_verdict"].dump();
   EXPECT_TRUE(s["options"]["calibration"]["verdict"].contains("good_turns"));
+  // The smoother's own exports say where their b_z comes from.
+  EXPECT_NE(Slurp(out_dir + "/ardupilot.param").find("# COMPASS_OFS_Z from a prior"),
+            std::string::npos);
   const nlohmann::json& cmp = s["metrics"]["comparison"];
   ASSERT_TRUE(cmp["rows"].is_array());
   ASSERT_GE(cmp["rows"].size(), 5u);

@@ -64,6 +64,15 @@ TEST(CalibrationVerdictEndToEnd, SimulatedDefaultDriveIsGood) {
   ExpectGradeEverywhere(dir.File("cal"), out, "good");
 }
 
+TEST(CalibrationVerdictEndToEnd, ThresholdsAreOptions) {
+  TempDir dir;
+  std::string out;
+  Calibrate(SourcePath("datasets/default/drive.log") + " --good-turns 6", dir.File("cal"), &out);
+  ExpectGradeEverywhere(dir.File("cal"), out, "marginal");
+  EXPECT_EQ(Json(dir.File("cal") + "/summary.json")["options"]["verdict"]["good_turns"], 6.0);
+  EXPECT_NE(out.find("turns covered (good from 6,"), std::string::npos) << out;
+}
+
 TEST(CalibrationVerdictEndToEnd, MuhammadrafikhCirclesArePoorAndNotSent) {
   const std::string rel = "nu-f23-muhammadrafikh-circles/data_going_in_circles.bag";
   NAVFUSE_REQUIRE_DATASET(rel);
