@@ -214,10 +214,4 @@ double SpeedAt(const SmootherResult& r, double t_s) {
   return r.knots[i].speed_m_s + f * (r.knots[i + 1].speed_m_s - r.knots[i].speed_m_s);
 }
 
-double ReturnToStartError(const SmootherResult& r) {
-  if (r.knots.empty()) return kNaN;
-  return std::hypot(r.knots.back().east_m - r.knots.front().east_m,
-                    r.knots.back().north_m - r.knots.front().north_m);
-}
-
 }  // namespace navfuse

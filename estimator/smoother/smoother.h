@@ -448,7 +448,4 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
                        const OutageOptions& outage, const DeadReckoningTrack& dead_reckoning,
                        const SmootherProgressCallback& progress, OutageResult* result);
 
-// Distance from the last position to the first, m.
-double ReturnToStartError(const SmootherResult& r);
-
 }  // namespace navfuse
