@@ -2,6 +2,7 @@
 # strings the parts together.
 add_library(navfuse_jobs
   calibrate_job.cc
+  compute_job.cc
   drive_preparation.cc
   filter_job.cc
   initial_values.cc

@@ -4,25 +4,31 @@
 #include "estimator/outputs/terminal_text.h"
 
 namespace navfuse {
+namespace {
 
-Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput* out) {
-  StepTimes steps = request.steps;
-  const PreparedDrive prepared = PrepareDrive(input, &steps);
-  const Drive& drive = prepared.drive;
-  auto t = StepTimes::Clock::now();
-  MagCalibrationResult r;
-  Status st = CalibrateMagnetometer(drive, request.calibration_options, &r);
-  if (!st.ok()) return st;
-  steps.Add("circles", t);
-  if (!(st = MakeDir(request.out_dir)).ok()) return st;
-  FileList files(request.out_dir);
-  std::vector<std::string> written;
-  st =
-      WriteCalibrationExports(r.calibration, &r.sigma, CirclesProvenance(r, Inputs(drive, request)),
-                              request.out_dir, &written);
-  if (!st.ok()) return st;
-  files.AddAll(written);
+class CalibrateRun : public JobRun {
+ public:
+  PreparedDrive prepared;
+  MagCalibrationResult result;
+  StepTimes steps;
 
+  nlohmann::json SummaryJson(const JobRequest& request) const override {
+    JobOutput out;
+    MakeSummary(MakeCalibrateSummary(request), &out);
+    out.summary["solver"]["steps"] = StepTimesToJson(steps);
+    return out.summary;
+  }
+  std::vector<std::pair<std::string, Trajectory>> Trajectories(const JobRequest&) const override {
+    return {};
+  }
+  Status Write(const JobRequest& request, JobOutput* out) const override;
+
+ private:
+  Summary MakeCalibrateSummary(const JobRequest& request) const;
+};
+
+Summary CalibrateRun::MakeCalibrateSummary(const JobRequest& request) const {
+  const MagCalibrationResult& r = result;
   Summary s = StartSummary("calibrate", prepared, request, r.calibration, r.sigma);
   s.metrics = MagCalibrationMetricsJson(r);
   s.solver = {{"method",
@@ -31,7 +37,23 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
               {"bootstrap_replicates", r.bootstrap_used}};
   s.options = CalibrationOptionsToJson(request.calibration_options);
   s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
-  MakeSummary(s, out);
+  return s;
+}
+
+Status CalibrateRun::Write(const JobRequest& request, JobOutput* out) const {
+  StepTimes steps = this->steps;
+  const Drive& drive = prepared.drive;
+  const MagCalibrationResult& r = result;
+  Status st;
+  if (!(st = MakeDir(request.out_dir)).ok()) return st;
+  FileList files(request.out_dir);
+  std::vector<std::string> written;
+  st =
+      WriteCalibrationExports(r.calibration, &r.sigma, CirclesProvenance(r, Inputs(drive, request)),
+                              request.out_dir, &written);
+  if (!st.ok()) return st;
+  files.AddAll(written);
+  MakeSummary(MakeCalibrateSummary(request), out);
 
   JobResults res;
   res.drive = &drive;
@@ -40,7 +62,7 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
   res.baseline_calibration.calibration = r.calibration;
   res.baseline_calibration.sigma = r.sigma;
   res.baseline_calibration.source = "ellipse fit on the circles found in the recording";
-  t = StepTimes::Clock::now();
+  auto t = StepTimes::Clock::now();
   if (!(st = WriteReport(request, res, nullptr, &files, out)).ok()) return st;
   steps.Add("report", t);
   if (!(st = WriteSummary(steps, request, &files, out)).ok()) return st;
@@ -51,6 +73,21 @@ Status RunCalibrateJob(const Drive& input, const JobRequest& request, JobOutput*
               ClosingLines(out->summary["flags"], files.files().size(), request.out_dir,
                            " (calibration.json/.yaml, VN-100 script, ArduPilot, PX4, MATLAB)",
                            out->report_path);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ComputeCalibrateJob(const Drive& input, const JobRequest& request,
+                           std::unique_ptr<JobRun>* out) {
+  auto run = std::make_unique<CalibrateRun>();
+  run->steps = request.steps;
+  run->prepared = PrepareDrive(input, &run->steps);
+  const auto t = StepTimes::Clock::now();
+  Status st = CalibrateMagnetometer(run->prepared.drive, request.calibration_options, &run->result);
+  if (!st.ok()) return st;
+  run->steps.Add("circles", t);
+  *out = std::move(run);
   return Status::Ok();
 }
 

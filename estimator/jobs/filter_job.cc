@@ -5,25 +5,59 @@
 #include "estimator/outputs/terminal_text.h"
 
 namespace navfuse {
+namespace {
 
-Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* out) {
-  StepTimes steps = request.steps;
-  const PreparedDrive prepared = PrepareDrive(input, &steps);
-  const Drive& drive = prepared.drive;
-  auto t = StepTimes::Clock::now();
-  JobResults res;
-  res.drive = &drive;
-  res.baseline_calibration = ChooseCalibration(drive, request);
-  steps.Add("circles", t);
-  t = StepTimes::Clock::now();
-  BaselineResult r;
-  Status st = RunBaseline(drive, res.baseline_calibration.calibration, request.filter_options, &r);
-  if (!st.ok()) return st;
-  res.baseline = &r;
-  steps.Add("baseline", t);
+class FilterRun : public JobRun {
+ public:
+  PreparedDrive prepared;
+  BaselineCalibration baseline_calibration;
+  BaselineResult result;
+  StepTimes steps;
+
+  nlohmann::json SummaryJson(const JobRequest& request) const override {
+    JobOutput out;
+    MakeSummary(MakeFilterSummary(request), &out);
+    out.summary["solver"]["steps"] = StepTimesToJson(steps);
+    return out.summary;
+  }
+  std::vector<std::pair<std::string, Trajectory>> Trajectories(
+      const JobRequest& request) const override {
+    return {{"trajectory.csv", BaselineTrajectory(result, request.baseline_csv_interval_s)}};
+  }
+  Status Write(const JobRequest& request, JobOutput* out) const override;
+
+ private:
+  JobResults Results() const {
+    JobResults res;
+    res.drive = &prepared.drive;
+    res.baseline_calibration = baseline_calibration;
+    res.baseline = &result;
+    return res;
+  }
+  Summary MakeFilterSummary(const JobRequest& request) const;
+};
+
+Summary FilterRun::MakeFilterSummary(const JobRequest& request) const {
+  const BaselineResult& r = result;
+  Summary s = StartSummary("filter", prepared, request, r.calibration, r.sigma);
+  s.metrics = BaselineMetricsJson(r);
+  s.solver = {{"method", "complementary filter (causal, first order)"},
+              {"calibration_source", baseline_calibration.source}};
+  s.options = FilterOptionsToJson(request.filter_options);
+  s.options["outputs"] = OutputOptionsJson(request);
+  s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
+  s.notes.push_back("calibration: " + baseline_calibration.source);
+  return s;
+}
+
+Status FilterRun::Write(const JobRequest& request, JobOutput* out) const {
+  StepTimes steps = this->steps;
+  const BaselineResult& r = result;
+  const JobResults res = Results();
+  Status st;
   if (!(st = MakeDir(request.out_dir)).ok()) return st;
   FileList files(request.out_dir);
-  t = StepTimes::Clock::now();
+  auto t = StepTimes::Clock::now();
   if (!(st = WriteBaselineCsvs(r, request.out_dir, request.baseline_csv_interval_s)).ok())
     return st;
   std::vector<std::string> written;
@@ -34,15 +68,7 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   files.AddAll(written);
   steps.Add("write.tracks", t);
   t = StepTimes::Clock::now();
-
-  Summary s = StartSummary("filter", prepared, request, r.calibration, r.sigma);
-  s.metrics = BaselineMetricsJson(r);
-  s.solver = {{"method", "complementary filter (causal, first order)"},
-              {"calibration_source", res.baseline_calibration.source}};
-  s.options = FilterOptionsToJson(request.filter_options);
-  s.options["outputs"] = OutputOptionsJson(request);
-  s.notes.insert(s.notes.end(), r.notes.begin(), r.notes.end());
-  s.notes.push_back("calibration: " + res.baseline_calibration.source);
+  const Summary s = MakeFilterSummary(request);
   MakeSummary(s, out);
   const nlohmann::json comparison = ComparisonJson(s.metrics);
   steps.Add("summary", t);
@@ -53,6 +79,26 @@ Status RunFilterJob(const Drive& input, const JobRequest& request, JobOutput* ou
   out->files = files.files();
   out->text = FilterText(r) + ClosingLines(out->summary["flags"], files.files().size(),
                                            request.out_dir, "", out->report_path);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ComputeFilterJob(const Drive& input, const JobRequest& request,
+                        std::unique_ptr<JobRun>* out) {
+  auto run = std::make_unique<FilterRun>();
+  run->steps = request.steps;
+  run->prepared = PrepareDrive(input, &run->steps);
+  const Drive& drive = run->prepared.drive;
+  auto t = StepTimes::Clock::now();
+  run->baseline_calibration = ChooseCalibration(drive, request);
+  run->steps.Add("circles", t);
+  t = StepTimes::Clock::now();
+  Status st = RunBaseline(drive, run->baseline_calibration.calibration, request.filter_options,
+                          &run->result);
+  if (!st.ok()) return st;
+  run->steps.Add("baseline", t);
+  *out = std::move(run);
   return Status::Ok();
 }
 

@@ -78,4 +78,13 @@ Status WriteSummary(const StepTimes& steps, const JobRequest& request, FileList*
 Status WriteReport(const JobRequest& request, const JobResults& r, const nlohmann::json* comparison,
                    FileList* files, JobOutput* out);
 
+// The halves of ComputeJob (pipeline.h), one per job file.
+Status ComputeCalibrateJob(const Drive& input, const JobRequest& request,
+                           std::unique_ptr<JobRun>* run);
+Status ComputeFilterJob(const Drive& input, const JobRequest& request,
+                        std::unique_ptr<JobRun>* run);
+// compare: the summary says "compare" (the files are those of smooth, with circles/).
+Status ComputeSmootherJob(const Drive& input, const JobRequest& request, bool compare,
+                          std::unique_ptr<JobRun>* run);
+
 }  // namespace navfuse

@@ -19,8 +19,10 @@
 //              the side-by-side table that is printed and shown in the report
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drivers/drive.h"
@@ -29,6 +31,7 @@
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/calibration.h"
 #include "estimator/common/step_times.h"
+#include "estimator/common/trajectory.h"
 #include "estimator/smoother/smoother.h"
 
 namespace navfuse {
@@ -80,5 +83,22 @@ Status RunCalibrateJob(const Drive& drive, const JobRequest& request, JobOutput*
 Status RunFilterJob(const Drive& drive, const JobRequest& request, JobOutput* out);
 Status RunSmoothJob(const Drive& drive, const JobRequest& request, JobOutput* out);
 Status RunCompareJob(const Drive& drive, const JobRequest& request, JobOutput* out);
+
+// A job in two halves, for callers that keep the results in memory (the Python module in
+// python/): ComputeJob runs the estimators of request.command, Write then writes exactly what
+// Run*Job writes (Run*Job is the two in turn). The request given to SummaryJson, Trajectories and
+// Write is the one computed with; only its out_dir may differ.
+class JobRun {
+ public:
+  virtual ~JobRun() = default;
+  // What summary.json will hold; solver.steps holds the steps run so far.
+  virtual nlohmann::json SummaryJson(const JobRequest& request) const = 0;
+  // The trajectory.csv files the job writes, by path relative to out_dir (calibrate: none).
+  virtual std::vector<std::pair<std::string, Trajectory>> Trajectories(
+      const JobRequest& request) const = 0;
+  virtual Status Write(const JobRequest& request, JobOutput* out) const = 0;
+};
+// An error Status as Run*Job returns it, else *run filled.
+Status ComputeJob(const Drive& drive, const JobRequest& request, std::unique_ptr<JobRun>* run);
 
 }  // namespace navfuse

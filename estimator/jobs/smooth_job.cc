@@ -17,7 +17,8 @@ namespace navfuse {
 namespace {
 
 // Everything the two jobs compute, owned here; Results() points into it.
-struct SmootherRun {
+struct SmootherRun : public JobRun {
+  bool compare = false;
   PreparedDrive prepared;
   BaselineCalibration baseline_calibration;
   std::unique_ptr<SmootherPrior> prior;  // the --calibration file, else none
@@ -38,6 +39,10 @@ struct SmootherRun {
     r.outage = have_outage ? &outage : nullptr;
     return r;
   }
+  nlohmann::json SummaryJson(const JobRequest& request) const override;
+  std::vector<std::pair<std::string, Trajectory>> Trajectories(
+      const JobRequest& request) const override;
+  Status Write(const JobRequest& request, JobOutput* out) const override;
 };
 
 // The smoother and the outage re-solve: independent solves of the same drive, so the re-solve
@@ -194,25 +199,41 @@ Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool 
   return s;
 }
 
-Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compare, JobOutput* out) {
-  SmootherRun run;
-  run.steps = request.steps;
-  Status st = Solve(input, request, &run);
-  if (!st.ok()) return st;
+nlohmann::json SmootherRun::SummaryJson(const JobRequest& request) const {
+  JobOutput out;
+  MakeSummary(SmootherSummary(*this, request, compare), &out);
+  out.summary["solver"]["steps"] = StepTimesToJson(steps);
+  return out.summary;
+}
+
+std::vector<std::pair<std::string, Trajectory>> SmootherRun::Trajectories(
+    const JobRequest& request) const {
+  std::vector<std::pair<std::string, Trajectory>> t;
+  t.emplace_back("trajectory.csv", SmootherTrajectory(smoother));
+  if (have_outage) t.emplace_back("outage/trajectory.csv", SmootherTrajectory(outage.solution));
+  if (have_baseline)
+    t.emplace_back("baseline/trajectory.csv",
+                   BaselineTrajectory(baseline, request.baseline_csv_interval_s));
+  return t;
+}
+
+Status SmootherRun::Write(const JobRequest& request, JobOutput* out) const {
+  StepTimes steps = this->steps;
   FileList files(request.out_dir);
-  if (!(st = WriteSmootherFiles(run, request, &files, &run.steps)).ok()) return st;
+  Status st;
+  if (!(st = WriteSmootherFiles(*this, request, &files, &steps)).ok()) return st;
   auto t = StepTimes::Clock::now();
-  const Summary s = SmootherSummary(run, request, compare);
+  const Summary s = SmootherSummary(*this, request, compare);
   const nlohmann::json& comparison = s.metrics["comparison"];
   MakeSummary(s, out);
-  run.steps.Add("summary", t);
+  steps.Add("summary", t);
   t = StepTimes::Clock::now();
-  if (!(st = WriteReport(request, run.Results(), &comparison, &files, out)).ok()) return st;
-  run.steps.Add("report", t);
-  if (!(st = WriteSummary(run.steps, request, &files, out)).ok()) return st;
+  if (!(st = WriteReport(request, Results(), &comparison, &files, out)).ok()) return st;
+  steps.Add("report", t);
+  if (!(st = WriteSummary(steps, request, &files, out)).ok()) return st;
   out->files = files.files();
-  out->text = SmootherText(run.smoother, compare, comparison, s.metrics,
-                           run.have_outage ? &run.outage : nullptr, request.outage) +
+  out->text = SmootherText(smoother, compare, comparison, s.metrics,
+                           have_outage ? &outage : nullptr, request.outage) +
               ClosingLines(out->summary["flags"], files.files().size(), request.out_dir, "",
                            out->report_path);
   return Status::Ok();
@@ -220,12 +241,15 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
 
 }  // namespace
 
-Status RunSmoothJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
-  return RunSmootherJob(drive, request, false, out);
-}
-
-Status RunCompareJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
-  return RunSmootherJob(drive, request, true, out);
+Status ComputeSmootherJob(const Drive& input, const JobRequest& request, bool compare,
+                          std::unique_ptr<JobRun>* out) {
+  auto run = std::make_unique<SmootherRun>();
+  run->compare = compare;
+  run->steps = request.steps;
+  const Status st = Solve(input, request, run.get());
+  if (!st.ok()) return st;
+  *out = std::move(run);
+  return Status::Ok();
 }
 
 }  // namespace navfuse

@@ -6,6 +6,7 @@
 #include "drivers/drive_log.h"
 #include "estimator/common/numeric.h"
 #include "estimator/simulation/simulator.h"
+#include "estimator/simulation/simulator_fields.h"
 
 namespace navfuse {
 
@@ -51,103 +52,20 @@ namespace {
 nlohmann::json Vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 nlohmann::json NoiseJson(const SimulatorOptions& o) {
-  return {
-      {"gyro_noise_deg_s_rthz", o.gyro_noise_deg_s_rthz},
-      {"gyro_bias_walk_rad_s_rts", o.gyro_bias_walk_rad_s_rts},
-      {"gyro_vibration_rad_s", o.gyro_vibration_rad_s},
-      {"gyro_vibration_per_speed", o.gyro_vibration_per_speed},
-      {"gyro_z_vibration_per_speed", o.gyro_z_vibration_per_speed},
-      {"accel_noise_mg_rthz", o.accel_noise_mg_rthz},
-      {"accel_bias_walk_m_s2_rts", o.accel_bias_walk_m_s2_rts},
-      {"vibration_idle_m_s2", o.vibration_idle_m_s2},
-      {"vibration_per_speed_m_s2", o.vibration_per_speed_m_s2},
-      {"mag_noise_gauss", o.mag_noise_gauss},
-      {"mag_disturbances", o.mag_disturbances},
-      {"mag_disturbance_gauss", o.mag_disturbance_gauss},
-      {"mag_disturbance_s", o.mag_disturbance_s},
-      {"mag_environment_gauss", o.mag_environment_gauss},
-      {"mag_environment_length_m", o.mag_environment_length_m},
-      {"ahrs_yaw_drift_deg_rts", o.ahrs_yaw_drift_deg_rts},
-      {"ahrs_noise_deg", o.ahrs_noise_deg},
-      {"imu_jitter_s", o.imu_jitter_s},
-      {"imu_drop_probability", o.imu_drop_probability},
-      {"gps_latency_jitter_s", o.gps_latency_jitter_s},
-      {"gps_white_sigma_m", o.gps_white_sigma_m},
-      {"gps_wander_sigma_m", o.gps_wander_sigma_m},
-      {"gps_wander_tau_s", o.gps_wander_tau_s},
-      {"gps_vertical_factor", o.gps_vertical_factor},
-      {"hdop_mean", o.hdop_mean},
-      {"hdop_sigma", o.hdop_sigma},
-      {"gps_outlier_probability", o.gps_outlier_probability},
-      {"gps_outlier_min_m", o.gps_outlier_min_m},
-      {"gps_outlier_max_m", o.gps_outlier_max_m},
-      {"gps_dropout_start_fraction", o.gps_dropout_start_fraction},
-      {"gps_dropout_s", o.gps_dropout_s},
-      {"gps_frozen_probability", o.gps_frozen_probability},
-      {"gps_static_hold", o.gps_static_hold},
-      {"gps_speed_sigma_m_s", o.gps_speed_sigma_m_s},
-      {"gyro_white_sigma_rad_s",
-       o.gyro_noise_deg_s_rthz * kDeg * std::sqrt(o.imu_rate_hz)},  // per sample
-      {"accel_white_sigma_m_s2",
-       o.accel_noise_mg_rthz * 1e-3 * kGravity * std::sqrt(o.imu_rate_hz)},
-  };
+  nlohmann::json j = OptionsToJson(o, SimulatorNoiseFields());
+  j["gyro_white_sigma_rad_s"] = o.gyro_noise_deg_s_rthz * kDeg * std::sqrt(o.imu_rate_hz);
+  j["accel_white_sigma_m_s2"] = o.accel_noise_mg_rthz * 1e-3 * kGravity * std::sqrt(o.imu_rate_hz);
+  return j;
 }
 
 nlohmann::json OptionsJson(const SimulatorOptions& o) {
   nlohmann::json soft = nlohmann::json::array();
   for (int r = 0; r < 3; ++r)
     soft.push_back({o.soft_iron(r, 0), o.soft_iron(r, 1), o.soft_iron(r, 2)});
-  return {
-      {"seed", o.seed},
-      {"duration_s", o.duration_s},
-      {"laps", o.laps},
-      {"start_unix_s", o.start_unix_s},
-      {"imu_rate_hz", o.imu_rate_hz},
-      {"gps_rate_hz", o.gps_rate_hz},
-      {"truth_csv_rate_hz", o.truth_csv_rate_hz},
-      {"circles", o.circles},
-      {"circle_radius_m", o.circle_radius_m},
-      {"circle_speed_m_s", o.circle_speed_m_s},
-      {"circles_clockwise", o.circles_clockwise},
-      {"start_rest_s", o.start_rest_s},
-      {"pause_after_circles_s", o.pause_after_circles_s},
-      {"end_rest_s", o.end_rest_s},
-      {"max_speed_m_s", o.max_speed_m_s},
-      {"accel_max_m_s2", o.accel_max_m_s2},
-      {"brake_max_m_s2", o.brake_max_m_s2},
-      {"turn_radius_m", o.turn_radius_m},
-      {"lateral_accel_max_m_s2", o.lateral_accel_max_m_s2},
-      {"light_stops", o.light_stops},
-      {"hill_grade_deg", o.hill_grade_deg},
-      {"road_camber_deg", o.road_camber_deg},
-      {"road_camber_length_m", o.road_camber_length_m},
-      {"x_c_m", o.x_c_m},
-      {"mount_roll_deg", o.mount_roll_deg},
-      {"mount_pitch_deg", o.mount_pitch_deg},
-      {"mount_yaw_deg", o.mount_yaw_deg},
-      {"pitch_per_accel_deg", o.pitch_per_accel_deg},
-      {"roll_per_lateral_accel_deg", o.roll_per_lateral_accel_deg},
-      {"gps_antenna_x_m", o.gps_antenna_x_m},
-      {"gyro_bias_z_rad_s", o.gyro_bias_z_rad_s},
-      {"gyro_bias_x_rad_s", o.gyro_bias_x_rad_s},
-      {"gyro_bias_y_rad_s", o.gyro_bias_y_rad_s},
-      {"velocity_scale", o.velocity_scale},
-      {"accel_bias_x_m_s2", o.accel_bias_x_m_s2},
-      {"accel_bias_y_m_s2", o.accel_bias_y_m_s2},
-      {"accel_bias_z_m_s2", o.accel_bias_z_m_s2},
-      {"hard_iron_gauss", Vec3(o.hard_iron_gauss)},
-      {"soft_iron", soft},
-      {"ahrs_yaw_offset_deg", o.ahrs_yaw_offset_deg},
-      {"ahrs_yaw_error_amplitude_deg", o.ahrs_yaw_error_amplitude_deg},
-      {"ahrs_tilt_from_accel", o.ahrs_tilt_from_accel},
-      {"ahrs_pitch_bias_deg", o.ahrs_pitch_bias_deg},
-      {"ahrs_pitch_per_accel_deg", o.ahrs_pitch_per_accel_deg},
-      {"ahrs_pitch_accel_time_s", o.ahrs_pitch_accel_time_s},
-      {"ahrs_roll_bias_deg", o.ahrs_roll_bias_deg},
-      {"gps_latency_s", o.gps_latency_s},
-      {"gps_rmc", o.gps_rmc},
-      {"gps_fix_quality", o.gps_fix_quality},
-  };
+  nlohmann::json j = OptionsToJson(o, SimulatorOptionFields());
+  j["hard_iron_gauss"] = Vec3(o.hard_iron_gauss);
+  j["soft_iron"] = soft;
+  return j;
 }
 
 }  // namespace

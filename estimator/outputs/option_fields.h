@@ -1,0 +1,197 @@
+// Every option of the steps a job runs, by the name summary.json "options" prints it under: one
+// visitor per options struct, so that writing the options (summary.cc) and setting them by name
+// (OptionsFromJson, estimator/common/option_json.h: the Python module's keyword arguments) read
+// the same list.
+#pragma once
+
+#include "estimator/classical/baseline.h"
+#include "estimator/classical/mag_calibration.h"
+#include "estimator/common/option_json.h"
+#include "estimator/smoother/smoother.h"
+
+namespace navfuse {
+
+// Calls f(name, field) for every field of o (O: SmootherOptions, const or not).
+template <class O, class F>
+void VisitSmootherOptions(O& o, F&& f) {
+  f("knot_interval_s", o.knots.knot_interval_s);
+  f("bias_knot_interval_s", o.knots.bias_knot_interval_s);
+  f("gyro_noise_rad_rts", o.noise.gyro_noise_rad_rts);
+  f("accel_noise_m_s_rts", o.noise.accel_noise_m_s_rts);
+  f("lateral_noise_m_s2_rts", o.noise.lateral_noise_m_s2_rts);
+  f("lateral_huber_sigmas", o.robust.lateral_huber_sigmas);
+  f("adapt_lateral_noise", o.adapt.adapt_lateral_noise);
+  f("lateral_adapt_min", o.adapt.lateral_adapt_min);
+  f("lateral_adapt_max", o.adapt.lateral_adapt_max);
+  f("lateral_adapt_block_s", o.adapt.lateral_adapt_block_s);
+  f("lateral_adapt_deadband", o.adapt.lateral_adapt_deadband);
+  f("adapt_accel_bias_walk", o.adapt.adapt_accel_bias_walk);
+  f("accel_walk_adapt_block_s", o.adapt.accel_walk_adapt_block_s);
+  f("accel_walk_adapt_ratio", o.adapt.accel_walk_adapt_ratio);
+  f("accel_walk_adapt_max", o.adapt.accel_walk_adapt_max);
+  f("yaw_rate_fit_half_window_s", o.knots.yaw_rate_fit_half_window_s);
+  f("yaw_accel_errors_in_variables", o.knots.yaw_accel_errors_in_variables);
+  f("yaw_rate_noise_window_s", o.knots.yaw_rate_noise_window_s);
+  f("yaw_accel_ratio_from_samples", o.knots.yaw_accel_ratio_from_samples);
+  f("accel_noise_scales_with_s_a", o.knots.accel_noise_scales_with_s_a);
+  f("mag_reference_speed_m_s", o.noise.mag_reference_speed_m_s);
+  f("mag_min_speed_m_s", o.noise.mag_min_speed_m_s);
+  f("initialise_from_baseline", o.init.initialise_from_baseline);
+  f("gap_heading_walk_rad_rts", o.noise.gap_heading_walk_rad_rts);
+  f("gap_speed_walk_m_s_rts", o.noise.gap_speed_walk_m_s_rts);
+  f("max_sample_hold_s", o.knots.max_sample_hold_s);
+  f("kinematics_noise_m_rts", o.noise.kinematics_noise_m_rts);
+  f("gyro_bias_walk_rad_s_rts", o.noise.gyro_bias_walk_rad_s_rts);
+  f("accel_bias_walk_m_s2_rts", o.noise.accel_bias_walk_m_s2_rts);
+  f("mag_sigma_1s_rad", o.noise.mag_sigma_1s_rad);
+  f("mag_cauchy_sigmas", o.robust.mag_cauchy_sigmas);
+  f("reject_mag_transients", o.adapt.reject_mag_transients);
+  f("mag_transient_reject_sigmas", o.adapt.mag_transient_reject_sigmas);
+  f("mag_transient_extend_sigmas", o.adapt.mag_transient_extend_sigmas);
+  f("mag_transient_pad_s", o.adapt.mag_transient_pad_s);
+  f("mag_transient_max_s", o.adapt.mag_transient_max_s);
+  f("mag_transient_min_gauss", o.adapt.mag_transient_min_gauss);
+  f("mag_transient_max_fraction", o.adapt.mag_transient_max_fraction);
+  f("gps_white_sigma_m", o.noise.gps_white_sigma_m);
+  f("gps_wander_sigma_m", o.noise.gps_wander_sigma_m);
+  f("gps_wander_tau_s", o.noise.gps_wander_tau_s);
+  f("gps_wander_knot_interval_s", o.knots.gps_wander_knot_interval_s);
+  f("attitude_bias_sigma_deg", o.priors.attitude_bias_sigma_deg);
+  f("gps_default_hdop", o.noise.gps_default_hdop);
+  f("gps_huber_sigmas", o.robust.gps_huber_sigmas);
+  f("use_gps_velocity", o.model.use_gps_velocity);
+  f("gps_velocity_sigma_m_s", o.noise.gps_velocity_sigma_m_s);
+  f("gps_velocity_min_speed_m_s", o.model.gps_velocity_min_speed_m_s);
+  f("gps_velocity_span_knots", o.model.gps_velocity_span_knots);
+  f("time_offset_rebracket_s", o.adapt.time_offset_rebracket_s);
+  f("estimate_antenna_arm", o.model.estimate_antenna_arm);
+  f("antenna_x_prior_m", o.priors.antenna_x_prior_m);
+  f("antenna_x_prior_sigma_m", o.priors.antenna_x_prior_sigma_m);
+  f("stationary_window_s", o.stops.stationary_window_s);
+  f("stationary_gyro_rad_s", o.stops.stationary_gyro_rad_s);
+  f("stationary_gyro_std_rad_s", o.stops.stationary_gyro_std_rad_s);
+  f("stationary_accel_std_m_s2", o.stops.stationary_accel_std_m_s2);
+  f("stationary_gps_speed_m_s", o.stops.stationary_gps_speed_m_s);
+  f("min_stationary_s", o.stops.min_stationary_s);
+  f("stationary_gap_speed_m_s", o.stops.stationary_gap_speed_m_s);
+  f("zero_velocity_sigma_m_s", o.noise.zero_velocity_sigma_m_s);
+  f("stationary_heading_sigma_rad", o.noise.stationary_heading_sigma_rad);
+  f("use_imu_attitude", o.model.use_imu_attitude);
+  f("gyro_pitch_tau_s", o.model.gyro_pitch_tau_s);
+  f("level_from_gyro", o.model.level_from_gyro);
+  f("estimate_time_offset", o.model.estimate_time_offset);
+  f("estimate_vertical_iron", o.model.estimate_vertical_iron);
+  f("estimate_vertical_coupling", o.model.estimate_vertical_coupling);
+  f("x_c_prior_m", o.priors.x_c_prior_m);
+  f("x_c_prior_sigma_m", o.priors.x_c_prior_sigma_m);
+  f("accel_x_arm_is_x_c", o.model.accel_x_arm_is_x_c);
+  f("velocity_scale_prior_sigma", o.priors.velocity_scale_prior_sigma);
+  f("time_offset_prior_sigma_s", o.priors.time_offset_prior_sigma_s);
+  f("lateral_bias_prior_sigma_m_s2", o.priors.lateral_bias_prior_sigma_m_s2);
+  f("inclination_sigma_deg", o.priors.inclination_sigma_deg);
+  f("vertical_soft_iron_prior_rel", o.priors.vertical_soft_iron_prior_rel);
+  f("calibration_prior_min_sigma_gauss", o.priors.calibration_prior_min_sigma_gauss);
+  f("max_iterations", o.solver.max_iterations);
+  f("num_threads", o.solver.num_threads);
+  f("function_tolerance", o.solver.function_tolerance);
+  f("cost_tolerance", o.solver.cost_tolerance);
+  f("adapt_cost_tolerance", o.solver.adapt_cost_tolerance);
+  f("initial_trust_region_radius", o.solver.initial_trust_region_radius);
+  f("compute_covariance", o.marginals.compute_covariance);
+  f("compute_trajectory_sigma", o.marginals.compute_trajectory_sigma);
+  f("min_pivot_ratio", o.marginals.min_pivot_ratio);
+  f("min_imu_samples", o.prepare.min_imu_samples);
+  f("gps_difference_max_span_s", o.prepare.gps_difference_max_span_s);
+  f("gps_difference_course_min_speed_m_s", o.prepare.gps_difference_course_min_speed_m_s);
+  f("yaw_rate_fit_min_samples", o.knots.yaw_rate_fit_min_samples);
+  f("sample_noise_min_differences", o.knots.sample_noise_min_differences);
+  f("gap_coverage_fraction", o.knots.gap_coverage_fraction);
+  f("full_coverage_fraction", o.knots.full_coverage_fraction);
+  f("min_window_samples", o.stops.min_window_samples);
+  f("gps_near_s", o.stops.gps_near_s);
+  f("slow_threshold_factor", o.stops.slow_threshold_factor);
+  f("min_slow_knots", o.stops.min_slow_knots);
+  f("idle_vibration_factor", o.stops.idle_vibration_factor);
+  f("course_min_speed_m_s", o.init.course_min_speed_m_s);
+  f("course_offset_half_window_s", o.init.course_offset_half_window_s);
+  f("mag_fit_min_knots", o.init.mag_fit_min_knots);
+  f("mag_fit_min_axis_ratio", o.init.mag_fit_min_axis_ratio);
+  f("mag_fallback_radius_gauss", o.init.mag_fallback_radius_gauss);
+  f("x_c_within_prior_sigmas", o.init.x_c_within_prior_sigmas);
+  f("lateral_adapt_min_blocks", o.adapt.lateral_adapt_min_blocks);
+  f("lateral_ratio_min_knots", o.adapt.lateral_ratio_min_knots);
+  f("lateral_ratio_resolve", o.adapt.lateral_ratio_resolve);
+  f("accel_walk_adapt_min_blocks", o.adapt.accel_walk_adapt_min_blocks);
+  f("mag_transient_min_knots", o.adapt.mag_transient_min_knots);
+  f("gradient_tolerance", o.solver.gradient_tolerance);
+  f("parameter_tolerance", o.solver.parameter_tolerance);
+  f("cost_test_min_radius", o.solver.cost_test_min_radius);
+  f("max_solves", o.solver.max_solves);
+  f("arm_note_sigmas", o.marginals.arm_note_sigmas);
+}
+
+// Calls f(name, field) for every field of o (O: CalibrationOptions, const or not).
+template <class O, class F>
+void VisitCalibrationOptions(O& o, F&& f) {
+  f("smoothing_s", o.smoothing_s);
+  f("min_turn_rate_rad_s", o.min_turn_rate_rad_s);
+  f("max_dropout_s", o.max_dropout_s);
+  f("min_turns", o.min_turns);
+  f("min_field_gauss", o.min_field_gauss);
+  f("max_field_gauss", o.max_field_gauss);
+  f("min_axis_ratio", o.min_axis_ratio);
+  f("bootstrap_samples", o.bootstrap_samples);
+  f("bootstrap_block_s", o.bootstrap_block_s);
+  f("bootstrap_threads", o.bootstrap_threads);
+  f("seed", o.seed);
+  f("inclination_deg", o.inclination_deg);
+  f("default_inclination_deg", o.default_inclination_deg);
+  f("inclination_sigma_deg", o.inclination_sigma_deg);
+  f("level_from_gyro", o.level_from_gyro);
+}
+
+// Calls f(name, field) for every field of o (O: FilterOptions, const or not).
+template <class O, class F>
+void VisitFilterOptions(O& o, F&& f) {
+  f("sample_rate_hz", o.sample_rate_hz);
+  f("crossover_hz", o.crossover_hz);
+  f("level_from_gyro", o.level_from_gyro);
+  f("heading_offset_deg", o.heading_offset_deg);
+  f("min_course_speed_m_s", o.min_course_speed_m_s);
+  f("stationary_window_s", o.stationary_window_s);
+  f("stationary_gyro_rad_s", o.stationary_gyro_rad_s);
+  f("stationary_gyro_std_rad_s", o.stationary_gyro_std_rad_s);
+  f("stationary_accel_std_m_s2", o.stationary_accel_std_m_s2);
+  f("stationary_gps_speed_m_s", o.stationary_gps_speed_m_s);
+  f("min_stationary_s", o.min_stationary_s);
+  f("min_bias_stop_s", o.min_bias_stop_s);
+  f("remove_drift_between_stops", o.remove_drift_between_stops);
+  f("clamp_negative_speed", o.clamp_negative_speed);
+  f("lateral_smoothing_s", o.lateral_smoothing_s);
+  f("x_c_min_yaw_accel_rad_s2", o.x_c_min_yaw_accel_rad_s2);
+  f("max_gps_gap_s", o.max_gps_gap_s);
+  f("idle_gps_speed_m_s", o.idle_gps_speed_m_s);
+  f("dr_start_speed_m_s", o.dr_start_speed_m_s);
+  f("lateral_min_speed_m_s", o.lateral_min_speed_m_s);
+}
+
+struct SmootherOptionFields {  // VisitSmootherOptions as the visit argument below
+  template <class O, class F>
+  void operator()(O& o, F&& f) const {
+    VisitSmootherOptions(o, f);
+  }
+};
+struct CalibrationOptionFields {  // VisitCalibrationOptions as the visit argument below
+  template <class O, class F>
+  void operator()(O& o, F&& f) const {
+    VisitCalibrationOptions(o, f);
+  }
+};
+struct FilterOptionFields {  // VisitFilterOptions as the visit argument below
+  template <class O, class F>
+  void operator()(O& o, F&& f) const {
+    VisitFilterOptions(o, f);
+  }
+};
+
+}  // namespace navfuse
