@@ -10,6 +10,15 @@ option(NAVFUSE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NAVFUSE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(NAVFUSE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(NAVFUSE_FUZZ "Build the libFuzzer targets (clang only) in tests/fuzz" OFF)
+# The Python module (python/): needs pybind11 and Debian's python3 headers; skipped with a
+# message when they are missing. The libraries it links are then built position-independent
+# (the programs and tests are not).
+if(NAVFUSE_SANITIZE OR NAVFUSE_FUZZ)
+  set(navfuse_python_default OFF)
+else()
+  set(navfuse_python_default ON)
+endif()
+option(NAVFUSE_PYTHON "Build the navfuse Python module into build/python" ${navfuse_python_default})
 
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 
@@ -47,10 +56,15 @@ if(NAVFUSE_FUZZ)
   target_link_options(navfuse_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
+set(CMAKE_POSITION_INDEPENDENT_CODE ${NAVFUSE_PYTHON})
 add_subdirectory(drivers)
 add_subdirectory(factors)
 add_subdirectory(estimator)
+unset(CMAKE_POSITION_INDEPENDENT_CODE)
 add_subdirectory(apps)
+if(NAVFUSE_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(NAVFUSE_BUILD_TESTS)
   enable_testing()

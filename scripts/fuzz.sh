@@ -20,7 +20,7 @@ source scripts/ccache.sh
 start=$SECONDS
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "${NAVFUSE_LAUNCHER[@]}" \
-  -DNAVFUSE_FUZZ=ON -DNAVFUSE_BUILD_TESTS=OFF -DNAVFUSE_BUILD_BENCH=OFF > build-fuzz.configure.log \
+  -DNAVFUSE_FUZZ=ON -DNAVFUSE_PYTHON=OFF -DNAVFUSE_BUILD_TESTS=OFF -DNAVFUSE_BUILD_BENCH=OFF > build-fuzz.configure.log \
   2>&1 || { cat build-fuzz.configure.log; exit 1; }
 rm -f build-fuzz.configure.log
 targets=(fuzz_sentence fuzz_drive_log fuzz_text_log fuzz_csv fuzz_ros1_bag fuzz_mcap fuzz_db3 fuzz_mat)

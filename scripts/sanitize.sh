@@ -15,7 +15,7 @@ jobs="${NAVFUSE_SANITIZE_JOBS:-$(nproc)}"
 source scripts/ccache.sh
 start=$SECONDS
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "${NAVFUSE_LAUNCHER[@]}" \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DNAVFUSE_SANITIZE=ON \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DNAVFUSE_SANITIZE=ON -DNAVFUSE_PYTHON=OFF \
   -DNAVFUSE_BUILD_BENCH=OFF > build-asan.configure.log 2>&1 || {
   cat build-asan.configure.log
   exit 1

@@ -11,6 +11,9 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libsqlite3-dev libmatio-dev liblz4-dev libbz2-dev libzstd-dev zlib1g-dev
   clang-format ccache
+  # The Python module (python/), its tests and examples.
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest python3-matplotlib
+  python3-dask python3-distributed python3-setuptools python3-wheel python3-venv
 )
 # Extra packages the tests use (browser check of the report, XML schema check, fuzzers).
 if [ -f scripts/test-packages.txt ]; then
