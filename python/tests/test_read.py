@@ -1,0 +1,113 @@
+"""navfuse.read and Drive: the arrays, rejects, notes and info() against `navfuse info --json`,
+on the default drive and on real recordings of two formats (CSV, MATLAB .mat)."""
+import pickle
+
+import numpy as np
+import pytest
+
+import navfuse
+from conftest import DEFAULT_DRIVE, command_info, run_command, shared
+
+
+def test_default_drive_arrays(default_drive):
+    imu, gps = default_drive.imu, default_drive.gps
+    n = len(imu)
+    assert n > 1000
+    for name in ("gyro", "accel", "mag", "ypr_deg"):
+        assert imu[name].shape == (n, 3)
+    assert imu.t.shape == (n,)
+    assert np.all(np.diff(imu.t) >= 0)
+    # At rest the accelerometer reads about -g on z (body z down), the field is ~0.5 gauss.
+    assert abs(np.median(imu.accel[:40, 2]) + 9.8) < 0.5
+    assert 0.2 < np.median(np.linalg.norm(imu.mag, axis=1)) < 1.0
+    assert len(gps) > 100
+    for name in ("t", "lat_deg", "lon_deg", "alt_m", "hdop", "speed_m_s", "course_deg"):
+        assert gps[name].shape == (len(gps),)
+    assert 42 < np.nanmedian(gps.lat_deg) < 43
+
+
+def test_info_equals_command(default_drive):
+    assert default_drive.info() == command_info(DEFAULT_DRIVE)
+    assert default_drive.info(gap_s=2.0) == json_info_gap(DEFAULT_DRIVE, 2.0)
+
+
+def json_info_gap(path, gap):
+    import json
+    return json.loads(run_command("info", "--json", "--gap", str(gap), path).stdout)
+
+
+@pytest.mark.parametrize("rel", [
+    ["nu-s24-freecode23/first_test/town_imu.csv", "nu-s24-freecode23/first_test/town_gps.csv"],
+    ["nu-s19-makiseyuki/testdrive_imu.mat", "nu-s19-makiseyuki/testdrive_gps.mat"],
+])
+def test_real_recordings_equal_command(rel):
+    paths = [shared(r) for r in rel]
+    drive = navfuse.read(*paths)
+    info = command_info(*paths)
+    assert drive.info() == info
+    assert len(drive.imu) == info["imu"]["count"]
+    assert len(drive.gps) == info["gps"]["count"]
+    assert len(drive.rejects) == info["rejected"]["count"]
+    assert drive.sources == info["sources"]
+    assert drive.notes == info["notes"]
+
+
+def test_missing_file_raises_oserror_with_command_message(tmp_path):
+    missing = str(tmp_path / "nothing.log")
+    with pytest.raises(OSError) as e:
+        navfuse.read(missing)
+    assert str(e.value) == command_error("info", missing)
+
+
+def test_bad_file_raises_valueerror_with_command_message(tmp_path):
+    bad = tmp_path / "bad.txt"
+    bad.write_text("not a recording\n")
+    with pytest.raises(ValueError) as e:
+        navfuse.read(str(bad))
+    assert str(e.value) == command_error("info", str(bad))
+
+
+def command_error(*args):
+    p = run_command(*args, check=False)
+    assert p.returncode != 0
+    return p.stderr.strip().removeprefix("navfuse: ")
+
+
+def test_drive_pickles(default_drive):
+    back = pickle.loads(pickle.dumps(default_drive))
+    assert back.info() == default_drive.info()
+    np.testing.assert_array_equal(back.imu.mag, default_drive.imu.mag)
+    np.testing.assert_array_equal(back.gps.lat_deg, default_drive.gps.lat_deg)
+    assert back.rejects == default_drive.rejects
+    assert back.notes == default_drive.notes
+
+
+def test_columns_by_attribute_and_key(default_drive):
+    imu = default_drive.imu
+    assert list(imu.keys()) == ["t", "gyro", "accel", "mag", "ypr_deg"]
+    assert imu.t is not None and "gyro" in imu and "nothing" not in imu
+    with pytest.raises(AttributeError):
+        imu.nothing
+    with pytest.raises(KeyError):
+        imu["nothing"]
+
+
+def test_simulate_gives_drive_and_truth():
+    drive, truth = navfuse.simulate(seed=3, duration_s=300)
+    assert len(drive.imu) > 300 * 35 and len(drive.gps) > 250
+    assert set(truth["calibration"]) >= {"hard_iron_gauss", "soft_iron", "x_c_m"}
+    assert truth["options"]["seed"] == 3
+    assert len(truth["trajectory"].time_s) == len(truth["trajectory"])
+    again, _ = navfuse.simulate(seed=3, duration_s=300)
+    np.testing.assert_array_equal(again.imu.gyro, drive.imu.gyro)
+    with pytest.raises(ValueError):
+        navfuse.simulate(duration_s=-1)
+
+
+def test_simulate_options_by_truth_names():
+    drive, truth = navfuse.simulate(seed=4, duration_s=200, x_c_m=0.7, gps_dropout_s=0,
+                                    hard_iron_gauss=[0.1, 0.0, -0.1])
+    assert truth["options"]["x_c_m"] == 0.7 and truth["noise"]["gps_dropout_s"] == 0
+    assert truth["calibration"]["hard_iron_gauss"] == [0.1, 0.0, -0.1]
+    with pytest.raises(TypeError, match="x_c_meters"):
+        navfuse.simulate(x_c_meters=1)
