@@ -197,3 +197,25 @@ def test_every_function_and_class_has_a_docstring():
             assert getattr(cls, n).__doc__, f"{cls.__name__}.{n}"
     stub = pathlib.Path(navfuse.__file__).with_name("navfuse.pyi")
     assert stub.exists()
+
+
+def test_solves_release_the_gil(default_drive):
+    """Python threads run while the smoother solves."""
+    import threading
+    import time
+    done = threading.Event()
+    ticks = []
+
+    def tick():
+        while not done.is_set():
+            ticks.append(time.monotonic())
+            time.sleep(0.01)
+    t = threading.Thread(target=tick)
+    t.start()
+    start = time.monotonic()
+    navfuse.smooth(default_drive, outage=None)
+    elapsed = time.monotonic() - start
+    done.set()
+    t.join()
+    during = [x for x in ticks if start <= x <= start + elapsed]
+    assert len(during) > 0.1 * elapsed / 0.01  # held GIL: none

@@ -111,3 +111,22 @@ def test_simulate_options_by_truth_names():
     assert truth["calibration"]["hard_iron_gauss"] == [0.1, 0.0, -0.1]
     with pytest.raises(TypeError, match="x_c_meters"):
         navfuse.simulate(x_c_meters=1)
+
+
+def test_columns_by_hand_as_string_or_dict():
+    from conftest import REPO
+    path = str(REPO / "datasets" / "testdata" / "csv" / "unknown_dialect.csv")
+    spec = {"t": "t_unix", "gyro_x": "wx", "gyro_y": "wy", "gyro_z": "wz", "accel_x": "fx",
+            "accel_y": "fy", "accel_z": "fz", "mag_x": "bx", "mag_y": "by", "mag_z": "bz",
+            "mag_unit": "gauss"}
+    with pytest.raises(ValueError, match="--columns"):
+        navfuse.read(path)
+    by_dict = navfuse.read(path, columns=spec)
+    by_text = navfuse.read(path, columns=",".join(f"{k}={v}" for k, v in spec.items()))
+    assert len(by_dict.imu) > 2
+    np.testing.assert_array_equal(by_dict.imu.accel, by_text.imu.accel)
+    assert by_dict.imu.accel[0].tolist() == [0.107, 0.545, -9.926]
+    assert by_dict.info() == command_info("--columns", ",".join(f"{k}={v}" for k, v in
+                                                                spec.items()), path)
+    with pytest.raises(ValueError, match="--columns"):
+        navfuse.read(path, columns="nonsense")
