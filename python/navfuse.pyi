@@ -68,8 +68,7 @@ def read(*paths: PathLike, columns: Union[None, str, Dict[str, str]] = None,
          text_imu_rate_hz: float = 40.0, date: str = "") -> Drive:
     """Reads recordings of any format the command reads into one Drive."""
 
-def calibrate(drive: DriveArg, calibration: CalibrationArg = None,
-              progress: Optional[Progress] = None, **options: Any) -> Result:
+def calibrate(drive: DriveArg, **options: Any) -> Result:
     """Magnetometer calibration from a circles run (navfuse calibrate)."""
 
 def filter(drive: DriveArg, calibration: CalibrationArg = None,

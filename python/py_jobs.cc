@@ -139,7 +139,14 @@ const char* kOptionsDoc =
 void DefJob(py::module_& m, const char* name, const std::string& doc, bool smoother) {
   const std::string command = name;
   const std::string full = doc + "\n\n" + kOptionsDoc;
-  if (smoother) {
+  if (command == "calibrate") {
+    m.def(
+        name,
+        [command](const py::object& d, const py::kwargs& kw) {
+          return RunJob(command, d, py::none(), py::none(), py::none(), kw);
+        },
+        py::arg("drive"), full.c_str());
+  } else if (smoother) {
     m.def(
         name,
         [command](const py::object& d, const py::object& calibration, const py::object& outage,

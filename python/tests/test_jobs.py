@@ -132,6 +132,8 @@ def test_unknown_option_raises_typeerror_naming_it(default_drive):
         navfuse.smooth(default_drive, smoother={"nothing": 1})
     with pytest.raises(TypeError, match="min_turnz"):
         navfuse.calibrate(default_drive, min_turnz=2)
+    with pytest.raises(TypeError, match="calibration"):  # calibrate takes no prior
+        navfuse.calibrate(default_drive, calibration="calibration.json")
     with pytest.raises(TypeError, match="level_from_gyro"):  # in smoother, filter, calibration
         navfuse.smooth(default_drive, level_from_gyro=False)
     with pytest.raises(TypeError, match="max_iterations: expected an integer"):
@@ -219,3 +221,10 @@ def test_solves_release_the_gil(default_drive):
     t.join()
     during = [x for x in ticks if start <= x <= start + elapsed]
     assert len(during) > 0.1 * elapsed / 0.01  # held GIL: none
+
+
+def test_write_error_raises_oserror(default_drive, tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    with pytest.raises(OSError, match="cannot create"):
+        navfuse.calibrate(default_drive, bootstrap_samples=10).write(blocker / "out")
