@@ -48,6 +48,7 @@ setup(
     "compare, simulate) returning numpy arrays",
     ext_modules=[Extension("navfuse", sources=[])],  # made by CMake, copied by BuildWithCMake
     cmdclass={"build_ext": BuildWithCMake},
+    options={"build": {"build_base": os.path.join("build", "setuptools")}},  # beside CMake's
     install_requires=[],
     python_requires=">=3.9",
 )
