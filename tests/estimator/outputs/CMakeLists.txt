@@ -3,5 +3,6 @@ navfuse_test_program(outputs_tests
     ../../test_util.cc
     exports_test.cc
     map_tracks_test.cc
+    option_fields_test.cc
     report_test.cc
   LIBS navfuse::outputs)
