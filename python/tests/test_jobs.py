@@ -228,3 +228,17 @@ def test_write_error_raises_oserror(default_drive, tmp_path):
     blocker.write_text("")
     with pytest.raises(OSError, match="cannot create"):
         navfuse.calibrate(default_drive, bootstrap_samples=10).write(blocker / "out")
+
+
+def filter_in_worker(drive):
+    return navfuse.filter(drive, crossover_hz=0.05)
+
+
+def test_process_pool_takes_drives_and_returns_results(default_drive):
+    from concurrent.futures import ProcessPoolExecutor
+    here = navfuse.filter(default_drive, crossover_hz=0.05)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(filter_in_worker, [default_drive, DEFAULT_DRIVE]))
+    for r in results:
+        assert without_times(r.summary) == without_times(here.summary)
+        np.testing.assert_array_equal(r.trajectory.heading_deg, here.trajectory.heading_deg)
