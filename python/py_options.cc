@@ -35,11 +35,26 @@ Group OutputsGroup(JobRequest* r) {
           }};
 }
 
+// The circles fit's options with the verdict's thresholds as "verdict", as summary.json prints
+// them (options.calibration; calibrate: options).
+Group CalibrationGroup(const std::string& name, JobRequest* r) {
+  const Group fit = MakeGroup(name, &r->calibration_options, CalibrationOptionFields());
+  const Group verdict = MakeGroup("verdict", &r->verdict_options, VerdictOptionFields());
+  return {name,
+          [r] { return CalibrationOptionsToJson(r->calibration_options, r->verdict_options); },
+          [fit, verdict](const nlohmann::json& j) -> std::string {
+            nlohmann::json rest = j;
+            if (!j.contains("verdict")) return fit.apply(rest);
+            rest.erase("verdict");
+            const std::string err = verdict.apply(j["verdict"]);
+            if (!err.empty()) return "verdict: " + err;
+            return rest.empty() ? "" : fit.apply(rest);
+          }};
+}
+
 std::vector<Group> Groups(const std::string& command, JobRequest* r) {
-  const Group calibration =
-      MakeGroup("calibration_options", &r->calibration_options, CalibrationOptionFields());
-  if (command == "calibrate")
-    return {MakeGroup("", &r->calibration_options, CalibrationOptionFields())};
+  const Group calibration = CalibrationGroup("calibration_options", r);
+  if (command == "calibrate") return {CalibrationGroup("", r)};
   if (command == "filter")
     return {MakeGroup("", &r->filter_options, FilterOptionFields()), calibration, OutputsGroup(r)};
   return {MakeGroup("smoother", &r->smoother_options, SmootherOptionFields()),
@@ -135,6 +150,7 @@ nlohmann::json RequestToJson(const JobRequest& r) {
       {"inputs", r.inputs},
       {"command_line", r.command_line},
       {"calibration_options", OptionsToJson(r.calibration_options, CalibrationOptionFields())},
+      {"verdict_options", OptionsToJson(r.verdict_options, VerdictOptionFields())},
       {"filter_options", OptionsToJson(r.filter_options, FilterOptionFields())},
       {"smoother_options", OptionsToJson(r.smoother_options, SmootherOptionFields())},
       {"outage_enabled", r.outage_enabled},
@@ -154,6 +170,8 @@ JobRequest RequestFromJson(const nlohmann::json& j) {
   r.inputs = j["inputs"].get<std::vector<std::string>>();
   r.command_line = j["command_line"];
   OptionsFromJson(j["calibration_options"], &r.calibration_options, CalibrationOptionFields());
+  OptionsFromJson(j.value("verdict_options", nlohmann::json::object()), &r.verdict_options,
+                  VerdictOptionFields());
   OptionsFromJson(j["filter_options"], &r.filter_options, FilterOptionFields());
   OptionsFromJson(j["smoother_options"], &r.smoother_options, SmootherOptionFields());
   r.outage_enabled = j["outage_enabled"];

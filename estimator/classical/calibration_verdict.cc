@@ -155,18 +155,4 @@ nlohmann::json VerdictToJson(const CalibrationVerdict& v) {
   return {{"grade", GradeName(v.grade)}, {"summary", v.summary}, {"checks", checks}};
 }
 
-nlohmann::json VerdictOptionsToJson(const VerdictOptions& o) {
-  return {{"good_turns", o.good_turns},
-          {"marginal_turns", o.marginal_turns},
-          {"good_residual_rel", o.good_residual_rel},
-          {"marginal_residual_rel", o.marginal_residual_rel},
-          {"good_radius_spread_rel", o.good_radius_spread_rel},
-          {"marginal_radius_spread_rel", o.marginal_radius_spread_rel},
-          {"good_field_factor", o.good_field_factor},
-          {"marginal_field_factor", o.marginal_field_factor},
-          {"min_field_no_gps_gauss", o.min_field_no_gps_gauss},
-          {"max_field_no_gps_gauss", o.max_field_no_gps_gauss},
-          {"slope_deg", o.slope_deg}};
-}
-
 }  // namespace navfuse

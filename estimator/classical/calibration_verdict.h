@@ -84,7 +84,5 @@ CalibrationVerdict GradeCalibration(const MagCalibrationResult& r, const Verdict
 
 // {"grade", "summary", "checks": [{"name", "value", "unit", "grade", "text"}]}
 nlohmann::json VerdictToJson(const CalibrationVerdict& v);
-// Every threshold, for summary.json options.calibration.verdict.
-nlohmann::json VerdictOptionsToJson(const VerdictOptions& o);
 
 }  // namespace navfuse

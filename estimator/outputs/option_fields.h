@@ -5,6 +5,7 @@
 #pragma once
 
 #include "estimator/classical/baseline.h"
+#include "estimator/classical/calibration_verdict.h"
 #include "estimator/classical/mag_calibration.h"
 #include "estimator/common/option_json.h"
 #include "estimator/smoother/smoother.h"
@@ -150,6 +151,23 @@ void VisitCalibrationOptions(O& o, F&& f) {
   f("level_from_gyro", o.level_from_gyro);
 }
 
+// Calls f(name, field) for every field of o (O: VerdictOptions, const or not): summary.json
+// options.calibration.verdict (calibrate: options.verdict).
+template <class O, class F>
+void VisitVerdictOptions(O& o, F&& f) {
+  f("good_turns", o.good_turns);
+  f("marginal_turns", o.marginal_turns);
+  f("good_residual_rel", o.good_residual_rel);
+  f("marginal_residual_rel", o.marginal_residual_rel);
+  f("good_radius_spread_rel", o.good_radius_spread_rel);
+  f("marginal_radius_spread_rel", o.marginal_radius_spread_rel);
+  f("good_field_factor", o.good_field_factor);
+  f("marginal_field_factor", o.marginal_field_factor);
+  f("min_field_no_gps_gauss", o.min_field_no_gps_gauss);
+  f("max_field_no_gps_gauss", o.max_field_no_gps_gauss);
+  f("slope_deg", o.slope_deg);
+}
+
 // Calls f(name, field) for every field of o (O: FilterOptions, const or not).
 template <class O, class F>
 void VisitFilterOptions(O& o, F&& f) {
@@ -185,6 +203,12 @@ struct CalibrationOptionFields {  // VisitCalibrationOptions as the visit argume
   template <class O, class F>
   void operator()(O& o, F&& f) const {
     VisitCalibrationOptions(o, f);
+  }
+};
+struct VerdictOptionFields {  // VisitVerdictOptions as the visit argument below
+  template <class O, class F>
+  void operator()(O& o, F&& f) const {
+    VisitVerdictOptions(o, f);
   }
 };
 struct FilterOptionFields {  // VisitFilterOptions as the visit argument below

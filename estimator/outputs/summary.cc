@@ -79,7 +79,7 @@ nlohmann::json SmootherOptionsToJson(const SmootherOptions& o) {
 nlohmann::json CalibrationOptionsToJson(const CalibrationOptions& o,
                                         const VerdictOptions& verdict) {
   nlohmann::json j = OptionsToJson(o, CalibrationOptionFields());
-  j["verdict"] = VerdictOptionsToJson(verdict);
+  j["verdict"] = OptionsToJson(verdict, VerdictOptionFields());
   return j;
 }
 

@@ -151,7 +151,6 @@ TEST(CalibrationVerdictTest, OptionsMoveTheBoundaries) {
   VerdictOptions o;
   o.good_turns = 2;
   EXPECT_EQ(Check(GradeCalibration(r, o), "turns").grade, Grade::kGood);
-  EXPECT_EQ(VerdictOptionsToJson(o)["good_turns"], 2.0);
 }
 
 TEST(CalibrationVerdictTest, GradeNamesRoundTrip) {

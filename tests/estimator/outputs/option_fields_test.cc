@@ -31,6 +31,16 @@ TEST(OptionFields, NullIsNaNAndPrintsAsNull) {
   EXPECT_TRUE(CalibrationOptionsToJson(o, VerdictOptions())["inclination_deg"].is_null());
 }
 
+TEST(OptionFields, VerdictThresholdsAreTheCalibrationOptionsVerdict) {
+  VerdictOptions v;
+  EXPECT_EQ(OptionsFromJson({{"good_turns", 2.0}}, &v, VerdictOptionFields()), "");
+  EXPECT_EQ(v.good_turns, 2.0);
+  const nlohmann::json j = CalibrationOptionsToJson(CalibrationOptions(), v);
+  EXPECT_EQ(j["verdict"]["good_turns"], 2.0);
+  EXPECT_EQ(j["verdict"]["marginal_turns"], VerdictOptions().marginal_turns);
+  EXPECT_EQ(j["verdict"].size(), 11u);
+}
+
 TEST(OptionFields, UnknownNameAndWrongTypeAreNamed) {
   FilterOptions o;
   EXPECT_EQ(OptionsFromJson({{"crossover_hz", 0.1}, {"crossover", 0.2}}, &o, FilterOptionFields()),
