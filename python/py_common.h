@@ -36,6 +36,9 @@ Columns TrajectoryColumns(const Trajectory& t);
 // A recording read into memory, shared (never changed) by every result made from it.
 struct PyDrive {
   std::shared_ptr<const Drive> drive;
+  // What the inputs held as `info --json` lists it: {"recordings": [...], "input_notes": [...]}
+  // (drivers/recording_groups.h); null for a drive not read from files (simulate).
+  std::shared_ptr<const nlohmann::json> grouping;
 };
 // A Drive, a path, or a list of paths -> the drive (read with the default options).
 std::shared_ptr<const Drive> DriveArgument(py::handle drive_or_paths);

@@ -5,6 +5,7 @@
 #include "drivers/field_picker.h"
 #include "drivers/info.h"
 #include "drivers/recording.h"
+#include "drivers/recording_groups.h"
 #include "python/py_common.h"
 
 namespace navfuse::python {
@@ -109,8 +110,9 @@ nlohmann::json DriveRestJson(const Drive& d) {
 py::tuple DriveState(const PyDrive& p) {
   const Drive& d = *p.drive;
   // Invalid UTF-8 (a rejected line of a binary file) becomes U+FFFD.
-  const std::string rest =
-      DriveRestJson(d).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  nlohmann::json j = DriveRestJson(d);
+  if (p.grouping) j["grouping"] = *p.grouping;
+  const std::string rest = j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return py::make_tuple(1, Bytes(d.imu), Bytes(d.gps), py::bytes(rest));
 }
 
@@ -136,7 +138,8 @@ PyDrive DriveFromState(const py::tuple& t) {
   d->ignored_sentences = c[1];
   d->duplicates_dropped = c[2];
   d->time_backwards = c[3];
-  return PyDrive{d};
+  if (!j.contains("grouping")) return PyDrive{d, nullptr};
+  return PyDrive{d, std::make_shared<const nlohmann::json>(j["grouping"])};
 }
 
 PyDrive Read(const py::args& paths, const py::object& columns, double text_imu_rate_hz,
@@ -159,11 +162,18 @@ PyDrive Read(const py::args& paths, const py::object& columns, double text_imu_r
     const std::string err = ParseColumnMap(spec, &options.columns);
     if (!err.empty()) throw py::value_error("--columns: " + err);
   }
+  // As the command reads its inputs (apps/common.cc ReadInputs): grouped into recordings, one
+  // of them.
   auto d = std::make_shared<Drive>();
+  RecordingGroups groups;
   Status st;
   {
     py::gil_scoped_release release;
-    st = ReadRecordings(p, options, d.get());
+    st = GroupRecordings(p, options, GroupingOptions(), &groups);
+    std::vector<std::string> argv = {"navfuse.read"};
+    argv.insert(argv.end(), p.begin(), p.end());
+    if (st.ok()) st = RequireOneRecording(groups, p, argv);
+    if (st.ok()) st = ReadGroupedRecording(&groups, 0, options, d.get());
   }
   if (!st.ok()) {
     bool missing = false;
@@ -172,7 +182,9 @@ PyDrive Read(const py::args& paths, const py::object& columns, double text_imu_r
     Raise(st, missing || m.find(": cannot open") != std::string::npos ||
                   m.find(": cannot read") != std::string::npos);
   }
-  return PyDrive{d};
+  const nlohmann::json grouping = {{"recordings", RecordingsJson(groups)},
+                                   {"input_notes", groups.notes}};
+  return PyDrive{d, std::make_shared<const nlohmann::json>(grouping)};
 }
 
 }  // namespace
@@ -265,11 +277,14 @@ void BindDrive(py::module_& m) {
           [](const PyDrive& p, double gap_s) {
             InfoOptions o;
             o.gap_threshold_s = gap_s;
-            return JsonToPython(DriveInfoJson(*p.drive, o));
+            nlohmann::json j = DriveInfoJson(*p.drive, o);
+            if (p.grouping) j.update(*p.grouping);
+            return JsonToPython(j);
           },
           py::arg("gap_s") = 0.5,
           "What `navfuse info --json` prints, as a dict: counts, rates, duration, time span, "
-          "gaps longer than gap_s (s), rejects by reason, units found.")
+          "gaps longer than gap_s (s), rejects by reason, units found; the recordings the "
+          "inputs held and the notes on what was set apart (recordings, input_notes).")
       .def("__repr__",
            [](const PyDrive& p) {
              return "<navfuse.Drive " + std::to_string(p.drive->imu.size()) + " IMU samples, " +

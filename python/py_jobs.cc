@@ -105,7 +105,8 @@ py::object MainTrajectory(const PyResult& r) {
 py::tuple State(const PyResult& r) {
   py::list t;
   for (const auto& [name, c] : r.trajectories) t.append(py::make_tuple(name, c));
-  return py::make_tuple(1, RequestToJson(r.request).dump(), r.summary.dump(), t, PyDrive{r.drive});
+  return py::make_tuple(1, RequestToJson(r.request).dump(), r.summary.dump(), t,
+                        PyDrive{r.drive, nullptr});
 }
 
 PyResult FromState(const py::tuple& s) {
@@ -127,7 +128,9 @@ const char* kOptionsDoc =
     "own flat (crossover_hz=...); smooth and compare take them in the groups of summary.json: "
     "smoother={...}, filter={...}, calibration_options={...} (summary.json's "
     "\"calibration\"), outputs={'baseline_csv_interval_s': ...}, or flat where the name belongs "
-    "to one group only (knot_interval_s=0.5). An unknown name raises TypeError naming it.\n"
+    "to one group only (knot_interval_s=0.5). The calibration verdict's thresholds are "
+    "verdict={'good_turns': ...} (summary.json's options.verdict, in smooth and compare "
+    "options.calibration.verdict). An unknown name raises TypeError naming it.\n"
     "calibration: the --calibration of the command: a calibration.json/.yaml or summary.json "
     "path, a Result, or a dict like summary.json's \"calibration\" (with \"sigma\"); None: the "
     "circles found in the drive.\n"

@@ -52,7 +52,7 @@ py::tuple SimulatePy(uint64_t seed, double duration_s, bool noise_free, bool pla
   auto drive = std::make_shared<Drive>(sim->drive);
   py::dict truth = JsonToPython(TruthToJson(*sim, "truth_trajectory.csv"));
   truth["trajectory"] = TrajectoryColumns(TruthTrajectory(*sim));
-  return py::make_tuple(PyDrive{drive}, truth);
+  return py::make_tuple(PyDrive{drive, nullptr}, truth);
 }
 
 }  // namespace

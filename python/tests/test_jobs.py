@@ -100,6 +100,33 @@ def test_filter_equals_command(tmp_path, default_drive):
         without_times(json.loads((tmp_path / "summary.json").read_text()))
 
 
+def test_verdict_thresholds_by_summary_name(default_drive, tmp_path):
+    """The verdict's thresholds as summary.json prints them: options.verdict (calibrate) and
+    options.calibration.verdict (smooth, compare), the same as the command's flags."""
+    r = navfuse.calibrate(DEFAULT_DRIVE, bootstrap_samples=20, verdict={"good_turns": 50})
+    run_command("calibrate", DEFAULT_DRIVE, "--bootstrap", "20", "--good-turns", "50", "-o",
+                str(tmp_path))
+    assert without_times(r.summary) == \
+        without_times(json.loads((tmp_path / "summary.json").read_text()))
+    assert r.options["verdict"]["good_turns"] == 50
+    assert r.summary["calibration_verdict"]["checks"][0]["grade"] != "good"
+    s = navfuse.smooth(default_drive, outage=None, smoother={"max_iterations": 2},
+                       calibration_options={"verdict": {"good_turns": 50}})
+    assert s.options["calibration"]["verdict"]["good_turns"] == 50
+    assert s.summary["calibration_verdict"]["grade"] != "good"
+    with pytest.raises(TypeError, match="verdict: unknown option 'good_turnz'"):
+        navfuse.calibrate(default_drive, verdict={"good_turnz": 3})
+
+
+def test_a_job_refuses_a_drive_without_what_it_needs():
+    gps = shared("nu-s24-freecode23/first_test/town_gps.csv")
+    p = run_command("smooth", gps, "-o", "/nonexistent/never", check=False)
+    with pytest.raises(ValueError) as e:
+        navfuse.smooth(gps)
+    assert "smooth needs both IMU and GPS" in str(e.value)
+    assert p.returncode != 0 and str(e.value) == p.stderr.strip().removeprefix("navfuse: ")
+
+
 def test_smooth_options_prior_and_progress(default_drive, tmp_path):
     cal = navfuse.calibrate(default_drive, bootstrap_samples=20)
     calls = []

@@ -52,6 +52,19 @@ def test_real_recordings_equal_command(rel):
     assert drive.notes == info["notes"]
 
 
+def test_a_folder_of_several_recordings_is_refused_as_the_command_refuses_it():
+    folder = shared("nu-s24-freecode23")
+    with pytest.raises(ValueError) as e:
+        navfuse.read(folder)
+    assert "recordings that do not overlap in time; give one:" in str(e.value)
+    p = run_command("compare", folder, "-o", "/nonexistent/never", check=False)
+    assert p.returncode != 0
+    # The same recordings, each line of the command's list but for its command lines.
+    listed = [line for line in str(e.value).splitlines() if line.startswith("  ") and
+              not line.startswith("     ")]
+    assert listed and all(line in p.stderr for line in listed)
+
+
 def test_missing_file_raises_oserror_with_command_message(tmp_path):
     missing = str(tmp_path / "nothing.log")
     with pytest.raises(OSError) as e:
