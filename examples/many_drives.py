@@ -7,9 +7,10 @@
                                                       ADDRESS, e.g. tcp://host:8786)
 
 Each DRIVE is a recording or a folder of recordings (what `navfuse compare` takes). The table
-has a row per drive: the calibration verdict (summary.json "calibration_verdict", blank where a
-summary has none), the smoother's heading error RMS against GPS course (deg) and its position
-error RMS in the GPS outages (m). A drive that fails gets its error in the last column.
+has a row per drive: the grade of the calibration verdict (summary.json "calibration_verdict"
+"grade": good, marginal or poor; blank where the drive has no circles), the smoother's heading
+error RMS against GPS course (deg) and its position error RMS in the GPS outages (m). A drive
+that fails gets its error in the last column.
 """
 import argparse
 import csv
@@ -29,7 +30,7 @@ def summarize(path):
     m = r.metrics
     return {
         "drive": path,
-        "calibration_verdict": r.summary.get("calibration_verdict", ""),
+        "calibration_verdict": r.summary.get("calibration_verdict", {}).get("grade", ""),
         "heading_rms_deg": m.get("heading_error_deg", {}).get("smoother", {}).get("rms_deg"),
         "outage_rms_m": m.get("gps_outage", {}).get("smoother", {}).get("rms_m"),
         "error": "",

@@ -47,6 +47,8 @@ def test_many_drives_writes_a_row_per_drive(tmp_path, engine):
     with open(table) as f:
         rows = list(csv.DictReader(f))
     assert [r["drive"] for r in rows] == drives
+    # The default drive's circles are good, makiseyuki's marginal; first_test has none.
+    assert [r["calibration_verdict"] for r in rows] == ["good", "", "marginal"]
     for r in rows:
         assert r["error"] == ""
         assert 0 < float(r["heading_rms_deg"]) < 20
