@@ -18,7 +18,8 @@ namespace navfuse {
 namespace {
 
 // Everything the two jobs compute, owned here; Results() points into it.
-struct SmootherRun {
+struct SmootherRun : public JobRun {
+  bool compare = false;
   PreparedDrive prepared;
   BaselineCalibration baseline_calibration;
   std::unique_ptr<SmootherPrior> prior;  // the --calibration file, else none
@@ -39,6 +40,12 @@ struct SmootherRun {
     r.outage = have_outage ? &outage : nullptr;
     return r;
   }
+  // The exports' choice: b_z from the circles or the --calibration file.
+  ExportChoice Exports(const JobRequest& request) const;
+  nlohmann::json SummaryJson(const JobRequest& request) const override;
+  std::vector<std::pair<std::string, Trajectory>> Trajectories(
+      const JobRequest& request) const override;
+  Status Write(const JobRequest& request, JobOutput* out) const override;
 };
 
 // The smoother and the outage re-solve: independent solves of the same drive, so the re-solve
@@ -199,32 +206,56 @@ Summary SmootherSummary(const SmootherRun& run, const JobRequest& request, bool 
   return s;
 }
 
-Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compare, JobOutput* out) {
-  Status st = CheckJobInputs(input, compare ? "compare" : "smooth");
-  if (!st.ok()) return st;
-  SmootherRun run;
-  run.steps = request.steps;
-  st = Solve(input, request, &run);
-  if (!st.ok()) return st;
-  FileList files(request.out_dir);
-  if (!(st = WriteSmootherFiles(run, request, &files, &run.steps)).ok()) return st;
-  auto t = StepTimes::Clock::now();
-  const Summary s = SmootherSummary(run, request, compare);
-  const nlohmann::json& comparison = s.metrics["comparison"];
+ExportChoice SmootherRun::Exports(const JobRequest& request) const {
+  return {baseline_calibration.have_circles,
+          request.calibration ? request.calibration->path : std::string()};
+}
+
+// summary.json as MakeSummary makes it, with the exports and what they hold.
+void MakeSmootherSummary(const SmootherRun& run, const Summary& s, const JobRequest& request,
+                         JobOutput* out) {
   MakeSummary(s, out);
-  const ExportChoice exports{run.baseline_calibration.have_circles,
-                             request.calibration ? request.calibration->path : std::string()};
+  const ExportChoice exports = run.Exports(request);
   out->summary["exports"] = ExportsJson(exports);
   out->summary["exports_note"] = ExportsNote(exports);
-  run.steps.Add("summary", t);
+}
+
+nlohmann::json SmootherRun::SummaryJson(const JobRequest& request) const {
+  JobOutput out;
+  MakeSmootherSummary(*this, SmootherSummary(*this, request, compare), request, &out);
+  out.summary["solver"]["steps"] = StepTimesToJson(steps);
+  return out.summary;
+}
+
+std::vector<std::pair<std::string, Trajectory>> SmootherRun::Trajectories(
+    const JobRequest& request) const {
+  std::vector<std::pair<std::string, Trajectory>> t;
+  t.emplace_back("trajectory.csv", SmootherTrajectory(smoother));
+  if (have_outage) t.emplace_back("outage/trajectory.csv", SmootherTrajectory(outage.solution));
+  if (have_baseline)
+    t.emplace_back("baseline/trajectory.csv",
+                   BaselineTrajectory(baseline, request.baseline_csv_interval_s));
+  return t;
+}
+
+Status SmootherRun::Write(const JobRequest& request, JobOutput* out) const {
+  StepTimes steps = this->steps;
+  FileList files(request.out_dir);
+  Status st;
+  if (!(st = WriteSmootherFiles(*this, request, &files, &steps)).ok()) return st;
+  auto t = StepTimes::Clock::now();
+  const Summary s = SmootherSummary(*this, request, compare);
+  const nlohmann::json& comparison = s.metrics["comparison"];
+  MakeSmootherSummary(*this, s, request, out);
+  steps.Add("summary", t);
   t = StepTimes::Clock::now();
-  if (!(st = WriteReport(request, run.Results(), &comparison, &files, out)).ok()) return st;
-  run.steps.Add("report", t);
-  if (!(st = WriteSummary(run.steps, request, &files, out)).ok()) return st;
+  if (!(st = WriteReport(request, Results(), &comparison, &files, out)).ok()) return st;
+  steps.Add("report", t);
+  if (!(st = WriteSummary(steps, request, &files, out)).ok()) return st;
   out->files = files.files();
-  out->text = SmootherText(run.smoother, compare, comparison, s.metrics,
-                           run.have_outage ? &run.outage : nullptr, request.outage) +
-              ExportsLine(exports) +
+  out->text = SmootherText(smoother, compare, comparison, s.metrics,
+                           have_outage ? &outage : nullptr, request.outage) +
+              ExportsLine(Exports(request)) +
               ClosingLines(out->summary["flags"], files.files().size(), request.out_dir, "",
                            out->report_path);
   return Status::Ok();
@@ -232,12 +263,17 @@ Status RunSmootherJob(const Drive& input, const JobRequest& request, bool compar
 
 }  // namespace
 
-Status RunSmoothJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
-  return RunSmootherJob(drive, request, false, out);
-}
-
-Status RunCompareJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
-  return RunSmootherJob(drive, request, true, out);
+Status ComputeSmootherJob(const Drive& input, const JobRequest& request, bool compare,
+                          std::unique_ptr<JobRun>* out) {
+  Status st = CheckJobInputs(input, compare ? "compare" : "smooth");
+  if (!st.ok()) return st;
+  auto run = std::make_unique<SmootherRun>();
+  run->compare = compare;
+  run->steps = request.steps;
+  st = Solve(input, request, run.get());
+  if (!st.ok()) return st;
+  *out = std::move(run);
+  return Status::Ok();
 }
 
 }  // namespace navfuse

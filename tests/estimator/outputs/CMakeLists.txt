@@ -3,6 +3,7 @@ navfuse_test_program(outputs_tests
     ../../test_util.cc
     exports_test.cc
     map_tracks_test.cc
+    option_fields_test.cc
     report_first_screen_test.cc
     report_test.cc
     comparison_test.cc
