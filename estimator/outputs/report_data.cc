@@ -9,6 +9,7 @@
 #include "estimator/common/attitude.h"
 #include "estimator/common/local_frame.h"
 #include "estimator/common/numeric.h"
+#include "estimator/outputs/summary.h"
 
 namespace navfuse {
 namespace {
@@ -133,10 +134,7 @@ void AddSpans(const JobResults& r, const nlohmann::json& flags, ReportData* d) {
   // A single bad fix is an instant: drawn 2 s wide so that it shows.
   for (const auto& f : flags) {
     const std::string kind = f.value("kind", "");
-    const double t0 =
-        f.contains("t_begin_s") && f["t_begin_s"].is_number() ? f["t_begin_s"].get<double>() : kNaN;
-    const double t1 =
-        f.contains("t_end_s") && f["t_end_s"].is_number() ? f["t_end_s"].get<double>() : kNaN;
+    const double t0 = NumberAt(f, "t_begin_s"), t1 = NumberAt(f, "t_end_s");
     // Whole-drive facts are not spans; samples re-ordered by the reader are harmless, and the
     // reader's notes (not a span) say where.
     if (std::isfinite(t0) && std::isfinite(t1) && kind != "no_circles" && kind != "no_gps" &&

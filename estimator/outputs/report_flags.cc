@@ -6,15 +6,12 @@
 
 #include "drivers/format.h"
 #include "drivers/samples.h"
+#include "estimator/outputs/summary.h"
 
 namespace navfuse {
 namespace {
 
-double Time(const nlohmann::json& f, const char* key) {
-  return f.contains(key) && f[key].is_number() ? f[key].get<double>() : kNaN;
-}
-
-// A flag's kind in words for the summary line, "gps_jump" stays as summary.json has it.
+// A kind's count for the summary line: "gps_jump ×4 (in 3 spans)".
 std::string KindCount(const std::string& kind, size_t flags, size_t spans) {
   std::string s = kind + " ×" + std::to_string(flags);
   if (spans > 1 && spans < flags) s += " (in " + std::to_string(spans) + " spans)";
@@ -28,7 +25,7 @@ std::vector<FlagSpan> MergeFlags(const nlohmann::json& flags, double merge_gap_s
   std::map<std::string, size_t> open;  // kind -> index of its latest span
   for (const auto& f : flags) {
     const std::string kind = f.value("kind", "");
-    const double t0 = Time(f, "t_begin_s"), t1 = std::max(Time(f, "t_end_s"), t0);
+    const double t0 = NumberAt(f, "t_begin_s"), t1 = std::max(NumberAt(f, "t_end_s"), t0);
     const auto it = open.find(kind);
     if (it != open.end()) {
       FlagSpan& s = spans[it->second];

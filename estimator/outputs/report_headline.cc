@@ -5,6 +5,7 @@
 
 #include "drivers/format.h"
 #include "drivers/samples.h"
+#include "estimator/outputs/summary.h"
 
 namespace navfuse {
 namespace {
@@ -17,9 +18,7 @@ const nlohmann::json* Row(const nlohmann::json* cmp, const std::string& key) {
 }
 
 double Value(const nlohmann::json* row, const std::string& column) {
-  if (!row || !row->contains("values")) return kNaN;
-  const auto& v = (*row)["values"];
-  return v.contains(column) && v[column].is_number() ? v[column].get<double>() : kNaN;
+  return row && row->contains("values") ? NumberAt((*row)["values"], column) : kNaN;
 }
 
 std::string Label(const nlohmann::json& cmp, const std::string& column) {

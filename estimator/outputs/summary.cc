@@ -11,6 +11,12 @@ nlohmann::json JsonNumber(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
+double NumberAt(const nlohmann::json& object, const std::string& key) {
+  if (!object.is_object()) return kNaN;
+  const auto it = object.find(key);
+  return it != object.end() && it->is_number() ? it->get<double>() : kNaN;
+}
+
 nlohmann::json SummaryToJson(const Summary& s) {
   nlohmann::json j;
   j["command"] = s.command;

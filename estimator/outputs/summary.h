@@ -41,6 +41,8 @@ nlohmann::json SummaryToJson(const Summary& s);
 Status WriteSummaryJson(const Summary& s, const std::string& path);
 // A number, or null where it is not finite (JSON has no NaN).
 nlohmann::json JsonNumber(double v);
+// The reverse: object[key] as a double, NaN where it is absent, null or not a number.
+double NumberAt(const nlohmann::json& object, const std::string& key);
 // Writes any JSON value to a file (pretty, 2 spaces), NaN as null.
 Status WriteJsonFile(const nlohmann::json& j, const std::string& path);
 
