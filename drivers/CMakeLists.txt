@@ -5,6 +5,7 @@ add_library(navfuse_drivers
   drive.cc
   repeated_lines.cc
   drive_builder.cc
+  pending_read.cc
   field_picker.cc
   drive_log.cc
   text_file.cc

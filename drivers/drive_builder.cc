@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <set>
 #include <tuple>
 
 #include "drivers/readers.h"
@@ -123,6 +122,74 @@ GpsFix* NearestFix(std::vector<GpsFix>* fixes, const std::vector<size_t>& by_tim
 }  // namespace
 
 DriveBuilder::DriveBuilder(Drive* drive) : drive_(drive) {}
+
+DriveBuilder::DriveBuilder(const DriveBuilder& other, Drive* drive)
+    : drive_(drive),
+      imu_(other.imu_),
+      imu_t_ns_(other.imu_t_ns_),
+      numeric_imu_(other.numeric_imu_),
+      mag_only_(other.mag_only_),
+      pending_files_(other.pending_files_),
+      nmea_(other.nmea_),
+      order_(other.order_),
+      lines_from_log_only_(other.lines_from_log_only_),
+      time_order_(other.time_order_) {}
+
+bool DriveBuilder::Append(DriveBuilder&& later, Drive&& later_drive) {
+  for (const auto& entry : later.time_order_) {
+    if (time_order_.count(entry.first)) return false;
+  }
+  for (const std::string& file : later.pending_files_) {
+    if (std::find(pending_files_.begin(), pending_files_.end(), file) != pending_files_.end())
+      return false;
+  }
+  const auto append = [](auto* to, auto&& from) {
+    to->insert(to->end(), std::make_move_iterator(from.begin()),
+               std::make_move_iterator(from.end()));
+  };
+  append(&imu_, later.imu_);
+  append(&imu_t_ns_, later.imu_t_ns_);
+  const uint32_t file_offset = static_cast<uint32_t>(pending_files_.size());
+  for (auto* pending : {&later.numeric_imu_, &later.mag_only_}) {
+    for (PendingImu& p : *pending) p.file += file_offset;
+  }
+  append(&numeric_imu_, later.numeric_imu_);
+  append(&mag_only_, later.mag_only_);
+  append(&pending_files_, later.pending_files_);
+  for (PendingNmea& p : later.nmea_) p.order += order_;
+  append(&nmea_, later.nmea_);
+  order_ += later.order_;
+  lines_from_log_only_ = lines_from_log_only_ && later.lines_from_log_only_;
+  time_order_.merge(later.time_order_);
+  last_order_key_ = nullptr;
+  last_order_ = nullptr;
+
+  Drive& d = later_drive;
+  append(&drive_->imu, d.imu);
+  append(&drive_->gps, d.gps);
+  for (auto& c : d.comments)
+    drive_->comments.emplace_back(c.first + drive_->lines.size(), c.second);
+  append(&drive_->lines, d.lines);
+  append(&drive_->rejects, d.rejects);
+  for (auto& s : d.sources) AddSource(std::move(s));
+  for (auto& o : d.origin) AddOrigin(std::move(o));
+  for (auto& n : d.notes) Note(std::move(n));
+  if (drive_->mag_units_found.empty()) drive_->mag_units_found = d.mag_units_found;
+  drive_->reencoded = drive_->reencoded || d.reencoded;
+  drive_->no_fix_count += d.no_fix_count;
+  drive_->ignored_sentences += d.ignored_sentences;
+  drive_->duplicates_dropped += d.duplicates_dropped;
+  drive_->time_backwards += d.time_backwards;
+  return true;
+}
+
+uint32_t DriveBuilder::PendingFile(const std::string& file) {
+  for (size_t i = pending_files_.size(); i-- > 0;) {
+    if (pending_files_[i] == file) return static_cast<uint32_t>(i);
+  }
+  pending_files_.push_back(file);
+  return static_cast<uint32_t>(pending_files_.size() - 1);
+}
 
 void DriveBuilder::AddSource(std::string path) {
   if (std::find(drive_->sources.begin(), drive_->sources.end(), path) == drive_->sources.end())
@@ -275,14 +342,14 @@ void DriveBuilder::NoteOrder() {
 }
 
 void DriveBuilder::AddImu(int64_t t_ns, const ImuSample& s, MagUnit unit, const SourceRef& where) {
-  numeric_imu_.push_back({t_ns, s, unit, where});
+  numeric_imu_.push_back({t_ns, s, unit, PendingFile(where.file), where.line});
 }
 
 void DriveBuilder::AddMag(int64_t t_ns, const Eigen::Vector3d& mag, MagUnit unit,
                           const SourceRef& where) {
   ImuSample s;
   s.mag_gauss = mag;
-  mag_only_.push_back({t_ns, s, unit, where});
+  mag_only_.push_back({t_ns, s, unit, PendingFile(where.file), where.line});
 }
 
 void DriveBuilder::AddGps(int64_t t_ns, const GpsFix& fix, const SourceRef& where) {
@@ -347,31 +414,38 @@ void DriveBuilder::ReencodeNumericImu() {
   Reserve(numeric_imu_.size());
   lines_from_log_only_ = false;
   drive_->reencoded = true;
-  std::map<std::string, std::vector<double>> norms;
+  // Per file (pending_files_ names each once).
+  const size_t files = pending_files_.size();
+  std::vector<std::vector<double>> norms(files);
   for (const auto& p : numeric_imu_) {
     if (p.unit == MagUnit::kAuto && p.s.mag_gauss.allFinite())
-      norms[p.where.file].push_back(p.s.mag_gauss.norm());
+      norms[p.file].push_back(p.s.mag_gauss.norm());
   }
-  std::map<std::string, MagUnit> unit_of;
-  for (auto& [file, v] : norms) {
+  std::vector<MagUnit> unit_of(files, MagUnit::kGauss);
+  for (size_t f = 0; f < files; ++f) {
+    std::vector<double>& v = norms[f];
+    if (v.empty()) continue;
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    unit_of[file] = GuessMagUnit(v[v.size() / 2]);
+    unit_of[f] = GuessMagUnit(v[v.size() / 2]);
   }
-  std::set<std::string> noted;
+  std::vector<SourceRef> where(files);
+  for (size_t f = 0; f < files; ++f) where[f].file = pending_files_[f];
+  std::vector<bool> noted(files, false), noted_attitude(files, false);
   for (auto& p : numeric_imu_) {
     MagUnit u = p.unit;
     bool detected = false;
     if (u == MagUnit::kAuto) {
-      auto it = unit_of.find(p.where.file);
-      u = it != unit_of.end() ? it->second : MagUnit::kGauss;
+      u = unit_of[p.file];
       detected = true;
     }
-    const std::string& key = p.where.file;
-    if (noted.insert(key).second) {
+    SourceRef& at = where[p.file];
+    at.line = p.line;
+    if (!noted[p.file]) {
+      noted[p.file] = true;
       std::string what = std::string(MagUnitName(u)) +
                          (u == MagUnit::kGauss ? "" : " (converted to gauss)") +
                          (detected ? ", detected from the field magnitude" : ", as given");
-      Note(key + ": magnetometer in " + what);
+      Note(at.file + ": magnetometer in " + what);
       if (drive_->mag_units_found.find(MagUnitName(u)) == std::string::npos) {
         if (!drive_->mag_units_found.empty()) drive_->mag_units_found += ", ";
         drive_->mag_units_found += MagUnitName(u);
@@ -380,14 +454,16 @@ void DriveBuilder::ReencodeNumericImu() {
     ImuSample s = p.s;
     s.mag_gauss *= ToGauss(u);
     if (!s.gyro_rad_s.allFinite() || !s.accel_m_s2.allFinite() || !s.mag_gauss.allFinite()) {
-      Reject(p.where, "IMU record with a missing or non-numeric gyro/accel/mag value");
+      Reject(at, "IMU record with a missing or non-numeric gyro/accel/mag value");
       continue;
     }
     if (!s.has_attitude()) {
       s.yaw_rad = s.pitch_rad = s.roll_rad = 0.0;
-      Note(p.where.file + ": no attitude in the recording; VNYMR yaw/pitch/roll written as 0");
+      if (!noted_attitude[p.file])
+        Note(at.file + ": no attitude in the recording; VNYMR yaw/pitch/roll written as 0");
+      noted_attitude[p.file] = true;
     }
-    AddParsed(p.t_ns, EncodeVnymr(s), p.where, true, Stream::kImu);
+    AddParsed(p.t_ns, EncodeVnymr(s), at, true, Stream::kImu);
   }
   numeric_imu_ = {};
 }

@@ -27,6 +27,15 @@ enum class MagUnit { kAuto, kGauss, kTesla, kMicrotesla, kMilligauss };
 class DriveBuilder {
  public:
   explicit DriveBuilder(Drive* drive);
+  // A copy of other's unfinished state, filling drive (which holds a copy of other's drive).
+  DriveBuilder(const DriveBuilder& other, Drive* drive);
+  DriveBuilder(const DriveBuilder&) = delete;
+  DriveBuilder& operator=(const DriveBuilder&) = delete;
+
+  // Adds what later holds (unfinished, filling later_drive) after what this one holds: Finish
+  // then gives the drive that adding later's input here would have given. False, with nothing
+  // changed, when both read the same file (their receive-time order checks would have been one).
+  bool Append(DriveBuilder&& later, Drive&& later_drive);
 
   // A raw sentence as received at t_ns. The stream is taken from the sentence type.
   void AddSentence(int64_t t_ns, std::string_view text, const SourceRef& where);
@@ -69,7 +78,8 @@ class DriveBuilder {
     int64_t t_ns;
     ImuSample s;
     MagUnit unit;
-    SourceRef where;
+    uint32_t file;  // index into pending_files_: a path per record would be an allocation each
+    int64_t line;
   };
   struct PendingNmea {  // a GGA/RMC/VTG waiting for the merge by fix time
     int64_t t_ns;
@@ -80,6 +90,7 @@ class DriveBuilder {
   };
   void AddParsed(int64_t t_ns, std::string_view text, const SourceRef& where, bool keep_line,
                  std::optional<Stream> stream);
+  uint32_t PendingFile(const std::string& file);
   void JoinMagOnly();
   // Receive times that go back or repeat within one file and stream, noted with file and line.
   void CheckOrder(int64_t t_ns, Stream stream, const SourceRef& where);
@@ -95,6 +106,7 @@ class DriveBuilder {
   std::vector<int64_t> imu_t_ns_;  // their receive times, which order them
   std::vector<PendingImu> numeric_imu_;
   std::vector<PendingImu> mag_only_;
+  std::vector<std::string> pending_files_;  // the files of numeric_imu_ and mag_only_
   std::vector<PendingNmea> nmea_;
   size_t order_ = 0;
   bool lines_from_log_only_ = true;

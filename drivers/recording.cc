@@ -10,6 +10,7 @@
 
 #include "drivers/drive_builder.h"
 #include "drivers/drive_log.h"
+#include "drivers/pending_read.h"
 #include "drivers/readers.h"
 
 namespace fs = std::filesystem;
@@ -345,6 +346,11 @@ Status ReadInputUnits(const std::vector<InputUnit>& units, const std::vector<Rea
   }
   builder.Finish();
   return Status::Ok();
+}
+
+Status ReadInputUnit(const InputUnit& unit, const ReadOptions& options, PendingRead* read) {
+  bool used = false;
+  return ReadInputUnit(unit, options, read->builder(), read->drive(), &used);
 }
 
 Status ReadRecordings(const std::vector<std::string>& paths, const ReadOptions& options,

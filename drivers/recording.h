@@ -13,6 +13,8 @@
 
 namespace navfuse {
 
+class PendingRead;
+
 struct ReadOptions {
   ColumnMap columns;               // hand-given CSV column roles (--columns), empty: detect
   double text_imu_rate_hz = 40.0;  // for VN-100 text without timestamps: assumed output rate
@@ -50,6 +52,9 @@ Status CollectInputs(const std::vector<std::string>& paths, std::vector<InputUni
 // Reads the units (options[i] for units[i]) into one Drive, then finishes it.
 Status ReadInputUnits(const std::vector<InputUnit>& units, const std::vector<ReadOptions>& options,
                       Drive* drive);
+
+// Reads one unit into read, unfinished (see PendingRead), with the checks ReadInputUnits makes.
+Status ReadInputUnit(const InputUnit& unit, const ReadOptions& options, PendingRead* read);
 
 // Reads every path (files or folders) into one Drive, then finishes it. Rejected lines are
 // recorded in the drive; an unusable input returns an error naming the file.

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <map>
 
+#include "drivers/pending_read.h"
+
 namespace fs = std::filesystem;
 
 namespace navfuse {
@@ -139,19 +141,34 @@ void FillSpans(RecordingPart* p) {
   p->gps = SpanOf(GpsTimes(p->drive));
 }
 
+// Reads part->unit into part->drive, keeping the unfinished read when keep_pending.
+Status ReadUnitAlone(const ReadOptions& options, bool keep_pending, RecordingPart* part) {
+  auto read = std::make_shared<PendingRead>();
+  Status st = ReadInputUnit(part->unit, options, read.get());
+  if (!st.ok()) return st;
+  if (keep_pending) {
+    part->drive = PendingRead(*read).Finish();
+    part->pending = std::move(read);
+  } else {
+    part->drive = std::move(*read).Finish();
+    part->pending.reset();
+  }
+  FillSpans(part);
+  return Status::Ok();
+}
+
 // Reads one unit alone. Parts of a folder with no samples only leave their notes; a file named
-// is kept as it is (the job then says what it lacks).
-Status ReadPart(const InputUnit& unit, const ReadOptions& options, RecordingGroups* groups,
-                std::vector<RecordingPart>* parts) {
+// is kept as it is (the job then says what it lacks). keep_pending: the part may be joined.
+Status ReadPart(const InputUnit& unit, const ReadOptions& options, bool keep_pending,
+                RecordingGroups* groups, std::vector<RecordingPart>* parts) {
   if (!unit.skip_note.empty()) {
     groups->notes.push_back(unit.skip_note);
     return Status::Ok();
   }
   RecordingPart part;
   part.unit = unit;
-  Status st = ReadInputUnits({unit}, {options}, &part.drive);
+  Status st = ReadUnitAlone(options, keep_pending, &part);
   if (!st.ok()) return st;
-  FillSpans(&part);
   if (part.imu.count == 0 && part.gps.count == 0 && unit.from_folder) {
     for (auto& n : part.drive.notes) groups->notes.push_back(n);
     return Status::Ok();
@@ -253,10 +270,8 @@ Status PlaceDateless(const ReadOptions& options, std::vector<RecordingPart>* par
     }
     ReadOptions placed = options;
     placed.date = date;
-    d.drive = Drive();
-    Status st = ReadInputUnits({d.unit}, {placed}, &d.drive);
+    Status st = ReadUnitAlone(placed, true, &d);
     if (!st.ok()) return st;
-    FillSpans(&d);
     d.dateless = false;
     d.placed_date = date;
     notes->push_back(name + ": GPS with times of day only, placed on " + date +
@@ -291,6 +306,22 @@ std::vector<Recording> JoinByTime(const GroupingOptions& o, std::vector<Recordin
   return out;
 }
 
+// The parts' unfinished reads appended in order and finished: what reading the parts' files
+// one after the other gives. False when a read is missing or two parts hold the same file.
+bool JoinPending(Recording* r, Drive* drive) {
+  for (const auto& p : r->parts) {
+    if (!p.pending) return false;
+  }
+  PendingRead joined = std::move(*r->parts.front().pending);
+  r->parts.front().pending.reset();
+  for (size_t i = 1; i < r->parts.size(); ++i) {
+    if (!joined.Append(std::move(*r->parts[i].pending))) return false;
+    r->parts[i].pending.reset();
+  }
+  *drive = std::move(joined).Finish();
+  return true;
+}
+
 std::string Quote(const std::string& a) {
   return a.find_first_of(" \t\"'") == std::string::npos ? a : "'" + a + "'";
 }
@@ -317,7 +348,7 @@ Status GroupRecordings(const std::vector<std::string>& paths, const ReadOptions&
   for (const auto& unit : units) {
     groups->from_folder = groups->from_folder || unit.from_folder;
     const size_t before = parts.size();
-    st = ReadPart(unit, options, groups, &parts);
+    st = ReadPart(unit, options, units.size() > 1, groups, &parts);
     if (!st.ok()) return st;
     if (unit.from_folder) parts_of_folder[unit.argument] += parts.size() - before;
   }
@@ -331,6 +362,9 @@ Status GroupRecordings(const std::vector<std::string>& paths, const ReadOptions&
   st = PlaceDateless(options, &parts, &groups->notes);
   if (!st.ok()) return st;
   groups->recordings = JoinByTime(grouping, std::move(parts));
+  for (auto& r : groups->recordings) {
+    if (r.parts.size() == 1) r.parts.front().pending.reset();  // read alone, never joined
+  }
   return Status::Ok();
 }
 
@@ -339,7 +373,7 @@ Status ReadGroupedRecording(RecordingGroups* groups, size_t index, const ReadOpt
   Recording& r = groups->recordings.at(index);
   if (r.parts.size() == 1) {
     *drive = std::move(r.parts.front().drive);
-  } else {
+  } else if (!JoinPending(&r, drive)) {
     std::vector<InputUnit> units;
     std::vector<ReadOptions> per_unit;
     for (const auto& p : r.parts) {

@@ -4,6 +4,7 @@
 // joined into recordings by time: files whose spans overlap or touch are one recording.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -13,6 +14,8 @@
 #include "drivers/status.h"
 
 namespace navfuse {
+
+class PendingRead;
 
 struct GroupingOptions {
   // Files whose spans are closer than this are one recording (s): an IMU log and a GPS log
@@ -38,6 +41,9 @@ struct RecordingPart {
   bool dateless = false;    // NMEA times of day only, placed in 1970 when read
   std::string placed_date;  // YYYY-MM-DD it is read on, where it was placed
   Drive drive;              // what it gave alone, kept for reading it alone
+  // The unit's read before Finish, kept while the part may be joined to others, so that a
+  // recording of several parts is built from them without reading its files again.
+  std::shared_ptr<PendingRead> pending;
   double first_s() const;
   double last_s() const;
 };
@@ -61,8 +67,9 @@ struct RecordingGroups {
 Status GroupRecordings(const std::vector<std::string>& paths, const ReadOptions& options,
                        const GroupingOptions& grouping, RecordingGroups* groups);
 
-// Reads recording `index` into drive (the part's own drive when it is one file), with the
-// grouping's notes added when with_notes. Moves that part's drive out of groups.
+// Reads recording `index` into drive (the part's own drive when it is one file, else its parts'
+// reads joined), with the grouping's notes added when with_notes. options are those given to
+// GroupRecordings. Moves what it uses out of groups: a second call reads the files again.
 Status ReadGroupedRecording(RecordingGroups* groups, size_t index, const ReadOptions& options,
                             Drive* drive, bool with_notes = true);
 

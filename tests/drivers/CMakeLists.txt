@@ -17,6 +17,7 @@ navfuse_test_program(drivers_tests
     time_order_test.cc
     repeated_lines_test.cc
     recording_groups_test.cc
+    pending_read_test.cc
     decompress_test.cc
   LIBS navfuse::drivers SQLite::SQLite3 PkgConfig::LZ4 PkgConfig::ZSTD
        BZip2::BZip2 PkgConfig::MATIO ZLIB::ZLIB)
