@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <set>
 
 namespace navfuse {
@@ -151,6 +152,16 @@ double TimeOfDayCell(const FieldValue& v) {
   return h * 3600 + m * 60 + sec;
 }
 
+// The names of FieldPicker::Role, in its order.
+constexpr const char* kRoleNames[] = {
+    "rec_sec",  "rec_nsec", "t_sec",  "hdr_sec", "hdr_nsec", "hdr_ns",
+    "rec_time", "sentence", "gyro_x", "gyro_y",  "gyro_z",   "accel_x",
+    "accel_y",  "accel_z",  "mag_x",  "mag_y",   "mag_z",    "yaw",
+    "pitch",    "roll",     "qx",     "qy",      "qz",       "qw",
+    "lat",      "lon",      "alt",    "hdop",    "fix",      "navsat_status",
+    "sats",     "speed",    "course", "utc_tod",
+};
+
 }  // namespace
 
 std::string ParseColumnMap(std::string_view spec, ColumnMap* out) {
@@ -270,6 +281,8 @@ FieldPicker::FieldPicker(const std::vector<std::string>& names, std::string_view
     description_ = numbers;
   }
   if (kind_ == Kind::kNothing) description_ = "nothing recognisable";
+  static_assert(std::size(kRoleNames) == kRoleCount);
+  for (int r = 0; r < kRoleCount; ++r) at_[r] = Find(kRoleNames[r]);
 }
 
 int FieldPicker::Find(std::string_view role) const {
@@ -281,8 +294,8 @@ std::string FieldPicker::Describe() const { return description_; }
 
 void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_ns,
                       const SourceRef& where, DriveBuilder* out) const {
-  auto num = [&](const char* role) -> double {
-    int i = Find(role);
+  auto num = [&](Role role) -> double {
+    int i = At(role);
     if (i < 0 || static_cast<size_t>(i) >= values.size()) return kNaN;
     const FieldValue& v = values[i];
     if (v.is_text) {
@@ -297,25 +310,25 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
 
   // Receive time: header stamp if it is Unix time, else a record-time column, else fallback.
   int64_t t_ns = 0;
-  if (Find("rec_sec") >= 0 && Find("rec_nsec") >= 0 && Find("t_sec") >= 0) {
-    t_ns = PlausibleUnixNs(num("rec_sec"));
-    double nsec = num("rec_nsec");
+  if (At(kRecSec) >= 0 && At(kRecNsec) >= 0 && At(kTSec) >= 0) {
+    t_ns = PlausibleUnixNs(num(kRecSec));
+    double nsec = num(kRecNsec);
     if (t_ns && std::isfinite(nsec) && std::fabs(nsec) <= 1e10) t_ns += std::llround(nsec);
   }
-  if (!t_ns && Find("hdr_sec") >= 0) {
-    double sec = num("hdr_sec"), nsec = num("hdr_nsec");
+  if (!t_ns && At(kHdrSec) >= 0) {
+    double sec = num(kHdrSec), nsec = num(kHdrNsec);
     t_ns = SecNsecToNs(sec, nsec);
   }
-  if (!t_ns && Find("hdr_ns") >= 0) t_ns = PlausibleUnixNs(num("hdr_ns"));
-  if (!t_ns && Find("rec_sec") >= 0 && Find("rec_nsec") >= 0) {
-    double sec = num("rec_sec"), nsec = num("rec_nsec");
+  if (!t_ns && At(kHdrNs) >= 0) t_ns = PlausibleUnixNs(num(kHdrNs));
+  if (!t_ns && At(kRecSec) >= 0 && At(kRecNsec) >= 0) {
+    double sec = num(kRecSec), nsec = num(kRecNsec);
     t_ns = SecNsecToNs(sec, nsec);
   }
-  if (!t_ns && Find("rec_time") >= 0) t_ns = PlausibleUnixNs(num("rec_time"));
+  if (!t_ns && At(kRecTime) >= 0) t_ns = PlausibleUnixNs(num(kRecTime));
   if (!t_ns) t_ns = fallback_t_ns;
 
   // 1. A raw sentence, in the sentence column or in any text field.
-  int si = Find("sentence");
+  int si = At(kSentence);
   const std::string* sentence = nullptr;
   if (si >= 0 && static_cast<size_t>(si) < values.size() && values[si].is_text &&
       values[si].text.find('$') != std::string::npos) {
@@ -339,7 +352,7 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
     return;
   }
   if (kind_ == Kind::kSentence && numeric_kind_ == Kind::kNothing) {
-    int i = Find("sentence");
+    int i = At(kSentence);
     bool empty = i < 0 || static_cast<size_t>(i) >= values.size() || values[i].text.empty();
     out->Reject(where, empty ? "empty sentence field" : "sentence field holds no '$' sentence",
                 i >= 0 && static_cast<size_t>(i) < values.size() ? values[i].text : "");
@@ -349,15 +362,15 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
   if (numeric_kind_ == Kind::kImuNumbers) {
     constexpr double kDegToRad = M_PI / 180.0;
     ImuSample s;
-    s.gyro_rad_s = {num("gyro_x"), num("gyro_y"), num("gyro_z")};
-    s.accel_m_s2 = {num("accel_x"), num("accel_y"), num("accel_z")};
-    s.mag_gauss = {num("mag_x"), num("mag_y"), num("mag_z")};
-    if (Find("yaw") >= 0 && Find("pitch") >= 0 && Find("roll") >= 0) {
-      s.yaw_rad = num("yaw") * kDegToRad;
-      s.pitch_rad = num("pitch") * kDegToRad;
-      s.roll_rad = num("roll") * kDegToRad;
-    } else if (Find("qw") >= 0) {
-      double x = num("qx"), y = num("qy"), z = num("qz"), w = num("qw");
+    s.gyro_rad_s = {num(kGyroX), num(kGyroY), num(kGyroZ)};
+    s.accel_m_s2 = {num(kAccelX), num(kAccelY), num(kAccelZ)};
+    s.mag_gauss = {num(kMagX), num(kMagY), num(kMagZ)};
+    if (At(kYaw) >= 0 && At(kPitch) >= 0 && At(kRoll) >= 0) {
+      s.yaw_rad = num(kYaw) * kDegToRad;
+      s.pitch_rad = num(kPitch) * kDegToRad;
+      s.roll_rad = num(kRoll) * kDegToRad;
+    } else if (At(kQw) >= 0) {
+      double x = num(kQx), y = num(kQy), z = num(kQz), w = num(kQw);
       double n = std::sqrt(x * x + y * y + z * z + w * w);
       if (n > 0.5) {
         x /= n, y /= n, z /= n, w /= n;
@@ -375,7 +388,7 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
     return;
   }
   if (numeric_kind_ == Kind::kMagNumbers) {
-    Eigen::Vector3d m(num("mag_x"), num("mag_y"), num("mag_z"));
+    Eigen::Vector3d m(num(kMagX), num(kMagY), num(kMagZ));
     if (!m.allFinite()) {
       out->Reject(where, "magnetometer record with a non-numeric value");
       return;
@@ -385,20 +398,20 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
   }
   if (numeric_kind_ == Kind::kGpsNumbers) {
     GpsFix f;
-    f.lat_deg = num("lat");
-    f.lon_deg = num("lon");
-    f.alt_m = num("alt");
-    f.hdop = num("hdop");
-    double q = num("fix");
+    f.lat_deg = num(kLat);
+    f.lon_deg = num(kLon);
+    f.alt_m = num(kAlt);
+    f.hdop = num(kHdop);
+    double q = num(kFix);
     // Range-checked as doubles: casting a huge value to int is undefined.
     if (std::isfinite(q) && q >= -1 && q <= 99) f.fix_quality = static_cast<int>(q);
-    double st = num("navsat_status");  // NavSatStatus: -1 no fix, 0 fix, 1 SBAS, 2 GBAS
+    double st = num(kNavsatStatus);  // NavSatStatus: -1 no fix, 0 fix, 1 SBAS, 2 GBAS
     if (std::isfinite(st) && !std::isfinite(q)) f.fix_quality = st < 0 ? 0 : (st > 0 ? 2 : 1);
-    double sats = num("sats");
+    double sats = num(kSats);
     if (std::isfinite(sats) && sats >= 0 && sats <= 999) f.satellites = static_cast<int>(sats);
-    f.speed_m_s = num("speed");
-    f.course_deg = num("course");
-    int ui = Find("utc_tod");
+    f.speed_m_s = num(kSpeed);
+    f.course_deg = num(kCourse);
+    int ui = At(kUtcTod);
     if (ui >= 0 && static_cast<size_t>(ui) < values.size())
       f.time_of_day_s = TimeOfDayCell(values[ui]);
     out->AddGps(t_ns, f, where);

@@ -13,6 +13,7 @@
 // column ("Time", "%time", "stamp", "timestamps"), otherwise the caller's fallback (bag time).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -61,11 +62,52 @@ class FieldPicker {
            DriveBuilder* out) const;
 
  private:
+  // The roles Add reads, named in kRoleNames (field_picker.cc) in this order; their field
+  // indices are looked up once, in the constructor, not per record.
+  enum Role : int {
+    kRecSec,
+    kRecNsec,
+    kTSec,
+    kHdrSec,
+    kHdrNsec,
+    kHdrNs,
+    kRecTime,
+    kSentence,
+    kGyroX,
+    kGyroY,
+    kGyroZ,
+    kAccelX,
+    kAccelY,
+    kAccelZ,
+    kMagX,
+    kMagY,
+    kMagZ,
+    kYaw,
+    kPitch,
+    kRoll,
+    kQx,
+    kQy,
+    kQz,
+    kQw,
+    kLat,
+    kLon,
+    kAlt,
+    kHdop,
+    kFix,
+    kNavsatStatus,
+    kSats,
+    kSpeed,
+    kCourse,
+    kUtcTod,
+    kRoleCount
+  };
   int Find(std::string_view role) const;
+  int At(Role role) const { return at_[role]; }
   Kind kind_ = Kind::kNothing;
   Kind numeric_kind_ = Kind::kNothing;  // what the numbers hold, used when no sentence is found
   std::vector<std::string> names_;
   std::map<std::string, int, std::less<>> role_index_;  // role -> field index
+  std::array<int, kRoleCount> at_{};                    // Role -> field index, -1: absent
   MagUnit mag_unit_ = MagUnit::kAuto;
   std::string description_;
 };
