@@ -1,11 +1,36 @@
 // navfuse: one program, one subcommand per step of the user's job (DESIGN.md).
 #include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "apps/commands.h"
+
+namespace {
+
+// Reading an hour's drive log touches ~50 MB of heap for the first time (a string per line, the
+// samples beside them): in 4 kB pages the page faults were half of `info`'s time. The heap is
+// grown by kHeapPad at once and that span asked for in 2 MB pages, which the kernel gives where
+// transparent huge pages are on request ("madvise"), as glibc's glibc.malloc.hugetlb=1 does
+// (info of the 1 h log: 263 -> 123 ms CPU). Untouched, the span costs only address space.
+void HeapInLargePages() {
+  constexpr size_t kHeapPad = size_t{128} << 20;
+  constexpr uintptr_t kLargePage = uintptr_t{2} << 20;
+  mallopt(M_TOP_PAD, kHeapPad);
+  void* probe = std::malloc(size_t{1} << 20);  // more than the heap has left: it grows
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(probe) + kLargePage - 1) & ~(kLargePage - 1);
+  const uintptr_t end = reinterpret_cast<uintptr_t>(sbrk(0)) & ~(kLargePage - 1);
+  if (probe != nullptr && end > begin)
+    madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+  std::free(probe);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // The solves allocate and free tens of MB per pass (Ceres' programs and Jacobians): keep
@@ -13,6 +38,7 @@ int main(int argc, char** argv) {
   // to the kernel and faulting it back in, page by page.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  HeapInLargePages();
   CLI::App app{
       "navfuse: VN-100 IMU + GPS drives to calibration, heading, speed and trajectory, "
       "by factor-graph smoothing with a classical baseline beside it"};
