@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "drivers/decimal.h"
 #include "drivers/readers.h"
 #include "drivers/text_file.h"
 
@@ -190,6 +191,7 @@ bool ParseNumber(std::string_view s, double* v) {
   if (s.empty()) return false;
   if (s[0] == '+') s.remove_prefix(1);
   if (s.empty() || s[0] == '+' || (s[0] == '-' && s.size() == 1)) return false;
+  if (ReadPlainDecimal(s, v)) return true;
   auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), *v);
   return ec == std::errc() && ptr == s.data() + s.size();
 }

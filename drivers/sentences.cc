@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <ctime>
 
+#include "drivers/decimal.h"
 #include "drivers/format.h"
 
 namespace navfuse {
@@ -64,9 +65,11 @@ bool ParseNumber(std::string_view f, double* out) {
   if (digits.size() > 1 && digits[0] == '+' && digits[1] != '+' && digits[1] != '-')
     digits.remove_prefix(1);
   double v;
-  auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
-  if (ec != std::errc() || ptr != digits.data() + digits.size()) {
-    if (!StrtodWhole(f, &v)) return false;
+  if (!ReadPlainDecimal(digits, &v)) {
+    auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+    if (ec != std::errc() || ptr != digits.data() + digits.size()) {
+      if (!StrtodWhole(f, &v)) return false;
+    }
   }
   if (!std::isfinite(v)) return false;
   *out = v;
