@@ -36,6 +36,7 @@ struct InputFlags {
   std::string columns;  // --columns role=name,...
   double text_imu_rate_hz = 40.0;
   std::string date;
+  std::vector<std::string> msg_paths;  // --msg-path DIR, repeatable
 };
 // Adds RECORDING... and the shared reading options to sub.
 void AddInputOptions(CLI::App* sub, InputFlags* flags);

@@ -19,12 +19,19 @@ void AddInputOptions(CLI::App* sub, InputFlags* flags) {
       ->capture_default_str();
   sub->add_option("--date", flags->date,
                   "NMEA text with no date and no timestamps: the UTC date YYYY-MM-DD");
+  sub->add_option("--msg-path", flags->msg_paths,
+                  "folder of .msg files (a package, a workspace src/, an install tree) for bag "
+                  "message types the bag does not describe; repeatable. Also searched: the "
+                  "bag's folder, its parent and a workspace src/ above the bag")
+      ->allow_extra_args(false)
+      ->check(CLI::ExistingDirectory);
 }
 
 ReadOptions MakeReadOptions(const InputFlags& flags) {
   ReadOptions options;
   options.text_imu_rate_hz = flags.text_imu_rate_hz;
   options.date = flags.date;
+  options.msg_paths = flags.msg_paths;
   if (!flags.columns.empty()) {
     std::string err = ParseColumnMap(flags.columns, &options.columns);
     if (!err.empty()) throw CommandError{"--columns: " + err, 2};

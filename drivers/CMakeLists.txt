@@ -22,6 +22,8 @@ add_library(navfuse_drivers
   ros2_sqlite.cc
   mcap_reader.cc
   ros_known_types.cc
+  msg_files.cc
+  raw_sentences.cc
   serial_port.cc
   vn100_driver.cc
   nmea_gps_driver.cc

@@ -5,8 +5,9 @@
 // section are not needed for a full read.
 //
 // Messages are decoded with the schema the file stores (encoding "ros2msg", the .msg text of
-// the type and its dependencies), falling back to navfuse's known types when a schema lacks a
-// definition. The fallback time of a message is its log_time.
+// the type and its dependencies), falling back to .msg files (MsgFiles) and then to navfuse's
+// known types when a schema lacks a definition, and to the raw sentences a message carries
+// (RawSentenceTopic) when there is none at all. The fallback time of a message is its log_time.
 #include <array>
 #include <cstring>
 #include <fstream>
@@ -17,6 +18,8 @@
 
 #include "drivers/decompress.h"
 #include "drivers/field_picker.h"
+#include "drivers/msg_files.h"
+#include "drivers/raw_sentences.h"
 #include "drivers/readers.h"
 #include "drivers/ros_message.h"
 
@@ -128,11 +131,13 @@ struct Channel {
   FlatMessage msg;
   std::vector<std::string> picker_names;
   std::unique_ptr<FieldPicker> picker;
+  std::unique_ptr<RawSentenceTopic> raw;  // set for a cdr channel whose type has no definition
 };
 
 class McapReader {
  public:
-  McapReader(const std::string& path, DriveBuilder* out) : path_(path), out_(out) {}
+  McapReader(const std::string& path, const std::vector<std::string>& msg_paths, DriveBuilder* out)
+      : path_(path), files_(path, msg_paths), out_(out) {}
 
   Status Read(const std::vector<uint8_t>& file) {
     if (file.size() < kMagicSize || std::memcmp(file.data(), kMagic, kMagicSize) != 0) {
@@ -140,13 +145,21 @@ class McapReader {
     }
     out_->AddSource(path_);
     const bool complete = ReadRecords(file.data(), file.size(), kMagicSize, true);
+    if (!msg_file_error_.ok()) return msg_file_error_;
     if (!complete && !truncated_) {
       // Ended without DataEnd/Footer but exactly on a record boundary.
       out_->Reject(SourceRef{path_, 0}, "MCAP file ends at byte " + std::to_string(file.size()) +
                                             " without a footer (truncated?)");
     }
     size_t added = 0;
-    for (const auto& [id, ch] : channels_) added += ch.added;
+    for (const auto& [id, ch] : channels_) {
+      added += ch.added;
+      if (!ch.raw) continue;
+      ch.raw->Finish(out_);
+      added += ch.raw->sentences();
+      if (ch.raw->sentences() == 0)
+        skipped_.push_back(ch.topic + " (" + ch.raw->SkipReason() + ")");
+    }
     if (added == 0) {
       std::string why = channels_.empty() ? "no channels" : "no message could be used";
       if (!skipped_.empty()) {
@@ -233,20 +246,25 @@ class McapReader {
     std::string type_name = s.name;
     size_t msg = type_name.find("/msg/");
     if (msg != std::string::npos) type_name.erase(msg, 4);
-    if (s.encoding == "ros2msg") {
+    if (s.encoding == "ros2msg" && data_size > 0) {
       Status st = s.reg->AddDefinition(
           type_name, std::string_view(reinterpret_cast<const char*>(data), data_size));
       if (!st.ok()) s.why = "its schema does not parse (" + st.message() + ")";
     } else if (!s.encoding.empty()) {
       s.why = "schema encoding '" + s.encoding + "' is not supported (only ros2msg)";
     }
-    // Known types fill in what the schema left out (or all of it for a schemaless file).
+    // .msg files, then the known types, fill in what the schema left out (or all of it for a
+    // schemaless file).
+    std::string file;
+    Status loaded = files_.Load(type_name, s.reg.get(), &file);
+    if (!loaded.ok() && msg_file_error_.ok()) msg_file_error_ = loaded;
+    if (!file.empty()) out_->Note(path_ + ": type " + s.name + ": definition from " + file);
     s.reg->AddKnownTypes();
     s.type = s.reg->Find(type_name);
     if (s.type != nullptr) {
       if (!s.why.empty())
-        out_->Note(path_ + ": type " + s.name + ": " + s.why +
-                   "; using navfuse's known layout instead");
+        out_->Note(path_ + ": type " + s.name + ": " + s.why + "; using " +
+                   (file.empty() ? "navfuse's known layout" : file) + " instead");
       s.why.clear();
     } else if (s.why.empty()) {
       s.why = "no definition of " + s.name;
@@ -277,7 +295,13 @@ class McapReader {
         c.type = s->second.type;
       }
     }
-    if (!why.empty()) {
+    // A cdr channel whose .msg schema (or its absence) gives no layout: its raw sentences.
+    const bool msg_schema =
+        s == schemas_.end() || s->second.encoding.empty() || s->second.encoding == "ros2msg";
+    if (!why.empty() && c.encoding == "cdr" && msg_schema) {
+      c.raw = std::make_unique<RawSentenceTopic>(
+          path_, c.topic, c.type_name.empty() ? "(no schema)" : c.type_name, files_.Searched());
+    } else if (!why.empty()) {
       out_->Note(path_ + ": topic " + c.topic +
                  (c.type_name.empty() ? "" : " (" + c.type_name + ")") + ": " + why + "; skipped");
       skipped_.push_back(c.topic);
@@ -306,6 +330,7 @@ class McapReader {
     }
     Channel& c = it->second;
     ++c.count;
+    if (c.raw) return c.raw->Add(r.rest(), r.remaining(), int64_t(log_time), c.count, out_);
     if (c.disabled) return;
     const SourceRef where{path_ + " " + c.topic, c.count};
     Status st = DecodeCdr(*c.reg, *c.type, r.rest(), r.remaining(), &c.msg);
@@ -395,6 +420,8 @@ class McapReader {
   }
 
   std::string path_;
+  MsgFiles files_;
+  Status msg_file_error_;  // a .msg file that does not parse: the read's error
   DriveBuilder* out_;
   std::map<uint16_t, Schema> schemas_;
   std::map<uint16_t, Channel> channels_;
@@ -406,7 +433,7 @@ class McapReader {
 
 }  // namespace
 
-Status ReadMcap(const std::string& path, const ReadOptions&, DriveBuilder* out) {
+Status ReadMcap(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Status::Error(path + ": cannot open");
   in.seekg(0, std::ios::end);
@@ -417,7 +444,7 @@ Status ReadMcap(const std::string& path, const ReadOptions&, DriveBuilder* out) 
   if (!in.read(reinterpret_cast<char*>(file.data()), n)) {
     return Status::Error(path + ": read error");
   }
-  McapReader reader(path, out);
+  McapReader reader(path, options.msg_paths, out);
   return reader.Read(file);
 }
 

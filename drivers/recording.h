@@ -17,6 +17,9 @@ struct ReadOptions {
   ColumnMap columns;               // hand-given CSV column roles (--columns), empty: detect
   double text_imu_rate_hz = 40.0;  // for VN-100 text without timestamps: assumed output rate
   std::string date;                // "YYYY-MM-DD" for NMEA text with no date and no timestamps
+  // Folders of .msg files (--msg-path) for bag message types the bag does not describe; the
+  // bag's folder, its parent and a colcon workspace above it are searched as well.
+  std::vector<std::string> msg_paths;
 };
 
 enum class Format {

@@ -18,6 +18,7 @@
 
 #include "drivers/decompress.h"
 #include "drivers/field_picker.h"
+#include "drivers/msg_files.h"
 #include "drivers/readers.h"
 #include "drivers/ros_message.h"
 
@@ -138,7 +139,8 @@ struct TopicTally {
 
 class BagReader {
  public:
-  BagReader(const std::string& path, DriveBuilder* out) : path_(path), out_(out) {}
+  BagReader(const std::string& path, const std::vector<std::string>& msg_paths, DriveBuilder* out)
+      : path_(path), files_(path, msg_paths), out_(out) {}
 
   Status Run() {
     in_.open(path_, std::ios::binary);
@@ -458,10 +460,17 @@ class BagReader {
         Status s = c.registry->AddDefinition(c.type, *definition);
         if (!s.ok()) out_->Note(path_ + ": topic " + c.topic + ": " + s.message());
       }
-      // Fills in what the bag left out (old recorders, hand-written bags).
+      // .msg files, then the known types, fill in what the bag left out (old recorders,
+      // hand-written bags).
+      std::string file;
+      Status loaded = files_.Load(c.type, c.registry.get(), &file);
+      if (!loaded.ok()) out_->Note(path_ + ": topic " + c.topic + ": " + loaded.message());
+      if (!file.empty()) out_->Note(path_ + ": topic " + c.topic + ": definition from " + file);
       c.registry->AddKnownTypes();
       c.top = c.registry->Find(c.type);
-      if (c.top == nullptr) c.unusable = "no definition of " + c.type + " in the bag";
+      if (c.top == nullptr)
+        c.unusable =
+            "no definition of " + c.type + " in the bag (looked in: " + files_.Searched() + ")";
     }
     conns_.emplace(id, std::move(c));
   }
@@ -555,6 +564,7 @@ class BagReader {
   }
 
   std::string path_;
+  MsgFiles files_;
   DriveBuilder* out_;
   std::ifstream in_;
   uint64_t file_size_ = 0;
@@ -571,9 +581,9 @@ class BagReader {
 
 }  // namespace
 
-Status ReadRos1Bag(const std::string& path, const ReadOptions& /*options*/, DriveBuilder* out) {
+Status ReadRos1Bag(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
   out->AddSource(path);
-  BagReader reader(path, out);
+  BagReader reader(path, options.msg_paths, out);
   return reader.Run();
 }
 

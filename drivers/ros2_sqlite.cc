@@ -1,9 +1,11 @@
 // ROS 2 bags in sqlite3 storage (.db3): tables topics(id, name, type, serialization_format, ...)
 // and messages(id, topic_id, timestamp, data). The file stores no message definitions, so the
-// types come from MsgRegistry::AddKnownTypes() (standard types and the custom layouts seen in
-// the datasets); metadata.yaml beside the file may name a topic's type differently (the
-// shrirag10 bag's topics table says imu_interfaces/msg/IMUmsg, its metadata.yaml
-// imu_msgs/msg/IMUmsg), so both names are tried.
+// types come from .msg files (MsgFiles: --msg-path, beside the bag, a workspace above it) and
+// then from MsgRegistry::AddKnownTypes() (standard types and the custom layouts seen in the
+// datasets); metadata.yaml beside the file may name a topic's type differently (the shrirag10
+// bag's topics table says imu_interfaces/msg/IMUmsg, its metadata.yaml imu_msgs/msg/IMUmsg), so
+// both names are tried. A type with no definition is read by the raw sentences its messages
+// carry (RawSentenceTopic).
 #include <sqlite3.h>
 
 #include <cstring>
@@ -15,6 +17,8 @@
 #include <vector>
 
 #include "drivers/field_picker.h"
+#include "drivers/msg_files.h"
+#include "drivers/raw_sentences.h"
 #include "drivers/readers.h"
 #include "drivers/ros_message.h"
 
@@ -175,9 +179,120 @@ std::string ColumnText(sqlite3_stmt* s, int col) {
   return t == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(t));
 }
 
+struct TopicRow {
+  int64_t id = 0;
+  std::string name, type, format;
+};
+
+Status ReadTopics(sqlite3* db, const std::string& path, std::vector<TopicRow>* rows) {
+  sqlite3_stmt* s = nullptr;
+  int rc = sqlite3_prepare_v2(db, "SELECT id, name, type, serialization_format FROM topics", -1, &s,
+                              nullptr);
+  Stmt stmt(s);
+  if (rc == SQLITE_OK) {
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+      rows->push_back(
+          {sqlite3_column_int64(s, 0), ColumnText(s, 1), ColumnText(s, 2), ColumnText(s, 3)});
+    }
+    if (rc == SQLITE_DONE) return Status::Ok();
+  }
+  return Status::Error(path + ": cannot read the topics table (" + sqlite3_errmsg(db) + ")");
+}
+
+// Topic id -> what reads its messages: a decoder for a type with a definition, a raw-sentence
+// scan for one without.
+struct Sinks {
+  std::map<int64_t, std::unique_ptr<TopicSink>> decoded;
+  std::map<int64_t, std::unique_ptr<RawSentenceTopic>> raw;
+  std::vector<std::string> skipped;  // "topic (why)" for the error when nothing is read
+};
+
+// The type names to try for a topic: the topics table's, then metadata.yaml's.
+std::vector<std::string> TypeCandidates(const TopicRow& row,
+                                        const std::map<std::string, std::string>& yaml_types) {
+  std::vector<std::string> candidates{row.type};
+  auto y = yaml_types.find(row.name);
+  if (y != yaml_types.end() && y->second != row.type) candidates.push_back(y->second);
+  return candidates;
+}
+
+// Definitions from .msg files first (the file stores none), then the built-in ones; a sink per
+// cdr topic.
+Status MakeSinks(const std::string& path, const std::vector<TopicRow>& rows, const MsgFiles& files,
+                 MsgRegistry* reg, DriveBuilder* out, Sinks* sinks) {
+  const std::map<std::string, std::string> yaml_types = MetadataTypes(path);
+  std::map<std::string, std::string> file_of;  // type as named -> .msg file that defined it
+  for (const TopicRow& row : rows) {
+    if (row.format != "cdr") continue;
+    for (const std::string& c : TypeCandidates(row, yaml_types)) {
+      std::string file;
+      Status st = files.Load(c, reg, &file);
+      if (!st.ok()) return st;
+      if (!file.empty()) file_of[c] = file;
+    }
+  }
+  reg->AddKnownTypes();
+  for (const TopicRow& row : rows) {
+    if (row.format != "cdr") {
+      out->Note(path + ": topic " + row.name + " (" + row.type + ") is serialized as '" +
+                row.format + "', not cdr; skipped");
+      sinks->skipped.push_back(row.name + " (" + row.format + ")");
+      continue;
+    }
+    const MsgType* msg_type = nullptr;
+    std::string used;
+    for (const std::string& c : TypeCandidates(row, yaml_types)) {
+      msg_type = reg->Find(NormaliseType(c));
+      if (msg_type != nullptr) {
+        used = c;
+        break;
+      }
+    }
+    if (msg_type == nullptr) {
+      sinks->raw[row.id] =
+          std::make_unique<RawSentenceTopic>(path, row.name, row.type, files.Searched());
+      continue;
+    }
+    auto file = file_of.find(used);
+    if (file != file_of.end())
+      out->Note(path + ": topic " + row.name + " (" + used + "): definition from " + file->second);
+    sinks->decoded[row.id] = std::make_unique<TopicSink>(path, row.name, used, reg, msg_type);
+  }
+  return Status::Ok();
+}
+
+Status ReadMessages(sqlite3* db, const std::string& path, Sinks* sinks, DriveBuilder* out) {
+  sqlite3_stmt* s = nullptr;
+  if (sqlite3_prepare_v2(db, "SELECT id, topic_id, timestamp, data FROM messages ORDER BY id", -1,
+                         &s, nullptr) != SQLITE_OK) {
+    return Status::Error(path + ": cannot read the messages table (" + sqlite3_errmsg(db) + ")");
+  }
+  Stmt stmt(s);
+  int rc;
+  int64_t last_id = 0;
+  while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    last_id = sqlite3_column_int64(s, 0);
+    const int64_t topic = sqlite3_column_int64(s, 1);
+    const int64_t t_ns = sqlite3_column_int64(s, 2);
+    const uint8_t* blob = static_cast<const uint8_t*>(sqlite3_column_blob(s, 3));
+    const size_t n = blob == nullptr ? 0 : size_t(sqlite3_column_bytes(s, 3));
+    if (auto it = sinks->decoded.find(topic); it != sinks->decoded.end()) {
+      it->second->Add(blob, n, t_ns, last_id, out);
+    } else if (auto raw = sinks->raw.find(topic); raw != sinks->raw.end()) {
+      raw->second->Add(blob, n, t_ns, last_id, out);
+    }
+  }
+  if (rc != SQLITE_DONE) {
+    // A damaged file: keep what was read before the damage.
+    out->Reject(SourceRef{path, last_id}, std::string("database read failed after message row ") +
+                                              std::to_string(last_id) + ": " + sqlite3_errmsg(db));
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
-Status ReadRos2Sqlite(const std::string& path, const ReadOptions&, DriveBuilder* out) {
+Status ReadRos2Sqlite(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
   uint64_t expected_size = 0;  // from the header; 0 if it does not say
   {
     std::ifstream f(path, std::ios::binary);
@@ -213,94 +328,31 @@ Status ReadRos2Sqlite(const std::string& path, const ReadOptions&, DriveBuilder*
   }
 
   MsgRegistry reg(RosDialect::kRos2);
-  reg.AddKnownTypes();
-  const std::map<std::string, std::string> yaml_types = MetadataTypes(path);
-
-  // topic id -> sink; topics we cannot read get a note and no sink.
-  std::map<int64_t, std::unique_ptr<TopicSink>> sinks;
-  std::vector<std::string> skipped;
-  {
-    sqlite3_stmt* s = nullptr;
-    if (sqlite3_prepare_v2(db.get(), "SELECT id, name, type, serialization_format FROM topics", -1,
-                           &s, nullptr) != SQLITE_OK) {
-      return Status::Error(path + ": cannot read the topics table (" + sqlite3_errmsg(db.get()) +
-                           ")");
-    }
-    Stmt stmt(s);
-    int rc;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
-      const int64_t id = sqlite3_column_int64(s, 0);
-      const std::string name = ColumnText(s, 1);
-      const std::string type = ColumnText(s, 2);
-      const std::string format = ColumnText(s, 3);
-      if (format != "cdr") {
-        out->Note(path + ": topic " + name + " (" + type + ") is serialized as '" + format +
-                  "', not cdr; skipped");
-        skipped.push_back(name + " (" + format + ")");
-        continue;
-      }
-      std::vector<std::string> candidates{type};
-      auto y = yaml_types.find(name);
-      if (y != yaml_types.end() && y->second != type) candidates.push_back(y->second);
-      const MsgType* msg_type = nullptr;
-      std::string used;
-      for (const std::string& c : candidates) {
-        msg_type = reg.Find(NormaliseType(c));
-        if (msg_type != nullptr) {
-          used = c;
-          break;
-        }
-      }
-      if (msg_type == nullptr) {
-        out->Note(path + ": topic " + name + " has type " + type +
-                  ", whose layout navfuse does not know (a .db3 stores no definitions); skipped");
-        skipped.push_back(name + " (" + type + ", unknown layout)");
-        continue;
-      }
-      sinks[id] = std::make_unique<TopicSink>(path, name, used, &reg, msg_type);
-    }
-    if (rc != SQLITE_DONE) {
-      return Status::Error(path + ": cannot read the topics table (" + sqlite3_errmsg(db.get()) +
-                           ")");
-    }
-  }
-
-  if (!sinks.empty()) {
-    sqlite3_stmt* s = nullptr;
-    if (sqlite3_prepare_v2(db.get(),
-                           "SELECT id, topic_id, timestamp, data FROM messages ORDER BY id", -1, &s,
-                           nullptr) != SQLITE_OK) {
-      return Status::Error(path + ": cannot read the messages table (" + sqlite3_errmsg(db.get()) +
-                           ")");
-    }
-    Stmt stmt(s);
-    int rc;
-    int64_t last_id = 0;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
-      last_id = sqlite3_column_int64(s, 0);
-      auto it = sinks.find(sqlite3_column_int64(s, 1));
-      if (it == sinks.end()) continue;
-      const int64_t t_ns = sqlite3_column_int64(s, 2);
-      const void* blob = sqlite3_column_blob(s, 3);
-      const int n = sqlite3_column_bytes(s, 3);
-      it->second->Add(static_cast<const uint8_t*>(blob), blob == nullptr ? 0 : size_t(n), t_ns,
-                      last_id, out);
-    }
-    if (rc != SQLITE_DONE) {
-      // A damaged file: keep what was read before the damage.
-      out->Reject(SourceRef{path, last_id}, std::string("database read failed after message row ") +
-                                                std::to_string(last_id) + ": " +
-                                                sqlite3_errmsg(db.get()));
-    }
+  const MsgFiles files(path, options.msg_paths);
+  std::vector<TopicRow> rows;
+  st = ReadTopics(db.get(), path, &rows);
+  if (!st.ok()) return st;
+  Sinks sinks;
+  st = MakeSinks(path, rows, files, &reg, out, &sinks);
+  if (!st.ok()) return st;
+  if (!sinks.decoded.empty() || !sinks.raw.empty()) {
+    st = ReadMessages(db.get(), path, &sinks, out);
+    if (!st.ok()) return st;
   }
 
   size_t added = 0;
-  for (const auto& [id, sink] : sinks) added += sink->added();
+  for (const auto& [id, sink] : sinks.decoded) added += sink->added();
+  for (const auto& [id, raw] : sinks.raw) {
+    raw->Finish(out);
+    added += raw->sentences();
+    if (raw->sentences() == 0) sinks.skipped.push_back(raw->SkipReason());
+  }
   if (added == 0) {
-    std::string why = sinks.empty() ? "no topic of a known type" : "no message could be used";
-    if (!skipped.empty()) {
+    std::string why = sinks.decoded.empty() && sinks.raw.empty() ? "no topic of a known type"
+                                                                 : "no message could be used";
+    if (!sinks.skipped.empty()) {
       why += "; skipped:";
-      for (const std::string& t : skipped) why += " " + t;
+      for (const std::string& t : sinks.skipped) why += " " + t;
     }
     return Status::Error(path + ": no IMU or GPS data in this ROS 2 bag (" + why + ")");
   }

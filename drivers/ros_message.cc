@@ -386,7 +386,10 @@ class Ros1Decoder {
 
 }  // namespace
 
-Status MsgRegistry::AddDefinition(std::string_view top_type, std::string_view text) {
+Status MsgRegistry::AddDefinition(std::string_view top_type, std::string_view text,
+                                  std::string_view source) {
+  const std::string where =
+      source.empty() ? "definition of " + std::string(top_type) : std::string(source);
   std::vector<MsgType> parsed;
   MsgType current;
   current.full_name = NormaliseTypeName(Trim(top_type));
@@ -410,12 +413,12 @@ Status MsgRegistry::AddDefinition(std::string_view top_type, std::string_view te
     if (line.empty()) continue;
     if (expect_msg_line) {
       if (line.substr(0, 4) != "MSG:")
-        return Status::Error("definition of " + std::string(top_type) + " line " +
-                             std::to_string(line_no) + ": expected 'MSG: pkg/Type' after '==='");
+        return Status::Error(where + " line " + std::to_string(line_no) +
+                             ": expected 'MSG: pkg/Type' after '==='");
       current.full_name = NormaliseTypeName(Trim(line.substr(4)));
       if (current.full_name.empty())
-        return Status::Error("definition of " + std::string(top_type) + " line " +
-                             std::to_string(line_no) + ": empty type name after 'MSG:'");
+        return Status::Error(where + " line " + std::to_string(line_no) +
+                             ": empty type name after 'MSG:'");
       expect_msg_line = false;
       continue;
     }
@@ -423,14 +426,11 @@ Status MsgRegistry::AddDefinition(std::string_view top_type, std::string_view te
     bool is_constant = false;
     std::string reason;
     if (!ParseFieldLine(line, &field, &is_constant, &reason))
-      return Status::Error("definition of " + std::string(top_type) + " line " +
-                           std::to_string(line_no) + ": " + reason + " in '" + std::string(line) +
-                           "'");
+      return Status::Error(where + " line " + std::to_string(line_no) + ": " + reason + " in '" +
+                           std::string(line) + "'");
     if (!is_constant) current.fields.push_back(std::move(field));
   }
-  if (expect_msg_line)
-    return Status::Error("definition of " + std::string(top_type) +
-                         ": '===' separator without a 'MSG:' section");
+  if (expect_msg_line) return Status::Error(where + ": '===' separator without a 'MSG:' section");
   parsed.push_back(std::move(current));
 
   // The definition given here wins over an earlier (or built-in) one of the same name.

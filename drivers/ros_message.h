@@ -43,8 +43,10 @@ class MsgRegistry {
   explicit MsgRegistry(RosDialect dialect) : dialect_(dialect) {}
   RosDialect dialect() const { return dialect_; }
 
-  // Parses a full definition text (top type + dependency sections) for top_type.
-  Status AddDefinition(std::string_view top_type, std::string_view text);
+  // Parses a full definition text (top type + dependency sections) for top_type. Errors name
+  // source (a .msg file's path) with the line, or "definition of top_type" when source is empty.
+  Status AddDefinition(std::string_view top_type, std::string_view text,
+                       std::string_view source = {});
   // Adds built-in knowledge of standard and dataset types not already defined.
   void AddKnownTypes();
 

@@ -7,6 +7,7 @@ navfuse_test_program(apps_tests
     report_layout_test.cc
     verdict_test.cc
     inputs_test.cc
-  LIBS navfuse::drivers
+    msg_path_test.cc
+  LIBS navfuse::drivers SQLite::SQLite3
   ONE_PROCESS PipelineTest.*
   DRIVE ReportLayout.*)

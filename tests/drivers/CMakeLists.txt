@@ -6,6 +6,7 @@ navfuse_test_program(drivers_tests
     formats_agree_test.cc
     cdr_test.cc
     ros2_bag_test.cc
+    ros_msg_files_test.cc
     ros_message_test.cc
     ros1_bag_test.cc
     csv_reader_test.cc

@@ -17,12 +17,14 @@
 #include "drivers/recording.h"
 #include "drivers/ros_message.h"
 #include "tests/drivers/cdr_test_util.h"
+#include "tests/drivers/db3_test_util.h"
 #include "tests/test_util.h"
 
 namespace navfuse {
 namespace {
 
 using testing::CdrWriter;
+using testing::Db3Writer;
 using testing::McapWriter;
 using testing::TempDir;
 using testing::WithChecksum;
@@ -535,47 +537,6 @@ TEST(Mcap, UnknownEncodingsAreNotedAndSkipped) {
 
 // ---------------------------------------------------------------- db3 built here
 
-class Db3Writer {
- public:
-  explicit Db3Writer(const std::string& path) {
-    EXPECT_EQ(sqlite3_open(path.c_str(), &db_), SQLITE_OK);
-    Exec(
-        "CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);"
-        "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL,"
-        " serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);"
-        "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL,"
-        " timestamp INTEGER NOT NULL, data BLOB NOT NULL);");
-  }
-  ~Db3Writer() { sqlite3_close(db_); }
-  void Topic(int id, const std::string& name, const std::string& type,
-             const std::string& format = "cdr") {
-    Exec("INSERT INTO topics VALUES(" + std::to_string(id) + ",'" + name + "','" + type + "','" +
-         format + "','')");
-  }
-  void Message(int topic, int64_t t_ns, const std::vector<uint8_t>& data) {
-    sqlite3_stmt* s = nullptr;
-    ASSERT_EQ(sqlite3_prepare_v2(db_,
-                                 "INSERT INTO messages(topic_id, timestamp, data) "
-                                 "VALUES(?,?,?)",
-                                 -1, &s, nullptr),
-              SQLITE_OK);
-    sqlite3_bind_int(s, 1, topic);
-    sqlite3_bind_int64(s, 2, t_ns);
-    sqlite3_bind_blob(s, 3, data.data(), static_cast<int>(data.size()), SQLITE_TRANSIENT);
-    EXPECT_EQ(sqlite3_step(s), SQLITE_DONE);
-    sqlite3_finalize(s);
-  }
-  void Exec(const std::string& sql) {
-    char* err = nullptr;
-    EXPECT_EQ(sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err), SQLITE_OK)
-        << (err ? err : "");
-    sqlite3_free(err);
-  }
-
- private:
-  sqlite3* db_ = nullptr;
-};
-
 std::vector<uint8_t> ImuMsgMessage(int i) { return VectornavMessage(i); }  // same layout
 
 std::vector<uint8_t> NavSatFixMessage(int i) {
@@ -631,7 +592,8 @@ TEST(Ros2Sqlite, TypeFromMetadataYaml) {
     w.Topic(1, "/imu", "renamed_pkg/msg/Whatever");
     for (int i = 0; i < 3; ++i) w.Message(1, kT0Ns + int64_t(i) * 25000000, ImuMsgMessage(i));
   }
-  EXPECT_FALSE(ReadWith(ReadRos2Sqlite, path).status.ok());
+  // Without it the type has no definition: only the raw sentences are read.
+  EXPECT_TRUE(AnyNoteContains(ReadWith(ReadRos2Sqlite, path).drive, "has no definition"));
   {
     std::ofstream y(dir.File("metadata.yaml"));
     y << "rosbag2_bagfile_information:\n  topics_with_message_count:\n"
@@ -641,6 +603,7 @@ TEST(Ros2Sqlite, TypeFromMetadataYaml) {
   ReadResult r = ReadWith(ReadRos2Sqlite, path);
   ASSERT_TRUE(r.status.ok()) << r.status.message();
   EXPECT_EQ(r.drive.imu.size(), 3u);
+  EXPECT_FALSE(AnyNoteContains(r.drive, "has no definition"));
 }
 
 TEST(Ros2Sqlite, UnusableFilesAreErrorsNamingTheFile) {
