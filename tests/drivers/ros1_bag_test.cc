@@ -322,6 +322,38 @@ TEST_F(Ros1BagTest, ReadsCustomTypesFromTheirDefinitions) {
   EXPECT_THAT(notes, HasSubstr("/status (test_misc/Status) ignored"));
 }
 
+// A connection without its definition: the .msg files given with --msg-path describe it.
+TEST_F(Ros1BagTest, DefinitionsMissingFromTheBagComeFromMsgFiles) {
+  TestBag b = MakeTestBag();
+  const std::filesystem::path defs = dir_.path() / "defs";
+  for (int c : {0, 1}) {
+    const std::string type = b.conns[c].type;
+    const std::string def = b.conns[c].definition;
+    const std::filesystem::path file =
+        defs / type.substr(0, type.find('/')) / "msg" / (type.substr(type.find('/') + 1) + ".msg");
+    std::filesystem::create_directories(file.parent_path());
+    std::ofstream(file) << def.substr(0, def.find("====="));
+    b.conns[c].definition.clear();
+  }
+  std::filesystem::create_directories(dir_.path() / "bag");
+  const std::string path = Write("bag/no_defs.bag", WriteBag(b.conns, b.msgs, BagWriterOptions{}));
+  Drive without;
+  ReadBag(path, &without);
+  EXPECT_TRUE(without.imu.empty() && without.gps.empty()) << AllNotes(without);
+  EXPECT_THAT(AllNotes(without),
+              HasSubstr("no definition of test_vn/Vectornav in the bag (looked in: "));
+  Drive d;
+  DriveBuilder builder(&d);
+  ReadOptions options;
+  options.msg_paths = {defs.string()};
+  Status s = ReadRos1Bag(path, options, &builder);
+  builder.Finish();
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(d.imu.size(), static_cast<size_t>(kImuCount)) << AllRejects(d);
+  EXPECT_EQ(d.gps.size(), static_cast<size_t>(kGpsCount)) << AllRejects(d);
+  EXPECT_THAT(AllNotes(d), HasSubstr("definition from " + (defs / "test_vn").string()));
+}
+
 TEST_F(Ros1BagTest, ChosenByContentThroughReadRecordings) {
   TestBag b = MakeTestBag();
   BagWriterOptions opt;
