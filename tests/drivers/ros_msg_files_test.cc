@@ -203,17 +203,15 @@ TEST(MsgFiles, MsgPathComesBeforeTheWorkspaceAndTheBuiltIns) {
   EXPECT_TRUE(r.drive.rejects.empty());
 }
 
-// An MCAP whose schemas hold no text: the .msg files, else the raw sentences.
-TEST(MsgFiles, McapSchemasWithoutText) {
-  TempDir dir;
-  const fs::path src = dir.path() / "defs";
-  WriteCourseMsgFiles(src);
+// An MCAP of the course types whose schemas hold imu_text and gps_text.
+fs::path WriteCourseMcap(const fs::path& path, const std::string& imu_text,
+                         const std::string& gps_text) {
   std::vector<uint8_t> records;
   auto add = [&records](const std::vector<uint8_t>& r) {
     records.insert(records.end(), r.begin(), r.end());
   };
-  add(McapWriter::Schema(1, "imu_msg/msg/IMUmsg", ""));
-  add(McapWriter::Schema(2, "gps_driver_msgs/msg/GpsMsg", ""));
+  add(McapWriter::Schema(1, "imu_msg/msg/IMUmsg", imu_text));
+  add(McapWriter::Schema(2, "gps_driver_msgs/msg/GpsMsg", gps_text));
   add(McapWriter::Channel(1, 1, "/imu"));
   add(McapWriter::Channel(2, 2, "/gps"));
   for (int i = 0; i < kCourseImuCount; ++i) {
@@ -226,24 +224,53 @@ TEST(MsgFiles, McapSchemasWithoutText) {
   McapWriter writer;
   writer.Append(records);
   const std::vector<uint8_t> bytes = writer.Finish();
-  const fs::path path = dir.path() / "bag" / "bag_0.mcap";
   fs::create_directories(path.parent_path());
   std::ofstream(path, std::ios::binary)
       .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  return path;
+}
+
+Read ReadMcapWith(const fs::path& path, std::vector<std::string> msg_paths) {
+  Read r;
+  ReadOptions options;
+  options.msg_paths = std::move(msg_paths);
+  DriveBuilder b(&r.drive);
+  r.status = ReadMcap(path.string(), options, &b);
+  b.Finish();
+  return r;
+}
+
+// An MCAP whose schemas hold no text: the .msg files, else the raw sentences.
+TEST(MsgFiles, McapSchemasWithoutText) {
+  TempDir dir;
+  const fs::path src = dir.path() / "defs";
+  WriteCourseMsgFiles(src);
+  const fs::path path = WriteCourseMcap(dir.path() / "bag" / "bag_0.mcap", "", "");
   for (bool with_files : {true, false}) {
     SCOPED_TRACE(with_files);
-    Read r;
-    ReadOptions options;
-    if (with_files) options.msg_paths = {src.string()};
-    DriveBuilder b(&r.drive);
-    r.status = ReadMcap(path.string(), options, &b);
-    b.Finish();
+    Read r = ReadMcapWith(
+        path, with_files ? std::vector<std::string>{src.string()} : std::vector<std::string>{});
     ASSERT_TRUE(r.status.ok()) << r.status.message();
     EXPECT_EQ(r.drive.imu.size(), size_t(kCourseImuCount));
     EXPECT_EQ(r.drive.gps.size(), with_files ? size_t(kCourseGpsCount) : 0u);
     EXPECT_EQ(NotesWith(r.drive, "has no definition").size(), with_files ? 0u : 2u)
         << ::testing::PrintToString(r.drive.notes);
   }
+}
+
+// The definition the file stores comes before any .msg file, broken or not.
+TEST(MsgFiles, McapSchemaComesBeforeTheFiles) {
+  TempDir dir;
+  const fs::path src = dir.path() / "defs";
+  WriteText(src / "imu_msg" / "msg" / "IMUmsg.msg", "float64\n");
+  WriteText(src / "gps_driver_msgs" / "msg" / "GpsMsg.msg", "float64\n");
+  const fs::path path = WriteCourseMcap(dir.path() / "bag" / "bag_0.mcap", testing::kImuMsgText,
+                                        testing::kGpsMsgFields);
+  Read r = ReadMcapWith(path, {src.string()});
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  EXPECT_EQ(r.drive.imu.size(), size_t(kCourseImuCount));
+  EXPECT_EQ(r.drive.gps.size(), size_t(kCourseGpsCount));
+  EXPECT_TRUE(NotesWith(r.drive, "definition from").empty());
 }
 
 TEST(MsgFiles, SearchedNamesEveryPlace) {
