@@ -157,8 +157,7 @@ class McapReader {
       if (!ch.raw) continue;
       ch.raw->Finish(out_);
       added += ch.raw->sentences();
-      if (ch.raw->sentences() == 0)
-        skipped_.push_back(ch.topic + " (" + ch.raw->SkipReason() + ")");
+      if (ch.raw->sentences() == 0) skipped_.push_back(ch.raw->SkipReason());
     }
     if (added == 0) {
       std::string why = channels_.empty() ? "no channels" : "no message could be used";

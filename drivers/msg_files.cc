@@ -145,7 +145,6 @@ const MsgFiles::Entry* MsgFiles::Lookup(std::string_view package, std::string_vi
 
 Status MsgFiles::Load(std::string_view type, MsgRegistry* reg, std::string* file) const {
   file->clear();
-  Index();
   const std::string top = WithoutMsg(type);
   std::vector<std::string> todo{top};
   std::set<std::string> done;
@@ -157,6 +156,7 @@ Status MsgFiles::Load(std::string_view type, MsgRegistry* reg, std::string* file
     const std::string package = full.substr(0, slash);
     const MsgType* type_def = reg->Find(full);
     if (type_def == nullptr) {
+      Index();  // only when something is missing: most bags describe their types
       const Entry* entry = Lookup(package, full.substr(slash + 1), full == top);
       if (entry == nullptr) continue;  // the built-in types may know it
       std::ifstream in(entry->path, std::ios::binary);

@@ -78,7 +78,7 @@ void RawSentenceTopic::Finish(DriveBuilder* out) const {
 }
 
 std::string RawSentenceTopic::SkipReason() const {
-  return type_ + ", no definition; looked in: " + looked_in_;
+  return topic_ + " (" + type_ + ", no definition; looked in: " + looked_in_ + ")";
 }
 
 }  // namespace navfuse

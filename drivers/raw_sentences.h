@@ -30,7 +30,7 @@ class RawSentenceTopic {
   void Finish(DriveBuilder* out) const;
 
   size_t sentences() const { return sentences_; }
-  // "imu_msg/msg/IMUmsg (no definition; looked in: ...)" for a file's list of skipped topics.
+  // "/imu (imu_msg/msg/IMUmsg, no definition; looked in: ...)" for a file's skipped topics.
   std::string SkipReason() const;
 
  private:

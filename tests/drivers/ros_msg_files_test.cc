@@ -135,6 +135,26 @@ TEST(MsgFiles, WithoutDefinitionsTheRawSentencesAreRead) {
   EXPECT_NE(gps_note[0].find("skipped"), std::string::npos) << gps_note[0];
 }
 
+// Nothing readable: the error names each topic, its type and where definitions were looked for.
+TEST(MsgFiles, BagOfOnlyUndescribedDecodedFieldsIsAnErrorNamingTheTypes) {
+  TempDir dir;
+  const fs::path bag = dir.path() / "gps" / "gps_0.db3";
+  fs::create_directories(bag.parent_path());
+  {
+    testing::Db3Writer w(bag.string());
+    w.Topic(1, "/gps", "gps_driver_msgs/msg/GpsMsg");
+    for (int i = 0; i < 3; ++i)
+      w.Message(1, testing::CourseGpsTimeNs(i), testing::CourseGpsMessage(i, false));
+  }
+  Read r = ReadDb3(bag);
+  ASSERT_FALSE(r.status.ok());
+  EXPECT_NE(r.status.message().find(
+                "skipped: /gps (gps_driver_msgs/msg/GpsMsg, no definition; looked in: " +
+                bag.parent_path().string()),
+            std::string::npos)
+      << r.status.message();
+}
+
 // A custom type inside a custom type, across packages and by same-package short name; the raw
 // string is empty, so the IMU numbers can only come from decoding.
 TEST(MsgFiles, NestedCustomTypesAcrossPackages) {
