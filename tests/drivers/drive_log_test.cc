@@ -326,6 +326,44 @@ TEST(FieldPicker, KnownDialects) {
   EXPECT_EQ(d.mag_units_found, "gauss");
 }
 
+// The course's GPS messages as decoded from their .msg files, in both spellings seen in the
+// public workspaces (Latitude/UTM_easting/HDOP and latitude/utm_easting/hdop).
+TEST(FieldPicker, CourseGpsFieldNames) {
+  for (bool capitals : {true, false}) {
+    SCOPED_TRACE(capitals);
+    auto n = [capitals](std::string lower, std::string upper) { return capitals ? upper : lower; };
+    FieldPicker gps(
+        {n("header.stamp.sec", "Header.stamp.secs"),
+         n("header.stamp.nanosec", "Header.stamp.nsecs"), n("header.frame_id", "Header.frame_id"),
+         n("latitude", "Latitude"), n("longitude", "Longitude"), n("altitude", "Altitude"),
+         n("utm_easting", "UTM_easting"), n("utm_northing", "UTM_northing"), n("zone", "Zone"),
+         n("letter", "Letter"), n("hdop", "HDOP")},
+        "/gps gps_driver_msgs/GpsMsg");
+    ASSERT_EQ(gps.kind(), FieldPicker::Kind::kGpsNumbers) << gps.Describe();
+    auto num = [](double v) {
+      FieldValue f;
+      f.number = v;
+      return f;
+    };
+    FieldValue frame, letter;
+    frame.is_text = letter.is_text = true;
+    frame.text = "GPS1_Frame";
+    letter.text = "T";
+    Drive d;
+    DriveBuilder b(&d);
+    gps.Add({num(1711303183), num(227360000), frame, num(42.3371), num(-71.0895), num(10.5),
+             num(327000.1), num(4689000.2), num(19), letter, num(1.4)},
+            0, {"gps", 1}, &b);
+    b.Finish();
+    ASSERT_EQ(d.gps.size(), 1u);
+    EXPECT_NEAR(d.gps[0].t_s, 1711303183.22736, 1e-5);
+    EXPECT_NEAR(d.gps[0].lat_deg, 42.3371, 1e-7);
+    EXPECT_NEAR(d.gps[0].lon_deg, -71.0895, 1e-7);
+    EXPECT_NEAR(d.gps[0].alt_m, 10.5, 1e-9);
+    EXPECT_NEAR(d.gps[0].hdop, 1.4, 1e-9);
+  }
+}
+
 TEST(FieldPicker, ImuAndMagneticFieldTopicsAreJoined) {
   FieldPicker imu({"header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "orientation.x",
                    "orientation.y", "orientation.z", "orientation.w", "angular_velocity.x",
