@@ -298,6 +298,8 @@ class McapReader {
     const bool msg_schema =
         s == schemas_.end() || s->second.encoding.empty() || s->second.encoding == "ros2msg";
     if (!why.empty() && c.encoding == "cdr" && msg_schema) {
+      // A schema that is there but does not parse: say why before the raw-sentence note.
+      if (why.rfind("no definition", 0) != 0) out_->Note(path_ + ": topic " + c.topic + ": " + why);
       c.raw = std::make_unique<RawSentenceTopic>(
           path_, c.topic, c.type_name.empty() ? "(no schema)" : c.type_name, files_.Searched());
     } else if (!why.empty()) {

@@ -293,6 +293,18 @@ TEST(MsgFiles, McapSchemaComesBeforeTheFiles) {
   EXPECT_TRUE(NotesWith(r.drive, "definition from").empty());
 }
 
+// A schema that does not parse is named, and the raw sentences are still read.
+TEST(MsgFiles, McapSchemaThatDoesNotParse) {
+  TempDir dir;
+  const fs::path path = WriteCourseMcap(dir.path() / "bag" / "bag_0.mcap", "float64\n", "");
+  Read r = ReadMcapWith(path, {});
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  EXPECT_EQ(r.drive.imu.size(), size_t(kCourseImuCount));
+  EXPECT_EQ(NotesWith(r.drive, "topic /imu: its schema does not parse").size(), 1u)
+      << ::testing::PrintToString(r.drive.notes);
+  EXPECT_EQ(NotesWith(r.drive, "read the $VNYMR string").size(), 1u);
+}
+
 TEST(MsgFiles, SearchedNamesEveryPlace) {
   TempDir dir;
   fs::create_directories(dir.path() / "ws" / "src");
