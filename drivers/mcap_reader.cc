@@ -301,7 +301,8 @@ class McapReader {
       // A schema that is there but does not parse: say why before the raw-sentence note.
       if (why.rfind("no definition", 0) != 0) out_->Note(path_ + ": topic " + c.topic + ": " + why);
       c.raw = std::make_unique<RawSentenceTopic>(
-          path_, c.topic, c.type_name.empty() ? "(no schema)" : c.type_name, files_.Searched());
+          path_, c.topic, c.type_name.empty() ? "(no schema)" : c.type_name,
+          NoDefinitionWhy(files_.Searched()), kNoDefinitionHint);
     } else if (!why.empty()) {
       out_->Note(path_ + ": topic " + c.topic +
                  (c.type_name.empty() ? "" : " (" + c.type_name + ")") + ": " + why + "; skipped");

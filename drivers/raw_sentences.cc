@@ -39,12 +39,17 @@ std::vector<std::string_view> FindRawSentences(const uint8_t* data, size_t size)
   return out;
 }
 
+std::string NoDefinitionWhy(const std::string& looked_in) {
+  return "has no definition (looked in: " + looked_in + ")";
+}
+
 RawSentenceTopic::RawSentenceTopic(std::string source, std::string topic, std::string type,
-                                   std::string looked_in)
+                                   std::string why, std::string hint)
     : source_(std::move(source)),
       topic_(std::move(topic)),
       type_(std::move(type)),
-      looked_in_(std::move(looked_in)) {}
+      why_(std::move(why)),
+      hint_(std::move(hint)) {}
 
 void RawSentenceTopic::Add(const uint8_t* data, size_t size, int64_t t_ns, int64_t line,
                            DriveBuilder* out) {
@@ -63,11 +68,11 @@ void RawSentenceTopic::Add(const uint8_t* data, size_t size, int64_t t_ns, int64
 }
 
 void RawSentenceTopic::Finish(DriveBuilder* out) const {
-  std::string note = source_ + ": topic " + topic_ + ": type " + type_ +
-                     " has no definition (looked in: " + looked_in_ + "); ";
+  std::string note = source_ + ": topic " + topic_ + ": type " + type_ + " " + why_ + "; ";
   if (sentences_ == 0) {
     note += messages_ == 0 ? "no messages" : "its messages carry no $VNYMR or NMEA string";
-    note += "; skipped (give its .msg folder with --msg-path)";
+    note += "; skipped";
+    if (!hint_.empty()) note += " (" + hint_ + ")";
   } else {
     note += "read the " + first_kind_ + " string it carries";
     if (without_ > 0)
@@ -78,7 +83,7 @@ void RawSentenceTopic::Finish(DriveBuilder* out) const {
 }
 
 std::string RawSentenceTopic::SkipReason() const {
-  return topic_ + " (" + type_ + ", no definition; looked in: " + looked_in_ + ")";
+  return topic_ + " (" + type_ + " " + why_ + ")";
 }
 
 }  // namespace navfuse

@@ -17,11 +17,17 @@ namespace navfuse {
 // byte that is not printable ASCII (a string's terminating NUL, a line end) or the next '$'.
 std::vector<std::string_view> FindRawSentences(const uint8_t* data, size_t size);
 
-// One topic whose type has no definition, read by the sentences its messages carry.
+// RawSentenceTopic's why and hint for a type no definition was found for.
+std::string NoDefinitionWhy(const std::string& looked_in);
+inline constexpr const char* kNoDefinitionHint = "give its .msg folder with --msg-path";
+
+// One topic whose type has no usable definition, read by the sentences its messages carry.
 class RawSentenceTopic {
  public:
-  // source: the bag file; looked_in: where definitions were looked for (MsgFiles::Searched()).
-  RawSentenceTopic(std::string source, std::string topic, std::string type, std::string looked_in);
+  // source: the bag file; why: what is wrong with the type, as the note says it ("has no
+  // definition (looked in: ...)"); hint: what to do when no sentence is found either.
+  RawSentenceTopic(std::string source, std::string topic, std::string type, std::string why,
+                   std::string hint);
 
   // Adds the sentences of one message, received at t_ns; line: the message's number in the bag.
   void Add(const uint8_t* data, size_t size, int64_t t_ns, int64_t line, DriveBuilder* out);
@@ -30,11 +36,11 @@ class RawSentenceTopic {
   void Finish(DriveBuilder* out) const;
 
   size_t sentences() const { return sentences_; }
-  // "/imu (imu_msg/msg/IMUmsg, no definition; looked in: ...)" for a file's skipped topics.
+  // "/imu (imu_msg/msg/IMUmsg has no definition (looked in: ...))" for a file's skipped topics.
   std::string SkipReason() const;
 
  private:
-  std::string source_, topic_, type_, looked_in_;
+  std::string source_, topic_, type_, why_, hint_;
   std::string first_kind_;  // "$VNYMR", "$GPGGA": the first sentence type found
   size_t messages_ = 0, sentences_ = 0, without_ = 0;
 };

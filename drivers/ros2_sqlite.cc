@@ -37,7 +37,9 @@ std::string NormaliseType(std::string type) {
 
 // Decodes the messages of one topic and hands them to a FieldPicker built from the first
 // message's field names (rebuilt if a later message flattens differently, e.g. a sequence of
-// another length).
+// another length). When the first messages do not decode (a definition from a file or a
+// built-in guess that does not match the recording), the topic is read by its raw sentences
+// instead, those first messages included.
 class TopicSink {
  public:
   TopicSink(std::string source, std::string topic, std::string type_name, const MsgRegistry* reg,
@@ -50,19 +52,18 @@ class TopicSink {
 
   void Add(const uint8_t* data, size_t size, int64_t fallback_t_ns, int64_t line,
            DriveBuilder* out) {
+    if (raw_) return raw_->Add(data, size, fallback_t_ns, line, out);
     if (disabled_) return;
     const SourceRef where{source_ + " " + topic_, line};
     Status st = DecodeCdr(*reg_, *type_, data, size, &msg_);
     if (!st.ok()) {
-      out->Reject(where, "CDR decode failed: " + st.message());
-      if (++failures_ >= kMaxLeadingDecodeFailures && decoded_ == 0) {
-        out->Note(source_ + ": topic " + topic_ + " (" + type_name_ + "): the first " +
-                  std::to_string(failures_) + " messages do not decode as the known layout (" +
-                  st.message() + "); topic skipped");
-        disabled_ = true;
-      }
+      if (decoded_ > 0) return out->Reject(where, "CDR decode failed: " + st.message());
+      leading_failures_.push_back(
+          {std::vector<uint8_t>(data, data + size), fallback_t_ns, line, st.message()});
+      if (leading_failures_.size() >= kMaxLeadingDecodeFailures) ReadRawSentences(out);
       return;
     }
+    if (decoded_ == 0) RejectLeadingFailures(out);
     ++decoded_;
     if (!picker_ || msg_.names != picker_names_) {
       picker_names_ = msg_.names;
@@ -83,10 +84,41 @@ class TopicSink {
     ++added_;
   }
 
-  size_t added() const { return added_; }
-  const std::string& topic() const { return topic_; }
+  // Call after the last message.
+  void Finish(DriveBuilder* out) {
+    if (!leading_failures_.empty()) ReadRawSentences(out);  // none decoded
+    if (raw_) raw_->Finish(out);
+  }
+
+  size_t added() const { return added_ + (raw_ ? raw_->sentences() : 0); }
+  const RawSentenceTopic* raw() const { return raw_.get(); }
 
  private:
+  struct Failed {
+    std::vector<uint8_t> data;
+    int64_t t_ns;
+    int64_t line;
+    std::string error;
+  };
+
+  void ReadRawSentences(DriveBuilder* out) {
+    raw_ = std::make_unique<RawSentenceTopic>(
+        source_, topic_, type_name_,
+        "does not decode with its definition (the first " +
+            std::to_string(leading_failures_.size()) +
+            " messages: " + leading_failures_.front().error + ")",
+        "give the .msg folder of the recording's own definition with --msg-path");
+    for (const Failed& f : leading_failures_)
+      raw_->Add(f.data.data(), f.data.size(), f.t_ns, f.line, out);
+    leading_failures_.clear();
+  }
+
+  void RejectLeadingFailures(DriveBuilder* out) {
+    for (const Failed& f : leading_failures_)
+      out->Reject(SourceRef{source_ + " " + topic_, f.line}, "CDR decode failed: " + f.error);
+    leading_failures_.clear();
+  }
+
   std::string source_, topic_, type_name_;
   const MsgRegistry* reg_;
   const MsgType* type_;
@@ -94,7 +126,8 @@ class TopicSink {
   std::vector<std::string> picker_names_;
   std::unique_ptr<FieldPicker> picker_;
   bool disabled_ = false;
-  int failures_ = 0;
+  std::vector<Failed> leading_failures_;  // while none has decoded
+  std::unique_ptr<RawSentenceTopic> raw_;
   size_t decoded_ = 0, added_ = 0;
 };
 
@@ -249,8 +282,8 @@ Status MakeSinks(const std::string& path, const std::vector<TopicRow>& rows, con
       }
     }
     if (msg_type == nullptr) {
-      sinks->raw[row.id] =
-          std::make_unique<RawSentenceTopic>(path, row.name, row.type, files.Searched());
+      sinks->raw[row.id] = std::make_unique<RawSentenceTopic>(
+          path, row.name, row.type, NoDefinitionWhy(files.Searched()), kNoDefinitionHint);
       continue;
     }
     auto file = file_of.find(used);
@@ -341,7 +374,12 @@ Status ReadRos2Sqlite(const std::string& path, const ReadOptions& options, Drive
   }
 
   size_t added = 0;
-  for (const auto& [id, sink] : sinks.decoded) added += sink->added();
+  for (const auto& [id, sink] : sinks.decoded) {
+    sink->Finish(out);
+    added += sink->added();
+    if (sink->raw() != nullptr && sink->added() == 0)
+      sinks.skipped.push_back(sink->raw()->SkipReason());
+  }
   for (const auto& [id, raw] : sinks.raw) {
     raw->Finish(out);
     added += raw->sentences();

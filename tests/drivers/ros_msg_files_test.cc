@@ -44,6 +44,19 @@ Read ReadDb3(const fs::path& path, std::vector<std::string> msg_paths = {}) {
   return r;
 }
 
+// A .db3 of one topic of `type` holding `count` messages: message i received at time_ns(i)
+// with the bytes message(i).
+template <typename Time, typename Message>
+void WriteOneTopicDb3(const fs::path& bag, const std::string& type, int count, Time time_ns,
+                      Message message) {
+  fs::create_directories(bag.parent_path());
+  testing::Db3Writer w(bag.string());
+  w.Topic(1, "/topic", type);
+  w.Exec("BEGIN");
+  for (int i = 0; i < count; ++i) w.Message(1, time_ns(i), message(i));
+  w.Exec("COMMIT");
+}
+
 // The notes that contain text.
 std::vector<std::string> NotesWith(const Drive& d, const std::string& text) {
   std::vector<std::string> out;
@@ -135,21 +148,32 @@ TEST(MsgFiles, WithoutDefinitionsTheRawSentencesAreRead) {
   EXPECT_NE(gps_note[0].find("skipped"), std::string::npos) << gps_note[0];
 }
 
+// A definition that does not match the recording (here the built-in imu_msgs/IMUmsg, raw last,
+// against messages with raw second): the raw sentences are read, the first messages included.
+TEST(MsgFiles, DefinitionThatDoesNotMatchFallsBackToTheRawSentences) {
+  TempDir dir;
+  const fs::path bag = dir.path() / "bag" / "bag_0.db3";
+  WriteOneTopicDb3(bag, "imu_msgs/msg/IMUmsg", 30, testing::CourseImuTimeNs,
+                   testing::CourseImuMessage);
+  Read r = ReadDb3(bag);
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  EXPECT_EQ(r.drive.imu.size(), 30u);
+  EXPECT_TRUE(r.drive.rejects.empty());
+  const std::vector<std::string> note = NotesWith(r.drive, "does not decode with its definition");
+  ASSERT_EQ(note.size(), 1u) << ::testing::PrintToString(r.drive.notes);
+  EXPECT_NE(note[0].find("read the $VNYMR string it carries"), std::string::npos) << note[0];
+}
+
 // Nothing readable: the error names each topic, its type and where definitions were looked for.
 TEST(MsgFiles, BagOfOnlyUndescribedDecodedFieldsIsAnErrorNamingTheTypes) {
   TempDir dir;
   const fs::path bag = dir.path() / "gps" / "gps_0.db3";
-  fs::create_directories(bag.parent_path());
-  {
-    testing::Db3Writer w(bag.string());
-    w.Topic(1, "/gps", "gps_driver_msgs/msg/GpsMsg");
-    for (int i = 0; i < 3; ++i)
-      w.Message(1, testing::CourseGpsTimeNs(i), testing::CourseGpsMessage(i, false));
-  }
+  WriteOneTopicDb3(bag, "gps_driver_msgs/msg/GpsMsg", 3, testing::CourseGpsTimeNs,
+                   [](int i) { return testing::CourseGpsMessage(i, false); });
   Read r = ReadDb3(bag);
   ASSERT_FALSE(r.status.ok());
   EXPECT_NE(r.status.message().find(
-                "skipped: /gps (gps_driver_msgs/msg/GpsMsg, no definition; looked in: " +
+                "skipped: /topic (gps_driver_msgs/msg/GpsMsg has no definition (looked in: " +
                 bag.parent_path().string()),
             std::string::npos)
       << r.status.message();
@@ -167,20 +191,15 @@ TEST(MsgFiles, NestedCustomTypesAcrossPackages) {
             "uint8 LEVEL_GOOD=2\nuint8 level\nvn_types/msg/Temperature temperature\n");
   WriteText(src / "vn_types" / "msg" / "Temperature.msg", "float32 celsius 21.5\n");
   const fs::path bag = dir.path() / "bag" / "bag_0.db3";
-  fs::create_directories(bag.parent_path());
-  {
-    testing::Db3Writer w(bag.string());
-    w.Topic(1, "/sample", "car_msgs/msg/Sample");
-    for (int i = 0; i < 10; ++i) {
-      CdrWriter m;
-      testing::PutHeader(&m, testing::CourseImuTimeNs(i), "car");
-      testing::PutHeader(&m, testing::CourseImuTimeNs(i), "imu");
-      m.Str("");
-      testing::PutImuAndMag(&m, testing::CourseImuTimeNs(i));
-      m.U8(2).Put<float>(21.5f);
-      w.Message(1, testing::CourseImuTimeNs(i), m.bytes());
-    }
-  }
+  WriteOneTopicDb3(bag, "car_msgs/msg/Sample", 10, testing::CourseImuTimeNs, [](int i) {
+    CdrWriter m;
+    testing::PutHeader(&m, testing::CourseImuTimeNs(i), "car");
+    testing::PutHeader(&m, testing::CourseImuTimeNs(i), "imu");
+    m.Str("");
+    testing::PutImuAndMag(&m, testing::CourseImuTimeNs(i));
+    m.U8(2).Put<float>(21.5f);
+    return m.bytes();
+  });
   Read r = ReadDb3(bag, {src.string()});
   ASSERT_TRUE(r.status.ok()) << r.status.message();
   ASSERT_EQ(r.drive.imu.size(), 10u) << ::testing::PrintToString(r.drive.notes);
@@ -210,17 +229,17 @@ TEST(MsgFiles, MsgPathComesBeforeTheWorkspaceAndTheBuiltIns) {
   WriteText(ws / "src" / "imu_msgs" / "msg" / "IMUmsg.msg", "float64\n");  // would not parse
   WriteText(dir.path() / "mine" / "imu_msgs" / "msg" / "IMUmsg.msg", testing::kImuMsgText);
   const fs::path bag = ws / "bag" / "bag_0.db3";
-  fs::create_directories(bag.parent_path());
-  {
-    testing::Db3Writer w(bag.string());
-    w.Topic(1, "/imu", "imu_msgs/msg/IMUmsg");  // built in, with raw last
-    for (int i = 0; i < 5; ++i)
-      w.Message(1, testing::CourseImuTimeNs(i), testing::CourseImuMessage(i));
-  }
+  // Built in, with raw last: only the file's layout decodes these messages.
+  WriteOneTopicDb3(bag, "imu_msgs/msg/IMUmsg", 5, testing::CourseImuTimeNs,
+                   testing::CourseImuMessage);
   Read r = ReadDb3(bag, {(dir.path() / "mine").string()});
   ASSERT_TRUE(r.status.ok()) << r.status.message();
   EXPECT_EQ(r.drive.imu.size(), 5u);
   EXPECT_TRUE(r.drive.rejects.empty());
+  const std::vector<std::string> from = NotesWith(r.drive, "definition from");
+  ASSERT_EQ(from.size(), 1u) << ::testing::PrintToString(r.drive.notes);
+  EXPECT_NE(from[0].find((dir.path() / "mine").string()), std::string::npos) << from[0];
+  EXPECT_TRUE(NotesWith(r.drive, "does not decode").empty());
 }
 
 // An MCAP of the course types whose schemas hold imu_text and gps_text.
