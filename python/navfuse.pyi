@@ -65,7 +65,8 @@ class Result:
 CalibrationArg = Union[None, PathLike, Result, Dict[str, Any]]
 
 def read(*paths: PathLike, columns: Union[None, str, Dict[str, str]] = None,
-         text_imu_rate_hz: float = 40.0, date: str = "") -> Drive:
+         text_imu_rate_hz: float = 40.0, date: str = "",
+         msg_path: Union[None, PathLike, Sequence[PathLike]] = None) -> Drive:
     """Reads recordings of any format the command reads into one Drive."""
 
 def calibrate(drive: DriveArg, **options: Any) -> Result:

@@ -143,13 +143,19 @@ PyDrive DriveFromState(const py::tuple& t) {
 }
 
 PyDrive Read(const py::args& paths, const py::object& columns, double text_imu_rate_hz,
-             const std::string& date) {
+             const std::string& date, const py::object& msg_path) {
   std::vector<std::string> p;
   for (const auto& a : paths) p.push_back(py::str(py::module_::import("os").attr("fspath")(a)));
   if (p.empty()) throw py::type_error("navfuse.read: give at least one recording");
   ReadOptions options;
   options.text_imu_rate_hz = text_imu_rate_hz;
   options.date = date;
+  if (py::isinstance<py::str>(msg_path) || py::hasattr(msg_path, "__fspath__")) {
+    options.msg_paths.push_back(py::str(py::module_::import("os").attr("fspath")(msg_path)));
+  } else if (!msg_path.is_none()) {
+    for (const auto& m : msg_path)
+      options.msg_paths.push_back(py::str(py::module_::import("os").attr("fspath")(m)));
+  }
   if (!columns.is_none()) {
     std::string spec;
     if (py::isinstance<py::dict>(columns)) {
@@ -293,13 +299,15 @@ void BindDrive(py::module_& m) {
       .def(py::pickle(&DriveState, &DriveFromState));
 
   m.def("read", &Read, py::arg("columns") = py::none(), py::arg("text_imu_rate_hz") = 40.0,
-        py::arg("date") = "",
-        "read(*paths, columns=None, text_imu_rate_hz=40.0, date='') -> Drive\n\n"
+        py::arg("date") = "", py::arg("msg_path") = py::none(),
+        "read(*paths, columns=None, text_imu_rate_hz=40.0, date='', msg_path=None) -> Drive\n\n"
         "Reads recordings into one Drive, as the command does: navfuse drive logs, NMEA/VN-100 "
         "text, CSV, ROS 1 bags, ROS 2 bags (.db3, MCAP), MATLAB .mat, or folders of them.\n"
         "columns: CSV column roles by hand ('t=time,gyro_x=wx,...' or a dict), as --columns.\n"
         "text_imu_rate_hz: VN-100 text without timestamps, the rate to assume (Hz).\n"
         "date: NMEA text with no date and no timestamps, the UTC date YYYY-MM-DD.\n"
+        "msg_path: a folder of .msg files, or a list of them, for bag message types the bag "
+        "does not describe, as --msg-path.\n"
         "Raises OSError when a file cannot be opened, ValueError when it is not a recording "
         "navfuse can use, with the command's message.");
 }

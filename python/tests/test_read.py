@@ -1,6 +1,8 @@
 """navfuse.read and Drive: the arrays, rejects, notes and info() against `navfuse info --json`,
 on the default drive and on real recordings of two formats (CSV, MATLAB .mat)."""
 import pickle
+import sqlite3
+import struct
 
 import numpy as np
 import pytest
@@ -143,3 +145,53 @@ def test_columns_by_hand_as_string_or_dict():
                                                                 spec.items()), path)
     with pytest.raises(ValueError, match="--columns"):
         navfuse.read(path, columns="nonsense")
+
+
+def _cdr_string(buf, text):
+    while (len(buf) - 4) % 4:
+        buf += b"\0"
+    data = text.encode() + b"\0"
+    return buf + struct.pack("<I", len(data)) + data
+
+
+def _vn_message(i):
+    """CDR of imu_raw_msgs/VnRaw (std_msgs/Header header, string raw) holding a $VNYMR line."""
+    t_ns = 1763553910000000000 + i * 25000000
+    body = ("VNYMR,-041.000,-007.302,+000.690,-00.1044,-00.1471,+00.4662,-01.305,-00.128,"
+            "-10.355,+00.000058,+00.000441,+00.012300")
+    cs = 0
+    for c in body:
+        cs ^= ord(c)
+    buf = b"\x00\x01\x00\x00" + struct.pack("<iI", t_ns // 10**9, t_ns % 10**9)
+    buf = _cdr_string(buf, "imu")
+    return t_ns, _cdr_string(buf, "$%s*%02X" % (body, cs))
+
+
+def test_msg_path_reads_a_custom_type_as_the_command_does(tmp_path):
+    bag = tmp_path / "bag" / "bag_0.db3"
+    bag.parent.mkdir()
+    db = sqlite3.connect(str(bag))
+    db.executescript(
+        "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT, type TEXT,"
+        " serialization_format TEXT, offered_qos_profiles TEXT);"
+        "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER, timestamp INTEGER,"
+        " data BLOB);"
+        "INSERT INTO topics VALUES(1, '/imu', 'imu_raw_msgs/msg/VnRaw', 'cdr', '');")
+    for i in range(40):
+        t_ns, data = _vn_message(i)
+        db.execute("INSERT INTO messages(topic_id, timestamp, data) VALUES(1, ?, ?)",
+                   (t_ns, data))
+    db.commit()
+    db.close()
+    msg = tmp_path / "defs" / "imu_raw_msgs" / "msg"
+    msg.mkdir(parents=True)
+    (msg / "VnRaw.msg").write_text("std_msgs/Header header\nstring raw\n")
+
+    without = navfuse.read(bag)
+    assert len(without.imu) == 40
+    assert any("has no definition" in n for n in without.notes)
+    for given in (tmp_path / "defs", [str(tmp_path / "defs")]):
+        drive = navfuse.read(bag, msg_path=given)
+        assert len(drive.imu) == 40
+        assert not any("has no definition" in n for n in drive.notes)
+        assert any("definition from" in n for n in drive.notes)
