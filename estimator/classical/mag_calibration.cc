@@ -11,19 +11,29 @@
 
 #include "drivers/format.h"
 #include "estimator/classical/body_frame_fit.h"
+#include "estimator/common/imu_rate.h"
 #include "estimator/common/numeric.h"
 
 namespace navfuse {
 namespace {
 
-double MedianDt(const std::vector<ImuSample>& imu) {
-  std::vector<double> dt;
-  dt.reserve(imu.size());
-  for (size_t i = 1; i < imu.size(); ++i) {
-    double d = imu[i].t_s - imu[i - 1].t_s;
-    if (d > 0 && std::isfinite(d)) dt.push_back(d);
+// The VN-100's yaw change over samples [begin, last]: each step is the gyro's step plus the
+// yaw's difference from it wrapped to +-pi, so steps of any size up to half a turn away from the
+// gyro's are taken the right way round. NaN where fewer than half the steps have a yaw.
+double YawSweep(const std::vector<ImuSample>& imu, const std::vector<double>& gyro_step,
+                size_t begin, size_t last) {
+  double sweep = 0;
+  size_t with_yaw = 0;
+  for (size_t k = begin; k < last; ++k) {
+    const double a = imu[k].yaw_rad, b = imu[k + 1].yaw_rad;
+    if (!std::isfinite(a) || !std::isfinite(b)) {
+      sweep += gyro_step[k];
+      continue;
+    }
+    sweep += gyro_step[k] + std::remainder(b - a - gyro_step[k], 2 * kPi);
+    ++with_yaw;
   }
-  return Median(std::move(dt));
+  return 2 * with_yaw >= last - begin ? sweep : kNaN;
 }
 
 double Percentile(std::vector<double> v, double p) {
@@ -49,9 +59,9 @@ void BodyCalibration(const EllipseFit& e, const Eigen::Matrix3d& r0, double mean
 Status FindCircles(const std::vector<ImuSample>& imu, const CalibrationOptions& options,
                    CirclesSegment* segment) {
   const size_t n = imu.size();
-  if (n < 100)
+  if (n < static_cast<size_t>(std::max(options.min_imu_samples, 3)))
     return Status::Error("too few IMU samples to look for circles (" + std::to_string(n) + ")");
-  double dt_med = MedianDt(imu);
+  double dt_med = MeasureImuRate(imu).median_interval_s;
   if (!std::isfinite(dt_med)) return Status::Error("IMU time stamps do not increase");
   std::vector<double> w(n, 0.0);
   size_t finite = 0;
@@ -73,11 +83,14 @@ Status FindCircles(const std::vector<ImuSample>& imu, const CalibrationOptions& 
     if (m > options.min_turn_rate_rad_s) sign[i] = 1;
     if (m < -options.min_turn_rate_rad_s) sign[i] = -1;
   }
+  const double max_step_s = std::max(options.max_sample_step_s, 2.5 * dt_med);
   auto dt_at = [&](size_t i) {
     if (i + 1 >= n) return 0.0;
     double d = imu[i + 1].t_s - imu[i].t_s;
-    return (d > 0 && d < 0.5) ? d : 0.0;
+    return (d > 0 && d < max_step_s) ? d : 0.0;
   };
+  std::vector<double> gyro_step(n);
+  for (size_t k = 0; k < n; ++k) gyro_step[k] = w[k] * dt_at(k);
   CirclesSegment best;
   double best_sweep = 0;
   size_t i = 0;
@@ -98,7 +111,7 @@ Status FindCircles(const std::vector<ImuSample>& imu, const CalibrationOptions& 
       ++j;
     }
     double sweep = 0;
-    for (size_t k = start; k <= last; ++k) sweep += w[k] * dt_at(k);
+    for (size_t k = start; k <= last; ++k) sweep += gyro_step[k];
     if (std::abs(sweep) > best_sweep) {
       best_sweep = std::abs(sweep);
       best.begin = start;
@@ -106,6 +119,7 @@ Status FindCircles(const std::vector<ImuSample>& imu, const CalibrationOptions& 
       best.t_begin_s = imu[start].t_s;
       best.t_end_s = imu[last].t_s;
       best.gyro_sweep_rad = sweep;
+      best.yaw_sweep_rad = YawSweep(imu, gyro_step, start, last);
       double dur = best.t_end_s - best.t_begin_s;
       best.mean_rate_rad_s = dur > 0 ? sweep / dur : 0;
     }
@@ -270,8 +284,8 @@ namespace {
 
 // The circles' magnetometer readings with each sample's levelling rotation, and the mean
 // roll/pitch over them.
-Status CircleReadings(const Drive& drive, MagCalibrationResult* result,
-                      std::vector<Eigen::Vector3d>* raw_out,
+Status CircleReadings(const Drive& drive, const CalibrationOptions& options,
+                      MagCalibrationResult* result, std::vector<Eigen::Vector3d>* raw_out,
                       std::vector<Eigen::Matrix3d>* rot_out) {
   MagCalibrationResult& out = *result;
   std::vector<Eigen::Vector3d>& raw = *raw_out;
@@ -287,9 +301,10 @@ Status CircleReadings(const Drive& drive, MagCalibrationResult* result,
     raw.push_back(s.mag_gauss);
     rot.push_back(LevelRotation(r, p));
   }
-  if (raw.size() < 50) {
+  if (raw.size() < static_cast<size_t>(std::max(options.min_mag_readings, 6))) {
     return Status::Error("the circles (" + std::to_string(out.circles.end - out.circles.begin) +
-                         " samples) have fewer than 50 magnetometer readings");
+                         " samples) have fewer than " + std::to_string(options.min_mag_readings) +
+                         " magnetometer readings");
   }
   out.mean_roll_rad = sum_roll / raw.size();
   out.mean_pitch_rad = sum_pitch / raw.size();
@@ -510,7 +525,7 @@ Status CalibrateMagnetometer(const Drive& drive, const CalibrationOptions& optio
   }
   std::vector<Eigen::Vector3d> raw;
   std::vector<Eigen::Matrix3d> rot;
-  st = CircleReadings(drive, &out, &raw, &rot);
+  st = CircleReadings(drive, options, &out, &raw, &rot);
   if (!st.ok()) return st;
   const Eigen::Matrix3d r0 = LevelRotation(out.mean_roll_rad, out.mean_pitch_rad);
   std::vector<Eigen::Vector2d> level_xy(raw.size());

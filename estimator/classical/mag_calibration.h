@@ -40,7 +40,14 @@ struct CalibrationOptions {
   // |smoothed gyro z| while circling, rad/s (~4.6 deg/s): well below circling rates, so that
   // a rate sagging for a few seconds does not split the circles
   double min_turn_rate_rad_s = 0.08;
-  double max_dropout_s = 3.0;      // a slower stretch this long still belongs to the circles
+  double max_dropout_s = 3.0;  // a slower stretch this long still belongs to the circles
+  // A step between samples longer than this (and than 2.5 median intervals) is a gap, s: the
+  // rate is not held across it. Relative to the median so that a 1 Hz IMU still integrates.
+  double max_sample_step_s = 0.5;
+  int min_imu_samples = 30;  // fewer in the recording: no circles to look for (30 s at 1 Hz)
+  // Fewer magnetometer readings on the circles: no fit (an ellipse has 5 parameters; 24 is
+  // 4 circles of 6 samples, a 1 Hz IMU on 4 quick circles).
+  int min_mag_readings = 24;
   double min_turns = 0.9;          // heading sweep the data must cover, turns
   double min_field_gauss = 0.03;   // corrected horizontal field below this: not the Earth's
   double max_field_gauss = 0.8;    // above this: not the Earth's (or wrong units)
@@ -62,6 +69,9 @@ struct CirclesSegment {
   size_t begin = 0, end = 0;
   double t_begin_s = kNaN, t_end_s = kNaN;
   double gyro_sweep_rad = 0;  // integral of gyro z over the segment (signed)
+  // The VN-100's yaw change over the segment (signed, clockwise), each step unwrapped about the
+  // gyro's step (a 1 Hz IMU turning at 20 deg/s steps 20 deg); NaN without the IMU's yaw.
+  double yaw_sweep_rad = kNaN;
   double mean_rate_rad_s = 0;
 };
 
@@ -109,7 +119,8 @@ struct MagCalibrationResult {
 };
 
 // Finds the longest stretch of sustained turning of one sign. An error when none reaches
-// options.min_turns of gyro-integrated heading.
+// options.min_turns of gyro-integrated heading. Windows and gaps are in seconds, each sample's
+// rate held to the next sample: valid at any IMU rate from 1 Hz up.
 Status FindCircles(const std::vector<ImuSample>& imu, const CalibrationOptions& options,
                    CirclesSegment* segment);
 

@@ -8,6 +8,7 @@ add_library(navfuse_estimator_common
   text_output.cc
   trajectory.cc
   attitude.cc
+  imu_rate.cc
 )
 add_library(navfuse::estimator_common ALIAS navfuse_estimator_common)
 target_compile_features(navfuse_estimator_common PUBLIC cxx_std_17)

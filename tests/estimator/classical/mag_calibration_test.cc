@@ -10,6 +10,7 @@
 #include "estimator/classical/baseline.h"
 #include "estimator/common/numeric.h"
 #include "estimator/simulation/simulator.h"
+#include "tests/imu_decimation.h"
 #include "tests/test_util.h"
 
 namespace navfuse {
@@ -391,6 +392,45 @@ TEST(CalibrateMagnetometerTest, ClearErrors) {
 
   Drive empty;
   EXPECT_FALSE(CalibrateMagnetometer(empty, opt, &r).ok());
+}
+
+// A driver left at 1 Hz (every 40th sample of the 40 Hz circles): 20 deg between samples. The
+// turns are counted by holding each sample's rate to the next, by the gyro and by the yaw, and
+// the calibration is the 40 Hz one within its noise.
+TEST(FindCirclesTest, CountsTheTurnsOfAOneHertzImu) {
+  const Circles c = MakeCircles(4.5, 0.35, 0.0, 0.18, 11);
+  CalibrationOptions opt;
+  opt.inclination_deg = c.inclination_deg;
+  opt.bootstrap_samples = 20;
+  const Drive slow = testing::KeepEveryNthImuSample(c.drive, 40);
+  MagCalibrationResult fast_r, slow_r;
+  ASSERT_TRUE(CalibrateMagnetometer(c.drive, opt, &fast_r).ok());
+  const Status st = CalibrateMagnetometer(slow, opt, &slow_r);
+  ASSERT_TRUE(st.ok()) << st.message();
+  const double turns = fast_r.circles.gyro_sweep_rad / (2 * kPi);
+  EXPECT_NEAR(slow_r.circles.gyro_sweep_rad / (2 * kPi), turns, 0.1 * turns);
+  EXPECT_NEAR(slow_r.circles.yaw_sweep_rad / (2 * kPi), turns, 0.1 * turns);
+  EXPECT_NEAR(slow_r.ellipse.heading_sweep_turns, fast_r.ellipse.heading_sweep_turns, 0.1 * turns);
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NEAR(slow_r.calibration.hard_iron_gauss[i], c.truth.hard_iron_gauss[i], 0.01) << i;
+}
+
+// At 1 Hz a yaw step can pass half a turn (here 3.5 rad/s, 200 deg a step): a yaw difference
+// wrapped to +-180 deg would count it backwards; unwrapped about the gyro's step it is not.
+TEST(FindCirclesTest, YawStepsBeyondHalfATurnAreUnwrappedByTheGyro) {
+  std::vector<ImuSample> imu;
+  const double rate = 3.5;
+  for (int k = 0; k < 60; ++k) {
+    ImuSample s;
+    s.t_s = 1.7e9 + k;
+    s.gyro_rad_s = Eigen::Vector3d(0, 0, rate);
+    s.yaw_rad = std::remainder(rate * k, 2 * kPi);
+    imu.push_back(s);
+  }
+  CirclesSegment seg;
+  ASSERT_TRUE(FindCircles(imu, CalibrationOptions(), &seg).ok());
+  EXPECT_NEAR(seg.yaw_sweep_rad, seg.gyro_sweep_rad, 1e-9);
+  EXPECT_GT(seg.gyro_sweep_rad, 50 * rate);
 }
 
 }  // namespace
