@@ -220,7 +220,8 @@ std::vector<Run> FindStops(const FilterOptions& options, const Grid& g, Baseline
   BaselineSeries& s = out->series;
   const size_t n = g.n;
   const double rate = g.rate, dt = g.dt;
-  size_t whalf = std::max<size_t>(1, static_cast<size_t>(options.stationary_window_s * rate / 2));
+  // At least 2 samples either side: a 1 Hz IMU's window is then 5 s rather than 3 samples.
+  size_t whalf = std::max<size_t>(2, static_cast<size_t>(options.stationary_window_s * rate / 2));
   std::vector<double> wm = MovingAverage(s.gyro_z_rad_s, whalf);
   std::vector<double> wsd = MovingStd(s.gyro_z_rad_s, whalf);
   std::vector<double> asd = MovingStd(s.accel_x_m_s2, whalf);

@@ -129,6 +129,12 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("cost_test_min_radius", o.solver.cost_test_min_radius);
   f("max_solves", o.solver.max_solves);
   f("arm_note_sigmas", o.marginals.arm_note_sigmas);
+  f("sample_noise_floors_sigma", o.knots.sample_noise_floors_sigma);
+  f("follow_imu_rate", o.imu_rate.follow_imu_rate);
+  f("knot_intervals", o.imu_rate.knot_intervals);
+  f("hold_intervals", o.imu_rate.hold_intervals);
+  f("yaw_rate_fit_intervals", o.imu_rate.yaw_rate_fit_intervals);
+  f("noise_window_intervals", o.imu_rate.noise_window_intervals);
 }
 
 // Calls f(name, field) for every field of o (O: CalibrationOptions, const or not).
@@ -137,6 +143,9 @@ void VisitCalibrationOptions(O& o, F&& f) {
   f("smoothing_s", o.smoothing_s);
   f("min_turn_rate_rad_s", o.min_turn_rate_rad_s);
   f("max_dropout_s", o.max_dropout_s);
+  f("max_sample_step_s", o.max_sample_step_s);
+  f("min_imu_samples", o.min_imu_samples);
+  f("min_mag_readings", o.min_mag_readings);
   f("min_turns", o.min_turns);
   f("min_field_gauss", o.min_field_gauss);
   f("max_field_gauss", o.max_field_gauss);

@@ -11,6 +11,7 @@
 #include "drivers/drive_builder.h"
 #include "drivers/format.h"
 #include "estimator/classical/mag_calibration.h"
+#include "estimator/common/imu_rate.h"
 #include "estimator/common/local_frame.h"
 #include "estimator/common/numeric.h"
 
@@ -149,12 +150,23 @@ Motion ComputeMotion(const std::vector<ImuSample>& imu, const ScreeningOptions& 
     sa2[k] += a * a;
     cnt[k] += 1;
   }
+  // A second's state needs kMinSamples samples: where the IMU logs fewer a second (a 1 Hz
+  // driver), each second pools its neighbours, +-pool seconds (0 from 3 Hz up).
+  constexpr int kMinSamples = 5;
+  const double interval = MeasureImuRate(imu).median_interval_s;
+  const size_t pool = std::isfinite(interval)
+                          ? static_cast<size_t>(std::max(
+                                0.0, std::ceil(0.5 * (kMinSamples * interval - 1.0) - 1e-9)))
+                          : 0;
   m.state.assign(n, -1);
   for (size_t k = 0; k < n; ++k) {
-    if (cnt[k] < 5) continue;
-    const double mg = sg[k] / cnt[k], ma = sa[k] / cnt[k];
-    const double vg = std::max(0.0, sg2[k] / cnt[k] - mg * mg);
-    const double va = std::max(0.0, sa2[k] / cnt[k] - ma * ma);
+    double c = 0, g1 = 0, g2 = 0, a1 = 0, a2 = 0;
+    for (size_t j = k >= pool ? k - pool : 0; j <= std::min(n - 1, k + pool); ++j)
+      c += cnt[j], g1 += sg[j], g2 += sg2[j], a1 += sa[j], a2 += sa2[j];
+    if (c < kMinSamples) continue;
+    const double mg = g1 / c, ma = a1 / c;
+    const double vg = std::max(0.0, g2 / c - mg * mg);
+    const double va = std::max(0.0, a2 / c - ma * ma);
     m.state[k] = std::fabs(mg) > o.moving_gyro_rad_s || std::sqrt(vg) > o.moving_gyro_std_rad_s ||
                  std::sqrt(va) > o.moving_accel_std_m_s2;
   }

@@ -3,6 +3,7 @@
 # (smoother.cc) runs them.
 add_library(navfuse_smoother
   smoother.cc
+  imu_rate_options.cc
   prepared_drive.cc
   knot_increments.cc
   stops.cc

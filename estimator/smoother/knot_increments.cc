@@ -164,8 +164,16 @@ KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int K, 
     const int k = static_cast<int>(std::floor(q.t / dt));
     if (k >= 0 && k < K - 1) ++samples_in[k];
   }
+  inc->accel_sigma_floor.assign(K - 1, 0.0);
+  inc->lateral_sigma_floor.assign(K - 1, 0.0);
   for (int k = 0; k + 1 < K; ++k) {
     const double c = inc->covered_s[k];
+    if (o.knots.sample_noise_floors_sigma) {
+      // The increments' sigma from the samples alone: A's sd c / sqrt(n), a_y mean's sd / sqrt(n).
+      const double n = std::max(1, samples_in[k]);
+      inc->accel_sigma_floor[k] = 0.5 * (ax_noise[k] + ax_noise[k + 1]) * c / std::sqrt(n);
+      inc->lateral_sigma_floor[k] = 0.5 * (ay_noise[k] + ay_noise[k + 1]) / std::sqrt(n);
+    }
     // A = sum a_x h over n samples of about c / n each: its noise variance sd^2 c^2 / n, as a
     // share of the factor's sigma^2 = accel_noise^2 c.
     const double ax = 0.5 * (ax_noise[k] + ax_noise[k + 1]);

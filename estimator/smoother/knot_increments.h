@@ -33,6 +33,9 @@ struct KnotIncrements {
   std::vector<AccelIncrement> accel;      // accel-velocity factor's sums
   std::vector<LateralIncrement> lateral;  // lateral factor's means and noise
   std::vector<double> covered_s;          // time the samples stand for, s (< dt across gaps)
+  // The accel (m/s) and lateral (m/s^2) factors' sigma at least this: the samples' own white
+  // noise in the increment (0 unless knots.sample_noise_floors_sigma).
+  std::vector<double> accel_sigma_floor, lateral_sigma_floor;
 };
 
 // Integrates imu (times increasing, from 0) over num_knots knots dt apart. Each sample stands

@@ -61,7 +61,9 @@ void AddIntervalFactors(const Prepared& p, const SmootherOptions& o,
     if (!stopped) {
       // While the car stands accel x is idle vibration: it would pull the scale towards 0.
       const ceres::ResidualBlockId aid = pr.AddResidualBlock(
-          AccelVelocityFactor::Create(p.inc.accel[k], o.noise.accel_noise_m_s_rts * std::sqrt(c)),
+          AccelVelocityFactor::Create(
+              p.inc.accel[k],
+              std::max(o.noise.accel_noise_m_s_rts * std::sqrt(c), p.inc.accel_sigma_floor[k])),
           nullptr, &s->speed[k], &s->speed[k + 1], &s->accel_bias[j], &s->velocity_scale,
           AccelXArm(s, o.model.accel_x_arm_is_x_c));
       // The walk's check looks where GPS holds the speed (not in outage windows).
@@ -75,7 +77,9 @@ void AddIntervalFactors(const Prepared& p, const SmootherOptions& o,
                           nullptr, &s->heading[k], &s->heading[k + 1]);
     }
     const ceres::ResidualBlockId lateral_id = pr.AddResidualBlock(
-        LateralAccelFactor::Create(p.inc.lateral[k], o.noise.lateral_noise_m_s2_rts / std::sqrt(c)),
+        LateralAccelFactor::Create(
+            p.inc.lateral[k],
+            std::max(o.noise.lateral_noise_m_s2_rts / std::sqrt(c), p.inc.lateral_sigma_floor[k])),
         lateral_loss, &s->speed[k], &s->speed[k + 1], &s->gyro_bias[j], &s->x_c, &s->lateral_bias);
     if (!stopped && c > o.knots.full_coverage_fraction * dt) {
       out->lateral.push_back(lateral_id);

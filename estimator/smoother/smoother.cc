@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "estimator/common/imu_rate.h"
 #include "estimator/smoother/initial_state.h"
 #include "estimator/smoother/knot_increments.h"
 #include "estimator/smoother/marginals.h"
@@ -27,11 +28,15 @@ using smoother::Prepared;
 using smoother::Seconds;
 using smoother::State;
 
-Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherPrior* prior,
+Status RunSmoother(const Drive& drive, const SmootherOptions& options, const SmootherPrior* prior,
                    const SmootherInitialValues* initial, const SmootherProgressCallback& progress,
                    SmootherResult* result) {
   const auto t_start = Clock::now();
   *result = SmootherResult{};
+  // Knots and windows follow a sparse IMU (imu_rate_options.h); unchanged at 40 Hz.
+  std::string rate_note;
+  const SmootherOptions o =
+      FollowImuRate(options, MeasureImuRate(drive.imu).median_interval_s, &rate_note);
   // Prepare the drive.
   StepTimes& steps = result->steps;
   auto t_step = Clock::now();
@@ -47,6 +52,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& o, const SmootherP
   smoother::FindStops(o, &p);
   steps.Add("stops", t_step);
   result->notes = p.notes;
+  if (!rate_note.empty()) result->notes.insert(result->notes.begin(), rate_note);
   // Initial values from the classical pipeline (DESIGN.md), filled by the job.
   const SmootherInitialValues* init =
       o.init.initialise_from_baseline && initial && initial->missing_note.empty() ? initial

@@ -36,6 +36,7 @@
 #include "estimator/common/step_times.h"
 #include "estimator/common/trajectory.h"
 #include "estimator/smoother/field_residual.h"
+#include "estimator/smoother/imu_rate_options.h"
 
 namespace navfuse {
 
@@ -82,6 +83,11 @@ struct SmootherKnotOptions {
   double gap_coverage_fraction = 0.25;
   // Intervals covered for at least this fraction measure the noise levels (adapt).
   double full_coverage_fraction = 0.9;
+  // The accel and lateral factors' sigma at least the samples' own white noise carried into the
+  // interval (sd c / sqrt(n) and sd / sqrt(n)): a sparse IMU's point samples alias vibration
+  // that no density holds. Off as given (at 40 Hz the densities hold the samples' share, rho);
+  // FollowImuRate (imu_rate_options.h) turns it on where it follows sparse samples.
+  bool sample_noise_floors_sigma = false;
 };
 
 // Find the stops (stops.cc): all of these, over a centred window.
@@ -298,6 +304,7 @@ struct SmootherOptions {
   SmootherAdaptOptions adapt;
   SmootherSolverOptions solver;
   SmootherMarginalOptions marginals;
+  SmootherImuRateOptions imu_rate;  // knots and windows follow a sparse IMU (imu_rate_options.h)
   // GPS fixes whose receive time falls in these [start, end] spans (Unix s) are left out
   // (the outage evaluation).
   std::vector<std::pair<double, double>> gps_excluded_s;
@@ -423,6 +430,9 @@ struct OutageWindow {
 struct OutageResult {
   std::vector<OutageWindow> windows;
   double rms_m = kNaN, max_m = kNaN, percent_of_distance = kNaN;
+  // rms_m's standard error from the windows' spread: sd of their rms / sqrt(windows), m (NaN
+  // with fewer than two windows). Tells a change of rms_m from the luck of where the windows fall.
+  double rms_sigma_m = kNaN;
   double dr_rms_m = kNaN, dr_max_m = kNaN, dr_percent_of_distance = kNaN;
   std::string dead_reckoning_method;
   SmootherResult solution;  // the re-solve without the removed fixes

@@ -6,6 +6,7 @@ navfuse_test_program(smoother_tests
     knot_increments_test.cc
     selected_inverse_test.cc
     outage_totals_test.cc
+    imu_rate_options_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
   DRIVE
     Smoother.NoiseFreeHillyDriveRecoversTheModel
@@ -16,6 +17,7 @@ navfuse_test_program(smoother_tests
     Smoother.GpsAntennaAheadOfTheAxleIsEstimatedNotTakenForATimeOffset
     Smoother.AccelXTurnTermOfItsOwnLeavesXcToTheLateralFactor
     Smoother.OutageEvaluationBridgesGapsFarBetterThanNothing
+    Smoother.OneHertzImuDriveKeepsTruthInsideThreeSigma
   ACCURACY
     Smoother.GyroPitchKeepsTheAhrsAccelResponseOutOfSa
     Smoother.LeverArmIsNotShrunkByGyroNoiseOnLongDrives
