@@ -73,7 +73,7 @@ Status CalibrateRun::Write(const JobRequest& request, JobOutput* out) const {
 
   const double t0 = drive.imu.empty() ? 0.0 : drive.imu.front().t_s;
   out->text = CalibrateText(r, verdict, t0) +
-              ClosingLines(out->summary["flags"], files.files().size(), request.out_dir,
+              ClosingLines(out->summary, files.files().size(), request.out_dir,
                            " (calibration.json/.yaml, VN-100 script, ArduPilot, PX4, MATLAB)",
                            out->report_path);
   return Status::Ok();

@@ -78,8 +78,8 @@ Status FilterRun::Write(const JobRequest& request, JobOutput* out) const {
   steps.Add("report", t);
   if (!(st = WriteSummary(steps, request, &files, out)).ok()) return st;
   out->files = files.files();
-  out->text = FilterText(r) + ClosingLines(out->summary["flags"], files.files().size(),
-                                           request.out_dir, "", out->report_path);
+  out->text = FilterText(r) + ClosingLines(out->summary, files.files().size(), request.out_dir, "",
+                                           out->report_path);
   return Status::Ok();
 }
 

@@ -1,5 +1,6 @@
 #include <filesystem>
 
+#include "estimator/common/imu_rate.h"
 #include "estimator/jobs/job_steps.h"
 #include "estimator/outputs/job_report.h"
 #include "estimator/outputs/map_tracks.h"
@@ -40,10 +41,15 @@ Summary StartSummary(const std::string& command, const PreparedDrive& prepared,
   Summary s;
   s.command = command;
   s.inputs = Inputs(prepared.drive, request);
+  const ImuRate rate = MeasureImuRate(prepared.drive.imu);
+  s.imu_rate_hz = rate.hz;
+  s.imu_rate_low = rate.low;
+  s.imu_rate_note = ImuRateNote(rate);
   s.calibration = calibration;
   s.has_sigma = true;
   s.sigma = sigma;
   s.notes = prepared.notes;
+  if (rate.low) s.notes.insert(s.notes.begin(), s.imu_rate_note);
   s.flags = FlagsToJson(prepared.flags);
   return s;
 }

@@ -253,11 +253,11 @@ Status SmootherRun::Write(const JobRequest& request, JobOutput* out) const {
   steps.Add("report", t);
   if (!(st = WriteSummary(steps, request, &files, out)).ok()) return st;
   out->files = files.files();
-  out->text = SmootherText(smoother, compare, comparison, s.metrics,
-                           have_outage ? &outage : nullptr, request.outage) +
-              ExportsLine(Exports(request)) +
-              ClosingLines(out->summary["flags"], files.files().size(), request.out_dir, "",
-                           out->report_path);
+  out->text =
+      SmootherText(smoother, compare, comparison, s.metrics, have_outage ? &outage : nullptr,
+                   request.outage) +
+      ExportsLine(Exports(request)) +
+      ClosingLines(out->summary, files.files().size(), request.out_dir, "", out->report_path);
   return Status::Ok();
 }
 

@@ -19,6 +19,14 @@ void AddHeadingMetrics(const SmootherResult& r, const BaselineResult& baseline, 
   }
   (*metrics)["heading_error_deg"]["smoother"] =
       HeadingErrorToJson(HeadingErrorAgainstCourse(t, h, baseline.gps, vmin));
+  // Beside the error, the smoother's own 1-sigma heading, RMS over the knots (null without the
+  // trajectory's sigma): an honest sigma keeps the error of the same order.
+  double s2 = 0;
+  size_t ns = 0;
+  for (const SmootherKnot& k : r.knots)
+    if (std::isfinite(k.sigma_heading_rad)) s2 += k.sigma_heading_rad * k.sigma_heading_rad, ++ns;
+  (*metrics)["heading_error_deg"]["smoother"]["sigma_rms_deg"] =
+      JsonNumber(ns ? std::sqrt(s2 / ns) / kDeg : kNaN);
   // The same against the course moved to the rear axle with the smoother's time offset,
   // antenna arm and yaw rate: the column above keeps the antenna's lead in turns in it.
   AxleCourse axle;
@@ -106,6 +114,7 @@ nlohmann::json OutageJson(const OutageResult& out, const OutageOptions& options)
           {"windows_s", windows},
           {"smoother",
            {{"rms_m", JsonNumber(out.rms_m)},
+            {"rms_sigma_m", JsonNumber(out.rms_sigma_m)},
             {"max_m", JsonNumber(out.max_m)},
             {"percent_of_distance", JsonNumber(out.percent_of_distance)}}},
           {"dead_reckoning",

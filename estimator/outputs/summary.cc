@@ -21,6 +21,9 @@ nlohmann::json SummaryToJson(const Summary& s) {
   nlohmann::json j;
   j["command"] = s.command;
   j["inputs"] = s.inputs;
+  j["imu_rate_hz"] = JsonNumber(s.imu_rate_hz);
+  j["imu_rate_low"] = s.imu_rate_low;
+  if (s.imu_rate_low) j["imu_rate_note"] = s.imu_rate_note;
   j["calibration"] = CalibrationToJson(s.calibration, s.has_sigma ? &s.sigma : nullptr);
   j["metrics"] = s.metrics;
   j["solver"] = s.solver;
@@ -102,6 +105,7 @@ nlohmann::json MagCalibrationMetricsJson(const MagCalibrationResult& r) {
                             {"t_end_s", JsonNumber(r.circles.t_end_s)},
                             {"duration_s", JsonNumber(r.circles.t_end_s - r.circles.t_begin_s)},
                             {"gyro_sweep_turns", r.circles.gyro_sweep_rad / (2 * M_PI)},
+                            {"yaw_sweep_turns", JsonNumber(r.circles.yaw_sweep_rad / (2 * M_PI))},
                             {"mean_rate_deg_s", r.circles.mean_rate_rad_s * 180 / M_PI}};
   nlohmann::json ell = {
       {"frame", "levelled by the circles' mean roll/pitch"},

@@ -1,5 +1,6 @@
 // summary.json (DESIGN.md), shared by calibrate, filter, smooth and compare:
-//   {"command": ..., "inputs": [...], "calibration": {... "sigma": {...}}, "metrics": {...},
+//   {"command": ..., "inputs": [...], "imu_rate_hz": ..., "imu_rate_low": ..., "calibration": {...
+//   "sigma": {...}}, "metrics": {...},
 //    "solver": {...}, "options": {...}, "notes": [...]}
 // Each command fills what it knows; the smoother adds its own metrics next to the baseline's
 // (metrics is a free JSON object: one sub-object per estimator or per check).
@@ -22,6 +23,11 @@ namespace navfuse {
 struct Summary {
   std::string command;              // "calibrate", "filter", "smooth", "compare"
   std::vector<std::string> inputs;  // the recordings read
+  // The IMU's median logging rate, Hz (NaN: no IMU), and whether it is low enough to limit what
+  // can be estimated (estimator/common/imu_rate.h); the note says what it limits.
+  double imu_rate_hz = kNaN;
+  bool imu_rate_low = false;
+  std::string imu_rate_note;
   Calibration calibration;
   bool has_sigma = false;
   Calibration sigma;

@@ -85,10 +85,14 @@ std::string HeadingErrorLines(const nlohmann::json& metrics) {
 
 }  // namespace
 
-std::string ClosingLines(const nlohmann::json& flags, size_t files, const std::string& dir,
+std::string ClosingLines(const nlohmann::json& summary, size_t files, const std::string& dir,
                          const std::string& what, const std::string& report) {
-  return FlagsLine(flags) + "wrote " + std::to_string(files) + " files into " + dir + what + "\n" +
-         "report: " + report + "\n";
+  const nlohmann::json none = nlohmann::json::array();
+  const std::string rate = summary.value("imu_rate_low", false)
+                               ? "note: " + summary.value("imu_rate_note", std::string()) + "\n"
+                               : "";
+  return rate + FlagsLine(summary.contains("flags") ? summary["flags"] : none) + "wrote " +
+         std::to_string(files) + " files into " + dir + what + "\n" + "report: " + report + "\n";
 }
 
 std::string CalibrateText(const MagCalibrationResult& r, const CalibrationVerdict& verdict,

@@ -13,9 +13,10 @@
 
 namespace navfuse {
 
-// flags: summary.json "flags"; files: how many were written into dir; what: said after the dir
-// (may be empty); report: the report's path.
-std::string ClosingLines(const nlohmann::json& flags, size_t files, const std::string& dir,
+// summary: summary.json (its "flags", and its "imu_rate_low" with "imu_rate_note": a note on what
+// a low IMU rate limits); files: how many were written into dir; what: said after the dir (may be
+// empty); report: the report's path.
+std::string ClosingLines(const nlohmann::json& summary, size_t files, const std::string& dir,
                          const std::string& what, const std::string& report);
 
 // calibrate: the circles' span (from t0_s, the first IMU sample), hard iron, the ellipse.

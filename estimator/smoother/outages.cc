@@ -46,6 +46,18 @@ void SumOutageWindows(OutageResult* result) {
         std::isfinite(result->dr_max_m) ? std::max(result->dr_max_m, w.dr_max_m) : w.dr_max_m;
   }
   result->rms_m = n > 0 ? std::sqrt(sum2 / n) : kNaN;
+  double w1 = 0, w2 = 0;
+  size_t nw = 0;
+  for (const OutageWindow& w : result->windows) {
+    if (w.fixes == 0) continue;
+    w1 += w.rms_m;
+    w2 += w.rms_m * w.rms_m;
+    ++nw;
+  }
+  if (nw >= 2) {
+    const double var = std::max(0.0, (w2 - w1 * w1 / nw) / (nw - 1.0));
+    result->rms_sigma_m = std::sqrt(var / nw);
+  }
   result->dr_rms_m = dn > 0 ? std::sqrt(dsum2 / dn) : kNaN;
   result->percent_of_distance = dist > 1 ? 100.0 * max_sum / dist : kNaN;
   result->dr_percent_of_distance = ddist > 1 ? 100.0 * dmax_sum / ddist : kNaN;

@@ -3,4 +3,6 @@ navfuse_test_program(jobs_tests
     ../../test_util.cc
     input_check_test.cc
     job_request_test.cc
-  LIBS navfuse::jobs)
+    low_rate_imu_test.cc
+  LIBS navfuse::jobs
+  DRIVE LowRateImu.*)

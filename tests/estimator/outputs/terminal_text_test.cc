@@ -53,5 +53,16 @@ TEST(SmootherText, NamesTheEstimatorsInWords) {
     EXPECT_EQ(text.find(key), std::string::npos) << text;
 }
 
+TEST(ClosingLines, SaysWhatALowImuRateLimitsBeforeTheFiles) {
+  nlohmann::json summary = {{"flags", nlohmann::json::array()},
+                            {"imu_rate_low", true},
+                            {"imu_rate_note", "the IMU is logged at 1 Hz"}};
+  const std::string low = ClosingLines(summary, 3, "out", "", "out/report.html");
+  EXPECT_EQ(low.rfind("note: the IMU is logged at 1 Hz\nwrote 3 files into out\n", 0), 0u) << low;
+  summary["imu_rate_low"] = false;
+  EXPECT_EQ(ClosingLines(summary, 3, "out", "", "out/report.html").find("note:"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace navfuse

@@ -52,5 +52,18 @@ TEST(OutageTotals, DeadReckoningOnlyOverTheWindowsItCovers) {
   EXPECT_TRUE(std::isnan(none.rms_m));
 }
 
+// rms_m's standard error from the windows' spread: windows of rms 1, 2, 3 m (sd 1 m) give
+// 1 / sqrt(3); one window gives none.
+TEST(OutageTotals, RmsSigmaIsTheWindowsStandardError) {
+  OutageResult r;
+  r.windows = {Window(1000, 2, 10, 60), Window(1000, 4, 10, 60), Window(1000, 6, 10, 60)};
+  SumOutageWindows(&r);
+  EXPECT_NEAR(r.rms_sigma_m, 1.0 / std::sqrt(3.0), 1e-9);
+  OutageResult one;
+  one.windows = {Window(1000, 2, 10, 60)};
+  SumOutageWindows(&one);
+  EXPECT_TRUE(std::isnan(one.rms_sigma_m));
+}
+
 }  // namespace
 }  // namespace navfuse
