@@ -27,7 +27,9 @@ std::string ImuRateNote(const ImuRate& rate) {
   return Printf(
       "the IMU is logged at %.3g Hz (a VN-100 runs at 40 Hz): knots, stop windows and turn "
       "counting follow the samples, turns and speed changes shorter than a few samples are not "
-      "resolved, and the sigmas of velocity_scale, x_c and the heading widen accordingly",
+      "resolved, and the smoother's accel and lateral sigmas are floored at the samples' "
+      "scatter, so velocity_scale and x_c come with wider sigmas (expect GPS-outage drift a few "
+      "times the 40 Hz figure)",
       rate.hz);
 }
 

@@ -175,9 +175,11 @@ KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int K, 
       inc->lateral_sigma_floor[k] = 0.5 * (ay_noise[k] + ay_noise[k + 1]) / std::sqrt(n);
     }
     // A = sum a_x h over n samples of about c / n each: its noise variance sd^2 c^2 / n, as a
-    // share of the factor's sigma^2 = accel_noise^2 c.
+    // share of the factor's sigma^2 = accel_noise^2 c. Not where the sigma is floored at the
+    // samples' scatter: a sparse IMU's second differences hold the car's manoeuvres too, and
+    // taken as A's noise they over-correct s_a (3.5-6% high at 1 Hz on the recordings).
     const double ax = 0.5 * (ax_noise[k] + ax_noise[k + 1]);
-    if (ax > 0 && samples_in[k] > 0 && c > 0)
+    if (ax > 0 && samples_in[k] > 0 && c > 0 && !o.knots.sample_noise_floors_sigma)
       inc->accel[k].accel_noise_fraction = std::min(
           1.0, ax * ax * c /
                    (samples_in[k] * o.noise.accel_noise_m_s_rts * o.noise.accel_noise_m_s_rts));

@@ -86,7 +86,8 @@ struct SmootherKnotOptions {
   // The accel and lateral factors' sigma at least the samples' own white noise carried into the
   // interval (sd c / sqrt(n) and sd / sqrt(n)): a sparse IMU's point samples alias vibration
   // that no density holds. Off as given (at 40 Hz the densities hold the samples' share, rho);
-  // FollowImuRate (imu_rate_options.h) turns it on where it follows sparse samples.
+  // FollowImuRate (imu_rate_options.h) turns it on where it follows sparse samples. It also
+  // leaves accel x's errors-in-variables share at 0 (the floor's scatter holds manoeuvres).
   bool sample_noise_floors_sigma = false;
 };
 

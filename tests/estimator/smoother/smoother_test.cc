@@ -517,10 +517,9 @@ TEST(Smoother, SlowAccelErrorRaisesTheBiasWalk) {
 // A 10-minute drive with its IMU logged at 1 Hz (every 40th sample of the simulated 40 Hz):
 // the knots follow the samples, and the estimates' errors stay inside 3 sigma of the truth
 // (at 5 Hz knots with 0.25 s holds, s_a came out near 1.6 and the sigmas did not say so).
-// s_a comes out high (+4.5% and +1.0% on seeds 1 and 2, 2.9 and 0.6 sigma): the errors-in-
-// variables correction takes the 1 Hz samples' scatter, manoeuvres included, as accel x's noise.
-// Not asserted: the GPS time offset, 0.18 s and -0.09 s off against a sigma of 0.035 s that
-// does not widen with the rate.
+// s_a is off by +0.6% and -3.2% on seeds 1 and 2 (0.4 and 2.0 sigma). Not asserted: the GPS time
+// offset, 0.135 s and -0.072 s off against a sigma of 0.035-0.038 s that does not widen with the
+// rate.
 TEST(Smoother, OneHertzImuDriveKeepsTruthInsideThreeSigma) {
   for (uint64_t seed : {1, 2}) {
     const SimulatedDrive sim = Simulate(ShortDrive(seed, 600));
@@ -549,6 +548,8 @@ TEST(Smoother, OneHertzImuDriveKeepsTruthInsideThreeSigma) {
                   e.second);
       EXPECT_LT(std::abs(e.first), 3 * e.second) << name << " seed " << seed;
     }
+    std::printf("seed %d tau (not asserted): error %.3f s sigma %.3f s\n", static_cast<int>(seed),
+                c.gps_time_offset_s - t.gps_time_offset_s, sg.gps_time_offset_s);
   }
 }
 
