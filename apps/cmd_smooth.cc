@@ -38,7 +38,7 @@ void AddSmootherCommand(CLI::App& app, const std::string& name, const std::strin
       ->capture_default_str();
   sub->add_option("--gyro-pitch-tau", o.model.gyro_pitch_tau_s,
                   "take gravity out of accel x, and level the magnetometer, with the gyro's pitch "
-                  "held to the IMU's over this time constant (s; e.g. 30): s_a, the GPS time "
+                  "held to the IMU's over this time constant (s): s_a, the GPS time "
                   "offset and the antenna arm then do not take up the IMU pitch's response to "
                   "acceleration; 0: the IMU's own pitch")
       ->check(CLI::NonNegativeNumber)

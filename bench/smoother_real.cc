@@ -23,6 +23,63 @@ using namespace navfuse;
 
 namespace {
 
+size_t OutageFixes(const OutageResult& out) {
+  size_t n = 0;
+  for (const OutageWindow& w : out.windows) n += w.fixes;
+  return n;
+}
+
+// Where the outage error comes from, over every removed fix: the outage solution minus the fix,
+// split along and across the full solution's heading; the full solution (GPS kept) minus the
+// same fixes (the floor the fixes' own error sets); and the outage solution minus the full one.
+void PrintOutageSplit(const Drive& drive, const SmootherResult& full, const OutageResult& out) {
+  const SmootherResult& sol = out.solution;
+  const double tau = sol.calibration.gps_time_offset_s;
+  double along2 = 0, across2 = 0, floor2 = 0, diff2 = 0;
+  size_t n = 0;
+  for (const OutageWindow& w : out.windows)
+    for (const GpsFix& f : drive.gps) {
+      if (!std::isfinite(f.t_s) || f.t_s < w.start_s || f.t_s > w.end_s) continue;
+      const Eigen::Vector2d z = sol.frame.ToEnu(f.lat_deg, f.lon_deg, 0.0).head<2>();
+      const Eigen::Vector2d e = AntennaPositionAt(sol, f.t_s - tau) - z;
+      const double h = HeadingAt(full, f.t_s - tau);
+      const Eigen::Vector2d u(std::sin(h), std::cos(h));  // east, north
+      along2 += std::pow(e.dot(u), 2);
+      across2 += std::pow(e.x() * u.y() - e.y() * u.x(), 2);
+      const double ft = full.calibration.gps_time_offset_s;
+      floor2 += (AntennaPositionAt(full, f.t_s - ft) - z).squaredNorm();
+      diff2 +=
+          (AntennaPositionAt(sol, f.t_s - tau) - AntennaPositionAt(full, f.t_s - ft)).squaredNorm();
+      ++n;
+    }
+  if (n == 0) return;
+  std::printf(
+      "  outage split (%zu fixes): along %.2f m, across %.2f m; full solution vs the fixes "
+      "%.2f m; outage vs full solution %.2f m\n",
+      n, std::sqrt(along2 / n), std::sqrt(across2 / n), std::sqrt(floor2 / n),
+      std::sqrt(diff2 / n));
+}
+
+// The outage figure at `phases` phases of the period (OutageOptions::offset_s = i P / phases),
+// each phase's RMS and their pooled RMS over every removed fix: one phase's few windows make a
+// noisy figure.
+void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadReckoningTrack& dr,
+                       int phases, const OutageResult& first) {
+  double sum2 = first.rms_m * first.rms_m * OutageFixes(first);
+  size_t n = OutageFixes(first);
+  std::printf("  outage by phase: %.2f", first.rms_m);
+  for (int i = 1; i < phases; ++i) {
+    OutageOptions oo;
+    oo.offset_s = i * oo.period_s / phases;
+    OutageResult out;
+    if (!SmoothDriveOutages(drive, o, nullptr, oo, dr, nullptr, &out).ok()) continue;
+    std::printf(" %.2f", out.rms_m);
+    sum2 += out.rms_m * out.rms_m * OutageFixes(out);
+    n += OutageFixes(out);
+  }
+  std::printf(" m; pooled %.2f m\n", std::sqrt(sum2 / n));
+}
+
 // A GPS antenna x_a ahead of the rear axle moves along heading + atan(omega x_a / V): in turns
 // the GPS course leads the car's heading. Regressed over fixes above min_speed, the course
 // minus the smoother's heading at the fix time (t - tau) on omega / V (with an intercept)
@@ -128,6 +185,7 @@ int main(int argc, char** argv) {
   SmootherOptions o;
   std::vector<std::string> paths;
   bool halves = false;
+  int phases = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--", 0) == 0 && i + 1 < argc) {
@@ -162,6 +220,8 @@ int main(int argc, char** argv) {
         o.adapt.adapt_accel_bias_walk = v != 0;
       else if (a == "--halves")
         halves = v != 0;
+      else if (a == "--phases")
+        phases = static_cast<int>(v);
       else if (a == "--mag-min-speed")
         o.noise.mag_min_speed_m_s = v;
       else if (a == "--imu-attitude")
@@ -222,6 +282,7 @@ int main(int argc, char** argv) {
   }
   OutageResult out;
   st = SmoothDriveOutages(drive, o, nullptr, OutageOptions(), dr, nullptr, &out);
+  if (phases > 1) PrintOutagePhases(drive, o, dr, phases, out);
   const Calibration& c = r.calibration;
   const Calibration& s = r.sigma;
   std::printf(
@@ -234,6 +295,7 @@ int main(int argc, char** argv) {
       c.velocity_scale, s.velocity_scale, c.x_c_m, s.x_c_m, c.gps_time_offset_s,
       s.gps_time_offset_s, c.gps_antenna_x_m, s.gps_antenna_x_m, r.accel_x_arm_m,
       r.accel_x_arm_sigma_m, r.accel_bias_walk_m_s2_rts, out.solution.accel_bias_walk_m_s2_rts);
+  PrintOutageSplit(drive, r, out);
   if (have_base && base.has_gps)
     PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
   const FieldResidualStats& fr = r.field_residual;

@@ -37,19 +37,22 @@ std::string VelocityScaleNote(const Drive& drive, const SmootherOptions& o) {
   const bool attitude = std::any_of(drive.imu.begin(), drive.imu.end(),
                                     [](const ImuSample& s) { return s.has_attitude(); });
   if (!o.model.use_imu_attitude || !attitude)
-    return "The velocity scale s_a scales accel x with no pitch taken out: the car's squat and "
-           "dive under acceleration tilt accel x and are part of it (3-7% below 1 on four "
-           "VN-100 car recordings).";
+    return std::string(attitude ? "The IMU's roll and pitch were not used (--imu-attitude 0)"
+                                : "This IMU reports no roll or pitch") +
+           ", so gravity stays in accel x: on a hill the accel bias walk carries the grade "
+           "(0.17 m/s^2 per degree), and the car's squat and dive, which tilt accel x in step "
+           "with the acceleration, are taken up by the velocity scale s_a (3-7% below 1 on four "
+           "VN-100 car recordings smoothed without their pitch): s_a is not the accelerometer's "
+           "scale here.";
   if (o.model.gyro_pitch_tau_s > 0)
     return "Gravity was taken out of accel x, and the magnetometer levelled, with the gyro's "
            "pitch held to the IMU's over " +
            Printf("%g", o.model.gyro_pitch_tau_s) +
            " s: the velocity scale s_a is close to the accelerometer's own scale.";
   return "The velocity scale s_a scales accel x after gravity is taken out with the IMU's own "
-         "pitch. A VN-100's pitch follows the car's acceleration in part, and s_a takes that up "
-         "as well (1.02-1.035 on four VN-100 car recordings), as do the GPS time offset and the "
-         "antenna arm (by 0.15-0.2 s and 0.6-0.85 m there); with --gyro-pitch-tau 30 the gyro's "
-         "pitch is used and s_a is close to the accelerometer's own scale.";
+         "pitch (--gyro-pitch-tau 0). A VN-100's pitch follows the car's acceleration in part, "
+         "and s_a takes that up as well (1.02-1.035 on four VN-100 car recordings), as do the "
+         "GPS time offset and the antenna arm (by 0.15-0.2 s and 0.6-0.85 m there).";
 }
 
 // The figures of the given ids side by side, in that order.

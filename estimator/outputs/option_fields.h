@@ -129,6 +129,7 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("cost_test_min_radius", o.solver.cost_test_min_radius);
   f("max_solves", o.solver.max_solves);
   f("arm_note_sigmas", o.marginals.arm_note_sigmas);
+  f("pitch_drift_min_stop_s", o.marginals.pitch_drift_min_stop_s);
 }
 
 // Calls f(name, field) for every field of o (O: CalibrationOptions, const or not).

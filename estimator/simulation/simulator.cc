@@ -311,6 +311,8 @@ struct SlowErrors {
   double bg = 0, ba = 0, ahrs_drift = 0.0;
   double ahrs_accel = 0.0;  // V_dot low-passed over ahrs_pitch_accel_time_s (the AHRS's pitch)
   double bg_sum = 0, ba_sum = 0;
+  // The previous sample's draws of the x/y road vibration (MeasureImu).
+  double vibration_x = 0, vibration_y = 0;
 };
 
 // The random streams of the IMU's sample errors.
@@ -351,7 +353,8 @@ void StepSlowErrors(const SimulatorOptions& o, int k, double dt, double vdot, Im
 
 // The sample as the VN-100 sends it (without its time stamp).
 ImuSample MeasureImu(const SimulatorOptions& o, const ImuModel& m, const TruthEpoch& tr,
-                     const SlowErrors& e, ImuRngs* rng) {
+                     SlowErrors* slow, ImuRngs* rng) {
+  const SlowErrors& e = *slow;
   const double v = tr.speed_m_s;
   const double psi = tr.heading_rad;
   const double gyro_white = m.gyro_white, accel_white = m.accel_white, sa = o.velocity_scale;
@@ -361,16 +364,21 @@ ImuSample MeasureImu(const SimulatorOptions& o, const ImuModel& m, const TruthEp
   Rng& mag_rng = rng->mag;
   Rng& ahrs_rng = rng->ahrs;
   ImuSample s;
-  const double gxy_sigma =
-      std::hypot(gyro_white, o.gyro_vibration_rad_s + o.gyro_vibration_per_speed * v);
+  // Road vibration about x and y is the body rocking on its suspension: a rate whose angle stays
+  // bounded, so each sample's is the difference of two draws (over sqrt 2, the same sigma). A
+  // white rate would integrate to a pitch wandering by 0.6 deg over 30 s at 10 m/s.
+  const double vxy = o.gyro_vibration_rad_s + o.gyro_vibration_per_speed * v;
   const double gz_sigma =
       std::hypot(gyro_white, o.gyro_vibration_rad_s + o.gyro_z_vibration_per_speed * v);
   const double vib = o.vibration_idle_m_s2 + o.vibration_per_speed_m_s2 * v;
   const double ax_sigma = std::hypot(accel_white, vib);
   const double az_sigma = std::hypot(accel_white, 1.2 * vib);
   s.gyro_rad_s = tr.rate_rad_s + m.gyro_bias_xy + Eigen::Vector3d(0, 0, bg);
-  s.gyro_rad_s.x() += gxy_sigma * gyro_rng.Normal();
-  s.gyro_rad_s.y() += gxy_sigma * gyro_rng.Normal();
+  const double nx = gyro_rng.Normal(), ny = gyro_rng.Normal();
+  s.gyro_rad_s.x() += gyro_white * gyro_rng.Normal() + vxy * (nx - e.vibration_x) / std::sqrt(2.0);
+  s.gyro_rad_s.y() += gyro_white * gyro_rng.Normal() + vxy * (ny - e.vibration_y) / std::sqrt(2.0);
+  slow->vibration_x = nx;
+  slow->vibration_y = ny;
   s.gyro_rad_s.z() += gz_sigma * gyro_rng.Normal();
   s.accel_m_s2 = tr.force_m_s2 + Eigen::Vector3d(0, o.accel_bias_y_m_s2, o.accel_bias_z_m_s2);
   s.accel_m_s2.x() = (tr.force_m_s2.x() + ba) / sa;
@@ -413,7 +421,7 @@ SlowErrors SimulateImu(const SimulatorOptions& o, const Route& route, const Loca
     TruthEpoch& tr = sim->truth[k];
     TruthEpochAt(o, route, model, frame, k, t_rel, &road, &tr);
     StepSlowErrors(o, k, dt, tr.accel_m_s2, &rng, &slow, &tr);
-    ImuSample s = MeasureImu(o, model, tr, slow, &rng);
+    ImuSample s = MeasureImu(o, model, tr, &slow, &rng);
     const double jitter = rng.time.Clipped(o.imu_jitter_s);
     const bool dropped = rng.drop.Uniform() < o.imu_drop_probability;
     tr.sent = !dropped;

@@ -36,7 +36,7 @@
 //             heading_offset_deg D = declination + mount_yaw: magnetic heading = psi - D.
 //   yaw/pitch/roll fields: an uncalibrated onboard AHRS: yaw = psi + ahrs_yaw_offset +
 //             A sin(psi + 40 deg) + random-walk drift + white; pitch/roll = truth + bias + white
-//             (pitch + ahrs_pitch_per_accel_deg x V_dot low-passed, 0 by default).
+//             (pitch + ahrs_pitch_per_accel_deg x V_dot low-passed, as the VN-100's).
 //   GPS (antenna gps_antenna_x_m ahead of the rear axle): fix at whole seconds of UTC, received
 //             gps_latency_s later (TRUTH.json gps_time_offset_s = gps_latency_s, the IMU being
 //             stamped without latency). Error = Gauss-Markov wander (sigma, tau) + white
@@ -120,7 +120,8 @@ struct SimulatorOptions {
   // between stops (docs/decisions.md).
   double gyro_bias_walk_rad_s_rts = 1e-5;  // rad/s per sqrt(s)
   double gyro_vibration_rad_s = 0.0005;    // engine vibration sigma at idle, all axes
-  // Road-induced body rates grow with speed.
+  // Road-induced body rates grow with speed; about x and y they rock the body on its suspension,
+  // an angle that stays bounded (MeasureImu).
   double gyro_vibration_per_speed = 0.0012;    // x, y: extra sigma, rad/s per m/s
   double gyro_z_vibration_per_speed = 0.0003;  // z: extra sigma, rad/s per m/s
 
@@ -165,9 +166,10 @@ struct SimulatorOptions {
   double ahrs_pitch_bias_deg = 0.0;  // further bias on top of that
   double ahrs_roll_bias_deg = 0.0;
   // The AHRS's pitch error per m/s^2 of V_dot low-passed over ahrs_pitch_accel_time_s (0:
-  // instantaneous): its accelerometer sees gravity tilt back under acceleration. 0: the
-  // truth's pitch (BENCHMARKS.md, "The VN-100's pitch under acceleration").
-  double ahrs_pitch_per_accel_deg = 0.0;
+  // instantaneous): its accelerometer sees gravity tilt back under acceleration, by 1.7-2.3 deg
+  // per m/s^2 over 16 s on the recordings (BENCHMARKS.md, "The VN-100's pitch under
+  // acceleration"). 0: the truth's pitch.
+  double ahrs_pitch_per_accel_deg = 2.0;
   double ahrs_pitch_accel_time_s = 16.0;
 
   // --- IMU timing

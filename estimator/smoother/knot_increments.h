@@ -23,6 +23,7 @@ struct ImuPoint {
   double g_sin_pitch = 0;  // m/s^2
   double roll = 0, pitch = 0;
   double pitch_rate = kNaN;  // Euler pitch rate from the gyro, rad/s (NaN: no gyro y)
+  double imu_pitch = 0;      // the IMU's own pitch, rad (pitch may be the gyro's)
   Eigen::Vector3d mag = Eigen::Vector3d::Zero();
   bool mag_ok = false;
 };

@@ -7,6 +7,7 @@
 
 #include "drivers/format.h"
 #include "estimator/smoother/solution.h"
+#include "estimator/smoother/stops.h"
 
 namespace navfuse {
 namespace smoother {
@@ -74,6 +75,18 @@ bool Marginals::Block(const double* a, const double* b, double* out) const {
   return true;
 }
 
+double Marginals::MeanVariance(const std::vector<const double*>& blocks) const {
+  if (!ok_ || blocks.empty()) return kNaN;
+  std::vector<std::pair<int, double>> a;
+  a.reserve(blocks.size());
+  for (const double* b : blocks) {
+    const auto it = columns_.find(b);
+    if (it == columns_.end()) return kNaN;
+    a.emplace_back(it->second.first, 1.0 / blocks.size());
+  }
+  return inverse_.Quadratic(a);
+}
+
 Eigen::MatrixXd Marginals::Lift(const double* block, int ambient, int tangent) const {
   const ceres::Manifold* manifold = problem_->GetManifold(block);
   if (!manifold) return Eigen::MatrixXd::Identity(ambient, tangent);
@@ -90,9 +103,6 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Margin
       std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
   const bool ba_levelled = o.model.use_imu_attitude && p.tilt.applied;
   if (o.marginals.compute_covariance) {
-    // A few bias knots: the mean's sigma is at most about theirs (neighbours correlate).
-    std::vector<int> sample_j;
-    for (int q = 1; q <= 5; ++q) sample_j.push_back(std::min(p.num_bias - 1, q * p.num_bias / 6));
     if (cov.ok()) {
       auto var1 = [&](const double* b) { return cov.Variance(b); };
       Eigen::Matrix3d hb;
@@ -132,18 +142,24 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Margin
       result->accel_x_arm_sigma_m = Sqrt0(var1(AccelXArm(s, o.model.accel_x_arm_is_x_c)));
       sg.gps_time_offset_s = o.model.estimate_time_offset ? Sqrt0(var1(&s.time_offset)) : 0.0;
       sg.gps_antenna_x_m = o.model.estimate_antenna_arm ? Sqrt0(var1(&s.antenna_x)) : 0.0;
-      double vg = 0, va = 0;
-      for (int j : sample_j) {
-        vg += var1(&s.gyro_bias[j]);
-        va += var1(&s.accel_bias[j]);
+      // The estimates are the bias knots' means (solution.cc), their sigma the mean's.
+      std::vector<const double*> gb, ab;
+      for (int j = 0; j < p.num_bias; ++j) {
+        gb.push_back(&s.gyro_bias[j]);
+        ab.push_back(&s.accel_bias[j]);
       }
-      sg.gyro_bias_rad_s = Sqrt0(vg / sample_j.size());
+      sg.gyro_bias_rad_s = Sqrt0(cov.MeanVariance(gb));
       // The level b_a is relative to: the gyro's, to the correction's sigma, else the IMU's
       // own pitch, with its unknown bias (times g).
       const double pitch_term = !o.model.use_imu_attitude ? 0.0
                                 : ba_levelled             ? kGravity * p.tilt.sigma_pitch_rad
                                               : kGravity * o.priors.attitude_bias_sigma_deg * kDeg;
-      sg.accel_bias_m_s2 = Sqrt0(va / sample_j.size() + pitch_term * pitch_term);
+      // The stops pin b_a to the level there, which the AHRS's settling after braking moves.
+      const double drift = PitchDriftAtStops(p, o.marginals.pitch_drift_min_stop_s);
+      const double stop_term =
+          o.model.use_imu_attitude && std::isfinite(drift) ? kGravity * drift : 0.0;
+      sg.accel_bias_m_s2 =
+          Sqrt0(cov.MeanVariance(ab) + pitch_term * pitch_term + stop_term * stop_term);
       result->sigma_method =
           "selected inversion of J^T J's sparse LDL^T at the solution (every block, robust "
           "weights applied); formal, from the white-noise model";

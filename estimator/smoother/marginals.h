@@ -26,6 +26,9 @@ class Marginals {
   // The ambient covariance of blocks a and b into out (row-major, size(a) x size(b)), zero for
   // a held block; false when not computed.
   bool Block(const double* a, const double* b, double* out) const;
+  // The variance of the mean of scalar blocks (their first tangent coordinate), with every
+  // pair's covariance; NaN when not computed or a block is held.
+  double MeanVariance(const std::vector<const double*>& blocks) const;
 
  private:
   Eigen::MatrixXd Lift(const double* block, int ambient,

@@ -211,8 +211,8 @@ bool AdaptAccelBiasWalk(const Built& built, const SmootherOptions& o, const Prep
     const double f = std::min(std::pow(ratio / o.adapt.accel_walk_adapt_ratio, 2.0),
                               o.adapt.accel_walk_adapt_max);
     notes->push_back(
-        Printf("accel: residual means over %.0f s at %.2f x the white density (slow error: "
-               "pitch, grade); bias walk raised from %.4f to %.4f m/s^2 sqrt(s)",
+        Printf("accel: residual means over %.0f s at %.2f x the white density (slow error "
+               "the white density does not hold); bias walk raised from %.4f to %.4f m/s^2 sqrt(s)",
                o.adapt.accel_walk_adapt_block_s, ratio, eff.noise.accel_bias_walk_m_s2_rts,
                f * eff.noise.accel_bias_walk_m_s2_rts));
     eff.noise.accel_bias_walk_m_s2_rts *= f;

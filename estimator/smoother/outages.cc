@@ -19,7 +19,7 @@ std::vector<std::pair<double, double>> OutageWindows(const Drive& drive, const O
   if (!std::isfinite(first) || o.period_s <= 0 || o.length_s <= 0 || o.length_s >= o.period_s)
     return w;
   for (int i = 1;; ++i) {
-    const double end = first + i * o.period_s;
+    const double end = first + o.offset_s + i * o.period_s;
     if (end > last - o.margin_s) break;
     w.emplace_back(end - o.length_s, end);
   }

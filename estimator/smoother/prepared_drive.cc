@@ -74,6 +74,7 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
         q.yaw_rate = (s.gyro_rad_s.y() * std::sin(q.roll) + s.gyro_rad_s.z() * std::cos(q.roll)) /
                      std::cos(q.pitch);
       q.g_sin_pitch = kGravity * std::sin(pitch);
+      q.imu_pitch = pitch;
       // Euler pitch rate (ZYX): theta_dot = q cos(roll) - r sin(roll).
       if (std::isfinite(s.gyro_rad_s.y()))
         q.pitch_rate = s.gyro_rad_s.y() * std::cos(q.roll) - s.gyro_rad_s.z() * std::sin(q.roll);
@@ -87,7 +88,10 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   if (p->imu.size() < static_cast<size_t>(o.prepare.min_imu_samples))
     return Status::Error(
         Printf("smoother: fewer than %d usable IMU samples", o.prepare.min_imu_samples));
-  if (o.model.use_imu_attitude && o.model.gyro_pitch_tau_s > 0)
+  // Without the IMU's own pitch there is no level to hold the gyro's to: gravity stays in a_x.
+  const bool attitude = std::any_of(drive.imu.begin(), drive.imu.end(),
+                                    [](const ImuSample& s) { return s.has_attitude(); });
+  if (o.model.use_imu_attitude && attitude && o.model.gyro_pitch_tau_s > 0)
     GyroAidedPitch(o.model.gyro_pitch_tau_s, 2.0 * o.knots.max_sample_hold_s, &p->imu);
   p->t0_unix = p->imu.front().t;
   for (ImuPoint& q : p->imu) q.t -= p->t0_unix;

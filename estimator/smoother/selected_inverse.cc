@@ -19,7 +19,8 @@ bool SelectedInverse::Compute(const Eigen::SparseMatrix<double>& h, double min_p
   const Eigen::SparseMatrix<double>& l = ldlt.matrixL();
   outer_.assign(n + 1, 0);
   inner_.clear();
-  std::vector<double> val;
+  std::vector<double>& val = l_;
+  val.clear();
   inner_.reserve(l.nonZeros());
   val.reserve(l.nonZeros());
   for (int c = 0; c < n; ++c) {
@@ -64,7 +65,22 @@ bool SelectedInverse::Compute(const Eigen::SparseMatrix<double>& h, double min_p
   }
   const auto& perm = ldlt.permutationP().indices();
   perm_.assign(perm.data(), perm.data() + n);
+  d_.assign(d.data(), d.data() + n);
   return true;
+}
+
+double SelectedInverse::Quadratic(const std::vector<std::pair<int, double>>& a) const {
+  // P H P^T = L D L^T: a^T H^-1 a = y^T D^-1 y with L y = P a.
+  const int n = size();
+  std::vector<double> y(n, 0.0);
+  for (const auto& [i, v] : a) y[perm_[i]] += v;
+  double q = 0;
+  for (int c = 0; c < n; ++c) {
+    if (y[c] == 0) continue;
+    for (int k = outer_[c]; k < outer_[c + 1]; ++k) y[inner_[k]] -= l_[k] * y[c];
+    q += y[c] * y[c] / d_[c];
+  }
+  return q;
 }
 
 bool SelectedInverse::Entry(int i, int j, double* v) const {

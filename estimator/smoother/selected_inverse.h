@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/SparseCore>
+#include <utility>
 #include <vector>
 
 namespace navfuse {
@@ -19,10 +20,14 @@ class SelectedInverse {
   double Diagonal(int i) const { return zdiag_[perm_[i]]; }
   // (H^-1)(i, j); false (and *v untouched) when the pair is outside the factor's pattern.
   bool Entry(int i, int j, double* v) const;
+  // a^T H^-1 a for a vector a given by its nonzero entries (index, value): one forward solve
+  // with the factor, for a combination of parameters whose pairs lie outside the pattern.
+  double Quadratic(const std::vector<std::pair<int, double>>& a) const;
 
  private:
   std::vector<int> perm_;           // original index -> factor's index
   std::vector<int> outer_, inner_;  // the strictly lower pattern of L, column-major
+  std::vector<double> l_, d_;       // L's values on that pattern, and D
   std::vector<double> z_, zdiag_;   // H^-1 on that pattern, and its diagonal
 };
 

@@ -131,7 +131,8 @@ struct SmootherNoiseOptions {
   double lateral_noise_m_s2_rts = 0.15;    // a_y vs omega V + omegadot x_c, m/s^2 sqrt(s)
   double kinematics_noise_m_rts = 0.1;     // position increment (slip, knot midpoint), m/sqrt(s)
   double gyro_bias_walk_rad_s_rts = 2e-4;  // rad/s per sqrt(s)
-  // m/s^2 per sqrt(s): carries grade and the pitch's slow error; adapt may raise it.
+  // m/s^2 per sqrt(s): carries the accelerometer's bias drift, the pitch's error slower than
+  // model.gyro_pitch_tau_s (the grade, without the IMU's pitch); adapt may raise it.
   double accel_bias_walk_m_s2_rts = 5e-3;
   // The magnetometer's heading-equivalent 1-sigma of one second of data, rad: its errors last
   // minutes, so it is weighted for its correlated error.
@@ -168,8 +169,10 @@ struct SmootherRobustOptions {
 struct SmootherModelOptions {
   bool use_imu_attitude = true;  // VN-100 roll/pitch: Euler yaw rate, gravity in a_x and a_y
   // The gyro's pitch held to the IMU's over this time constant, s, for gravity in a_x and for
-  // levelling the magnetometer (the IMU's follows the acceleration); 0: the IMU's own.
-  double gyro_pitch_tau_s = 0.0;
+  // levelling the magnetometer: the VN-100's own pitch follows the car's acceleration of the
+  // last 15-30 s, which would push s_a 2-3.5% high and pull tau and x_a (BENCHMARKS.md, "The
+  // VN-100's pitch under acceleration"); 0: the IMU's own.
+  double gyro_pitch_tau_s = 30.0;
   // The magnetometer levelled, and the Euler yaw rate taken, with the IMU's roll/pitch shifted
   // to the gyro's (EstimateTiltCorrection); gravity is removed with the IMU's own.
   bool level_from_gyro = true;
@@ -227,7 +230,9 @@ struct SmootherAdaptOptions {
   int lateral_ratio_min_knots = 100;
   double lateral_ratio_resolve = 1.1;
   // The accel bias walk raised by (R / ratio)^2, at most max times, where the accel residuals'
-  // means over block_s s show R x the white density above ratio (slow pitch and grade error).
+  // means over block_s s show R x the white density above ratio: a slow error the walk must
+  // carry (bias drift, the pitch's slowest error), measured with the gyro's pitch in a_x so that
+  // the AHRS's response to acceleration is not part of it.
   bool adapt_accel_bias_walk = true;
   double accel_walk_adapt_block_s = 10.0;  // s
   double accel_walk_adapt_ratio = 0.5;
@@ -284,6 +289,9 @@ struct SmootherMarginalOptions {
   double min_pivot_ratio = 1e-14;
   // accel x's own arm further than this many sigma from x_c gets a note.
   double arm_note_sigmas = 3.0;
+  // Stops at least this long tell how far the IMU's pitch settles while the car stands, which
+  // the accel bias's sigma carries (PitchDriftAtStops), s: a shorter one is mostly the braking.
+  double pitch_drift_min_stop_s = 8.0;
 };
 
 struct SmootherOptions {
@@ -404,6 +412,9 @@ struct OutageOptions {
   double length_s = 60.0;
   double period_s = 180.0;
   double margin_s = 10.0;  // GPS kept at least this long after the last window, s
+  // Every window later by this, s: the same drive's figure at other phases of the period, which
+  // tells a change of the estimator from the luck of where a few windows fall.
+  double offset_s = 0.0;
 };
 
 struct OutageWindow {
@@ -428,8 +439,8 @@ struct OutageResult {
   SmootherResult solution;  // the re-solve without the removed fixes
 };
 
-// Windows [t0 + i P - L, t0 + i P] for i = 1, 2, ... (t0 the first fix) that end margin_s before
-// the last fix.
+// Windows [t0 + i P - L, t0 + i P] for i = 1, 2, ... (t0 the first fix plus offset_s) that end
+// margin_s before the last fix.
 std::vector<std::pair<double, double>> OutageWindows(const Drive& drive,
                                                      const OutageOptions& options);
 

@@ -204,5 +204,35 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
   }
 }
 
+double PitchDriftAtStops(const Prepared& p, double min_stop_s) {
+  // The IMU's pitch averaged over the first and the last second of each stop.
+  auto mean_pitch = [&](double t0, double t1) {
+    const auto lo = std::lower_bound(p.imu.begin(), p.imu.end(), t0,
+                                     [](const ImuPoint& q, double t) { return q.t < t; });
+    double sum = 0;
+    int n = 0;
+    for (auto it = lo; it != p.imu.end() && it->t <= t1; ++it, ++n) sum += it->imu_pitch;
+    return n > 0 ? sum / n : kNaN;
+  };
+  double sum2 = 0;
+  int stops = 0;
+  for (int k = 0; k < p.num_knots;) {
+    if (!p.stationary[k]) {
+      ++k;
+      continue;
+    }
+    int e = k;
+    while (e + 1 < p.num_knots && p.stationary[e + 1]) ++e;
+    const double t0 = k * p.dt, t1 = e * p.dt;
+    k = e + 1;
+    if (t1 - t0 < min_stop_s) continue;
+    const double d = mean_pitch(t1 - 1.0, t1) - mean_pitch(t0, t0 + 1.0);
+    if (!std::isfinite(d)) continue;
+    sum2 += d * d;
+    ++stops;
+  }
+  return stops > 0 ? std::sqrt(sum2 / stops) : kNaN;
+}
+
 }  // namespace smoother
 }  // namespace navfuse

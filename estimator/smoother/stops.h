@@ -13,5 +13,11 @@ namespace smoother {
 // p->notes. Needs p->inc (the accel increments bridge fix gaps).
 void FindStops(const SmootherOptions& o, Prepared* p);
 
+// How far the IMU's own pitch moves while the car stands (p->stationary), RMS over the stops of
+// at least min_stop_s, rad; NaN without such stops. The true pitch is constant there, so this is
+// the AHRS settling from the braking before: the level a stop pins the accel bias to is that
+// uncertain.
+double PitchDriftAtStops(const Prepared& p, double min_stop_s);
+
 }  // namespace smoother
 }  // namespace navfuse

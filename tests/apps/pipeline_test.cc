@@ -341,8 +341,8 @@ TEST_F(PipelineTest, CompareWritesEverythingWithTheSameNumbersEverywhere) {
       << log.substr(0, 2000);
   EXPECT_EQ(CheckReportFigures(dom, {"fig-field-residual"}), "");
   EXPECT_NE(dom.find("id=\"comparison\""), std::string::npos);
-  // What s_a is here: the simulated VN-100's pitch, gravity taken out with it.
-  EXPECT_NE(dom.find("s_a takes that up as well"), std::string::npos);
+  // What s_a is here: gravity taken out with the gyro's pitch, not the VN-100's own.
+  EXPECT_NE(dom.find("s_a is close to the accelerometer's own scale"), std::string::npos);
 }
 
 TEST_F(PipelineTest, SmoothTakesACalibrationFileAsPrior) {

@@ -242,7 +242,9 @@ TEST(CalibrateMagnetometerTest, CouplingGivesTheEffectiveLevelCentre) {
 // the vertical field into the centre (B_z x bias, 0.0024 / 0.0015 G for the default 0.05 /
 // -0.03 m/s^2); shifting it to the gyro (EstimateTiltCorrection) removes that. The default soft
 // iron has no horizontal-vertical coupling (simulator.h). The rest of the error is the roadside
-// field (mag_environment_gauss), 0.0025 G RMS per axis.
+// field (mag_environment_gauss), 0.0025 G RMS per axis, and the VN-100's pitch response to the
+// acceleration into the circles (ahrs_pitch_per_accel_deg), which moves the y centre by -0.0012 G
+// on average over these seeds (worst axis 0.0056 G, at 1.8 bootstrap sigma): inside 3 sigma.
 TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
   double worst = 0;
   for (uint64_t seed = 1; seed <= 6; ++seed) {
@@ -265,7 +267,10 @@ TEST(CalibrateMagnetometerTest, SimulatedCirclesSixSeeds) {
         "iron %.2f%%\n",
         int(seed), dt.x(), dt.y(), r.sigma.hard_iron_gauss.x(), r.sigma.hard_iron_gauss.y(),
         100 * ds);
-    EXPECT_LT(dt.cwiseAbs().maxCoeff(), 0.005) << "seed " << seed;
+    EXPECT_LT(dt.cwiseAbs().maxCoeff(), 0.006) << "seed " << seed;
+    for (int i = 0; i < 2; ++i)
+      EXPECT_LT(std::abs(dt[i]), 3 * r.sigma.hard_iron_gauss[i])
+          << "seed " << seed << " axis " << i;
     EXPECT_LT(ds, 0.02) << "seed " << seed;
     worst = std::max(worst, dt.cwiseAbs().maxCoeff());
   }
@@ -332,8 +337,9 @@ TEST(CalibrateMagnetometerTest, GyroLevellingRemovesTheAccelerometerTiltLeak) {
   SimulatorOptions o = NoiseFreeOptions(SimulatorOptions());
   o.duration_s = 180;
   o.ahrs_tilt_from_accel = true;
-  o.accel_bias_x_m_s2 = 0.1;   // 0.58 deg of VN-100 pitch: 0.0048 G through B_z
-  o.accel_bias_y_m_s2 = -0.1;  // and of roll
+  o.ahrs_pitch_per_accel_deg = 0;  // the leak of the tilt's bias alone
+  o.accel_bias_x_m_s2 = 0.1;       // 0.58 deg of VN-100 pitch: 0.0048 G through B_z
+  o.accel_bias_y_m_s2 = -0.1;      // and of roll
   SimulatedDrive sim = Simulate(o);
   CalibrationOptions copt;
   copt.bootstrap_samples = 0;
@@ -362,6 +368,7 @@ TEST(CalibrateMagnetometerTest, NoiseFreeSimulatedCirclesAreExact) {
   SimulatorOptions o = NoiseFreeOptions(SimulatorOptions());
   o.duration_s = 180;
   o.ahrs_tilt_from_accel = false;  // the VN-100's roll/pitch exact
+  o.ahrs_pitch_per_accel_deg = 0;
   SimulatedDrive sim = Simulate(o);
   CalibrationOptions copt;
   copt.level_from_gyro = false;

@@ -182,6 +182,29 @@ TEST(SimulatorTest, AccelerometerFollowsTheVehicleModel) {
   EXPECT_GT(Std(gravity), 0.05);  // the coupling is there to be modelled
 }
 
+// Road vibration about x and y rocks the body by a bounded angle: its rate has the option's sigma
+// per sample, and its integral stays within a few hundredths of a degree (a white rate of that
+// sigma would wander by degrees over the drive).
+TEST(SimulatorTest, RoadVibrationRocksTheBodyByABoundedAngle) {
+  SimulatorOptions o = NoiseFreeOptions(Short(400));
+  const SimulatedDrive calm = Simulate(o);
+  o.gyro_vibration_rad_s = 0.0005;
+  o.gyro_vibration_per_speed = 0.0012;
+  const SimulatedDrive rough = Simulate(o);
+  ASSERT_EQ(calm.drive.imu.size(), rough.drive.imu.size());
+  double angle = 0, max_angle = 0, sum2 = 0, expected2 = 0;
+  for (size_t k = 1; k < rough.drive.imu.size(); ++k) {
+    const double d = rough.drive.imu[k].gyro_rad_s.y() - calm.drive.imu[k].gyro_rad_s.y();
+    angle += d * (rough.truth[k].t_s - rough.truth[k - 1].t_s);
+    max_angle = std::max(max_angle, std::fabs(angle));
+    sum2 += d * d;
+    expected2 +=
+        std::pow(o.gyro_vibration_rad_s + o.gyro_vibration_per_speed * rough.truth[k].speed_m_s, 2);
+  }
+  EXPECT_NEAR(std::sqrt(sum2 / expected2), 1.0, 0.05);
+  EXPECT_LT(max_angle, 0.1 * kDeg);
+}
+
 // The AHRS pitch that follows the acceleration (ahrs_pitch_per_accel_deg): reported pitch minus
 // the truth's is that many degrees per m/s^2 of V_dot low-passed over ahrs_pitch_accel_time_s,
 // on top of the constant tilt bias; 0 leaves the truth's pitch.

@@ -46,6 +46,25 @@ TEST(SelectedInverse, MatchesTheDenseInverseOnThePattern) {
   EXPECT_GT(checked, 200);
 }
 
+// The mean of parameters far apart in the chain (pairs outside the pattern), as the smoother's
+// bias estimates are the mean of every bias knot.
+TEST(SelectedInverse, QuadraticOfAMeanMatchesTheDenseInverse) {
+  const Eigen::SparseMatrix<double> h = ChainWithGlobals(60, 4, 0.5);
+  const Eigen::MatrixXd inv = Eigen::MatrixXd(h).inverse();
+  SelectedInverse s;
+  ASSERT_TRUE(s.Compute(h));
+  std::vector<std::pair<int, double>> a;
+  Eigen::VectorXd dense = Eigen::VectorXd::Zero(60);
+  for (int i = 10; i < 60; i += 7) {
+    a.emplace_back(i, 1.0 / 8);
+    dense[i] = 1.0 / 8;
+  }
+  const double expected = dense.dot(inv * dense);
+  EXPECT_NEAR(s.Quadratic(a), expected, 1e-9 * expected);
+  double v = 0;
+  EXPECT_FALSE(s.Entry(10, 59, &v));  // the pair is not on the pattern: only Quadratic has it
+}
+
 TEST(SelectedInverse, RefusesARankDeficientMatrix) {
   // The last parameter measured by nothing: a zero row and column.
   const Eigen::SparseMatrix<double> h = ChainWithGlobals(30, 3, 0.0);

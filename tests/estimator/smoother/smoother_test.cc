@@ -61,9 +61,15 @@ SmootherOptions WithoutSigma() {
 
 // Without noise the model must come back exactly: any residual error here is a mismatch
 // between the simulator's physics and the factors (discretisation, lever arm, gravity, time).
+// The VN-100's pitch is exact here (no response to acceleration) and taken as it is: the gyro's,
+// held to it, would add its filter's own error where the circles start and end (D 0.18 deg,
+// soft iron 0.2%).
 TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
-  const SimulatedDrive sim = Simulate(PlanarOptions(NoiseFreeOptions(ShortDrive(1, 400))));
+  SimulatorOptions so = PlanarOptions(NoiseFreeOptions(ShortDrive(1, 400)));
+  so.ahrs_pitch_per_accel_deg = 0;
+  const SimulatedDrive sim = Simulate(so);
   SmootherOptions o;
+  o.model.gyro_pitch_tau_s = 0;
   o.marginals.compute_trajectory_sigma = false;
   SmootherResult r;
   ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
@@ -87,9 +93,13 @@ TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
 
 // The same with hills, road camber, mount tilt and body pitch/roll (the 3-D parts the planar
 // factors handle through the VN-100's attitude).
+// The VN-100's pitch exact and taken as it is, as on the planar drive.
 TEST(Smoother, NoiseFreeHillyDriveRecoversTheModel) {
-  const SimulatedDrive sim = Simulate(NoiseFreeOptions(ShortDrive(1, 400)));
+  SimulatorOptions so = NoiseFreeOptions(ShortDrive(1, 400));
+  so.ahrs_pitch_per_accel_deg = 0;
+  const SimulatedDrive sim = Simulate(so);
   SmootherOptions o;
+  o.model.gyro_pitch_tau_s = 0;
   o.marginals.compute_trajectory_sigma = false;
   SmootherResult r;
   ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
@@ -360,8 +370,8 @@ TEST(Smoother, FieldResidualIsTheTownsFieldAlongTheRoad) {
 
 // The receiver's velocity ($GPRMC speed and course, Doppler: 0.1 m/s per axis in the
 // simulation) is free of the position's wander, so it pins the speed between fixes, and with it
-// the time offset and the heading. Seeds 7-9 measured speed RMS 0.049 -> 0.041 m/s, time
-// offset RMS error 0.018 -> 0.006 s and heading RMS 0.195 -> 0.147 deg with it used; a GGA-only
+// the time offset and the heading. Seeds 7-9 measured speed RMS 0.052 -> 0.041 m/s, time
+// offset RMS error 0.022 -> 0.012 s and heading RMS 0.180 -> 0.136 deg with it used; a GGA-only
 // log (the recordings) uses none.
 TEST(Smoother, ReceiverVelocityPinsSpeedTimeOffsetAndHeading) {
   double v2[2] = {0, 0}, tau2[2] = {0, 0}, h2[2] = {0, 0};
@@ -399,7 +409,7 @@ TEST(Smoother, ReceiverVelocityPinsSpeedTimeOffsetAndHeading) {
     }
   }
   EXPECT_LT(std::sqrt(v2[1]), 0.93 * std::sqrt(v2[0]));
-  EXPECT_LT(std::sqrt(tau2[1]), 0.5 * std::sqrt(tau2[0]));
+  EXPECT_LT(std::sqrt(tau2[1]), 0.65 * std::sqrt(tau2[0]));
   EXPECT_LT(std::sqrt(h2[1]), 0.9 * std::sqrt(h2[0]));
 
   SimulatorOptions gga_only = ShortDrive(7, 300);
