@@ -222,5 +222,17 @@ KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int K, 
   return result;
 }
 
+double YawIntegralError(const std::vector<ImuPoint>& imu, double max_step_s) {
+  double fine = 0, coarse = 0;
+  for (size_t i = 0; i + 2 < imu.size(); i += 2) {
+    const ImuPoint &a = imu[i], &b = imu[i + 1], &c = imu[i + 2];
+    if (b.t - a.t > max_step_s || c.t - b.t > max_step_s) continue;
+    fine += 0.5 * (a.yaw_rate + b.yaw_rate) * (b.t - a.t) +
+            0.5 * (b.yaw_rate + c.yaw_rate) * (c.t - b.t);
+    coarse += 0.5 * (a.yaw_rate + c.yaw_rate) * (c.t - a.t);
+  }
+  return (coarse - fine) / 3.0;
+}
+
 }  // namespace smoother
 }  // namespace navfuse

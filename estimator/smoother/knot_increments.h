@@ -44,5 +44,11 @@ struct KnotIncrements {
 KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int num_knots, double dt,
                                        const SmootherOptions& o);
 
+// The discretisation error of the yaw rate's integral over the whole drive (trapezoid minus
+// exact), rad: Richardson's estimate (I_2h - I_h) / 3 from the trapezoid over every sample and over
+// every other one, steps longer than max_step_s left out. It follows the turns (one sign for a
+// loop), so at a low IMU rate it reads as a gyro bias of this over the drive's duration.
+double YawIntegralError(const std::vector<ImuPoint>& imu, double max_step_s);
+
 }  // namespace smoother
 }  // namespace navfuse

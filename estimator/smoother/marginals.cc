@@ -148,7 +148,11 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Margin
         gb.push_back(&s.gyro_bias[j]);
         ab.push_back(&s.accel_bias[j]);
       }
-      sg.gyro_bias_rad_s = Sqrt0(cov.MeanVariance(gb));
+      // The yaw integral's discretisation error follows the turns and goes into the bias.
+      const double span = p.imu.size() > 1 ? p.imu.back().t - p.imu.front().t : 0.0;
+      const double yaw_term =
+          span > 0 ? YawIntegralError(p.imu, 2.0 * o.knots.max_sample_hold_s) / span : 0.0;
+      sg.gyro_bias_rad_s = Sqrt0(cov.MeanVariance(gb) + yaw_term * yaw_term);
       // The level b_a is relative to: the gyro's, to the correction's sigma, else the IMU's
       // own pitch, with its unknown bias (times g).
       const double pitch_term = !o.model.use_imu_attitude ? 0.0

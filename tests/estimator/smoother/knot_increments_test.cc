@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -59,6 +60,34 @@ TEST(KnotIncrements, ConstantRateSamplesGiveExactIncrements) {
     EXPECT_NEAR(l.omega_dot_variance_rad2_s4, 0.0, 1e-20);
     EXPECT_EQ(inc.accel[k].accel_noise_fraction, 0.0);
   }
+}
+
+// Turns sampled at 1 Hz: the trapezoid's error on the yaw integral, against the exact integral of
+// the rate, is what YawIntegralError estimates; at 40 Hz it is 1600 times smaller.
+TEST(KnotIncrements, YawIntegralErrorEstimatesTheTrapezoidsError) {
+  const double w = 0.4;  // rad/s: a turn of about 8 s
+  auto rate = [&](double t) { return 0.3 * std::sin(w * t) * std::sin(w * t); };
+  for (double hz : {1.0, 40.0}) {
+    std::vector<ImuPoint> imu;
+    double trapezoid = 0;
+    for (int i = 0; i <= static_cast<int>(60 * hz); ++i) {
+      ImuPoint q;
+      q.t = i / hz;
+      q.yaw_rate = rate(q.t);
+      if (!imu.empty()) trapezoid += 0.5 * (imu.back().yaw_rate + q.yaw_rate) / hz;
+      imu.push_back(q);
+    }
+    const double t_end = imu.back().t;
+    const double exact = 0.15 * t_end - 0.15 * std::sin(2 * w * t_end) / (2 * w);
+    const double error = YawIntegralError(imu, 2.0);
+    EXPECT_NEAR(error, trapezoid - exact, 0.1 * std::abs(trapezoid - exact) + 1e-12) << hz;
+    if (hz == 1.0) EXPECT_GT(std::abs(error), 1e-3);
+  }
+  std::vector<ImuPoint> gap(3);
+  gap[1].t = 1.0;
+  gap[2].t = 10.0;  // beyond max_step_s: left out
+  gap[1].yaw_rate = 1.0;
+  EXPECT_EQ(YawIntegralError(gap, 2.0), 0.0);
 }
 
 TEST(KnotIncrements, ASampleGapLeavesIntervalsUncovered) {
