@@ -79,6 +79,7 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("stationary_heading_sigma_rad", o.noise.stationary_heading_sigma_rad);
   f("use_imu_attitude", o.model.use_imu_attitude);
   f("gyro_pitch_tau_s", o.model.gyro_pitch_tau_s);
+  f("gyro_pitch_min_rate_hz", o.model.gyro_pitch_min_rate_hz);
   f("level_from_gyro", o.model.level_from_gyro);
   f("estimate_time_offset", o.model.estimate_time_offset);
   f("estimate_vertical_iron", o.model.estimate_vertical_iron);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "drivers/format.h"
+#include "estimator/common/imu_rate.h"
 
 namespace navfuse {
 namespace smoother {
@@ -91,8 +92,15 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // Without the IMU's own pitch there is no level to hold the gyro's to: gravity stays in a_x.
   const bool attitude = std::any_of(drive.imu.begin(), drive.imu.end(),
                                     [](const ImuSample& s) { return s.has_attitude(); });
-  if (o.model.use_imu_attitude && attitude && o.model.gyro_pitch_tau_s > 0)
+  const double rate_hz = MeasureImuRate(drive.imu).hz;
+  const bool gyro_pitch = o.model.use_imu_attitude && attitude && o.model.gyro_pitch_tau_s > 0;
+  if (gyro_pitch && rate_hz >= o.model.gyro_pitch_min_rate_hz)
     GyroAidedPitch(o.model.gyro_pitch_tau_s, 2.0 * o.knots.max_sample_hold_s, &p->imu);
+  else if (gyro_pitch)
+    p->notes.push_back(Printf(
+        "pitch: the IMU's own (its samples at %.3g Hz are too sparse to integrate the gyro's "
+        "pitch from; at least %.0f Hz)",
+        rate_hz, o.model.gyro_pitch_min_rate_hz));
   p->t0_unix = p->imu.front().t;
   for (ImuPoint& q : p->imu) q.t -= p->t0_unix;
   const double t_end = p->imu.back().t;

@@ -180,6 +180,10 @@ struct SmootherModelOptions {
   // last 15-30 s, which would push s_a 2-3.5% high and pull tau and x_a (BENCHMARKS.md, "The
   // VN-100's pitch under acceleration"); 0: the IMU's own.
   double gyro_pitch_tau_s = 30.0;
+  // ...from samples at least this frequent, Hz, else the IMU's own pitch: a sparsely sampled gyro
+  // integrates its vibration into the pitch (on the recordings decimated to 10 Hz, s_a 0.986-
+  // 1.023 and outages up to 1.6 times the 40 Hz figure; at 1 Hz s_a 0.82-1.13).
+  double gyro_pitch_min_rate_hz = 20.0;
   // The magnetometer levelled, and the Euler yaw rate taken, with the IMU's roll/pitch shifted
   // to the gyro's (EstimateTiltCorrection); gravity is removed with the IMU's own.
   bool level_from_gyro = true;

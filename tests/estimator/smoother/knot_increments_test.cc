@@ -81,7 +81,7 @@ TEST(KnotIncrements, YawIntegralErrorEstimatesTheTrapezoidsError) {
     const double exact = 0.15 * t_end - 0.15 * std::sin(2 * w * t_end) / (2 * w);
     const double error = YawIntegralError(imu, 2.0);
     EXPECT_NEAR(error, trapezoid - exact, 0.1 * std::abs(trapezoid - exact) + 1e-12) << hz;
-    if (hz == 1.0) EXPECT_GT(std::abs(error), 1e-3);
+    if (hz < 2) EXPECT_GT(std::abs(error), 1e-3);
   }
   std::vector<ImuPoint> gap(3);
   gap[1].t = 1.0;

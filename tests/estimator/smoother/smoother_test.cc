@@ -524,6 +524,22 @@ TEST(Smoother, SlowAccelErrorRaisesTheBiasWalk) {
   EXPECT_LT(outage[1], 0.9 * outage[0]);
 }
 
+// The gyro's pitch needs samples frequent enough to integrate (model.gyro_pitch_min_rate_hz):
+// at 10 Hz the IMU's own is used, with a note; at 40 Hz the gyro's, without one.
+TEST(Smoother, SparseImuSamplesTakeTheImusOwnPitch) {
+  const SimulatedDrive sim = Simulate(ShortDrive(3, 200));
+  for (size_t n : {size_t{1}, size_t{4}}) {
+    SmootherResult r;
+    ASSERT_TRUE(SmoothDrive(testing::KeepEveryNthImuSample(sim.drive, n), WithoutSigma(), nullptr,
+                            nullptr, &r)
+                    .ok());
+    bool said = false;
+    for (const std::string& note : r.notes)
+      said = said || note.rfind("pitch: the IMU's own", 0) == 0;
+    EXPECT_EQ(said, n == 4) << n;
+  }
+}
+
 // A 10-minute drive with its IMU logged at 1 Hz (every 40th sample of the simulated 40 Hz):
 // the knots follow the samples, and the estimates' errors stay inside 3 sigma of the truth
 // (at 5 Hz knots with 0.25 s holds, s_a came out near 1.6 and the sigmas did not say so).
