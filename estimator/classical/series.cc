@@ -57,22 +57,6 @@ double CircularMean(const std::vector<double>& a) {
   return std::atan2(s, c);
 }
 
-std::vector<Run> Runs(const std::vector<int>& flag) {
-  std::vector<Run> runs;
-  size_t i = 0;
-  while (i < flag.size()) {
-    if (!flag[i]) {
-      ++i;
-      continue;
-    }
-    size_t j = i;
-    while (j < flag.size() && flag[j]) ++j;
-    runs.push_back({i, j});
-    i = j;
-  }
-  return runs;
-}
-
 std::vector<double> StopInterpolated(const std::vector<double>& t, const std::vector<double>& x,
                                      const std::vector<Run>& stops) {
   std::vector<double> tm, xm;

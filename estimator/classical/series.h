@@ -5,6 +5,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "estimator/common/numeric.h"
+
 namespace navfuse {
 
 // Centred moving average over 2*half+1 samples (NaN samples skipped).
@@ -19,11 +21,6 @@ double InterpAngle(const std::vector<double>& t_s, const std::vector<double>& a,
 // Circular mean of angles (NaN skipped); NaN when none is left.
 double CircularMean(const std::vector<double>& a);
 
-// A run of set flags, [begin, end).
-struct Run {
-  size_t begin, end;
-};
-std::vector<Run> Runs(const std::vector<int>& flag);
 // Per-stop means of x (the stops' edges left out), interpolated linearly in time between stop
 // midpoints, held outside; 0 everywhere when no stop has a finite sample.
 std::vector<double> StopInterpolated(const std::vector<double>& t, const std::vector<double>& x,

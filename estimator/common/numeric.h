@@ -1,4 +1,4 @@
-// Small numeric helpers every estimator uses: angle constants and wrapping, linear
+// Small numeric helpers every estimator uses: angle constants and wrapping, runs of flags, linear
 // interpolation on a sorted time axis, median and the MAD's Gaussian scale.
 #pragma once
 
@@ -27,6 +27,28 @@ inline double Wrap360(double deg) {
   if (!std::isfinite(deg)) return deg;
   const double w = std::fmod(deg, 360.0);
   return w < 0 ? w + 360.0 : w;
+}
+
+// A run of set flags, [begin, end).
+struct Run {
+  size_t begin, end;
+};
+// The runs of set entries of flag (any type that tests as a bool), in order.
+template <class Flag>
+std::vector<Run> Runs(const std::vector<Flag>& flag) {
+  std::vector<Run> runs;
+  size_t i = 0;
+  while (i < flag.size()) {
+    if (!flag[i]) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j < flag.size() && flag[j]) ++j;
+    runs.push_back({i, j});
+    i = j;
+  }
+  return runs;
 }
 
 // v at x, linear between the samples of the sorted axis t; NaN outside [t.front(), t.back()].

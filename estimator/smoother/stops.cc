@@ -5,6 +5,7 @@
 #include <string>
 
 #include "drivers/format.h"
+#include "estimator/common/numeric.h"
 
 namespace navfuse {
 namespace smoother {
@@ -189,18 +190,12 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
                      " m/s^2 where no fix is near");
   // Keep only runs of at least min_stationary_s.
   const int min_run = std::max(2, static_cast<int>(std::ceil(o.stops.min_stationary_s / dt)));
-  for (int k = 0; k < K;) {
-    if (!still[k]) {
-      ++k;
-      continue;
-    }
-    int e = k;
-    while (e < K && still[e]) ++e;
-    // Trim the ends: a knot within half a window of moving off may already roll.
-    const int trim = static_cast<int>(std::ceil(half / dt));
+  // Trim the ends: a knot within half a window of moving off may already roll.
+  const int trim = static_cast<int>(std::ceil(half / dt));
+  for (const Run& r : Runs(still)) {
+    const int k = static_cast<int>(r.begin), e = static_cast<int>(r.end);
     if (e - k >= min_run)
       for (int i = k + trim; i < e - trim; ++i) p->stationary[i] = 1;
-    k = e;
   }
 }
 
@@ -216,15 +211,8 @@ double PitchDriftAtStops(const Prepared& p, double min_stop_s) {
   };
   double sum2 = 0;
   int stops = 0;
-  for (int k = 0; k < p.num_knots;) {
-    if (!p.stationary[k]) {
-      ++k;
-      continue;
-    }
-    int e = k;
-    while (e + 1 < p.num_knots && p.stationary[e + 1]) ++e;
-    const double t0 = k * p.dt, t1 = e * p.dt;
-    k = e + 1;
+  for (const Run& r : Runs(p.stationary)) {
+    const double t0 = r.begin * p.dt, t1 = (r.end - 1) * p.dt;
     if (t1 - t0 < min_stop_s) continue;
     const double d = mean_pitch(t1 - 1.0, t1) - mean_pitch(t0, t0 + 1.0);
     if (!std::isfinite(d)) continue;
