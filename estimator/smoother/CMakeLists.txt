@@ -9,6 +9,7 @@ add_library(navfuse_smoother
   stops.cc
   initial_state.cc
   problem_builder.cc
+  held_blocks.cc
   solve.cc
   noise_adaptation.cc
   solution.cc

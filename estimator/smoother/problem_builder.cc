@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "estimator/smoother/held_blocks.h"
 #include "factors/accel_velocity_factor.h"
 #include "factors/bias_random_walk_factor.h"
 #include "factors/gps_position_factor.h"
@@ -292,6 +293,7 @@ Built BuildProblem(const Prepared& p, const SmootherOptions& o, const SmootherPr
   AddGpsFactors(p, o, gps_loss, tau_bracket, s, &out);
   AddBiasWalks(p, o, s, &out);
   AddPriors(p, o, prior, s, &out);
+  HoldBlocks(p, o, s, out.problem.get());
   return out;
 }
 

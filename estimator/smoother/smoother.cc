@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "estimator/common/imu_rate.h"
@@ -122,6 +123,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
   // The solution, then its marginals.
   t_step = Clock::now();
   smoother::WriteSolution(p, o, s, result);
+  result->state = std::make_shared<const State>(s);
   steps.Add("solution", t_step);
   const auto t_cov = Clock::now();
   smoother::Marginals marginals;

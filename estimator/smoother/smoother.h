@@ -21,10 +21,11 @@
 //
 // RunSmoother's steps, one file each: prepared_drive, knot_increments, stops, initial_state,
 // problem_builder, solve, noise_adaptation (then a re-solve), solution, marginals; outages.cc
-// re-solves with GPS removed in windows.
+// re-solves with GPS removed in windows, held_blocks.cc holds blocks at another solve's values.
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +40,10 @@
 #include "estimator/smoother/imu_rate_options.h"
 
 namespace navfuse {
+
+namespace smoother {
+struct State;  // every parameter block's value (smoother_internal.h)
+}
 
 // The smoother's options, one struct per step that reads it (RunSmoother's steps, smoother.cc).
 // Every value is printed in summary.json's options (SmootherOptionsToJson) under its field's
@@ -305,6 +310,19 @@ struct SmootherMarginalOptions {
   double pitch_drift_min_stop_s = 8.0;
 };
 
+// Blocks held constant at another solve's values (held_blocks.cc), for the outage evaluation's
+// all-else-known bound (bench/smoother_real --oracle-globals, --oracle-biases): how far the
+// re-solve without the windows' fixes stays from them when nothing but the trajectory is left
+// to the data. Not a user option (summary.json does not print it).
+struct SmootherHold {
+  // The solve whose values are held (its SmootherResult::state, on the same drive and knot
+  // grids); null: nothing is held.
+  std::shared_ptr<const smoother::State> values;
+  bool globals = false;  // every global block (problem_builder.h GlobalBlocks)
+  // The gyro and accel bias knots, and the GPS wander knots outside gps_excluded_s.
+  bool biases = false;
+};
+
 struct SmootherOptions {
   SmootherPrepareOptions prepare;
   SmootherKnotOptions knots;
@@ -321,6 +339,7 @@ struct SmootherOptions {
   // GPS fixes whose receive time falls in these [start, end] spans (Unix s) are left out
   // (the outage evaluation).
   std::vector<std::pair<double, double>> gps_excluded_s;
+  SmootherHold hold;  // blocks held at another solve's values (the outage bound); none as given
 };
 
 // Initial values from the classical pipeline, on the drive's time axis. The job fills them
@@ -390,6 +409,9 @@ struct SmootherResult {
   size_t gps_velocity_used = 0;  // fixes whose receiver velocity entered (GpsVelocityFactor)
   std::string sigma_method;      // how the 1-sigma were obtained
   std::vector<std::string> notes;
+  // Every parameter block's value at the solution, for holding them in another solve
+  // (SmootherHold::values).
+  std::shared_ptr<const smoother::State> state;
 };
 
 // Solves the drive. prior and initial may be null (no initial values: the smoother's own).

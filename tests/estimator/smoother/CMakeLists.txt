@@ -6,6 +6,7 @@ navfuse_test_program(smoother_tests
     knot_increments_test.cc
     selected_inverse_test.cc
     outage_totals_test.cc
+    held_blocks_test.cc
     imu_rate_options_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
   DRIVE
