@@ -4,7 +4,9 @@
 // filter is run with the circles calibration found in the recording, as `navfuse smooth` does)
 // and the 60 s every 180 s GPS-outage position RMS (smoother vs baseline dead reckoning);
 // then how far the GPS course leads the smoother's heading in turns (PrintAntennaLead), and
-// with --halves 1 how the two halves of the drive, smoothed alone, agree (PrintHalves).
+// with --halves 1 how the two halves of the drive, smoothed alone, agree (PrintHalves); with
+// --oracle-globals 1 / --oracle-biases 1 the outage figure with the full solve's global blocks
+// (and bias knots) held, beside the floor the fixes set (PrintOracle).
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
@@ -27,6 +29,23 @@ size_t OutageFixes(const OutageResult& out) {
   size_t n = 0;
   for (const OutageWindow& w : out.windows) n += w.fixes;
   return n;
+}
+
+// The full solution (GPS kept) minus the fixes an outage run removed, squared and summed over
+// them (n of them): the fixes' own error against a smooth track, a floor under the outage RMS.
+double FloorSum2(const Drive& drive, const SmootherResult& full, const OutageResult& out,
+                 size_t* n) {
+  const double tau = full.calibration.gps_time_offset_s;
+  double sum2 = 0;
+  *n = 0;
+  for (const OutageWindow& w : out.windows)
+    for (const GpsFix& f : drive.gps) {
+      if (!std::isfinite(f.t_s) || f.t_s < w.start_s || f.t_s > w.end_s) continue;
+      const Eigen::Vector2d z = full.frame.ToEnu(f.lat_deg, f.lon_deg, 0.0).head<2>();
+      sum2 += (AntennaPositionAt(full, f.t_s - tau) - z).squaredNorm();
+      ++*n;
+    }
+  return sum2;
 }
 
 // Where the outage error comes from, over every removed fix: the outage solution minus the fix,
@@ -78,6 +97,58 @@ void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadR
     n += OutageFixes(out);
   }
   std::printf(" m; pooled %.2f m\n", std::sqrt(sum2 / n));
+}
+
+// Knots inside the windows that the outage re-solve takes for a stop and the full solve does
+// not: without the fixes the stops are found from the IMU alone (stops.cc).
+int StillOnlyWithoutFixes(const SmootherResult& full, const OutageResult& out) {
+  int n = 0;
+  const size_t k_end = std::min(full.knots.size(), out.solution.knots.size());
+  for (const OutageWindow& w : out.windows)
+    for (size_t k = 0; k < k_end; ++k) {
+      const SmootherKnot& a = out.solution.knots[k];
+      n += a.t_s >= w.start_s && a.t_s <= w.end_s && a.stationary && !full.knots[k].stationary;
+    }
+  return n;
+}
+
+// The all-else-known bound (--oracle-globals, --oracle-biases): the outage re-solve with the
+// full solve's global blocks (and with biases, its bias knots and its GPS wander outside the
+// windows) held, at every phase; beside it the floor the fixes' own error sets (FloorSum2), the
+// knots standing only without the fixes (StillOnlyWithoutFixes) and what is left for the dead
+// reckoning, sqrt(rms^2 - floor^2). The held re-solve takes the full
+// solve's accel bias walk (its walk adaptation off; full_walk false: its own, as the default
+// re-solve adapts it); the lateral adaptation runs as in the default re-solve.
+void PrintOracle(const char* label, const Drive& drive, SmootherOptions o,
+                 const DeadReckoningTrack& dr, int phases, const SmootherResult& full, bool biases,
+                 bool full_walk) {
+  o.hold.values = full.state;
+  o.hold.globals = true;
+  o.hold.biases = biases;
+  if (full_walk) {
+    o.noise.accel_bias_walk_m_s2_rts = full.accel_bias_walk_m_s2_rts;
+    o.adapt.adapt_accel_bias_walk = false;
+  }
+  double sum2 = 0, floor2 = 0;
+  size_t n = 0, nf = 0;
+  std::printf("  oracle %s: by phase", label);
+  for (int i = 0; i < phases; ++i) {
+    OutageOptions oo;
+    oo.offset_s = i * oo.period_s / phases;
+    OutageResult out;
+    if (!SmoothDriveOutages(drive, o, nullptr, oo, dr, nullptr, &out).ok()) continue;
+    size_t m = 0;
+    const double f2 = FloorSum2(drive, full, out, &m);
+    std::printf(" %.2f (floor %.2f, %d)", out.rms_m, std::sqrt(f2 / m),
+                StillOnlyWithoutFixes(full, out));
+    sum2 += out.rms_m * out.rms_m * OutageFixes(out);
+    n += OutageFixes(out);
+    floor2 += f2;
+    nf += m;
+  }
+  const double rms = std::sqrt(sum2 / n), floor = std::sqrt(floor2 / nf);
+  std::printf(" m; pooled %.2f m, floor %.2f m, dead-reckoning part %.2f m\n", rms, floor,
+              std::sqrt(std::max(0.0, rms * rms - floor * floor)));
 }
 
 // A GPS antenna x_a ahead of the rear axle moves along heading + atan(omega x_a / V): in turns
@@ -184,7 +255,7 @@ void PrintHalves(const Drive& drive, const SmootherOptions& o, const SmootherRes
 int main(int argc, char** argv) {
   SmootherOptions o;
   std::vector<std::string> paths;
-  bool halves = false;
+  bool halves = false, oracle_globals = false, oracle_biases = false, oracle_full_walk = true;
   int phases = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -222,6 +293,12 @@ int main(int argc, char** argv) {
         halves = v != 0;
       else if (a == "--phases")
         phases = static_cast<int>(v);
+      else if (a == "--oracle-globals")
+        oracle_globals = v != 0;
+      else if (a == "--oracle-biases")
+        oracle_biases = v != 0;
+      else if (a == "--oracle-full-walk")
+        oracle_full_walk = v != 0;
       else if (a == "--mag-min-speed")
         o.noise.mag_min_speed_m_s = v;
       else if (a == "--imu-attitude")
@@ -305,6 +382,9 @@ int main(int argc, char** argv) {
       fr.sd_along_gauss, fr.sd_across_gauss, r.horizontal_field_gauss, std::sqrt(fr.sill_gauss2),
       std::sqrt(fr.nugget_gauss2), fr.correlation_m);
   if (halves) PrintHalves(drive, o, r);
+  if (oracle_globals) PrintOracle("globals held", drive, o, dr, phases, r, false, oracle_full_walk);
+  if (oracle_biases)
+    PrintOracle("globals and biases held", drive, o, dr, phases, r, true, oracle_full_walk);
   for (const std::string& n : r.notes)
     if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
         n.find("bias walk") != std::string::npos || n.find("baseline") != std::string::npos)
