@@ -42,5 +42,12 @@ void HoldBlocks(const Prepared& p, const SmootherOptions& o, State* s, ceres::Pr
       Hold(v.wander[i].data(), 2, s->wander[i].data(), problem);
 }
 
+void HoldStops(const SmootherOptions& o, Prepared* p) {
+  const std::vector<char>& held = o.hold.stationary;
+  if (held.empty()) return;
+  CHECK_EQ(held.size(), p->stationary.size()) << "held stops from another drive";
+  p->stationary = held;
+}
+
 }  // namespace smoother
 }  // namespace navfuse

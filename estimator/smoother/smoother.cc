@@ -10,6 +10,7 @@
 #include <string>
 
 #include "estimator/common/imu_rate.h"
+#include "estimator/smoother/held_blocks.h"
 #include "estimator/smoother/initial_state.h"
 #include "estimator/smoother/knot_increments.h"
 #include "estimator/smoother/marginals.h"
@@ -51,6 +52,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
   steps.Add("knot_increments", t_step);
   t_step = Clock::now();
   smoother::FindStops(o, &p);
+  smoother::HoldStops(o, &p);
   steps.Add("stops", t_step);
   result->notes = p.notes;
   if (!rate_note.empty()) result->notes.insert(result->notes.begin(), rate_note);

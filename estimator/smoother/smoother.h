@@ -321,6 +321,9 @@ struct SmootherHold {
   bool globals = false;  // every global block (problem_builder.h GlobalBlocks)
   // The gyro and accel bias knots, and the GPS wander knots outside gps_excluded_s.
   bool biases = false;
+  // Per knot, that solve's stops (SmootherKnot::stationary) in place of the ones found
+  // (stops.cc); empty: found.
+  std::vector<char> stationary;
 };
 
 struct SmootherOptions {

@@ -1,4 +1,4 @@
-// SmootherHold: the outage re-solve with blocks held at the full solve's values.
+// SmootherHold: the outage re-solve with blocks (and stops) held at the full solve's values.
 #include "estimator/smoother/held_blocks.h"
 
 #include <gtest/gtest.h>
@@ -113,6 +113,26 @@ TEST(HeldBlocks, NothingIsHeldWithoutValuesOrFlagsAndTheDefaultReSolveMovesTheGl
   EXPECT_EQ(unflagged.solution.state->position, plain.solution.state->position);
   const auto [equal, all] = EqualGlobals(*plain.solution.state, *s.full.state, s.o);
   EXPECT_LT(equal, all - 5);
+}
+
+TEST(HeldBlocks, HeldStopsReplaceTheOnesFound) {
+  const Solved& s = Shared();
+  ASSERT_TRUE(s.ok);
+  ASSERT_GT(s.full.stationary_knots, 20u);
+  std::vector<char> full_stops;
+  for (const SmootherKnot& k : s.full.knots) full_stops.push_back(k.stationary);
+  SmootherOptions h = s.o;
+  h.hold.stationary.assign(full_stops.size(), 0);
+  OutageResult none;
+  ASSERT_TRUE(SmoothDriveOutages(s.drive, h, nullptr, OutageOptions(), {}, nullptr, &none).ok());
+  EXPECT_EQ(none.solution.stationary_knots, 0u);
+  h.hold.stationary = full_stops;
+  h.hold.stationary[0] = !full_stops[0];
+  OutageResult held;
+  ASSERT_TRUE(SmoothDriveOutages(s.drive, h, nullptr, OutageOptions(), {}, nullptr, &held).ok());
+  ASSERT_EQ(held.solution.knots.size(), full_stops.size());
+  for (size_t k = 0; k < full_stops.size(); ++k)
+    EXPECT_EQ(held.solution.knots[k].stationary, k == 0 ? !full_stops[0] : full_stops[k]) << k;
 }
 
 }  // namespace
