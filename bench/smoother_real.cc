@@ -5,8 +5,9 @@
 // and the 60 s every 180 s GPS-outage position RMS (smoother vs baseline dead reckoning);
 // then how far the GPS course leads the smoother's heading in turns (PrintAntennaLead), and
 // with --halves 1 how the two halves of the drive, smoothed alone, agree (PrintHalves); with
-// --oracle-globals 1 / --oracle-biases 1 the outage figure with the full solve's global blocks
-// (and bias knots) held, beside the floor the fixes set (PrintOracle).
+// --oracle-globals 1, --oracle-biases 1, --oracle-stops 1, --oracle-all 1 the outage figure with
+// the full solve's global blocks, bias knots or stops held, beside the floor the fixes set
+// (PrintOracle).
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
@@ -99,36 +100,46 @@ void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadR
   std::printf(" m; pooled %.2f m\n", std::sqrt(sum2 / n));
 }
 
-// Knots inside the windows that the outage re-solve takes for a stop and the full solve does
-// not: without the fixes the stops are found from the IMU alone (stops.cc).
-int StillOnlyWithoutFixes(const SmootherResult& full, const OutageResult& out) {
-  int n = 0;
+// Knots inside the windows whose stop flag the outage re-solve sets otherwise than the full
+// solve: *stood the ones it takes for a stop and the full solve does not, *moved the others
+// (without the fixes the stops are found from the IMU alone, stops.cc).
+void StopsOnlyWithoutFixes(const SmootherResult& full, const OutageResult& out, int* stood,
+                           int* moved) {
+  *stood = *moved = 0;
   const size_t k_end = std::min(full.knots.size(), out.solution.knots.size());
   for (const OutageWindow& w : out.windows)
     for (size_t k = 0; k < k_end; ++k) {
       const SmootherKnot& a = out.solution.knots[k];
-      n += a.t_s >= w.start_s && a.t_s <= w.end_s && a.stationary && !full.knots[k].stationary;
+      if (a.t_s < w.start_s || a.t_s > w.end_s || a.stationary == full.knots[k].stationary)
+        continue;
+      ++*(a.stationary ? stood : moved);
     }
-  return n;
 }
 
-// The all-else-known bound (--oracle-globals, --oracle-biases): the outage re-solve with the
-// full solve's global blocks (and with biases, its bias knots and its GPS wander outside the
-// windows) held, at every phase; beside it the floor the fixes' own error sets (FloorSum2), the
-// knots standing only without the fixes (StillOnlyWithoutFixes) and what is left for the dead
-// reckoning, sqrt(rms^2 - floor^2). The held re-solve takes the full
-// solve's accel bias walk (its walk adaptation off; full_walk false: its own, as the default
+// The all-else-known bound (--oracle-globals, --oracle-biases, --oracle-stops, --oracle-all): the
+// outage re-solve with the full solve's global blocks held (globals), and its bias knots and GPS
+// wander outside the windows (biases), and its stops (stops). Held globals come with the full
+// solve's accel bias walk (the walk adaptation off; full_walk false: their own, as the default
 // re-solve adapts it); the lateral adaptation runs as in the default re-solve.
-void PrintOracle(const char* label, const Drive& drive, SmootherOptions o,
-                 const DeadReckoningTrack& dr, int phases, const SmootherResult& full, bool biases,
-                 bool full_walk) {
+SmootherOptions OracleOptions(SmootherOptions o, const SmootherResult& full, bool globals,
+                              bool biases, bool stops, bool full_walk) {
   o.hold.values = full.state;
-  o.hold.globals = true;
+  o.hold.globals = globals;
   o.hold.biases = biases;
-  if (full_walk) {
+  if (stops)
+    for (const SmootherKnot& k : full.knots) o.hold.stationary.push_back(k.stationary);
+  if (globals && full_walk) {
     o.noise.accel_bias_walk_m_s2_rts = full.accel_bias_walk_m_s2_rts;
     o.adapt.adapt_accel_bias_walk = false;
   }
+  return o;
+}
+
+// The outage figure under OracleOptions o at every phase; beside it the floor the fixes' own
+// error sets (FloorSum2), the knots whose stop flag differs (StopsOnlyWithoutFixes) and
+// what is left for the dead reckoning, sqrt(rms^2 - floor^2).
+void PrintOracle(const char* label, const Drive& drive, const SmootherOptions& o,
+                 const DeadReckoningTrack& dr, int phases, const SmootherResult& full) {
   double sum2 = 0, floor2 = 0;
   size_t n = 0, nf = 0;
   std::printf("  oracle %s: by phase", label);
@@ -139,8 +150,9 @@ void PrintOracle(const char* label, const Drive& drive, SmootherOptions o,
     if (!SmoothDriveOutages(drive, o, nullptr, oo, dr, nullptr, &out).ok()) continue;
     size_t m = 0;
     const double f2 = FloorSum2(drive, full, out, &m);
-    std::printf(" %.2f (floor %.2f, %d)", out.rms_m, std::sqrt(f2 / m),
-                StillOnlyWithoutFixes(full, out));
+    int stood, moved;
+    StopsOnlyWithoutFixes(full, out, &stood, &moved);
+    std::printf(" %.2f (floor %.2f, stops +%d -%d)", out.rms_m, std::sqrt(f2 / m), stood, moved);
     sum2 += out.rms_m * out.rms_m * OutageFixes(out);
     n += OutageFixes(out);
     floor2 += f2;
@@ -255,7 +267,8 @@ void PrintHalves(const Drive& drive, const SmootherOptions& o, const SmootherRes
 int main(int argc, char** argv) {
   SmootherOptions o;
   std::vector<std::string> paths;
-  bool halves = false, oracle_globals = false, oracle_biases = false, oracle_full_walk = true;
+  bool halves = false, oracle_globals = false, oracle_biases = false, oracle_stops = false,
+       oracle_all = false, oracle_full_walk = true;
   int phases = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -297,6 +310,10 @@ int main(int argc, char** argv) {
         oracle_globals = v != 0;
       else if (a == "--oracle-biases")
         oracle_biases = v != 0;
+      else if (a == "--oracle-stops")
+        oracle_stops = v != 0;
+      else if (a == "--oracle-all")
+        oracle_all = v != 0;
       else if (a == "--oracle-full-walk")
         oracle_full_walk = v != 0;
       else if (a == "--mag-min-speed")
@@ -382,9 +399,17 @@ int main(int argc, char** argv) {
       fr.sd_along_gauss, fr.sd_across_gauss, r.horizontal_field_gauss, std::sqrt(fr.sill_gauss2),
       std::sqrt(fr.nugget_gauss2), fr.correlation_m);
   if (halves) PrintHalves(drive, o, r);
-  if (oracle_globals) PrintOracle("globals held", drive, o, dr, phases, r, false, oracle_full_walk);
+  const bool w = oracle_full_walk;
+  if (oracle_stops)
+    PrintOracle("stops held", drive, OracleOptions(o, r, false, false, true, w), dr, phases, r);
+  if (oracle_globals)
+    PrintOracle("globals held", drive, OracleOptions(o, r, true, false, false, w), dr, phases, r);
   if (oracle_biases)
-    PrintOracle("globals and biases held", drive, o, dr, phases, r, true, oracle_full_walk);
+    PrintOracle("globals and biases held", drive, OracleOptions(o, r, true, true, false, w), dr,
+                phases, r);
+  if (oracle_all)
+    PrintOracle("globals, biases and stops held", drive, OracleOptions(o, r, true, true, true, w),
+                dr, phases, r);
   for (const std::string& n : r.notes)
     if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
         n.find("bias walk") != std::string::npos || n.find("baseline") != std::string::npos)
