@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "estimator/common/imu_rate.h"
+#include "estimator/smoother/held_blocks.h"
 #include "estimator/smoother/initial_state.h"
 #include "estimator/smoother/knot_increments.h"
 #include "estimator/smoother/marginals.h"
@@ -50,6 +52,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
   steps.Add("knot_increments", t_step);
   t_step = Clock::now();
   smoother::FindStops(o, &p);
+  smoother::HoldStops(o, &p);
   steps.Add("stops", t_step);
   result->notes = p.notes;
   if (!rate_note.empty()) result->notes.insert(result->notes.begin(), rate_note);
@@ -122,6 +125,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
   // The solution, then its marginals.
   t_step = Clock::now();
   smoother::WriteSolution(p, o, s, result);
+  result->state = std::make_shared<const State>(s);
   steps.Add("solution", t_step);
   const auto t_cov = Clock::now();
   smoother::Marginals marginals;
