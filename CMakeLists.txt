@@ -35,6 +35,10 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 find_package(Threads REQUIRED)
+# The smoother's sparse Cholesky (estimator/smoother/sparse_cholesky.cc): SuiteSparse's CHOLMOD,
+# the library Ceres factors with (libsuitesparse-dev).
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR suitesparse/cholmod.h REQUIRED)
 
 # Warnings and sanitizers go through an interface target, not CMAKE_CXX_FLAGS.
 add_library(navfuse_build_flags INTERFACE)

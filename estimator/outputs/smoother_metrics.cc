@@ -172,7 +172,13 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
 
 nlohmann::json SmootherSolverJson(const SmootherResult& r, const SmootherOptions& o,
                                   const std::string& cal_source) {
-  return {{"method", "Levenberg-Marquardt, SPARSE_NORMAL_CHOLESKY (SuiteSparse CHOLMOD)"},
+  const char* method =
+      o.solver.ceres_minimizer
+          ? "Levenberg-Marquardt, Ceres' SPARSE_NORMAL_CHOLESKY (SuiteSparse CHOLMOD)"
+          : "Levenberg-Marquardt (Ceres' step control and tests), normal equations "
+            "by sparse Cholesky (SuiteSparse CHOLMOD) with the global parameters "
+            "as a dense border, its analysis kept between solves";
+  return {{"method", method},
           {"iterations", r.iterations},
           {"wall_seconds", r.wall_s},
           {"solve_seconds", r.solve_s},

@@ -11,6 +11,9 @@ add_library(navfuse_smoother
   problem_builder.cc
   held_blocks.cc
   solve.cc
+  lm_solver.cc
+  normal_equations.cc
+  sparse_cholesky.cc
   noise_adaptation.cc
   solution.cc
   marginals.cc
@@ -22,4 +25,5 @@ add_library(navfuse::smoother ALIAS navfuse_smoother)
 target_compile_features(navfuse_smoother PUBLIC cxx_std_17)
 target_link_libraries(navfuse_smoother
   PUBLIC navfuse::estimator_common navfuse::factors Ceres::ceres
+  PRIVATE ${CHOLMOD_LIBRARY}
   PRIVATE navfuse::build_flags)

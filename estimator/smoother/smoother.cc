@@ -88,6 +88,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
   SmootherOptions eff = o;  // o with the noise levels the data showed
   smoother::AdaptationState adapt(o);
   bool rebuild = true;
+  smoother::SparseCholesky cholesky;  // its analysis serves every solve of one pattern
   for (int pass = 0; pass < o.solver.max_solves; ++pass) {
     const std::string n = std::to_string(pass + 1);
     if (rebuild) {
@@ -98,7 +99,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
     if (built.gps_used == 0) return Status::Error("smoother: every GPS fix was left out");
     const bool adapting = adapt.Pending();
     t_step = Clock::now();
-    st = smoother::Solve(solver, o, pass, adapting, progress, t_start, &built, result);
+    st = smoother::Solve(solver, o, pass, adapting, progress, t_start, &cholesky, &built, result);
     if (!st.ok()) return st;
     steps.Add("solve_" + n, t_step);
     t_step = Clock::now();

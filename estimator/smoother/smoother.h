@@ -294,6 +294,10 @@ struct SmootherSolverOptions {
   // steps along the poorly determined directions (time offset, antenna arm, wander).
   double initial_trust_region_radius = 1e8;
   int max_solves = 5;  // the solve and its re-solves, at most
+  // Ceres' own Solve instead of navfuse's Levenberg-Marquardt (lm_solver.h: the same steps and
+  // tests, the factorisation's analysis kept between iterations and solves): the reference the
+  // smoother's solver is checked against; it rebuilds its program and analysis every solve.
+  bool ceres_minimizer = false;
 };
 
 // Marginals (marginals.cc).

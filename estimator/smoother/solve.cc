@@ -68,10 +68,40 @@ ceres::Solver::Options CeresOptions(const SmootherOptions& o) {
   return so;
 }
 
+namespace {
+
+// The solve by Ceres itself (SmootherSolverOptions::ceres_minimizer).
+void CeresSolve(const ceres::Solver::Options& options, ProgressForwarder* fwd,
+                CostChangeConvergence* cost_test, ceres::Problem* problem, LmSummary* out) {
+  ceres::Solver::Options so = options;
+  so.callbacks = {fwd, cost_test};
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem, &summary);
+  out->initial_cost = summary.initial_cost;
+  out->final_cost = summary.final_cost;
+  out->iterations = static_cast<int>(summary.iterations.size()) - 1;
+  out->termination = ceres::TerminationTypeToString(summary.termination_type);
+  out->message = summary.message;
+  out->num_parameters = summary.num_effective_parameters;
+  out->num_residuals = summary.num_residuals;
+}
+
+// The same iteration report for the two minimizers' callbacks.
+ceres::IterationSummary AsCeres(const LmIteration& it) {
+  ceres::IterationSummary s;
+  s.iteration = it.iteration;
+  s.cost = it.cost;
+  s.cost_change = it.cost_change;
+  s.trust_region_radius = it.radius;
+  s.step_is_successful = it.step_is_successful;
+  return s;
+}
+
+}  // namespace
+
 Status Solve(const ceres::Solver::Options& options, const SmootherOptions& o, int pass,
              bool adapting, const SmootherProgressCallback& progress, Clock::time_point t_start,
-             Built* built, SmootherResult* result) {
-  ceres::Solver::Options so = options;
+             SparseCholesky* cholesky, Built* built, SmootherResult* result) {
   ProgressForwarder fwd(progress, pass == 0 ? "solve" : "re-solve", t_start);
   // A solve whose residuals set the noise levels stops early (smoother.h): the solve that
   // follows, on the levels found, is the one that converges.
@@ -79,21 +109,33 @@ Status Solve(const ceres::Solver::Options& options, const SmootherOptions& o, in
       adapting ? std::max(o.solver.cost_tolerance, o.solver.adapt_cost_tolerance)
                : o.solver.cost_tolerance,
       o.solver.cost_test_min_radius);
-  so.callbacks = {&fwd, &cost_test};
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, built->problem.get(), &summary);
+  LmSummary summary;
+  if (o.solver.ceres_minimizer) {
+    CeresSolve(options, &fwd, &cost_test, built->problem.get(), &summary);
+  } else {
+    LmOptions lm;
+    lm.max_iterations = options.max_num_iterations;
+    lm.function_tolerance = options.function_tolerance;
+    lm.gradient_tolerance = options.gradient_tolerance;
+    lm.parameter_tolerance = options.parameter_tolerance;
+    lm.initial_radius = options.initial_trust_region_radius;
+    const auto callback = [&](const LmIteration& it) {
+      const ceres::IterationSummary s = AsCeres(it);
+      fwd(s);
+      return cost_test(s) == ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    };
+    MinimizeLm(lm, callback, built->problem.get(), cholesky, &summary);
+  }
   if (pass == 0) result->initial_cost = summary.initial_cost;
-  result->iterations += static_cast<int>(summary.iterations.size()) - 1;
+  result->iterations += summary.iterations;
   result->final_cost = summary.final_cost;
-  // Stopped by the cost test: Ceres says USER_SUCCESS; it is our convergence criterion.
-  result->converged = summary.termination_type == ceres::CONVERGENCE || cost_test.converged();
-  result->termination = cost_test.converged()
-                            ? std::string("CONVERGENCE")
-                            : ceres::TerminationTypeToString(summary.termination_type);
-  result->num_parameters = summary.num_effective_parameters;
+  // Stopped by the cost test: USER_SUCCESS; it is our convergence criterion.
+  result->converged = summary.termination == "CONVERGENCE" || cost_test.converged();
+  result->termination = cost_test.converged() ? std::string("CONVERGENCE") : summary.termination;
+  result->num_parameters = summary.num_parameters;
   result->num_residuals = summary.num_residuals;
-  if (summary.termination_type == ceres::FAILURE)
-    return Status::Error("smoother: Ceres failed: " + summary.message);
+  if (summary.termination == "FAILURE")
+    return Status::Error("smoother: the solve failed: " + summary.message);
   return Status::Ok();
 }
 

@@ -5,6 +5,7 @@ navfuse_test_program(smoother_tests
     field_residual_test.cc
     knot_increments_test.cc
     selected_inverse_test.cc
+    lm_solver_test.cc
     outage_totals_test.cc
     held_blocks_test.cc
     imu_rate_options_test.cc
