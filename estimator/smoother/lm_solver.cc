@@ -5,8 +5,6 @@
 #include <limits>
 #include <vector>
 
-#include "estimator/smoother/normal_equations.h"
-
 namespace navfuse {
 namespace smoother {
 namespace {
@@ -48,8 +46,10 @@ double Quadratic(const NormalEquations& ne, const std::vector<double>& h,
 // The Levenberg-Marquardt step: (H + diag(H)/radius) delta = -g, diag(H) clamped as Ceres
 // clamps it. False where the damped matrix does not factor.
 bool Step(const NormalEquations& ne, const std::vector<double>& h, const std::vector<double>& g,
-          double radius, SparseCholesky* cholesky, std::vector<double>* delta) {
-  std::vector<double> damped = h;
+          double radius, SparseCholesky* cholesky, std::vector<double>* damped_h,
+          std::vector<double>* delta) {
+  std::vector<double>& damped = *damped_h;
+  damped.assign(h.begin(), h.end());
   const std::vector<int>& cs = ne.column_start();
   for (int c = 0; c < ne.num_columns(); ++c) {
     const int d = cs[c + 1] - 1;  // the diagonal, last in its column
@@ -67,14 +67,16 @@ bool Step(const NormalEquations& ne, const std::vector<double>& h, const std::ve
 struct LmState {
   double cost = 0, radius = 0, decrease = 2;
   std::vector<double> x, g, h;
+  std::vector<double> damped;  // the step's matrix, its memory kept between steps
 };
 
 }  // namespace
 
 void MinimizeLm(const LmOptions& options, const LmCallback& callback, ceres::Problem* problem,
-                SparseCholesky* cholesky, LmSummary* summary) {
+                SparseCholesky* cholesky, LmSummary* summary, LmLinearization* at_solution) {
   *summary = LmSummary{};
-  const NormalEquations ne(*problem);
+  auto equations = std::make_unique<const NormalEquations>(*problem);
+  const NormalEquations& ne = *equations;
   summary->num_parameters = ne.num_columns();
   summary->num_residuals = ne.num_residuals();
   LmState s;
@@ -91,6 +93,10 @@ void MinimizeLm(const LmOptions& options, const LmCallback& callback, ceres::Pro
     summary->final_cost = s.cost;
     summary->termination = termination;
     summary->message = message;
+    if (at_solution) {
+      at_solution->jtj = std::move(s.h);
+      at_solution->equations = std::move(equations);
+    }
   };
   if (callback && callback({0, s.cost, 0, s.radius, false}))
     return finish("USER_SUCCESS", "stopped by the callback");
@@ -100,7 +106,7 @@ void MinimizeLm(const LmOptions& options, const LmCallback& callback, ceres::Pro
   for (int it = 1; it <= options.max_iterations; ++it) {
     summary->iterations = it;
     LmIteration report{it, s.cost, 0, s.radius, false};
-    bool valid = Step(ne, s.h, s.g, s.radius, cholesky, &delta);
+    bool valid = Step(ne, s.h, s.g, s.radius, cholesky, &s.damped, &delta);
     double model_change = 0;
     if (valid) {
       double gd = 0;
@@ -126,7 +132,9 @@ void MinimizeLm(const LmOptions& options, const LmCallback& callback, ceres::Pro
         s.decrease = 2;
         if (!ne.Linearize(&s.cost, &s.g, &s.h)) {
           s.cost = candidate;
-          return finish("FAILURE", "the Jacobian could not be evaluated at an accepted step");
+          finish("FAILURE", "the Jacobian could not be evaluated at an accepted step");
+          if (at_solution) *at_solution = LmLinearization{};
+          return;
         }
         report.cost = s.cost;
       }

@@ -9,8 +9,11 @@
 #include <ceres/ceres.h>
 
 #include <functional>
+#include <memory>
 #include <string>
+#include <vector>
 
+#include "estimator/smoother/normal_equations.h"
 #include "estimator/smoother/sparse_cholesky.h"
 
 namespace navfuse {
@@ -44,9 +47,18 @@ struct LmSummary {
 // Called after every iteration (iteration 0: the start); true stops the solve (USER_SUCCESS).
 using LmCallback = std::function<bool(const LmIteration&)>;
 
-// Minimises problem from its blocks' current values, leaving them at the solution.
+// The normal equations at the solution (J^T J's upper triangle in equations' pattern): the
+// marginals' matrix, without evaluating the problem again.
+struct LmLinearization {
+  std::unique_ptr<const NormalEquations> equations;
+  std::vector<double> jtj;
+};
+
+// Minimises problem from its blocks' current values, leaving them at the solution; at_solution
+// (if given) receives the normal equations there.
 void MinimizeLm(const LmOptions& options, const LmCallback& callback, ceres::Problem* problem,
-                SparseCholesky* cholesky, LmSummary* summary);
+                SparseCholesky* cholesky, LmSummary* summary,
+                LmLinearization* at_solution = nullptr);
 
 }  // namespace smoother
 }  // namespace navfuse

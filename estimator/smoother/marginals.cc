@@ -11,44 +11,28 @@
 
 namespace navfuse {
 namespace smoother {
-bool Marginals::Compute(const Prepared& p, const SmootherOptions& o, const Built& built, State* s) {
+bool Marginals::Compute(const SmootherOptions& o, const Built& built) {
   ok_ = false;
-  ceres::Problem& problem = *built.problem;
-  std::vector<double*> blocks;
   columns_.clear();
-  const int K = p.num_knots;
-  for (int k = 0; k < K; ++k) {
-    blocks.push_back(s->position[k].data());
-    blocks.push_back(&s->heading[k]);
-    blocks.push_back(&s->speed[k]);
+  problem_ = built.problem.get();
+  LmLinearization fresh;
+  const LmLinearization* at = &built.at_solution;
+  if (!at->equations) {
+    fresh.equations = std::make_unique<const NormalEquations>(*built.problem);
+    double cost = 0;
+    std::vector<double> gradient;
+    if (!fresh.equations->Linearize(&cost, &gradient, &fresh.jtj)) return false;
+    at = &fresh;
   }
-  for (int j = 0; j < p.num_bias; ++j) {
-    blocks.push_back(&s->gyro_bias[j]);
-    blocks.push_back(&s->accel_bias[j]);
-  }
-  for (auto& w : s->wander) blocks.push_back(w.data());
-  for (const GlobalBlock& g : GlobalBlocks(s, o))
-    if (g.estimated) blocks.push_back(g.values);
-  int col = 0;
-  for (double* b : blocks) {
-    const int t = problem.ParameterBlockTangentSize(b);
-    columns_[b] = {col, t};
-    col += t;
-  }
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = blocks;
-  eo.apply_loss_function = true;
-  eo.num_threads = o.solver.num_threads;
-  ceres::CRSMatrix crs;
-  double cost = 0;
-  if (!problem.Evaluate(eo, &cost, nullptr, nullptr, &crs) || crs.num_cols != col) return false;
-  // J as it came (compressed rows), H = J^T J.
-  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor>> j(
-      crs.num_rows, col, static_cast<int>(crs.values.size()), crs.rows.data(), crs.cols.data(),
-      crs.values.data());
-  const Eigen::SparseMatrix<double> h = Eigen::SparseMatrix<double>(j.transpose() * j);
-  problem_ = &problem;
-  ok_ = inverse_.Compute(h, o.marginals.min_pivot_ratio);
+  const NormalEquations& ne = *at->equations;
+  for (const NormalEquations::Columns& b : ne.BlockColumns())
+    columns_[b.values] = {b.column, b.tangent};
+  const int n = ne.num_columns();
+  const Eigen::Map<const Eigen::SparseMatrix<double>> upper(n, n, static_cast<int>(at->jtj.size()),
+                                                            ne.column_start().data(),
+                                                            ne.row_index().data(), at->jtj.data());
+  const Eigen::SparseMatrix<double> lower = upper.transpose();
+  ok_ = inverse_.Compute(lower, o.marginals.min_pivot_ratio);
   return ok_;
 }
 

@@ -15,11 +15,12 @@ namespace navfuse {
 namespace smoother {
 
 // H^-1 of the solved problem over every block that is estimated (the knots, the bias and wander
-// knots, the estimated global blocks), robust weights applied.
+// knots, the estimated global blocks), robust weights applied: H the minimizer's normal
+// equations at the solution (built.at_solution), or evaluated where the solve left none.
 class Marginals {
  public:
   // False when the Jacobian cannot be evaluated or H is rank deficient.
-  bool Compute(const Prepared& p, const SmootherOptions& o, const Built& built, State* s);
+  bool Compute(const SmootherOptions& o, const Built& built);
   bool ok() const { return ok_; }
   // The variance of the block's tangent coordinate i; NaN when not computed.
   double Variance(const double* block, int i = 0) const;

@@ -231,6 +231,13 @@ bool NormalEquations::Evaluate(bool jacobians, double* cost, std::vector<double>
   return true;
 }
 
+std::vector<NormalEquations::Columns> NormalEquations::BlockColumns() const {
+  std::vector<Columns> c;
+  c.reserve(blocks_.size());
+  for (const Block& b : blocks_) c.push_back({b.values, b.column, b.tangent});
+  return c;
+}
+
 std::vector<double> NormalEquations::Values() const {
   std::vector<double> v;
   for (const Block& b : blocks_) v.insert(v.end(), b.values, b.values + b.ambient);

@@ -20,6 +20,12 @@ class NormalEquations {
   explicit NormalEquations(const ceres::Problem& problem);
 
   int num_columns() const { return num_columns_; }
+  // Each block with columns: its values, first column and tangent size.
+  struct Columns {
+    const double* values;
+    int column, tangent;
+  };
+  std::vector<Columns> BlockColumns() const;
   int num_residuals() const { return num_residuals_; }
   // J^T J's upper triangle: column c's rows are row_index[column_start[c] .. column_start[c+1]),
   // ascending, the diagonal last.

@@ -53,6 +53,7 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     tilt = EstimateTiltCorrection(drive.imu);
     p->notes.push_back(tilt.note);
   }
+  p->imu.reserve(drive.imu.size());
   for (const ImuSample& s : drive.imu) {
     if (!std::isfinite(s.t_s) || !std::isfinite(s.gyro_rad_s.z()) ||
         !std::isfinite(s.accel_m_s2.x()) || !std::isfinite(s.accel_m_s2.y()))

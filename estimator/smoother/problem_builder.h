@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "estimator/smoother/lm_solver.h"
 #include "estimator/smoother/smoother_internal.h"
 
 namespace navfuse {
@@ -21,6 +22,7 @@ struct Built {
   std::vector<int> lateral_index;               // their interval k
   std::vector<ceres::ResidualBlockId> accel;
   std::vector<int> accel_index;
+  LmLinearization at_solution;  // after the solve by navfuse's minimizer (solve.h)
 };
 
 // The problem over state s (its blocks are s's members). The GPS brackets are chosen with

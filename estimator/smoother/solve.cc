@@ -124,7 +124,7 @@ Status Solve(const ceres::Solver::Options& options, const SmootherOptions& o, in
       fwd(s);
       return cost_test(s) == ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     };
-    MinimizeLm(lm, callback, built->problem.get(), cholesky, &summary);
+    MinimizeLm(lm, callback, built->problem.get(), cholesky, &summary, &built->at_solution);
   }
   if (pass == 0) result->initial_cost = summary.initial_cost;
   result->iterations += summary.iterations;

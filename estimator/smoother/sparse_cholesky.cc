@@ -88,8 +88,9 @@ struct SparseCholesky::Impl {
     cholmod_finish(&cc);
   }
   void Free() {
-    for (cholmod_dense** d : {&t, &u, &y, &e})
-      if (*d) cholmod_free_dense(d, &cc);
+    for (Work* w : {&border_work, &vector_work})
+      for (cholmod_dense** d : {&w->t, &w->u, &w->y, &w->e})
+        if (*d) cholmod_free_dense(d, &cc);
     if (l) cholmod_free_factor(&l, &cc);
     if (a) cholmod_free_sparse(&a, &cc);
   }
@@ -109,9 +110,15 @@ struct SparseCholesky::Impl {
     row_index = ri;
     return true;
   }
+  // CHOLMOD's solve results and workspaces, one set for the border's columns and one for a
+  // vector (cholmod_solve2 reallocates them where the column count changes).
+  struct Work {
+    cholmod_dense *t = nullptr, *u = nullptr, *y = nullptr, *e = nullptr;
+  } border_work, vector_work;
   // x = L^-1 P x (CHOLMOD_P then CHOLMOD_L) or P' L'^-1 x (CHOLMOD_Lt then CHOLMOD_Pt), in
-  // place, for k columns; CHOLMOD's solve workspaces kept between calls.
+  // place, for k columns.
   bool Apply(int first, int second, double* x, int k) {
+    Work& w = k == 1 ? vector_work : border_work;
     cholmod_dense in;
     in.nrow = split.sparse;
     in.ncol = k;
@@ -121,12 +128,11 @@ struct SparseCholesky::Impl {
     in.z = nullptr;
     in.xtype = CHOLMOD_REAL;
     in.dtype = CHOLMOD_DOUBLE;
-    if (!cholmod_solve2(first, l, &in, nullptr, &t, nullptr, &y, &e, &cc)) return false;
-    if (!cholmod_solve2(second, l, t, nullptr, &u, nullptr, &y, &e, &cc)) return false;
-    std::copy_n(static_cast<const double*>(u->x), in.nzmax, x);
+    if (!cholmod_solve2(first, l, &in, nullptr, &w.t, nullptr, &w.y, &w.e, &cc)) return false;
+    if (!cholmod_solve2(second, l, w.t, nullptr, &w.u, nullptr, &w.y, &w.e, &cc)) return false;
+    std::copy_n(static_cast<const double*>(w.u->x), in.nzmax, x);
     return true;
   }
-  cholmod_dense *t = nullptr, *u = nullptr, *y = nullptr, *e = nullptr;
 };
 
 SparseCholesky::SparseCholesky() : impl_(new Impl) {}
