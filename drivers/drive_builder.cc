@@ -244,11 +244,7 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
         {where.file, where.line, r.error, Cut(StripBytesRepr(kept)), keep_line});
   } else if (auto* v = std::get_if<VnymrSentence>(&*r.sentence)) {
     s = stream.value_or(Stream::kImu);
-    ImuSample sample = v->sample;
-    sample.t_s = NsToS(t_ns);
-    imu_.push_back(sample);
-    imu_t_ns_.push_back(t_ns);
-    CheckOrder(t_ns, Stream::kImu, where);
+    AddImuSample(t_ns, v->sample, where);
   } else if (auto* g = std::get_if<GgaSentence>(&*r.sentence)) {
     s = stream.value_or(Stream::kGps);
     PendingNmea p{t_ns, order_++, kGga, GpsFix{}, !g->no_fix()};
@@ -285,6 +281,13 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
     drive_->ignored_sentences++;
   }
   if (keep_line) drive_->lines.push_back({t_ns, s, std::string(kept)});
+}
+
+void DriveBuilder::AddImuSample(int64_t t_ns, const ImuSample& sample, const SourceRef& where) {
+  imu_.push_back(sample);
+  imu_.back().t_s = NsToS(t_ns);
+  imu_t_ns_.push_back(t_ns);
+  CheckOrder(t_ns, Stream::kImu, where);
 }
 
 void DriveBuilder::Reserve(size_t records, size_t numeric_imu) {
@@ -463,7 +466,14 @@ void DriveBuilder::ReencodeNumericImu() {
         Note(at.file + ": no attitude in the recording; VNYMR yaw/pitch/roll written as 0");
       noted_attitude[p.file] = true;
     }
-    AddParsed(p.t_ns, EncodeVnymr(s), at, true, Stream::kImu);
+    // What parsing the sentence back gives, without parsing it where the encoder knows.
+    EncodedVnymr e = EncodeVnymrAndSample(s);
+    if (e.sample) {
+      AddImuSample(p.t_ns, *e.sample, at);
+      drive_->lines.push_back({p.t_ns, Stream::kImu, std::move(e.text)});
+    } else {
+      AddParsed(p.t_ns, e.text, at, true, Stream::kImu);
+    }
   }
   numeric_imu_ = {};
 }

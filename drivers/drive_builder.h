@@ -90,6 +90,8 @@ class DriveBuilder {
   };
   void AddParsed(int64_t t_ns, std::string_view text, const SourceRef& where, bool keep_line,
                  std::optional<Stream> stream);
+  // A parsed IMU sample received at t_ns (its t_s is set from it), in receive-time order checks.
+  void AddImuSample(int64_t t_ns, const ImuSample& sample, const SourceRef& where);
   uint32_t PendingFile(const std::string& file);
   void JoinMagOnly();
   // Receive times that go back or repeat within one file and stream, noted with file and line.

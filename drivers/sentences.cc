@@ -8,6 +8,7 @@
 #include <ctime>
 
 #include "drivers/decimal.h"
+#include "drivers/fixed_decimal.h"
 #include "drivers/format.h"
 
 namespace navfuse {
@@ -129,6 +130,28 @@ SentenceResult Fail(std::string why) {
   return r;
 }
 
+// The VN-100 reports yaw and roll within +-180 deg and pitch within +-90 deg; a field far
+// outside (a corrupted digit string) would not even fit the sentence again. The index of the
+// first of yaw, pitch, roll (degrees) out of range, or -1.
+int VnymrAngleOutOfRange(const double* deg) {
+  for (int i = 0; i < 3; ++i) {
+    if (std::fabs(deg[i]) > (i == 1 ? 90.0 : 360.0)) return i;
+  }
+  return -1;
+}
+
+// The sample of a $VNYMR's twelve numbers, in the sentence's order and units.
+ImuSample VnymrSample(const double* v) {
+  ImuSample s;
+  s.yaw_rad = v[0] * kDegToRad;
+  s.pitch_rad = v[1] * kDegToRad;
+  s.roll_rad = v[2] * kDegToRad;
+  s.mag_gauss = Eigen::Vector3d(v[3], v[4], v[5]);
+  s.accel_m_s2 = Eigen::Vector3d(v[6], v[7], v[8]);
+  s.gyro_rad_s = Eigen::Vector3d(v[9], v[10], v[11]);
+  return s;
+}
+
 SentenceResult ParseVnymr(const Fields& f) {
   if (f.size() != 13) {
     return Fail("VNYMR with " + std::to_string(f.size() - 1) + " fields (12 expected)");
@@ -139,22 +162,13 @@ SentenceResult ParseVnymr(const Fields& f) {
       return Fail("VNYMR field " + std::to_string(i + 1) + " not a number");
     if (!std::isfinite(v[i])) return Fail("VNYMR field " + std::to_string(i + 1) + " empty");
   }
-  // The VN-100 reports yaw and roll within +-180 deg and pitch within +-90 deg; a field far
-  // outside (a corrupted digit string) would not even fit the sentence again.
   static constexpr const char* kAngle[3] = {"yaw", "pitch", "roll"};
-  for (int i = 0; i < 3; ++i) {
-    const double limit = i == 1 ? 90.0 : 360.0;
-    if (std::fabs(v[i]) > limit)
-      return Fail(std::string("VNYMR ") + kAngle[i] + " " + std::string(f[i + 1]) +
-                  " deg out of range (+-" + (i == 1 ? "90" : "360") + ")");
+  if (const int i = VnymrAngleOutOfRange(v); i >= 0) {
+    return Fail(std::string("VNYMR ") + kAngle[i] + " " + std::string(f[i + 1]) +
+                " deg out of range (+-" + (i == 1 ? "90" : "360") + ")");
   }
   VnymrSentence s;
-  s.sample.yaw_rad = v[0] * kDegToRad;
-  s.sample.pitch_rad = v[1] * kDegToRad;
-  s.sample.roll_rad = v[2] * kDegToRad;
-  s.sample.mag_gauss = Eigen::Vector3d(v[3], v[4], v[5]);
-  s.sample.accel_m_s2 = Eigen::Vector3d(v[6], v[7], v[8]);
-  s.sample.gyro_rad_s = Eigen::Vector3d(v[9], v[10], v[11]);
+  s.sample = VnymrSample(v);
   SentenceResult r;
   r.sentence = s;
   return r;
@@ -257,22 +271,40 @@ std::string Hex2(unsigned v) {
 }
 
 // Appends printf's "%+0<width>.<precision>f" of v: sign always, zeros after it up to the width.
-// to_chars gives printf's digits (both round the exact binary value, ties to even).
-void AppendSignedFixed(double v, int width, int precision, std::string* out) {
+// True, with *read_back the double ParseNumber reads from the appended text, where the digits
+// come from RoundToDecimals; false (the text appended all the same) where to_chars or printf
+// wrote them. to_chars and RoundToDecimals give printf's digits (all three round the exact
+// binary value, ties to even).
+bool AppendSignedFixed(double v, int width, int precision, std::string* out,
+                       double* read_back = nullptr) {
   char digits[336];  // the largest double in full, with up to 16 decimals
   std::to_chars_result r{digits, std::errc::value_too_large};
-  if (std::isfinite(v) && precision <= 16) {
+  uint64_t units = 0;
+  const bool fast = RoundToDecimals(v, precision, &units);
+  if (fast) {
+    const uint64_t scale = Pow10Integer(precision);
+    r = std::to_chars(digits, digits + sizeof digits, units / scale);
+    if (precision > 0) {
+      *r.ptr++ = '.';
+      uint64_t fraction = units % scale;
+      for (int i = precision - 1; i >= 0; --i, fraction /= 10)
+        r.ptr[i] = static_cast<char>('0' + fraction % 10);
+      r.ptr += precision;
+    }
+    if (read_back) *read_back = FixedUnitsValue(units, precision, std::signbit(v));
+  } else if (std::isfinite(v) && precision <= 16) {
     r = std::to_chars(digits, digits + sizeof digits, std::fabs(v), std::chars_format::fixed,
                       precision);
   }
   if (r.ec != std::errc()) {
     *out += Printf("%+0*.*f", width, precision, v);  // inf and nan are padded with blanks
-    return;
+    return false;
   }
   const int n = static_cast<int>(r.ptr - digits);
   out->push_back(std::signbit(v) ? '-' : '+');
   if (n + 1 < width) out->append(static_cast<size_t>(width - n - 1), '0');
   out->append(digits, static_cast<size_t>(n));
+  return fast;
 }
 
 void FormatLatLon(double deg, bool is_lat, std::string* out) {
@@ -417,7 +449,7 @@ SentenceResult ParseSentence(std::string_view text) {
   return r;
 }
 
-std::string EncodeVnymr(const ImuSample& s) {
+EncodedVnymr EncodeVnymrAndSample(const ImuSample& s) {
   constexpr double kRadToDeg = 180.0 / M_PI;
   const double v[12] = {s.yaw_rad * kRadToDeg, s.pitch_rad * kRadToDeg, s.roll_rad * kRadToDeg,
                         s.mag_gauss.x(),       s.mag_gauss.y(),         s.mag_gauss.z(),
@@ -426,14 +458,23 @@ std::string EncodeVnymr(const ImuSample& s) {
   // %+08.3f for yaw/pitch/roll, %+08.4f mag, %+07.3f accel, %+09.6f gyro.
   static constexpr int kWidth[12] = {8, 8, 8, 8, 8, 8, 7, 7, 7, 9, 9, 9};
   static constexpr int kPrecision[12] = {3, 3, 3, 4, 4, 4, 3, 3, 3, 6, 6, 6};
-  std::string body = "VNYMR";
-  body.reserve(128);
+  EncodedVnymr e;
+  e.text = "$VNYMR";
+  e.text.reserve(128);
+  double back[12];
+  bool all_read_back = true;
   for (int i = 0; i < 12; ++i) {
-    body += ',';
-    AppendSignedFixed(v[i], kWidth[i], kPrecision[i], &body);
+    e.text += ',';
+    all_read_back &= AppendSignedFixed(v[i], kWidth[i], kPrecision[i], &e.text, &back[i]);
   }
-  return WithChecksum(body);
+  const unsigned char checksum = NmeaChecksum(std::string_view(e.text).substr(1));
+  e.text += '*';
+  e.text += Hex2(checksum);
+  if (all_read_back && VnymrAngleOutOfRange(back) < 0) e.sample = VnymrSample(back);
+  return e;
 }
+
+std::string EncodeVnymr(const ImuSample& s) { return EncodeVnymrAndSample(s).text; }
 
 std::string EncodeGga(const GpsFix& fix, std::string_view talker) {
   std::string s = std::string(talker) + "GGA,";

@@ -86,6 +86,14 @@ SentenceResult ParseSentence(std::string_view text);
 // Writers with valid checksums, formatted like the devices do (VN-100: yaw/pitch/roll %+08.3f,
 // mag %+08.4f, accel %+07.3f, gyro %+09.6f).
 std::string EncodeVnymr(const ImuSample& s);
+// EncodeVnymr's text with the sample ParseSentence reads from it, taken from the rounded digits
+// instead of parsing the text back. No sample where only the parser can say (a value beyond the
+// fast rounding, an angle ParseSentence rejects): parse the text then. t_s is left NaN.
+struct EncodedVnymr {
+  std::string text;
+  std::optional<ImuSample> sample;
+};
+EncodedVnymr EncodeVnymrAndSample(const ImuSample& s);
 // GGA at the given UTC time of day; quality 1 unless the fix says otherwise. Empty fields for
 // unknown satellites/HDOP/altitude. Latitude/longitude written with 7 decimals of minutes.
 std::string EncodeGga(const GpsFix& fix, std::string_view talker = "GP");

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -20,6 +22,13 @@ inline std::string SourcePath(const std::string& rel) {
   return std::string(NAVFUSE_SOURCE_DIR) + "/" + rel;
 }
 inline std::string NavfuseBinary() { return NAVFUSE_BINARY; }
+
+// The bits of a double, to compare two doubles exactly (-0.0 and 0.0 differ).
+inline uint64_t DoubleBits(double x) {
+  uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
 
 // A fresh empty directory under the system temp dir, removed by the destructor.
 class TempDir {

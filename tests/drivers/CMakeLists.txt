@@ -20,6 +20,7 @@ navfuse_test_program(drivers_tests
     recording_groups_test.cc
     pending_read_test.cc
     decimal_test.cc
+    fixed_decimal_test.cc
     decompress_test.cc
   LIBS navfuse::drivers SQLite::SQLite3 PkgConfig::LZ4 PkgConfig::ZSTD
        BZip2::BZip2 PkgConfig::MATIO ZLIB::ZLIB)
