@@ -36,6 +36,30 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 find_package(Threads REQUIRED)
 
+# Programs link matio from the static archives its Debian packages ship (libmatio-dev,
+# libhdf5-dev, libaec-dev): the shared libmatio loads HDF5 and through it curl, gnutls, krb5
+# and 30 more libraries, about 15 ms of dynamic loading in every navfuse process for the one
+# reader of .mat files. The archives are not position-independent: shared objects (the Python
+# module) link the shared library.
+find_library(NAVFUSE_MATIO_ARCHIVE libmatio.a)
+find_library(NAVFUSE_HDF5_ARCHIVE NAMES libhdf5_serial.a libhdf5.a PATH_SUFFIXES hdf5/serial)
+find_library(NAVFUSE_SZ_ARCHIVE libsz.a)
+find_library(NAVFUSE_AEC_ARCHIVE libaec.a)
+add_library(navfuse_matio INTERFACE)
+add_library(navfuse::matio ALIAS navfuse_matio)
+target_include_directories(navfuse_matio INTERFACE ${MATIO_INCLUDE_DIRS})
+if(NAVFUSE_MATIO_ARCHIVE AND NAVFUSE_HDF5_ARCHIVE AND NAVFUSE_SZ_ARCHIVE AND NAVFUSE_AEC_ARCHIVE)
+  set(navfuse_matio_archives ${NAVFUSE_MATIO_ARCHIVE} ${NAVFUSE_HDF5_ARCHIVE}
+      ${NAVFUSE_SZ_ARCHIVE} ${NAVFUSE_AEC_ARCHIVE} ZLIB::ZLIB Threads::Threads ${CMAKE_DL_LIBS} m)
+  set(navfuse_program "$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>")
+  target_link_libraries(navfuse_matio INTERFACE
+    "$<${navfuse_program}:${navfuse_matio_archives}>"
+    "$<$<NOT:${navfuse_program}>:PkgConfig::MATIO>")
+else()
+  message(STATUS "matio: static archives not found, linking the shared library")
+  target_link_libraries(navfuse_matio INTERFACE PkgConfig::MATIO)
+endif()
+
 # Warnings and sanitizers go through an interface target, not CMAKE_CXX_FLAGS.
 add_library(navfuse_build_flags INTERFACE)
 add_library(navfuse::build_flags ALIAS navfuse_build_flags)

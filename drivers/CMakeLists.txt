@@ -36,5 +36,5 @@ target_compile_features(navfuse_drivers PUBLIC cxx_std_17)
 target_include_directories(navfuse_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navfuse_drivers
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE navfuse::build_flags BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::MATIO
+  PRIVATE navfuse::build_flags BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD navfuse::matio
           SQLite::SQLite3 Threads::Threads ZLIB::ZLIB)

@@ -23,4 +23,4 @@ navfuse_test_program(drivers_tests
     fixed_decimal_test.cc
     decompress_test.cc
   LIBS navfuse::drivers SQLite::SQLite3 PkgConfig::LZ4 PkgConfig::ZSTD
-       BZip2::BZip2 PkgConfig::MATIO ZLIB::ZLIB)
+       BZip2::BZip2 navfuse::matio ZLIB::ZLIB)
