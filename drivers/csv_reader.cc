@@ -28,6 +28,9 @@ constexpr double kUnixMaxS = 5e9;
 // How many column names an error message lists.
 constexpr size_t kNamesInMessage = 8;
 
+// std::isspace of the "C" locale (navfuse sets no other), without a call per byte.
+bool IsSpace(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+
 struct CsvRecord {
   std::vector<std::string> cells;
   size_t n = 0;               // cells in use (cells is reused between rows)
@@ -113,7 +116,7 @@ class CsvScanner {
       cell->append(data_.data() + pos_, stop - pos_);
       if (!any_content) {
         for (size_t i = pos_; i < stop; ++i) {
-          if (!std::isspace(static_cast<unsigned char>(data_[i]))) any_content = true;
+          if (!IsSpace(data_[i])) any_content = true;
         }
       }
       pos_ = stop;
@@ -180,8 +183,8 @@ class CsvScanner {
 
 std::string_view Trim(std::string_view s) {
   size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  while (b < e && IsSpace(s[b])) ++b;
+  while (e > b && IsSpace(s[e - 1])) --e;
   return s.substr(b, e - b);
 }
 

@@ -86,4 +86,23 @@ inline double FixedUnitsValue(uint64_t units, int decimals, bool negative) {
   return negative ? -x : x;
 }
 
+// Writes printf's "%+0<width>.<precision>f" of a rounded count at out (sign always, zeros after
+// it up to the width) and returns the end: at most max(width, 18) bytes for a count below
+// kMaxFixedUnits.
+inline char* WriteSignedFixed(uint64_t units, bool negative, int width, int precision, char* out) {
+  char reversed[24];  // the count's digits, lowest first, at least precision + 1 of them
+  int n = 0;
+  do {
+    reversed[n++] = static_cast<char>('0' + units % 10);
+    units /= 10;
+  } while (units != 0 || n <= precision);
+  *out++ = negative ? '-' : '+';
+  for (int pad = width - 1 - n - (precision > 0); pad > 0; --pad) *out++ = '0';
+  for (int i = n - 1; i >= 0; --i) {
+    *out++ = reversed[i];
+    if (i == precision && precision > 0) *out++ = '.';
+  }
+  return out;
+}
+
 }  // namespace navfuse

@@ -271,40 +271,28 @@ std::string Hex2(unsigned v) {
 }
 
 // Appends printf's "%+0<width>.<precision>f" of v: sign always, zeros after it up to the width.
-// True, with *read_back the double ParseNumber reads from the appended text, where the digits
-// come from RoundToDecimals; false (the text appended all the same) where to_chars or printf
-// wrote them. to_chars and RoundToDecimals give printf's digits (all three round the exact
-// binary value, ties to even).
-bool AppendSignedFixed(double v, int width, int precision, std::string* out,
-                       double* read_back = nullptr) {
+// RoundToDecimals and to_chars give printf's digits (all three round the exact binary value,
+// ties to even).
+void AppendSignedFixed(double v, int width, int precision, std::string* out) {
   char digits[336];  // the largest double in full, with up to 16 decimals
-  std::to_chars_result r{digits, std::errc::value_too_large};
   uint64_t units = 0;
-  const bool fast = RoundToDecimals(v, precision, &units);
-  if (fast) {
-    const uint64_t scale = Pow10Integer(precision);
-    r = std::to_chars(digits, digits + sizeof digits, units / scale);
-    if (precision > 0) {
-      *r.ptr++ = '.';
-      uint64_t fraction = units % scale;
-      for (int i = precision - 1; i >= 0; --i, fraction /= 10)
-        r.ptr[i] = static_cast<char>('0' + fraction % 10);
-      r.ptr += precision;
-    }
-    if (read_back) *read_back = FixedUnitsValue(units, precision, std::signbit(v));
-  } else if (std::isfinite(v) && precision <= 16) {
+  if (static_cast<size_t>(width) < sizeof digits && RoundToDecimals(v, precision, &units)) {
+    out->append(digits, WriteSignedFixed(units, std::signbit(v), width, precision, digits));
+    return;
+  }
+  std::to_chars_result r{digits, std::errc::value_too_large};
+  if (std::isfinite(v) && precision <= 16) {
     r = std::to_chars(digits, digits + sizeof digits, std::fabs(v), std::chars_format::fixed,
                       precision);
   }
   if (r.ec != std::errc()) {
     *out += Printf("%+0*.*f", width, precision, v);  // inf and nan are padded with blanks
-    return false;
+    return;
   }
   const int n = static_cast<int>(r.ptr - digits);
   out->push_back(std::signbit(v) ? '-' : '+');
   if (n + 1 < width) out->append(static_cast<size_t>(width - n - 1), '0');
   out->append(digits, static_cast<size_t>(n));
-  return fast;
 }
 
 void FormatLatLon(double deg, bool is_lat, std::string* out) {
@@ -459,18 +447,33 @@ EncodedVnymr EncodeVnymrAndSample(const ImuSample& s) {
   static constexpr int kWidth[12] = {8, 8, 8, 8, 8, 8, 7, 7, 7, 9, 9, 9};
   static constexpr int kPrecision[12] = {3, 3, 3, 4, 4, 4, 3, 3, 3, 6, 6, 6};
   EncodedVnymr e;
-  e.text = "$VNYMR";
-  e.text.reserve(128);
-  double back[12];
-  bool all_read_back = true;
-  for (int i = 0; i < 12; ++i) {
-    e.text += ',';
-    all_read_back &= AppendSignedFixed(v[i], kWidth[i], kPrecision[i], &e.text, &back[i]);
+  uint64_t units[12];
+  bool fast = true;
+  for (int i = 0; i < 12 && fast; ++i) fast = RoundToDecimals(v[i], kPrecision[i], &units[i]);
+  if (!fast) {  // a value too large for a count: the general formatter, and the parser after it
+    std::string body = "VNYMR";
+    for (int i = 0; i < 12; ++i) {
+      body += ',';
+      AppendSignedFixed(v[i], kWidth[i], kPrecision[i], &body);
+    }
+    e.text = WithChecksum(body);
+    return e;
   }
-  const unsigned char checksum = NmeaChecksum(std::string_view(e.text).substr(1));
-  e.text += '*';
-  e.text += Hex2(checksum);
-  if (all_read_back && VnymrAngleOutOfRange(back) < 0) e.sample = VnymrSample(back);
+  char text[12 * 19 + 16];  // "$VNYMR", 12 fields of at most 18 bytes and a ',', "*CS"
+  char* end = text;
+  for (char c : std::string_view("$VNYMR")) *end++ = c;
+  double back[12];
+  for (int i = 0; i < 12; ++i) {
+    *end++ = ',';
+    end = WriteSignedFixed(units[i], std::signbit(v[i]), kWidth[i], kPrecision[i], end);
+    back[i] = FixedUnitsValue(units[i], kPrecision[i], std::signbit(v[i]));
+  }
+  const std::string checksum = Hex2(NmeaChecksum(std::string_view(text + 1, end - text - 1)));
+  *end++ = '*';
+  *end++ = checksum[0];
+  *end++ = checksum[1];
+  e.text.assign(text, end);
+  if (VnymrAngleOutOfRange(back) < 0) e.sample = VnymrSample(back);
   return e;
 }
 
