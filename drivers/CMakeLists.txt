@@ -2,6 +2,7 @@
 add_library(navfuse_drivers
   format.cc
   sentences.cc
+  vnymr_memo.cc
   drive.cc
   repeated_lines.cc
   drive_builder.cc

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <tuple>
 
 #include "drivers/readers.h"
 #include "drivers/sentences.h"
+#include "drivers/vnymr_memo.h"
 
 namespace navfuse {
 namespace {
@@ -133,7 +135,8 @@ DriveBuilder::DriveBuilder(const DriveBuilder& other, Drive* drive)
       nmea_(other.nmea_),
       order_(other.order_),
       lines_from_log_only_(other.lines_from_log_only_),
-      time_order_(other.time_order_) {}
+      time_order_(other.time_order_),
+      memos_(other.memos_) {}
 
 bool DriveBuilder::Append(DriveBuilder&& later, Drive&& later_drive) {
   for (const auto& entry : later.time_order_) {
@@ -156,6 +159,7 @@ bool DriveBuilder::Append(DriveBuilder&& later, Drive&& later_drive) {
   append(&numeric_imu_, later.numeric_imu_);
   append(&mag_only_, later.mag_only_);
   append(&pending_files_, later.pending_files_);
+  append(&memos_, later.memos_);
   for (PendingNmea& p : later.nmea_) p.order += order_;
   append(&nmea_, later.nmea_);
   order_ += later.order_;
@@ -345,6 +349,7 @@ void DriveBuilder::NoteOrder() {
 }
 
 void DriveBuilder::AddImu(int64_t t_ns, const ImuSample& s, MagUnit unit, const SourceRef& where) {
+  if (memos_.empty()) memos_.push_back(std::make_shared<VnymrMemo>());
   numeric_imu_.push_back({t_ns, s, unit, PendingFile(where.file), where.line});
 }
 
@@ -434,6 +439,16 @@ void DriveBuilder::ReencodeNumericImu() {
   std::vector<SourceRef> where(files);
   for (size_t f = 0; f < files; ++f) where[f].file = pending_files_[f];
   std::vector<bool> noted(files, false), noted_attitude(files, false);
+  // Encodings a copy of this read kept, and where to keep ours while a copy still has to finish.
+  std::vector<const VnymrMemo::FileTable*> found(files, nullptr);
+  std::vector<VnymrMemo::FileTable*> keep(files, nullptr);
+  for (size_t f = 0; f < files; ++f) {
+    for (const auto& memo : memos_) {
+      if (!found[f]) found[f] = memo->Find(pending_files_[f]);
+    }
+    if (memos_.size() == 1 && memos_[0].use_count() > 1)
+      keep[f] = memos_[0]->Table(pending_files_[f]);
+  }
   for (auto& p : numeric_imu_) {
     MagUnit u = p.unit;
     bool detected = false;
@@ -467,7 +482,7 @@ void DriveBuilder::ReencodeNumericImu() {
       noted_attitude[p.file] = true;
     }
     // What parsing the sentence back gives, without parsing it where the encoder knows.
-    EncodedVnymr e = EncodeVnymrAndSample(s);
+    EncodedVnymr e = EncodeVnymrOnce(s, p.line, found[p.file], keep[p.file]);
     if (e.sample) {
       AddImuSample(p.t_ns, *e.sample, at);
       drive_->lines.push_back({p.t_ns, Stream::kImu, std::move(e.text)});
@@ -476,6 +491,7 @@ void DriveBuilder::ReencodeNumericImu() {
     }
   }
   numeric_imu_ = {};
+  memos_.clear();
 }
 
 void DriveBuilder::SortImuByReceiveTime() {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -14,6 +15,8 @@
 #include "drivers/drive.h"
 
 namespace navfuse {
+
+class VnymrMemo;
 
 struct SourceRef {
   std::string file;  // path, plus " topic" for bags
@@ -109,6 +112,8 @@ class DriveBuilder {
   std::vector<PendingImu> numeric_imu_;
   std::vector<PendingImu> mag_only_;
   std::vector<std::string> pending_files_;  // the files of numeric_imu_ and mag_only_
+  // Encodings of numeric_imu_ shared with this read's copies: one per read appended here.
+  std::vector<std::shared_ptr<VnymrMemo>> memos_;
   std::vector<PendingNmea> nmea_;
   size_t order_ = 0;
   bool lines_from_log_only_ = true;

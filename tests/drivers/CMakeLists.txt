@@ -21,6 +21,7 @@ navfuse_test_program(drivers_tests
     pending_read_test.cc
     decimal_test.cc
     fixed_decimal_test.cc
+    vnymr_memo_test.cc
     decompress_test.cc
   LIBS navfuse::drivers SQLite::SQLite3 PkgConfig::LZ4 PkgConfig::ZSTD
        BZip2::BZip2 navfuse::matio ZLIB::ZLIB)
