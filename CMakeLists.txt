@@ -51,6 +51,7 @@ target_include_directories(navfuse_matio INTERFACE ${MATIO_INCLUDE_DIRS})
 if(NAVFUSE_MATIO_ARCHIVE AND NAVFUSE_HDF5_ARCHIVE AND NAVFUSE_SZ_ARCHIVE AND NAVFUSE_AEC_ARCHIVE)
   set(navfuse_matio_archives ${NAVFUSE_MATIO_ARCHIVE} ${NAVFUSE_HDF5_ARCHIVE}
       ${NAVFUSE_SZ_ARCHIVE} ${NAVFUSE_AEC_ARCHIVE} ZLIB::ZLIB Threads::Threads ${CMAKE_DL_LIBS} m)
+  set(NAVFUSE_MATIO_STATIC ON)  # tests/apps check the program's libraries
   set(navfuse_program "$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>")
   target_link_libraries(navfuse_matio INTERFACE
     "$<${navfuse_program}:${navfuse_matio_archives}>"
