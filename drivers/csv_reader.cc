@@ -371,6 +371,8 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
   // Where a header names a sentence column, rows whose unquoted sentence was split on commas
   // are re-joined there.
   std::vector<FieldValue> values(names.size());
+  std::vector<bool> read_field(names.size());
+  for (size_t i = 0; i < names.size(); ++i) read_field[i] = picker.ReadsField(i);
   bool pending = !header;  // a headerless first record is data
   int64_t rows = 0;
   SourceRef where{path, 0};
@@ -415,6 +417,8 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
       v.number = kNaN;
       v.text.clear();
       v.is_text = false;
+      // A field the picker reads no role from matters only as a sentence.
+      if (!read_field[i] && cell.find('$') == std::string::npos) continue;
       double x;
       if (ParseNumber(cell, &x)) {
         v.number = x;  // FieldPicker reads ns, us or s time columns by magnitude

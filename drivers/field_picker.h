@@ -13,6 +13,7 @@
 // column ("Time", "%time", "stamp", "timestamps"), otherwise the caller's fallback (bag time).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <map>
@@ -56,6 +57,12 @@ class FieldPicker {
   Kind numeric_kind() const { return numeric_kind_; }
   // e.g. "raw sentence in column 'raw'", "VN-100 numbers (gyro_x...)"; for messages and info.
   std::string Describe() const;
+
+  // Whether Add reads field i's value for a role; the other fields count only as text holding a
+  // sentence (one with a '$').
+  bool ReadsField(size_t i) const {
+    return std::find(at_.begin(), at_.end(), static_cast<int>(i)) != at_.end();
+  }
 
   // values[i] belongs to names[i]. Adds one sample (or reject) to out.
   void Add(const std::vector<FieldValue>& values, int64_t fallback_t_ns, const SourceRef& where,

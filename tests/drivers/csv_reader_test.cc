@@ -355,6 +355,33 @@ TEST(CsvReader, NonNumericCellRejected) {
   EXPECT_NE(d.rejects[0].reason.find("non-numeric"), std::string::npos) << d.rejects[0].reason;
 }
 
+// Columns no role is read from are not parsed as numbers; they count only where they hold a
+// sentence, which is then used as in any text column.
+TEST(CsvReader, UnreadColumnsCountOnlyAsSentences) {
+  TempDir tmp;
+  const std::string path = tmp.File("imu.csv");
+  const std::string sentence = WithChecksum(
+      "$VNYMR,+010.000,+001.000,-002.000,+00.3000,+00.1000,-00.1000,+00.100,+00.500,-09.900,"
+      "+0.001000,+0.002000,+0.003000");
+  Write(path,
+        "seq,stamp,note,yaw,pitch,roll,mag_x,mag_y,mag_z,accel_x,accel_y,accel_z,gyro_x,"
+        "gyro_y,gyro_z\n"
+        "x1,1711303183.0,hello,1,2,3,0.3,0.1,-0.1,0.1,0.5,-9.9,0.001,0.002,0.003\n"
+        "x2,1711303183.025,\"" +
+            sentence +
+            "\",1,2,3,0.3,0.1,-0.1,0.1,0.5,-9.9,0.001,0.002,"
+            "0.003\n");
+  Drive d;
+  Status st = Read({path}, &d);
+  ASSERT_TRUE(st.ok()) << st.message();
+  EXPECT_TRUE(d.rejects.empty()) << Rejects(d);
+  ASSERT_EQ(d.imu.size(), 2u);
+  EXPECT_NEAR(d.imu[0].yaw_rad, 1 * kDeg, 1e-12);   // the row's numbers
+  EXPECT_NEAR(d.imu[1].yaw_rad, 10 * kDeg, 1e-12);  // the sentence in the unread column
+  ASSERT_EQ(d.lines.size(), 2u);
+  EXPECT_EQ(d.lines[1].text, sentence);
+}
+
 TEST(CsvReader, TruncatedLastLineRejected) {
   TempDir tmp;
   const std::string path = tmp.File("gps.csv");
