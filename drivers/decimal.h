@@ -64,29 +64,28 @@ inline bool NearestOfLargeQuotient(uint64_t w, int k, double* v) {
 inline bool ReadPlainDecimal(std::string_view s, double* v) {
   static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,
                                       1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19};
-  size_t i = 0;
-  const bool negative = !s.empty() && s[0] == '-';
-  if (negative) i = 1;
+  const char* p = s.data();
+  const char* const end = p + s.size();
+  const bool negative = p != end && *p == '-';
+  if (negative) ++p;
+  const char* const first = p;
   uint64_t mantissa = 0;
-  int digits = 0, before_point = 0, after_point = -1;
-  for (; i < s.size(); ++i) {
-    const char c = s[i];
-    if (c >= '0' && c <= '9') {
-      mantissa = mantissa * 10 + static_cast<uint64_t>(c - '0');
-      if (++digits > 19) return false;
-      if (after_point < 0) {
-        ++before_point;
-      } else {
-        ++after_point;
-      }
-    } else if (c == '.' && after_point < 0) {
-      after_point = 0;
-    } else {
-      return false;
-    }
+  // Digits up to '.', then the decimals: at most 19 in all, each part at least one digit.
+  for (; p != end && static_cast<unsigned>(*p - '0') <= 9; ++p)
+    mantissa = mantissa * 10 + static_cast<uint64_t>(*p - '0');
+  const char* const point = p;
+  if (point == first) return false;  // ".5", "-", ""
+  int k = 0;
+  if (p != end && *p == '.') {
+    const char* const decimals = ++p;
+    for (; p != end && static_cast<unsigned>(*p - '0') <= 9; ++p)
+      mantissa = mantissa * 10 + static_cast<uint64_t>(*p - '0');
+    k = static_cast<int>(p - decimals);
+    if (k == 0) return false;  // "5."
   }
-  if (before_point == 0 || after_point == 0) return false;  // ".5", "5.", "-", ""
-  const int k = after_point > 0 ? after_point : 0;
+  // The digit count is checked after the loops: more than 19 may have wrapped the mantissa,
+  // but then the decimal goes to from_chars anyway.
+  if (p != end || (point - first) + k > 19) return false;
   double x;
   if (mantissa < (uint64_t{1} << 53)) {
     x = static_cast<double>(mantissa) / kPow10[k];

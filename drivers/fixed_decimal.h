@@ -90,19 +90,20 @@ inline double FixedUnitsValue(uint64_t units, int decimals, bool negative) {
 // it up to the width) and returns the end: at most max(width, 18) bytes for a count below
 // kMaxFixedUnits.
 inline char* WriteSignedFixed(uint64_t units, bool negative, int width, int precision, char* out) {
-  char reversed[24];  // the count's digits, lowest first, at least precision + 1 of them
-  int n = 0;
-  do {
-    reversed[n++] = static_cast<char>('0' + units % 10);
-    units /= 10;
-  } while (units != 0 || n <= precision);
+  int digits = 1;  // the count's, at least precision + 1 (a leading "0.")
+  while (digits < 19 && units >= Pow10Integer(digits)) ++digits;
+  if (digits <= precision) digits = precision + 1;
+  const int length = digits + (precision > 0);
   *out++ = negative ? '-' : '+';
-  for (int pad = width - 1 - n - (precision > 0); pad > 0; --pad) *out++ = '0';
-  for (int i = n - 1; i >= 0; --i) {
-    *out++ = reversed[i];
-    if (i == precision && precision > 0) *out++ = '.';
+  for (int pad = width - 1 - length; pad > 0; --pad) *out++ = '0';
+  char* const end = out + length;
+  char* at = end;
+  for (int i = 0; i < digits; ++i) {
+    if (i == precision && precision > 0) *--at = '.';
+    *--at = static_cast<char>('0' + units % 10);
+    units /= 10;
   }
-  return out;
+  return end;
 }
 
 }  // namespace navfuse
