@@ -2,6 +2,7 @@
 add_library(navfuse_drivers
   format.cc
   sentences.cc
+  vnymr_memo.cc
   drive.cc
   repeated_lines.cc
   drive_builder.cc
@@ -36,5 +37,5 @@ target_compile_features(navfuse_drivers PUBLIC cxx_std_17)
 target_include_directories(navfuse_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(navfuse_drivers
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE navfuse::build_flags BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::MATIO
+  PRIVATE navfuse::build_flags BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD navfuse::matio
           SQLite::SQLite3 Threads::Threads ZLIB::ZLIB)

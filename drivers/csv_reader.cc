@@ -28,6 +28,9 @@ constexpr double kUnixMaxS = 5e9;
 // How many column names an error message lists.
 constexpr size_t kNamesInMessage = 8;
 
+// std::isspace of the "C" locale (navfuse sets no other), without a call per byte.
+bool IsSpace(char c) { return c == ' ' || (c >= '\t' && c <= '\r'); }
+
 struct CsvRecord {
   std::vector<std::string> cells;
   size_t n = 0;               // cells in use (cells is reused between rows)
@@ -113,7 +116,7 @@ class CsvScanner {
       cell->append(data_.data() + pos_, stop - pos_);
       if (!any_content) {
         for (size_t i = pos_; i < stop; ++i) {
-          if (!std::isspace(static_cast<unsigned char>(data_[i]))) any_content = true;
+          if (!IsSpace(data_[i])) any_content = true;
         }
       }
       pos_ = stop;
@@ -180,8 +183,8 @@ class CsvScanner {
 
 std::string_view Trim(std::string_view s) {
   size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  while (b < e && IsSpace(s[b])) ++b;
+  while (e > b && IsSpace(s[e - 1])) --e;
   return s.substr(b, e - b);
 }
 
@@ -368,6 +371,8 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
   // Where a header names a sentence column, rows whose unquoted sentence was split on commas
   // are re-joined there.
   std::vector<FieldValue> values(names.size());
+  std::vector<bool> read_field(names.size());
+  for (size_t i = 0; i < names.size(); ++i) read_field[i] = picker.ReadsField(i);
   bool pending = !header;  // a headerless first record is data
   int64_t rows = 0;
   SourceRef where{path, 0};
@@ -412,6 +417,8 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
       v.number = kNaN;
       v.text.clear();
       v.is_text = false;
+      // A field the picker reads no role from matters only as a sentence.
+      if (!read_field[i] && cell.find('$') == std::string::npos) continue;
       double x;
       if (ParseNumber(cell, &x)) {
         v.number = x;  // FieldPicker reads ns, us or s time columns by magnitude

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <tuple>
 
 #include "drivers/readers.h"
 #include "drivers/sentences.h"
+#include "drivers/vnymr_memo.h"
 
 namespace navfuse {
 namespace {
@@ -133,7 +135,8 @@ DriveBuilder::DriveBuilder(const DriveBuilder& other, Drive* drive)
       nmea_(other.nmea_),
       order_(other.order_),
       lines_from_log_only_(other.lines_from_log_only_),
-      time_order_(other.time_order_) {}
+      time_order_(other.time_order_),
+      memos_(other.memos_) {}
 
 bool DriveBuilder::Append(DriveBuilder&& later, Drive&& later_drive) {
   for (const auto& entry : later.time_order_) {
@@ -156,6 +159,7 @@ bool DriveBuilder::Append(DriveBuilder&& later, Drive&& later_drive) {
   append(&numeric_imu_, later.numeric_imu_);
   append(&mag_only_, later.mag_only_);
   append(&pending_files_, later.pending_files_);
+  append(&memos_, later.memos_);
   for (PendingNmea& p : later.nmea_) p.order += order_;
   append(&nmea_, later.nmea_);
   order_ += later.order_;
@@ -244,11 +248,7 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
         {where.file, where.line, r.error, Cut(StripBytesRepr(kept)), keep_line});
   } else if (auto* v = std::get_if<VnymrSentence>(&*r.sentence)) {
     s = stream.value_or(Stream::kImu);
-    ImuSample sample = v->sample;
-    sample.t_s = NsToS(t_ns);
-    imu_.push_back(sample);
-    imu_t_ns_.push_back(t_ns);
-    CheckOrder(t_ns, Stream::kImu, where);
+    AddImuSample(t_ns, v->sample, where);
   } else if (auto* g = std::get_if<GgaSentence>(&*r.sentence)) {
     s = stream.value_or(Stream::kGps);
     PendingNmea p{t_ns, order_++, kGga, GpsFix{}, !g->no_fix()};
@@ -285,6 +285,13 @@ void DriveBuilder::AddParsed(int64_t t_ns, std::string_view text, const SourceRe
     drive_->ignored_sentences++;
   }
   if (keep_line) drive_->lines.push_back({t_ns, s, std::string(kept)});
+}
+
+void DriveBuilder::AddImuSample(int64_t t_ns, const ImuSample& sample, const SourceRef& where) {
+  imu_.push_back(sample);
+  imu_.back().t_s = NsToS(t_ns);
+  imu_t_ns_.push_back(t_ns);
+  CheckOrder(t_ns, Stream::kImu, where);
 }
 
 void DriveBuilder::Reserve(size_t records, size_t numeric_imu) {
@@ -342,6 +349,7 @@ void DriveBuilder::NoteOrder() {
 }
 
 void DriveBuilder::AddImu(int64_t t_ns, const ImuSample& s, MagUnit unit, const SourceRef& where) {
+  if (memos_.empty()) memos_.push_back(std::make_shared<VnymrMemo>());
   numeric_imu_.push_back({t_ns, s, unit, PendingFile(where.file), where.line});
 }
 
@@ -431,6 +439,16 @@ void DriveBuilder::ReencodeNumericImu() {
   std::vector<SourceRef> where(files);
   for (size_t f = 0; f < files; ++f) where[f].file = pending_files_[f];
   std::vector<bool> noted(files, false), noted_attitude(files, false);
+  // Encodings a copy of this read kept, and where to keep ours while a copy still has to finish.
+  std::vector<const VnymrMemo::FileTable*> found(files, nullptr);
+  std::vector<VnymrMemo::FileTable*> keep(files, nullptr);
+  for (size_t f = 0; f < files; ++f) {
+    for (const auto& memo : memos_) {
+      if (!found[f]) found[f] = memo->Find(pending_files_[f]);
+    }
+    if (memos_.size() == 1 && memos_[0].use_count() > 1)
+      keep[f] = memos_[0]->Table(pending_files_[f]);
+  }
   for (auto& p : numeric_imu_) {
     MagUnit u = p.unit;
     bool detected = false;
@@ -463,9 +481,17 @@ void DriveBuilder::ReencodeNumericImu() {
         Note(at.file + ": no attitude in the recording; VNYMR yaw/pitch/roll written as 0");
       noted_attitude[p.file] = true;
     }
-    AddParsed(p.t_ns, EncodeVnymr(s), at, true, Stream::kImu);
+    // What parsing the sentence back gives, without parsing it where the encoder knows.
+    EncodedVnymr e = EncodeVnymrOnce(s, p.line, found[p.file], keep[p.file]);
+    if (e.sample) {
+      AddImuSample(p.t_ns, *e.sample, at);
+      drive_->lines.push_back({p.t_ns, Stream::kImu, std::move(e.text)});
+    } else {
+      AddParsed(p.t_ns, e.text, at, true, Stream::kImu);
+    }
   }
   numeric_imu_ = {};
+  memos_.clear();
 }
 
 void DriveBuilder::SortImuByReceiveTime() {
