@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "drivers/format.h"
+#include "estimator/common/imu_rate.h"
 #include "estimator/outputs/comparison.h"
 #include "estimator/outputs/report_data.h"
 #include "estimator/outputs/report_flags.h"
@@ -34,25 +35,32 @@ void AddFigure(ReportSection* sec, const std::vector<ReportFigure>& figs, const 
 // What the smoother's s_a is on this drive: it scales accel x after gravity is taken out, and
 // takes up whatever in that pitch follows the acceleration.
 std::string VelocityScaleNote(const Drive& drive, const SmootherOptions& o) {
-  const bool attitude = std::any_of(drive.imu.begin(), drive.imu.end(),
-                                    [](const ImuSample& s) { return s.has_attitude(); });
-  if (!o.model.use_imu_attitude || !attitude)
-    return std::string(attitude ? "The IMU's roll and pitch were not used (--imu-attitude 0)"
-                                : "This IMU reports no roll or pitch") +
+  const PitchSource pitch = SmootherPitchSource(drive, o);
+  if (pitch == PitchSource::kNone)
+    return std::string(o.model.use_imu_attitude ? "This IMU reports no roll or pitch"
+                                                : "The IMU's roll and pitch were not used "
+                                                  "(--imu-attitude 0)") +
            ", so gravity stays in accel x: on a hill the accel bias walk carries the grade "
            "(0.17 m/s^2 per degree), and the car's squat and dive, which tilt accel x in step "
            "with the acceleration, are taken up by the velocity scale s_a (3-7% below 1 on four "
            "VN-100 car recordings smoothed without their pitch): s_a is not the accelerometer's "
            "scale here.";
-  if (o.model.gyro_pitch_tau_s > 0)
+  if (pitch == PitchSource::kGyroHeld)
     return "Gravity was taken out of accel x, and the magnetometer levelled, with the gyro's "
            "pitch held to the IMU's over " +
            Printf("%g", o.model.gyro_pitch_tau_s) +
            " s: the velocity scale s_a is close to the accelerometer's own scale.";
+  const std::string why =
+      o.model.gyro_pitch_tau_s > 0
+          ? Printf("its samples at %.3g Hz are too sparse to integrate the gyro's pitch from",
+                   MeasureImuRate(drive.imu).hz)
+          : std::string("--gyro-pitch-tau 0");
   return "The velocity scale s_a scales accel x after gravity is taken out with the IMU's own "
-         "pitch (--gyro-pitch-tau 0). A VN-100's pitch follows the car's acceleration in part, "
-         "and s_a takes that up as well (1.02-1.035 on four VN-100 car recordings), as do the "
-         "GPS time offset and the antenna arm (by 0.15-0.2 s and 0.6-0.85 m there).";
+         "pitch (" +
+         why +
+         "). A VN-100's pitch follows the car's acceleration in part, and s_a takes that up as "
+         "well (1.02-1.035 on four VN-100 car recordings), as do the GPS time offset and the "
+         "antenna arm (by 0.15-0.2 s and 0.6-0.85 m there).";
 }
 
 // The figures of the given ids side by side, in that order.

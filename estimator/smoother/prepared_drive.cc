@@ -90,18 +90,14 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   if (p->imu.size() < static_cast<size_t>(o.prepare.min_imu_samples))
     return Status::Error(
         Printf("smoother: fewer than %d usable IMU samples", o.prepare.min_imu_samples));
-  // Without the IMU's own pitch there is no level to hold the gyro's to: gravity stays in a_x.
-  const bool attitude = std::any_of(drive.imu.begin(), drive.imu.end(),
-                                    [](const ImuSample& s) { return s.has_attitude(); });
-  const double rate_hz = MeasureImuRate(drive.imu).hz;
-  const bool gyro_pitch = o.model.use_imu_attitude && attitude && o.model.gyro_pitch_tau_s > 0;
-  if (gyro_pitch && rate_hz >= o.model.gyro_pitch_min_rate_hz)
+  const PitchSource pitch = SmootherPitchSource(drive, o);
+  if (pitch == PitchSource::kGyroHeld)
     GyroAidedPitch(o.model.gyro_pitch_tau_s, 2.0 * o.knots.max_sample_hold_s, &p->imu);
-  else if (gyro_pitch)
+  else if (pitch == PitchSource::kImu && o.model.gyro_pitch_tau_s > 0)
     p->notes.push_back(Printf(
         "pitch: the IMU's own (its samples at %.3g Hz are too sparse to integrate the gyro's "
         "pitch from; at least %.0f Hz)",
-        rate_hz, o.model.gyro_pitch_min_rate_hz));
+        MeasureImuRate(drive.imu).hz, o.model.gyro_pitch_min_rate_hz));
   p->t0_unix = p->imu.front().t;
   for (ImuPoint& q : p->imu) q.t -= p->t0_unix;
   const double t_end = p->imu.back().t;
@@ -219,6 +215,21 @@ void BiasKnotsAndMeanTilt(const SmootherOptions& o, Prepared* p) {
 }
 
 }  // namespace
+
+}  // namespace smoother
+
+PitchSource SmootherPitchSource(const Drive& drive, const SmootherOptions& o) {
+  // Without the IMU's own pitch there is no level to hold the gyro's to.
+  const bool attitude = std::any_of(drive.imu.begin(), drive.imu.end(),
+                                    [](const ImuSample& s) { return s.has_attitude(); });
+  if (!o.model.use_imu_attitude || !attitude) return PitchSource::kNone;
+  if (o.model.gyro_pitch_tau_s <= 0 ||
+      MeasureImuRate(drive.imu).hz < o.model.gyro_pitch_min_rate_hz)
+    return PitchSource::kImu;
+  return PitchSource::kGyroHeld;
+}
+
+namespace smoother {
 
 Status PrepareDrive(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   Status st = PrepareImu(drive, o, p);

@@ -427,6 +427,14 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
                    const SmootherInitialValues* initial, const SmootherProgressCallback& progress,
                    SmootherResult* result);
 
+// Which pitch takes gravity out of accel x and levels the magnetometer on this drive.
+enum class PitchSource {
+  kNone,      // the IMU reports no attitude, or it is not used: gravity stays in accel x
+  kImu,       // the IMU's own (gyro_pitch_tau_s 0, or samples below gyro_pitch_min_rate_hz)
+  kGyroHeld,  // the gyro's, held to the IMU's over gyro_pitch_tau_s
+};
+PitchSource SmootherPitchSource(const Drive& drive, const SmootherOptions& o);
+
 // The solution as trajectory.csv rows: DESIGN columns, then sigma_east_m, sigma_north_m,
 // sigma_heading_deg, sigma_speed_m_s, gyro_bias_rad_s, accel_bias_m_s2, stationary,
 // field_along_gauss, field_across_gauss, mag_used (SmootherKnot).

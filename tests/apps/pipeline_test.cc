@@ -392,6 +392,24 @@ TEST_F(PipelineTest, CalibrationOfDataWithoutCirclesIsAClearError) {
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
 }
 
+// The report says which pitch took gravity out of accel x: at 10 Hz the IMU's own, the
+// smoother's choice (model.gyro_pitch_min_rate_hz), not the gyro's that the options ask for.
+TEST_F(PipelineTest, ReportNamesTheImusOwnPitchOnASparseImu) {
+  const std::string log = Out("ten-hz.log");
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " simulate -o " + log + " --truth " + Out("ten-hz.json") +
+                       " --seed 2 --duration 300 --imu-rate 10"),
+            0);
+  const std::string out_dir = Out("smooth-ten-hz");
+  std::string out;
+  ASSERT_EQ(RunCommand(NavfuseBinary() + " smooth " + log + " --outage off -o " + out_dir, &out), 0)
+      << out;
+  const std::string html = Slurp(out_dir + "/report.html");
+  // (The report escapes the apostrophes.)
+  EXPECT_NE(html.find("own pitch (its samples at 10 Hz are too sparse to integrate the gyro"),
+            std::string::npos);
+  EXPECT_EQ(html.find("pitch held to the IMU"), std::string::npos);
+}
+
 // send-calibration through a pseudo-terminal to the emulated VN-100 of `navfuse replay`.
 TEST_F(PipelineTest, SendCalibrationWritesRegister23AndSaves) {
   const std::string cal_dir = Out("cal3");
