@@ -115,6 +115,15 @@ struct SmootherStopOptions {
   double idle_vibration_factor = 2.0;
   // ...and the speed accel x integrates to from the fixes either side below this, m/s.
   double stationary_gap_speed_m_s = 3.0;
+  // ...and the yaw and pitch rates' slow part (their std over rotation_window_s of the means
+  // per knot interval) below this times the confirmed stops' median: some engines idle with as
+  // much vibration as the road gives, but a standing car neither turns nor pitches. 0: no
+  // rotation test (the vibration alone, below idle_vibration_factor and 0.2 m/s^2).
+  double rotation_factor = 4.0;
+  // With the rotation test, the vibration below this times the confirmed stops' median (no
+  // absolute cap: the rotation tells cruising from idling, and idling can shake harder).
+  double rotation_vibration_factor = 3.0;
+  double rotation_window_s = 1.0;  // s
 };
 
 // Initial values (initial_state.cc).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "drivers/format.h"
@@ -12,11 +13,52 @@ namespace smoother {
 namespace {
 
 // Per knot, over the stationary window: the IMU's vibration (larger std of a_x, a_y), the yaw
-// rate's mean and std, and what a fix near says (1 slow, 0 moving, -1 none near).
+// rate's mean and std, and what a fix near says (1 slow, 0 moving, -1 none near); over the
+// rotation window, the std of the yaw and pitch rates' means per knot interval (NaN without a
+// gyro y): the car's slow rotation, which the engine's vibration averages out of.
 struct Stillness {
-  std::vector<double> vib, rate_mean, rate_sd;
+  std::vector<double> vib, rate_mean, rate_sd, turn_lf, pitch_lf;
   std::vector<int> gps_slow;
 };
+
+// m->turn_lf and m->pitch_lf: per knot, the std over rotation_window_s of the yaw and pitch
+// rates averaged over each knot's interval (samples within dt / 2 of the knot).
+void MeasureSlowRotation(const SmootherOptions& o, const Prepared& p, Stillness* m) {
+  const int K = p.num_knots;
+  std::vector<double> yaw(K, 0.0), pitch(K, 0.0), yaw_mean(K, kNaN), pitch_mean(K, kNaN);
+  std::vector<int> n(K, 0), n_pitch(K, 0);
+  for (const ImuPoint& q : p.imu) {
+    const long k = std::lround(q.t / p.dt);
+    if (k < 0 || k >= K) continue;
+    yaw[k] += q.yaw_rate;
+    ++n[k];
+    if (!std::isfinite(q.pitch_rate)) continue;
+    pitch[k] += q.pitch_rate;
+    ++n_pitch[k];
+  }
+  for (int k = 0; k < K; ++k) {
+    if (n[k] > 0) yaw_mean[k] = yaw[k] / n[k];
+    if (n_pitch[k] > 0) pitch_mean[k] = pitch[k] / n_pitch[k];
+  }
+  const int h = std::max(1, static_cast<int>(std::lround(0.5 * o.stops.rotation_window_s / p.dt)));
+  auto sd = [&](const std::vector<double>& v, int k) {
+    double s1 = 0, s2 = 0;
+    int c = 0;
+    for (int i = std::max(0, k - h); i <= std::min(K - 1, k + h); ++i) {
+      if (!std::isfinite(v[i])) continue;
+      s1 += v[i];
+      s2 += v[i] * v[i];
+      ++c;
+    }
+    return c > h ? std::sqrt(std::max(0.0, s2 / c - (s1 / c) * (s1 / c))) : kNaN;
+  };
+  m->turn_lf.assign(K, kNaN);
+  m->pitch_lf.assign(K, kNaN);
+  for (int k = 0; k < K; ++k) {
+    m->turn_lf[k] = sd(yaw_mean, k);
+    m->pitch_lf[k] = sd(pitch_mean, k);
+  }
+}
 
 Stillness MeasureStillness(const SmootherOptions& o, const Prepared* p) {
   const int K = p->num_knots;
@@ -66,6 +108,7 @@ Stillness MeasureStillness(const SmootherOptions& o, const Prepared* p) {
       gps_slow[k] = 1;
     }
   }
+  MeasureSlowRotation(o, *p, &m);
   return m;
 }
 
@@ -120,78 +163,105 @@ std::vector<double> GapSpeedFromAccel(const Prepared& p, const std::vector<int>&
   return out;
 }
 
+// The IMU's limits for a still knot, learnt from the drive where fixes say slow.
+struct StillLimits {
+  double vib_slow = 0, sd = 0;  // vibration where a fix near says slow; yaw rate std, m/s^2, rad/s
+  double vib_gap = 0;           // vibration where no fix is near, m/s^2
+  // Slow yaw and pitch rotation where no fix is near, rad/s (infinite: not learnt).
+  double turn_gap = std::numeric_limits<double>::infinity();
+  double pitch_gap = std::numeric_limits<double>::infinity();
+};
+
+// The median of v over the knots where use is set and v is finite; NaN with fewer than n.
+double MedianWhere(const std::vector<double>& v, const std::vector<char>& use, int n) {
+  std::vector<double> x;
+  for (size_t k = 0; k < v.size(); ++k)
+    if (use[k] && std::isfinite(v[k])) x.push_back(v[k]);
+  return x.size() >= static_cast<size_t>(n) ? Median(std::move(x)) : kNaN;
+}
+
+// Engines and mounts idle differently: where GPS says slow, the IMU thresholds widen to
+// slow_threshold_factor x the median of those knots (a car mostly stands when GPS says slow).
+// Where no fix is near (dropouts, outages) smooth cruising can be as quiet as idling, so the
+// IMU must be as still as at the stops GPS confirmed: their vibration and, since an engine's
+// idle can shake as hard as the road, their slow rotation (the car turns and pitches on the
+// road, not at a stand).
+StillLimits LearnStillLimits(const SmootherOptions& o, const Stillness& m,
+                             std::vector<char>* confirmed) {
+  const SmootherStopOptions& so = o.stops;
+  const int K = static_cast<int>(m.vib.size());
+  StillLimits l;
+  l.vib_slow = so.stationary_accel_std_m_s2;
+  l.sd = so.stationary_gyro_std_rad_s;
+  std::vector<char> slow(K);
+  for (int k = 0; k < K; ++k) slow[k] = m.gps_slow[k] == 1;
+  const double vib_slow = MedianWhere(m.vib, slow, so.min_slow_knots);
+  if (std::isfinite(vib_slow)) {
+    l.vib_slow = std::max(l.vib_slow, so.slow_threshold_factor * vib_slow);
+    l.sd = std::max(l.sd, so.slow_threshold_factor * MedianWhere(m.rate_sd, slow, 0));
+  }
+  confirmed->assign(K, 0);
+  for (int k = 0; k < K; ++k)
+    (*confirmed)[k] = slow[k] && std::isfinite(m.vib[k]) &&
+                      std::abs(m.rate_mean[k]) < so.stationary_gyro_rad_s && m.rate_sd[k] < l.sd &&
+                      m.vib[k] < l.vib_slow;
+  const double idle = MedianWhere(m.vib, *confirmed, so.min_slow_knots);
+  const double turn = MedianWhere(m.turn_lf, *confirmed, so.min_slow_knots);
+  const double pitch = MedianWhere(m.pitch_lf, *confirmed, so.min_slow_knots);
+  l.vib_gap = so.stationary_accel_std_m_s2;
+  if (!std::isfinite(idle)) return l;
+  if (so.rotation_factor > 0 && std::isfinite(turn)) {
+    // The rotation tells cruising from idling: the vibration need only be the stops'.
+    l.turn_gap = so.rotation_factor * turn;
+    if (std::isfinite(pitch)) l.pitch_gap = so.rotation_factor * pitch;
+    l.vib_gap = so.rotation_vibration_factor * idle;
+  } else {
+    l.vib_gap = std::min(l.vib_gap, so.idle_vibration_factor * idle);
+  }
+  return l;
+}
+
 }  // namespace
 
 void FindStops(const SmootherOptions& o, Prepared* p) {
   const int K = p->num_knots;
   const double dt = p->dt;
   p->stationary.assign(K, 0);
-  const double half = 0.5 * o.stops.stationary_window_s;
   const Stillness m = MeasureStillness(o, p);
-  const std::vector<double>& vib = m.vib;
-  const std::vector<double>& rate_mean = m.rate_mean;
-  const std::vector<double>& rate_sd = m.rate_sd;
-  const std::vector<int>& gps_slow = m.gps_slow;
-  std::vector<char> still(K, 0), imu_still(K, 0);
-  // Engines and mounts idle differently: where GPS says slow, the IMU thresholds widen to
-  // slow_threshold_factor x the median of those knots (a car mostly stands when GPS says slow).
-  double vib_thr = o.stops.stationary_accel_std_m_s2, sd_thr = o.stops.stationary_gyro_std_rad_s;
-  {
-    std::vector<double> v, g;
-    for (int k = 0; k < K; ++k)
-      if (gps_slow[k] == 1 && std::isfinite(vib[k])) {
-        v.push_back(vib[k]);
-        g.push_back(rate_sd[k]);
-      }
-    if (v.size() >= static_cast<size_t>(o.stops.min_slow_knots)) {
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      std::nth_element(g.begin(), g.begin() + g.size() / 2, g.end());
-      vib_thr = std::max(vib_thr, o.stops.slow_threshold_factor * v[v.size() / 2]);
-      sd_thr = std::max(sd_thr, o.stops.slow_threshold_factor * g[g.size() / 2]);
-    }
-  }
-  for (int k = 0; k < K; ++k)
-    imu_still[k] = std::isfinite(vib[k]) &&
-                   std::abs(rate_mean[k]) < o.stops.stationary_gyro_rad_s && rate_sd[k] < sd_thr &&
-                   vib[k] < (gps_slow[k] == 1 ? vib_thr : o.stops.stationary_accel_std_m_s2);
-  // Smooth cruising can be as quiet as idling: where no fix is near (dropouts, outages) the
-  // IMU must be as still as at the stops GPS confirmed (their idle vibration, learned here).
-  std::vector<double> idle;
-  for (int k = 0; k < K; ++k)
-    if (gps_slow[k] == 1 && imu_still[k]) idle.push_back(vib[k]);
-  double tight = o.stops.stationary_accel_std_m_s2;
-  if (idle.size() >= static_cast<size_t>(o.stops.min_slow_knots)) {
-    std::nth_element(idle.begin(), idle.begin() + idle.size() / 2, idle.end());
-    tight = std::min(tight, o.stops.idle_vibration_factor * idle[idle.size() / 2]);
-  }
+  std::vector<char> confirmed;
+  const StillLimits l = LearnStillLimits(o, m, &confirmed);
   // ...and, on a smooth road, even that can be cruising: there the speed accel x integrates
   // to from the fixes on either side of the gap must have come down to a stop as well.
-  const std::vector<double> gap_speed = GapSpeedFromAccel(*p, gps_slow);
-  int cruising = 0;
+  const std::vector<double> gap_speed = GapSpeedFromAccel(*p, m.gps_slow);
+  auto below = [](double x, double limit) { return !std::isfinite(x) || x < limit; };
+  std::vector<char> still(K, 0);
+  int cruising = 0, n_imu = 0, n_slow = 0;
   for (int k = 0; k < K; ++k) {
-    const bool quiet = gps_slow[k] == -1 && vib[k] < tight;
+    const bool core = std::isfinite(m.vib[k]) &&
+                      std::abs(m.rate_mean[k]) < o.stops.stationary_gyro_rad_s &&
+                      m.rate_sd[k] < l.sd;
+    n_imu +=
+        core && m.vib[k] < (m.gps_slow[k] == 1 ? l.vib_slow : o.stops.stationary_accel_std_m_s2);
+    n_slow += m.gps_slow[k] == 1;
+    const bool quiet = m.gps_slow[k] == -1 && core && m.vib[k] < l.vib_gap &&
+                       below(m.turn_lf[k], l.turn_gap) && below(m.pitch_lf[k], l.pitch_gap);
     const bool slow = gap_speed[k] < o.stops.stationary_gap_speed_m_s;
-    cruising += imu_still[k] && quiet && !slow;
-    still[k] = imu_still[k] && (gps_slow[k] == 1 || (quiet && slow));
+    cruising += quiet && !slow;
+    still[k] = confirmed[k] || (quiet && slow);
   }
   if (cruising > 0)
     p->notes.push_back(
         Printf("stationary detection: %d knots without a fix near as still as idling, yet by the "
                "accel's count from the fixes either side moving at %.1f m/s or more: not stops",
                cruising, o.stops.stationary_gap_speed_m_s));
-  int n_imu = 0, n_slow = 0;
-  for (int k = 0; k < K; ++k) {
-    n_imu += imu_still[k];
-    n_slow += gps_slow[k] == 1;
-  }
-  p->notes.push_back("stationary detection: " + std::to_string(n_imu) +
-                     " knots still by the IMU, " + std::to_string(n_slow) +
-                     " slow by GPS, idle vibration threshold " + std::to_string(tight) +
-                     " m/s^2 where no fix is near");
+  p->notes.push_back(Printf(
+      "stationary detection: %d knots still by the IMU, %d slow by GPS; where no fix is near, "
+      "vibration below %.3f m/s^2 and slow yaw and pitch rotation below %.5f and %.5f rad/s",
+      n_imu, n_slow, l.vib_gap, l.turn_gap, l.pitch_gap));
   // Keep only runs of at least min_stationary_s.
   const int min_run = std::max(2, static_cast<int>(std::ceil(o.stops.min_stationary_s / dt)));
   // Trim the ends: a knot within half a window of moving off may already roll.
-  const int trim = static_cast<int>(std::ceil(half / dt));
+  const int trim = static_cast<int>(std::ceil(0.5 * o.stops.stationary_window_s / dt));
   for (const Run& r : Runs(still)) {
     const int k = static_cast<int>(r.begin), e = static_cast<int>(r.end);
     if (e - k >= min_run)

@@ -1,6 +1,7 @@
 // Find the stops: knots where the car stands, for the zero-velocity and held-heading factors.
 // A knot is still when the IMU is quiet over the stationary window and a fix near says slow;
-// where no fix is near it must be as quiet as the drive's confirmed stops and, by accel x's
+// where no fix is near it must be as quiet as the drive's confirmed stops (their vibration and
+// their slow yaw and pitch rotation, learnt from the knots GPS says slow) and, by accel x's
 // count from the fixes either side, slowed down.
 #pragma once
 

@@ -8,6 +8,7 @@ navfuse_test_program(smoother_tests
     outage_totals_test.cc
     held_blocks_test.cc
     imu_rate_options_test.cc
+    stops_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
   DRIVE
     Smoother.NoiseFreeHillyDriveRecoversTheModel

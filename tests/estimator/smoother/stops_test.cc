@@ -1,0 +1,106 @@
+// FindStops where no fix is near: a stop told from the IMU alone, by what the drive's
+// GPS-confirmed stops look like.
+#include "estimator/smoother/stops.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "estimator/smoother/knot_increments.h"
+#include "estimator/smoother/smoother_internal.h"
+
+namespace navfuse {
+namespace {
+
+using smoother::FixPoint;
+using smoother::ImuPoint;
+using smoother::Prepared;
+
+constexpr double kImuDt = 0.025;  // 40 Hz, s
+constexpr double kEnd = 150.0;    // s
+
+// A car that stands 0-30 s with fixes, drives, and stands or creeps (what `gap` says, speed
+// in m/s) 70-100 s inside a fix gap 60-120 s. The engine idles with 0.45 m/s^2 of vibration,
+// more than the road gives at speed; moving, the road turns and pitches the car slowly.
+Prepared HandMadeDrive(const std::function<double(double)>& gap_speed) {
+  auto speed = [&](double t) {
+    if (t < 30) return 0.0;
+    if (t < 40) return t - 30;
+    if (t < 60) return 10.0;
+    if (t < 70) return 10.0 - (10.0 - gap_speed(70)) * (t - 60) / 10;
+    if (t < 100) return gap_speed(t);
+    if (t < 110) return gap_speed(100) + (10.0 - gap_speed(100)) * (t - 100) / 10;
+    return 10.0;
+  };
+  Prepared p;
+  p.dt = 0.2;
+  p.num_knots = static_cast<int>(kEnd / p.dt) + 1;
+  uint32_t seed = 7;
+  auto noise = [&seed]() {  // uniform in [-1, 1]
+    seed = seed * 1664525u + 1013904223u;
+    return 2.0 * (seed >> 8) / double(1u << 24) - 1.0;
+  };
+  for (double t = 0; t <= kEnd; t += kImuDt) {
+    const double v = speed(t), moving = v > 0.05 ? 1.0 : 0.0;
+    ImuPoint q;
+    q.t = t;
+    const double shake = 0.64 * std::sin(2 * kPi * 17.3 * t);  // idle: std 0.45 m/s^2
+    q.ax = (speed(t + 0.01) - speed(t - 0.01)) / 0.02 + shake + 0.1 * noise();
+    q.ay = shake + 0.1 * noise();
+    // White gyro noise (its 0.2 s means stay small) plus, moving, the road's slow rotation.
+    q.yaw_rate = 0.001 + 0.003 * noise() + moving * 0.006 * std::sin(2 * kPi * 0.4 * t);
+    q.pitch_rate = 0.003 * noise() + moving * 0.006 * std::sin(2 * kPi * 0.7 * t + 1);
+    p.imu.push_back(q);
+  }
+  for (double t = 0.5; t <= kEnd; t += 1.0) {
+    if (t > 60 && t < 120) continue;
+    FixPoint f;
+    f.t = t;
+    f.speed = speed(t);
+    p.fixes.push_back(f);
+  }
+  p.inc = smoother::IntegrateKnotIncrements(p.imu, p.num_knots, p.dt, SmootherOptions());
+  return p;
+}
+
+// The share of the knots between t0 and t1 (s) set stationary.
+double StillShare(const Prepared& p, double t0, double t1) {
+  int n = 0, still = 0;
+  for (int k = 0; k < p.num_knots; ++k) {
+    if (k * p.dt < t0 || k * p.dt > t1) continue;
+    ++n;
+    still += p.stationary[k];
+  }
+  return double(still) / n;
+}
+
+// An idle that shakes more than 0.2 m/s^2 inside a fix gap: as still as the stop the fixes
+// confirmed (its vibration and its slow rotation), so a stop. By the vibration's absolute limit
+// alone (rotation_factor 0) it was taken for driving.
+TEST(Stops, ShakyIdleWithoutFixesIsAStopLikeTheConfirmedOne) {
+  Prepared p = HandMadeDrive([](double) { return 0.0; });
+  smoother::FindStops(SmootherOptions(), &p);
+  EXPECT_GT(StillShare(p, 1, 29), 0.9);   // confirmed by the fixes
+  EXPECT_GT(StillShare(p, 72, 98), 0.9);  // from the IMU alone
+  EXPECT_EQ(StillShare(p, 41, 59), 0.0);
+  EXPECT_EQ(StillShare(p, 111, 149), 0.0);
+  SmootherOptions vibration_only;
+  vibration_only.stops.rotation_factor = 0;
+  Prepared q = HandMadeDrive([](double) { return 0.0; });
+  smoother::FindStops(vibration_only, &q);
+  EXPECT_GT(StillShare(q, 1, 29), 0.9);
+  EXPECT_EQ(StillShare(q, 72, 98), 0.0);
+}
+
+// Creeping at 1 m/s inside the gap shakes like the idle and is slow by accel x's count, but
+// the road turns and pitches the car: not a stop.
+TEST(Stops, CreepingWithoutFixesIsNotAStop) {
+  Prepared p = HandMadeDrive([](double) { return 1.0; });
+  smoother::FindStops(SmootherOptions(), &p);
+  EXPECT_GT(StillShare(p, 1, 29), 0.9);
+  EXPECT_EQ(StillShare(p, 60, 120), 0.0);
+}
+
+}  // namespace
+}  // namespace navfuse
