@@ -80,26 +80,6 @@ void PrintOutageSplit(const Drive& drive, const SmootherResult& full, const Outa
       std::sqrt(diff2 / n));
 }
 
-// The outage figure at `phases` phases of the period (OutageOptions::offset_s = i P / phases),
-// each phase's RMS and their pooled RMS over every removed fix: one phase's few windows make a
-// noisy figure.
-void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadReckoningTrack& dr,
-                       int phases, const OutageResult& first) {
-  double sum2 = first.rms_m * first.rms_m * OutageFixes(first);
-  size_t n = OutageFixes(first);
-  std::printf("  outage by phase: %.2f", first.rms_m);
-  for (int i = 1; i < phases; ++i) {
-    OutageOptions oo;
-    oo.offset_s = i * oo.period_s / phases;
-    OutageResult out;
-    if (!SmoothDriveOutages(drive, o, nullptr, oo, dr, nullptr, &out).ok()) continue;
-    std::printf(" %.2f", out.rms_m);
-    sum2 += out.rms_m * out.rms_m * OutageFixes(out);
-    n += OutageFixes(out);
-  }
-  std::printf(" m; pooled %.2f m\n", std::sqrt(sum2 / n));
-}
-
 // Knots inside the windows whose stop flag the outage re-solve sets otherwise than the full
 // solve: *stood the ones it takes for a stop and the full solve does not, *moved the others
 // (without the fixes the stops are found from the IMU alone, stops.cc).
@@ -114,6 +94,33 @@ void StopsOnlyWithoutFixes(const SmootherResult& full, const OutageResult& out, 
         continue;
       ++*(a.stationary ? stood : moved);
     }
+}
+
+// The outage figure at `phases` phases of the period (OutageOptions::offset_s = i P / phases),
+// each phase's RMS and their pooled RMS over every removed fix: one phase's few windows make a
+// noisy figure. Beside each, the knots whose stop flag differs from the full solve's
+// (StopsOnlyWithoutFixes: +stood -moved).
+void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadReckoningTrack& dr,
+                       int phases, const SmootherResult& full, const OutageResult& first) {
+  double sum2 = 0;
+  size_t n = 0;
+  int differ = 0;
+  std::printf("  outage by phase:");
+  for (int i = 0; i < phases; ++i) {
+    OutageOptions oo;
+    oo.offset_s = i * oo.period_s / phases;
+    OutageResult out;
+    if (i > 0 && !SmoothDriveOutages(drive, o, nullptr, oo, dr, nullptr, &out).ok()) continue;
+    const OutageResult& r = i > 0 ? out : first;
+    int stood, moved;
+    StopsOnlyWithoutFixes(full, r, &stood, &moved);
+    std::printf(" %.2f (stops +%d -%d)", r.rms_m, stood, moved);
+    sum2 += r.rms_m * r.rms_m * OutageFixes(r);
+    n += OutageFixes(r);
+    differ += stood + moved;
+  }
+  std::printf(" m; pooled %.2f m; stop flags differ on %.1f knots a phase\n", std::sqrt(sum2 / n),
+              static_cast<double>(differ) / phases);
 }
 
 // The all-else-known bound (--oracle-globals, --oracle-biases, --oracle-stops, --oracle-all): the
@@ -324,6 +331,10 @@ int main(int argc, char** argv) {
         o.model.gyro_pitch_tau_s = v;
       else if (a == "--walk-ratio")
         o.adapt.accel_walk_adapt_ratio = v;
+      else if (a == "--rotation-factor")
+        o.stops.rotation_factor = v;
+      else if (a == "--rotation-vibration-factor")
+        o.stops.rotation_vibration_factor = v;
       else {
         std::fprintf(stderr, "unknown option %s\n", a.c_str());
         return 2;
@@ -376,7 +387,7 @@ int main(int argc, char** argv) {
   }
   OutageResult out;
   st = SmoothDriveOutages(drive, o, nullptr, OutageOptions(), dr, nullptr, &out);
-  if (phases > 1) PrintOutagePhases(drive, o, dr, phases, out);
+  if (phases > 1) PrintOutagePhases(drive, o, dr, phases, r, out);
   const Calibration& c = r.calibration;
   const Calibration& s = r.sigma;
   std::printf(
