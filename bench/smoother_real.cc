@@ -333,8 +333,6 @@ int main(int argc, char** argv) {
         o.adapt.accel_walk_adapt_ratio = v;
       else if (a == "--rotation-factor")
         o.stops.rotation_factor = v;
-      else if (a == "--rotation-vibration-factor")
-        o.stops.rotation_vibration_factor = v;
       else {
         std::fprintf(stderr, "unknown option %s\n", a.c_str());
         return 2;

@@ -112,6 +112,8 @@ struct SmootherStopOptions {
   int min_slow_knots = 10;
   // Where no fix is near, the vibration must be below this times the confirmed stops' median
   // idle (given at least min_slow_knots of them): smooth cruising can be as quiet as idling.
+  // Without the rotation test also below stationary_accel_std_m_s2; with it, not (some
+  // engines idle harder than that).
   double idle_vibration_factor = 2.0;
   // ...and the speed accel x integrates to from the fixes either side below this, m/s.
   double stationary_gap_speed_m_s = 3.0;
@@ -120,9 +122,6 @@ struct SmootherStopOptions {
   // much vibration as the road gives, but a standing car neither turns nor pitches. 0: no
   // rotation test (the vibration alone, below idle_vibration_factor and 0.2 m/s^2).
   double rotation_factor = 4.0;
-  // With the rotation test, the vibration below this times the confirmed stops' median (no
-  // absolute cap: the rotation tells cruising from idling, and idling can shake harder).
-  double rotation_vibration_factor = 3.0;
   double rotation_window_s = 1.0;  // s
 };
 

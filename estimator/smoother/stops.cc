@@ -214,7 +214,7 @@ StillLimits LearnStillLimits(const SmootherOptions& o, const Stillness& m,
     // The rotation tells cruising from idling: the vibration need only be the stops'.
     l.turn_gap = so.rotation_factor * turn;
     if (std::isfinite(pitch)) l.pitch_gap = so.rotation_factor * pitch;
-    l.vib_gap = so.rotation_vibration_factor * idle;
+    l.vib_gap = so.idle_vibration_factor * idle;
   } else {
     l.vib_gap = std::min(l.vib_gap, so.idle_vibration_factor * idle);
   }
