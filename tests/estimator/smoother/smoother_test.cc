@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -254,9 +255,17 @@ TEST(Smoother, QuietCruiseThroughAGpsDropoutIsNotAStop) {
   SmootherResult r;
   ASSERT_TRUE(SmoothDrive(sim.drive, WithoutSigma(), nullptr, nullptr, &r).ok());
   EXPECT_LT(CompareWithTruth(r, sim).position_rms_m, 2.5);
-  bool noted = false;
-  for (const std::string& n : r.notes) noted = noted || n.find("not stops") != std::string::npos;
-  EXPECT_TRUE(noted);
+  // No knot the smoother holds still is one the car drove through (truth faster than 2 m/s).
+  int moving_stops = 0, stops = 0;
+  for (const SmootherKnot& k : r.knots) {
+    if (!k.stationary) continue;
+    ++stops;
+    const auto it = std::lower_bound(sim.truth.begin(), sim.truth.end(), k.t_s,
+                                     [](const TruthEpoch& e, double t) { return e.t_s < t; });
+    if (it != sim.truth.end() && it->speed_m_s > 2.0) ++moving_stops;
+  }
+  EXPECT_GT(stops, 0);
+  EXPECT_EQ(moving_stops, 0);
 }
 
 // Transient fields (six 5 s, 0.08 G disturbances on the loop) are below the Cauchy scale of
