@@ -11,7 +11,8 @@
 
 namespace navfuse {
 namespace smoother {
-bool Marginals::Compute(const SmootherOptions& o, const Built& built) {
+bool Marginals::Compute(const SmootherOptions& o, const Built& built,
+                        const SparseCholesky* solver) {
   ok_ = false;
   columns_.clear();
   problem_ = built.problem.get();
@@ -31,8 +32,14 @@ bool Marginals::Compute(const SmootherOptions& o, const Built& built) {
   const Eigen::Map<const Eigen::SparseMatrix<double>> upper(n, n, static_cast<int>(at->jtj.size()),
                                                             ne.column_start().data(),
                                                             ne.row_index().data(), at->jtj.data());
-  const Eigen::SparseMatrix<double> lower = upper.transpose();
-  ok_ = inverse_.Compute(lower, o.marginals.min_pivot_ratio);
+  const std::vector<int> order =
+      solver ? solver->Order(ne.column_start(), ne.row_index()) : std::vector<int>{};
+  if (!order.empty()) {
+    ok_ = inverse_.Compute(upper, order, o.marginals.min_pivot_ratio);
+  } else {
+    const Eigen::SparseMatrix<double> lower = upper.transpose();
+    ok_ = inverse_.Compute(lower, o.marginals.min_pivot_ratio);
+  }
   return ok_;
 }
 

@@ -10,6 +10,7 @@
 #include "estimator/smoother/problem_builder.h"
 #include "estimator/smoother/selected_inverse.h"
 #include "estimator/smoother/smoother_internal.h"
+#include "estimator/smoother/sparse_cholesky.h"
 
 namespace navfuse {
 namespace smoother {
@@ -19,8 +20,10 @@ namespace smoother {
 // equations at the solution (built.at_solution), or evaluated where the solve left none.
 class Marginals {
  public:
-  // False when the Jacobian cannot be evaluated or H is rank deficient.
-  bool Compute(const SmootherOptions& o, const Built& built);
+  // False when the Jacobian cannot be evaluated or H is rank deficient. H is factored in the
+  // solver's fill-reducing order where `solver` analysed H's pattern, else in one of its own.
+  bool Compute(const SmootherOptions& o, const Built& built,
+               const SparseCholesky* solver = nullptr);
   bool ok() const { return ok_; }
   // The variance of the block's tangent coordinate i; NaN when not computed.
   double Variance(const double* block, int i = 0) const;

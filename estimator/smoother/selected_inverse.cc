@@ -10,13 +10,33 @@ bool SelectedInverse::Compute(const Eigen::SparseMatrix<double>& h, double min_p
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldlt;
   ldlt.compute(h);
   if (ldlt.info() != Eigen::Success) return false;
-  const Eigen::VectorXd d = ldlt.vectorD();
+  const auto& perm = ldlt.permutationP().indices();
+  return FromFactor(ldlt.matrixL().nestedExpression(), ldlt.vectorD(),
+                    std::vector<int>(perm.data(), perm.data() + perm.size()), min_pivot_ratio);
+}
+
+bool SelectedInverse::Compute(const Eigen::Map<const Eigen::SparseMatrix<double>>& upper,
+                              const std::vector<int>& order, double min_pivot_ratio) {
+  const int n = static_cast<int>(upper.rows());
+  if (static_cast<int>(order.size()) != n) return false;
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> p(n);
+  std::copy(order.begin(), order.end(), p.indices().data());
+  Eigen::SparseMatrix<double> permuted(n, n);
+  permuted.selfadjointView<Eigen::Upper>() = upper.selfadjointView<Eigen::Upper>().twistedBy(p);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>>
+      ldlt;
+  ldlt.compute(permuted);
+  if (ldlt.info() != Eigen::Success) return false;
+  return FromFactor(ldlt.matrixL().nestedExpression(), ldlt.vectorD(), order, min_pivot_ratio);
+}
+
+bool SelectedInverse::FromFactor(const Eigen::SparseMatrix<double>& l, const Eigen::VectorXd& d,
+                                 std::vector<int> perm, double min_pivot_ratio) {
   const int n = static_cast<int>(d.size());
   const double dmax = n > 0 ? d.cwiseAbs().maxCoeff() : 0.0;
   for (int c = 0; c < n; ++c)
     if (!(d[c] > min_pivot_ratio * dmax)) return false;
   // The strictly lower pattern of the unit lower L (a stored diagonal skipped), rows sorted.
-  const Eigen::SparseMatrix<double>& l = ldlt.matrixL();
   outer_.assign(n + 1, 0);
   inner_.clear();
   std::vector<double>& val = l_;
@@ -63,8 +83,7 @@ bool SelectedInverse::Compute(const Eigen::SparseMatrix<double>& h, double min_p
     }
     zdiag_[c] = 1.0 / d[c] - sum;
   }
-  const auto& perm = ldlt.permutationP().indices();
-  perm_.assign(perm.data(), perm.data() + n);
+  perm_ = std::move(perm);
   d_.assign(d.data(), d.data() + n);
   return true;
 }

@@ -3,6 +3,7 @@
 // factor. One factorisation gives the smoother's knot sigma and the global blocks' covariance.
 #pragma once
 
+#include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <utility>
 #include <vector>
@@ -15,6 +16,10 @@ class SelectedInverse {
   // False when H is not positive definite (a pivot at or below min_pivot_ratio times the
   // largest: rank deficient at this precision).
   bool Compute(const Eigen::SparseMatrix<double>& h, double min_pivot_ratio = 1e-14);
+  // The same for H given by its upper triangle, factored in a given fill-reducing order
+  // (order[i]: where column i stands) rather than by a minimum degree search of its own.
+  bool Compute(const Eigen::Map<const Eigen::SparseMatrix<double>>& upper,
+               const std::vector<int>& order, double min_pivot_ratio = 1e-14);
 
   int size() const { return static_cast<int>(perm_.size()); }
   double Diagonal(int i) const { return zdiag_[perm_[i]]; }
@@ -25,6 +30,9 @@ class SelectedInverse {
   double Quadratic(const std::vector<std::pair<int, double>>& a) const;
 
  private:
+  // From P H P^T = L D L^T (L unit lower, its diagonal skipped), perm[i]: where i stands.
+  bool FromFactor(const Eigen::SparseMatrix<double>& l, const Eigen::VectorXd& d,
+                  std::vector<int> perm, double min_pivot_ratio);
   std::vector<int> perm_;           // original index -> factor's index
   std::vector<int> outer_, inner_;  // the strictly lower pattern of L, column-major
   std::vector<double> l_, d_;       // L's values on that pattern, and D

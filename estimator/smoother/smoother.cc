@@ -133,7 +133,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
   if (o.marginals.compute_covariance || o.marginals.compute_trajectory_sigma) {
     if (progress)
       progress({"covariance", result->iterations, result->final_cost, Seconds(t_start)});
-    marginals.Compute(o, built);
+    marginals.Compute(o, built, &cholesky);
   }
   smoother::ComputeCovariance(p, o, marginals, &s, result);
   smoother::ComputeTrajectorySigma(p, o, marginals, &s, result);

@@ -1,7 +1,7 @@
 // A sparse Cholesky factorisation of a symmetric matrix given by its upper triangle in
-// compressed columns (CHOLMOD, approximate minimum degree ordering), whose symbolic analysis is
-// kept while the pattern stays the same: the solves of a drive and their iterations factor one
-// pattern with new values.
+// compressed columns (CHOLMOD, approximate minimum degree ordering, the dense columns last), whose
+// symbolic analysis is kept while the pattern stays the same: the solves of a drive and their
+// iterations factor one pattern with new values.
 #pragma once
 
 #include <memory>
@@ -24,6 +24,11 @@ class SparseCholesky {
               const std::vector<double>& values);
   // x = A^-1 b with the last factor.
   bool Solve(const std::vector<double>& b, std::vector<double>* x);
+  // Where each column of the analysed pattern stands in the factor's order (the sparse columns
+  // in their fill-reducing order, the border last): an order for another factorisation of a
+  // matrix of that pattern. Empty where (column_start, row_index) is not that pattern.
+  std::vector<int> Order(const std::vector<int>& column_start,
+                         const std::vector<int>& row_index) const;
   int analyses() const { return analyses_; }  // symbolic analyses done
 
  private:

@@ -179,6 +179,31 @@ TEST(LmSolver, SparseCholeskySolvesWithAndWithoutADenseBorder) {
   EXPECT_FALSE(chol.Factor(cs, ri, v));
 }
 
+// The factor's order, which the marginals reuse: every column once, the border last, and only
+// for the pattern analysed.
+TEST(LmSolver, SparseCholeskyOrderHasEveryColumnOnceAndTheBorderLast) {
+  const int n = 400, border = 5;
+  std::vector<int> cs, ri;
+  std::vector<double> v;
+  UpperPattern(ArrowMatrix(n, border, 1), &cs, &ri, &v);
+  SparseCholesky chol;
+  EXPECT_TRUE(chol.Order(cs, ri).empty());  // nothing analysed yet
+  ASSERT_TRUE(chol.Factor(cs, ri, v));
+  const std::vector<int> order = chol.Order(cs, ri);
+  ASSERT_EQ(order.size(), static_cast<size_t>(n));
+  std::vector<int> seen(n, 0);
+  for (int q : order) {
+    ASSERT_GE(q, 0);
+    ASSERT_LT(q, n);
+    ++seen[q];
+  }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), n);
+  for (int c = n - border; c < n; ++c) EXPECT_GE(order[c], n - border) << c;
+  std::vector<int> cs2, ri2;
+  UpperPattern(ArrowMatrix(40, 3, 1), &cs2, &ri2, &v);
+  EXPECT_TRUE(chol.Order(cs2, ri2).empty());
+}
+
 TEST(LmSolver, SmootherSolutionIsCeresOwn) {
   SimulatorOptions so;
   so.seed = 2;

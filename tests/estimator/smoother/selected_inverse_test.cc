@@ -46,6 +46,32 @@ TEST(SelectedInverse, MatchesTheDenseInverseOnThePattern) {
   EXPECT_GT(checked, 200);
 }
 
+// H by its upper triangle in a given order (the solver's, the global columns last): the same
+// inverse.
+TEST(SelectedInverse, AGivenOrderGivesTheDenseInverse) {
+  const int n = 60, globals = 4;
+  const Eigen::SparseMatrix<double> h = ChainWithGlobals(n, globals, 0.5);
+  const Eigen::MatrixXd inv = Eigen::MatrixXd(h).inverse();
+  Eigen::SparseMatrix<double> upper = h.triangularView<Eigen::Upper>();
+  upper.makeCompressed();
+  const Eigen::Map<const Eigen::SparseMatrix<double>> map(n, n, static_cast<int>(upper.nonZeros()),
+                                                          upper.outerIndexPtr(),
+                                                          upper.innerIndexPtr(), upper.valuePtr());
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i < globals ? n - globals + i : i - globals;
+  SelectedInverse s;
+  ASSERT_TRUE(s.Compute(map, order));
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(s.Diagonal(i), inv(i, i), 1e-9 * inv(i, i)) << i;
+  for (int g = 0; g < globals; ++g)
+    for (int k = 0; k < n; ++k) {
+      double v = 0;
+      if (h.coeff(g, k) == 0) continue;
+      ASSERT_TRUE(s.Entry(g, k, &v)) << g << "," << k;
+      EXPECT_NEAR(v, inv(g, k), 1e-9 * std::sqrt(inv(g, g) * inv(k, k)));
+    }
+  EXPECT_FALSE(s.Compute(map, std::vector<int>(n - 1)));  // not an order of H's columns
+}
+
 // The mean of parameters far apart in the chain (pairs outside the pattern), as the smoother's
 // bias estimates are the mean of every bias knot.
 TEST(SelectedInverse, QuadraticOfAMeanMatchesTheDenseInverse) {
