@@ -7,7 +7,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
+#include <string>
 
 #include "apps/commands.h"
 
@@ -30,9 +32,26 @@ void HeapInLargePages() {
   std::free(probe);
 }
 
+// The solves outgrow that span (an hour's smooth peaks at ~570 MB, half of it on the outage
+// re-solve's thread, whose heaps are its own): with glibc.malloc.hugetlb=1 glibc asks for every
+// heap in 2 MB pages as it grows, the threads' and the large blocks' too, and the solves' TLB
+// misses go with the 4 kB pages (smooth of the 1 h drive: user time 3.9 -> 3.2 s). The tunable
+// is read only as a process starts, so navfuse starts itself once more with it, unless the
+// environment sets it already (the user's choice, and the second start's).
+void RestartWithLargePages(char** argv) {
+  constexpr const char* kTunable = "glibc.malloc.hugetlb";
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables != nullptr && std::strstr(tunables, kTunable) != nullptr) return;
+  std::string value = std::string(kTunable) + "=1";
+  if (tunables != nullptr && *tunables != '\0') value = std::string(tunables) + ":" + value;
+  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
+  execv("/proc/self/exe", argv);  // returns only where it failed: go on in 4 kB pages
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  RestartWithLargePages(argv);
   // The solves allocate and free tens of MB per pass (Ceres' programs and Jacobians): keep
   // freed memory in the heap (up to glibc's largest mmap threshold) rather than returning it
   // to the kernel and faulting it back in, page by page.

@@ -9,6 +9,7 @@ navfuse_test_program(apps_tests
     inputs_test.cc
     msg_path_test.cc
     linking_test.cc
+    large_pages_test.cc
   LIBS navfuse::drivers SQLite::SQLite3
   ONE_PROCESS PipelineTest.*
   DRIVE ReportLayout.*)
