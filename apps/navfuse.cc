@@ -4,11 +4,13 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <iterator>
 #include <string>
 
 #include "apps/commands.h"
@@ -36,10 +38,15 @@ void HeapInLargePages() {
 // re-solve's thread, whose heaps are its own): with glibc.malloc.hugetlb=1 glibc asks for every
 // heap in 2 MB pages as it grows, the threads' and the large blocks' too, and the solves' TLB
 // misses go with the 4 kB pages (smooth of the 1 h drive: user time 3.9 -> 3.2 s). The tunable
-// is read only as a process starts, so navfuse starts itself once more with it, unless the
-// environment sets it already (the user's choice, and the second start's).
-void RestartWithLargePages(char** argv) {
+// is read only as a process starts, so the commands that solve start navfuse once more with it
+// (~10 ms: the other commands' heaps fit the span above), unless the environment sets it
+// already (the user's choice, and the second start's).
+void RestartWithLargePages(int argc, char** argv) {
   constexpr const char* kTunable = "glibc.malloc.hugetlb";
+  const char* solving[] = {"smooth", "compare", "filter", "calibrate"};
+  if (argc < 2 || std::none_of(std::begin(solving), std::end(solving),
+                               [&](const char* c) { return std::strcmp(argv[1], c) == 0; }))
+    return;
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   if (tunables != nullptr && std::strstr(tunables, kTunable) != nullptr) return;
   std::string value = std::string(kTunable) + "=1";
@@ -51,7 +58,7 @@ void RestartWithLargePages(char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  RestartWithLargePages(argv);
+  RestartWithLargePages(argc, argv);
   // The solves allocate and free tens of MB per pass (Ceres' programs and Jacobians): keep
   // freed memory in the heap (up to glibc's largest mmap threshold) rather than returning it
   // to the kernel and faulting it back in, page by page.

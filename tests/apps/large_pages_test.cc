@@ -1,5 +1,5 @@
-// navfuse starts itself once more with glibc's malloc in 2 MB pages (apps/navfuse.cc), keeping
-// the tunables its environment sets.
+// The commands that solve start navfuse once more with glibc's malloc in 2 MB pages
+// (apps/navfuse.cc), keeping the tunables their environment sets.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -20,8 +20,8 @@ extern char** environ;
 namespace navfuse::testing {
 namespace {
 
-// The environment of a navfuse started with GLIBC_TUNABLES=`tunables` (nullptr: none), from
-// GLIBC_TUNABLES on, its entries joined by spaces (glibc ends the variable after the tunables
+// The environment of a `navfuse calibrate` started with GLIBC_TUNABLES=`tunables` (nullptr: none),
+// from GLIBC_TUNABLES on, its entries joined by spaces (glibc ends the variable after the tunables
 // it parsed by writing a NUL into it), read from /proc while navfuse waits on a pipe for its
 // input; empty where it never showed the hugetlb tunable within 10 s.
 std::string TunablesOfARunningNavfuse(const char* tunables) {
@@ -34,8 +34,9 @@ std::string TunablesOfARunningNavfuse(const char* tunables) {
   for (std::string& e : env) envp.push_back(e.data());
   envp.push_back(nullptr);
   const std::string binary = NavfuseBinary();
-  char* argv[] = {const_cast<char*>("navfuse"), const_cast<char*>("info"),
-                  const_cast<char*>("/dev/stdin"), nullptr};
+  char* argv[] = {const_cast<char*>("navfuse"),          const_cast<char*>("calibrate"),
+                  const_cast<char*>("/dev/stdin"),       const_cast<char*>("-o"),
+                  const_cast<char*>("/nonexistent/out"), nullptr};
   int fd[2];
   if (pipe(fd) != 0) return "pipe failed";
   const pid_t pid = fork();
