@@ -130,6 +130,7 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("cost_test_min_radius", o.solver.cost_test_min_radius);
   f("max_solves", o.solver.max_solves);
   f("ceres_minimizer", o.solver.ceres_minimizer);
+  f("check_problem", o.solver.check_problem);
   f("arm_note_sigmas", o.marginals.arm_note_sigmas);
   f("pitch_drift_min_stop_s", o.marginals.pitch_drift_min_stop_s);
   f("sample_noise_floors_sigma", o.knots.sample_noise_floors_sigma);

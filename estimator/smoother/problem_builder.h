@@ -16,6 +16,10 @@ namespace navfuse {
 namespace smoother {
 
 struct Built {
+  // The problem's factors and losses (it does not own them), declared before it: destroyed
+  // after it.
+  std::vector<std::unique_ptr<ceres::CostFunction>> cost_functions;
+  std::vector<std::unique_ptr<ceres::LossFunction>> loss_functions;
   std::unique_ptr<ceres::Problem> problem;
   size_t gps_used = 0, gps_velocity_used = 0;
   std::vector<ceres::ResidualBlockId> lateral;  // moving intervals only

@@ -306,6 +306,10 @@ struct SmootherSolverOptions {
   // tests, the factorisation's analysis kept between iterations and solves): the reference the
   // smoother's solver is checked against; it rebuilds its program and analysis every solve.
   bool ceres_minimizer = false;
+  // Ceres' checks as the problem is built: a block that aliases another or is given twice to
+  // one factor is a fatal error. Off, as the builder never does either (problem_builder.cc);
+  // on, for the tests that hold it to that.
+  bool check_problem = false;
 };
 
 // Marginals (marginals.cc).
