@@ -357,6 +357,8 @@ int main(int argc, char** argv) {
   BaselineResult base;
   const bool have_base = RunBaseline(drive, mag_cal, FilterOptions(), &base).ok();
   o.marginals.compute_trajectory_sigma = false;
+  // The oracles hold the full solve's values.
+  o.hold.keep_values = oracle_globals || oracle_biases || oracle_all;
   SmootherResult r;
   st = SmoothDrive(drive, o, nullptr, nullptr, &r);
   if (!st.ok()) {

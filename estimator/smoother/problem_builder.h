@@ -26,7 +26,9 @@ struct Built {
   std::vector<int> lateral_index;               // their interval k
   std::vector<ceres::ResidualBlockId> accel;
   std::vector<int> accel_index;
-  LmLinearization at_solution;  // after the solve by navfuse's minimizer (solve.h)
+  // After the last solve by navfuse's minimizer (solve.h), where the marginals are computed
+  // (ComputesMarginals); else empty.
+  LmLinearization at_solution;
 };
 
 // The problem over state s (its blocks are s's members). The GPS brackets are chosen with

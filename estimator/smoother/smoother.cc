@@ -126,11 +126,11 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
   // The solution, then its marginals.
   t_step = Clock::now();
   smoother::WriteSolution(p, o, s, result);
-  result->state = std::make_shared<const State>(s);
+  if (o.hold.keep_values) result->state = std::make_shared<const State>(s);
   steps.Add("solution", t_step);
   const auto t_cov = Clock::now();
   smoother::Marginals marginals;
-  if (o.marginals.compute_covariance || o.marginals.compute_trajectory_sigma) {
+  if (smoother::ComputesMarginals(o)) {
     if (progress)
       progress({"covariance", result->iterations, result->final_cost, Seconds(t_start)});
     marginals.Compute(o, built);

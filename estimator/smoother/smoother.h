@@ -340,6 +340,9 @@ struct SmootherHold {
   // Per knot, that solve's stops (SmootherKnot::stationary) in place of the ones found
   // (stops.cc); empty: found.
   std::vector<char> stationary;
+  // This solve's values into SmootherResult::state, for another solve to hold (values above);
+  // false: state stays null (a copy of every block, for nothing).
+  bool keep_values = false;
 };
 
 struct SmootherOptions {
@@ -429,7 +432,7 @@ struct SmootherResult {
   std::string sigma_method;      // how the 1-sigma were obtained
   std::vector<std::string> notes;
   // Every parameter block's value at the solution, for holding them in another solve
-  // (SmootherHold::values).
+  // (SmootherHold::values); null unless SmootherHold::keep_values.
   std::shared_ptr<const smoother::State> state;
 };
 

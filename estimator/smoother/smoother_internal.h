@@ -37,6 +37,11 @@ inline bool InAny(double t, const std::vector<std::pair<double, double>>& spans)
   return false;
 }
 
+// The marginals are computed (marginals.cc): the solves keep their normal equations for them.
+inline bool ComputesMarginals(const SmootherOptions& o) {
+  return o.marginals.compute_covariance || o.marginals.compute_trajectory_sigma;
+}
+
 struct FixPoint {
   double t = 0;  // receive time, s since the first IMU sample
   double unix_s = 0;

@@ -124,7 +124,11 @@ Status Solve(const ceres::Solver::Options& options, const SmootherOptions& o, in
       fwd(s);
       return cost_test(s) == ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     };
-    MinimizeLm(lm, callback, built->problem.get(), cholesky, &summary, &built->at_solution);
+    // The normal equations at the solution only for the marginals: the previous solve's go
+    // first, and a solve without marginals keeps none.
+    built->at_solution = LmLinearization{};
+    MinimizeLm(lm, callback, built->problem.get(), cholesky, &summary,
+               ComputesMarginals(o) ? &built->at_solution : nullptr);
   }
   if (pass == 0) result->initial_cost = summary.initial_cost;
   result->iterations += summary.iterations;

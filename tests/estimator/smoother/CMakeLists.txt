@@ -9,6 +9,7 @@ navfuse_test_program(smoother_tests
     outage_totals_test.cc
     held_blocks_test.cc
     problem_builder_test.cc
+    solve_test.cc
     imu_rate_options_test.cc
     stops_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation

@@ -26,6 +26,7 @@ struct Solved {
     drive = Simulate(so).drive;
     o.marginals.compute_covariance = false;
     o.marginals.compute_trajectory_sigma = false;
+    o.hold.keep_values = true;
     ok = SmoothDrive(drive, o, nullptr, nullptr, &full).ok();
   }
   OutageResult Outages(bool globals, bool biases, bool with_values = true) const {
@@ -59,6 +60,19 @@ std::pair<int, int> EqualGlobals(const State& a, const State& b, const SmootherO
       ++all;
     }
   return {equal, all};
+}
+
+TEST(HeldBlocks, ValuesAreKeptOnlyWhenAskedFor) {
+  const Solved& s = Shared();
+  ASSERT_TRUE(s.ok);
+  ASSERT_TRUE(s.full.state);
+  EXPECT_EQ(s.full.state->position.size(), s.full.knots.size());
+  SmootherOptions o = s.o;
+  o.hold.keep_values = false;
+  SmootherResult r;
+  ASSERT_TRUE(SmoothDrive(s.drive, o, nullptr, nullptr, &r).ok());
+  EXPECT_FALSE(r.state);
+  EXPECT_EQ(r.final_cost, s.full.final_cost);
 }
 
 TEST(HeldBlocks, HeldGlobalsAreExactlyTheFullSolvesAndTheBiasesStillMove) {

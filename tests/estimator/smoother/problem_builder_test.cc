@@ -54,6 +54,7 @@ TEST(ProblemBuilder, CeresChecksPassWithHeldBlocks) {
   SmootherOptions o;
   o.marginals.compute_covariance = false;
   o.marginals.compute_trajectory_sigma = false;
+  o.hold.keep_values = true;
   SmootherResult full;
   ASSERT_TRUE(SmoothDrive(drive, o, nullptr, nullptr, &full).ok());
   o.hold.values = full.state;
