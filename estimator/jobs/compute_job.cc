@@ -12,12 +12,11 @@ Status ComputeAndWrite(Compute compute, const Drive& drive, const JobRequest& re
   return st.ok() ? run->Write(request, out) : st;
 }
 
-Status ComputeSmooth(const Drive& drive, const JobRequest& request, std::unique_ptr<JobRun>* run) {
-  return ComputeSmootherJob(drive, request, false, run);
-}
-
-Status ComputeCompare(const Drive& drive, const JobRequest& request, std::unique_ptr<JobRun>* run) {
-  return ComputeSmootherJob(drive, request, true, run);
+// The smoother's jobs to be written later (ComputeJob), and to be written at once (Run*Job).
+template <bool compare, bool write_beside>
+Status ComputeSmoother(const Drive& drive, const JobRequest& request,
+                       std::unique_ptr<JobRun>* run) {
+  return ComputeSmootherJob(drive, request, compare, write_beside, run);
 }
 
 }  // namespace
@@ -25,8 +24,8 @@ Status ComputeCompare(const Drive& drive, const JobRequest& request, std::unique
 Status ComputeJob(const Drive& drive, const JobRequest& request, std::unique_ptr<JobRun>* run) {
   if (request.command == "calibrate") return ComputeCalibrateJob(drive, request, run);
   if (request.command == "filter") return ComputeFilterJob(drive, request, run);
-  if (request.command == "smooth") return ComputeSmooth(drive, request, run);
-  if (request.command == "compare") return ComputeCompare(drive, request, run);
+  if (request.command == "smooth") return ComputeSmoother<false, false>(drive, request, run);
+  if (request.command == "compare") return ComputeSmoother<true, false>(drive, request, run);
   return Status::Error("no job named '" + request.command + "'");
 }
 
@@ -39,11 +38,11 @@ Status RunFilterJob(const Drive& drive, const JobRequest& request, JobOutput* ou
 }
 
 Status RunSmoothJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
-  return ComputeAndWrite(ComputeSmooth, drive, request, out);
+  return ComputeAndWrite(ComputeSmoother<false, true>, drive, request, out);
 }
 
 Status RunCompareJob(const Drive& drive, const JobRequest& request, JobOutput* out) {
-  return ComputeAndWrite(ComputeCompare, drive, request, out);
+  return ComputeAndWrite(ComputeSmoother<true, true>, drive, request, out);
 }
 
 }  // namespace navfuse

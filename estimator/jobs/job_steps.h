@@ -89,7 +89,11 @@ Status ComputeCalibrateJob(const Drive& input, const JobRequest& request,
 Status ComputeFilterJob(const Drive& input, const JobRequest& request,
                         std::unique_ptr<JobRun>* run);
 // compare: the summary says "compare" (the files are those of smooth, with circles/).
+// write_beside: the job is written into request.out_dir as soon as it is computed, so the files
+// that need nothing of the smoother (outage/trajectory.csv, baseline/) are written on the
+// re-solve's thread while the smoother computes its marginals; Write lists them, with their
+// seconds and errors, where it writes the others.
 Status ComputeSmootherJob(const Drive& input, const JobRequest& request, bool compare,
-                          std::unique_ptr<JobRun>* run);
+                          bool write_beside, std::unique_ptr<JobRun>* run);
 
 }  // namespace navfuse

@@ -1,8 +1,11 @@
 // smooth and compare: the baseline once (its series are the smoother's initial values, its dead
 // reckoning the outages' comparison), the smoother, the GPS-outage re-solve, then the files.
+#include <chrono>
+#include <functional>
 #include <future>
 #include <memory>
 #include <mutex>
+#include <string>
 
 #include "estimator/jobs/initial_values.h"
 #include "estimator/jobs/job_steps.h"
@@ -17,6 +20,26 @@
 namespace navfuse {
 namespace {
 
+double SecondsSince(StepTimes::Clock::time_point t) {
+  return std::chrono::duration<double>(StepTimes::Clock::now() - t).count();
+}
+
+// A file written on the outage re-solve's thread while the smoother computes its marginals
+// (WriteBesideSolve): its status and seconds, for Write to report where it writes the others.
+struct EarlyWrite {
+  bool done = false;
+  Status status;
+  double seconds = 0;
+};
+
+// The files that depend on the baseline and the re-solve alone, written beside the smoother's
+// marginals where the job is written as soon as it is computed (RunSmoothJob, RunCompareJob).
+struct BesideSolve {
+  std::string out_dir;  // where they went; empty: nowhere (Write writes them)
+  EarlyWrite outage;    // outage/trajectory.csv
+  EarlyWrite baseline;  // baseline/
+};
+
 // Everything the two jobs compute, owned here; Results() points into it.
 struct SmootherRun : public JobRun {
   bool compare = false;
@@ -30,6 +53,7 @@ struct SmootherRun : public JobRun {
   bool have_outage = false;
   std::string outage_note;  // why the outage re-solve was skipped, else empty
   StepTimes steps;          // the job's, for summary.json solver.steps
+  BesideSolve beside;       // the files written while the smoother finished
 
   JobResults Results() const {
     JobResults r;
@@ -48,11 +72,46 @@ struct SmootherRun : public JobRun {
   Status Write(const JobRequest& request, JobOutput* out) const override;
 };
 
+// outage/trajectory.csv: the re-solve's trajectory.
+Status WriteOutageTrajectory(const OutageResult& outage, const std::string& out_dir) {
+  Status st = MakeDir(out_dir + "/outage");
+  if (!st.ok()) return st;
+  return WriteTrajectoryCsv(SmootherTrajectory(outage.solution),
+                            out_dir + "/outage/trajectory.csv");
+}
+
+// baseline/: the baseline's CSVs.
+Status WriteBaselineFiles(const BaselineResult& baseline, const JobRequest& request) {
+  const std::string dir = request.out_dir + "/baseline";
+  Status st = MakeDir(dir);
+  if (!st.ok()) return st;
+  return WriteBaselineCsvs(baseline, dir, request.baseline_csv_interval_s);
+}
+
+// The re-solve's trajectory (outage_ok: it ran) and the baseline's CSVs into run->beside, on the
+// re-solve's thread once the smoother has solved: they need nothing of the smoother's.
+void WriteBesideSolve(const JobRequest& request, bool outage_ok, SmootherRun* run) {
+  BesideSolve& b = run->beside;
+  b.out_dir = request.out_dir;
+  const Status dir = MakeDir(request.out_dir);
+  const auto write = [&](EarlyWrite* e, const std::function<Status()>& f) {
+    const auto t = StepTimes::Clock::now();
+    e->status = dir.ok() ? f() : dir;
+    e->seconds = SecondsSince(t);
+    e->done = true;
+  };
+  if (outage_ok) write(&b.outage, [&] { return WriteOutageTrajectory(run->outage, b.out_dir); });
+  if (run->have_baseline)
+    write(&b.baseline, [&] { return WriteBaselineFiles(run->baseline, request); });
+}
+
 // The smoother and the outage re-solve: independent solves of the same drive, so the re-solve
 // runs on a thread of its own beside the smoother (a machine's second core). Progress reaches
 // request.progress from both, one call at a time, the re-solve's stages named "outage ...".
+// write_beside: the re-solve's thread then writes its files (WriteBesideSolve) once the smoother
+// has solved.
 Status SolveBoth(const Drive& drive, const JobRequest& request,
-                 const SmootherInitialValues& initial, SmootherRun* run) {
+                 const SmootherInitialValues& initial, bool write_beside, SmootherRun* run) {
   std::mutex progress_mutex;
   auto progress = [&](const SmootherProgress& p, const char* what) {
     if (!request.progress) return;
@@ -60,6 +119,15 @@ Status SolveBoth(const Drive& drive, const JobRequest& request,
     SmootherProgress q = p;
     q.stage = what + q.stage;
     request.progress(q);
+  };
+  // true once the smoother has solved: its marginals follow, after which it cannot fail (its
+  // "covariance" stage); false: it failed.
+  std::promise<bool> solved;
+  std::future<bool> solved_future = solved.get_future();
+  bool solved_told = false;
+  const auto tell_solved = [&](bool ok) {
+    if (!solved_told) solved.set_value(ok);
+    solved_told = true;
   };
   const auto t = StepTimes::Clock::now();
   std::future<Status> outage;
@@ -77,12 +145,18 @@ Status SolveBoth(const Drive& drive, const JobRequest& request,
           drive, request.smoother_options, run->prior.get(), &initial, request.outage, dr,
           [&](const SmootherProgress& p) { progress(p, "outage "); }, &run->outage);
       outage_s = std::chrono::duration<double>(StepTimes::Clock::now() - start).count();
+      if (write_beside && solved_future.get()) WriteBesideSolve(request, os.ok(), run);
       return os;
     });
   }
   const Status st = RunSmoother(
       drive, request.smoother_options, run->prior.get(), &initial,
-      [&](const SmootherProgress& p) { progress(p, ""); }, &run->smoother);
+      [&](const SmootherProgress& p) {
+        if (p.stage == "covariance") tell_solved(true);
+        progress(p, "");
+      },
+      &run->smoother);
+  tell_solved(st.ok());
   const auto t_smoother = StepTimes::Clock::now();
   if (outage.valid()) {
     const Status os = outage.get();
@@ -102,7 +176,7 @@ Status SolveBoth(const Drive& drive, const JobRequest& request,
 // The drive prepared, the baseline with the chosen calibration and the user's filter options,
 // the smoother from the baseline's initial values, and the outage re-solve when asked for. An
 // error only when the smoother fails.
-Status Solve(const Drive& input, const JobRequest& request, SmootherRun* run) {
+Status Solve(const Drive& input, const JobRequest& request, bool write_beside, SmootherRun* run) {
   StepTimes& steps = run->steps;
   run->prepared = PrepareDrive(input, &steps);
   const Drive& drive = run->prepared.drive;
@@ -120,7 +194,7 @@ Status Solve(const Drive& input, const JobRequest& request, SmootherRun* run) {
   run->have_baseline = baseline_status.ok();
   const SmootherInitialValues initial = InitialValuesFromBaseline(run->baseline, baseline_status);
   steps.Add("baseline", t);
-  return SolveBoth(drive, request, initial, run);
+  return SolveBoth(drive, request, initial, write_beside, run);
 }
 
 // trajectory.csv (and outage/), the calibration exports of the smoother's estimate (and of the
@@ -130,17 +204,25 @@ Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, Fil
   const SmootherResult& sm = run.smoother;
   Status st = MakeDir(request.out_dir);
   if (!st.ok()) return st;
+  // The files written beside the solve count where they are listed, with their seconds.
+  const bool beside = run.beside.out_dir == request.out_dir;
+  double beside_s = 0;
+  const auto written_or_write = [&](const EarlyWrite& e, const std::function<Status()>& write) {
+    if (!beside || !e.done) return write();
+    beside_s += e.seconds;
+    return e.status;
+  };
   auto t = StepTimes::Clock::now();
   std::string path = request.out_dir + "/trajectory.csv";
   if (!(st = WriteTrajectoryCsv(SmootherTrajectory(sm), path)).ok()) return st;
   files->Add(path);
   if (run.have_outage) {
-    if (!(st = MakeDir(request.out_dir + "/outage")).ok()) return st;
-    path = request.out_dir + "/outage/trajectory.csv";
-    if (!(st = WriteTrajectoryCsv(SmootherTrajectory(run.outage.solution), path)).ok()) return st;
-    files->Add(path);
+    st = written_or_write(run.beside.outage,
+                          [&] { return WriteOutageTrajectory(run.outage, request.out_dir); });
+    if (!st.ok()) return st;
+    files->Add(request.out_dir + "/outage/trajectory.csv");
   }
-  steps->Add("write.trajectory", t);
+  steps->Add("write.trajectory", SecondsSince(t) + beside_s);
   t = StepTimes::Clock::now();
   const std::vector<std::string> inputs = Inputs(run.prepared.drive, request);
   std::vector<std::string> written;
@@ -158,14 +240,14 @@ Status WriteSmootherFiles(const SmootherRun& run, const JobRequest& request, Fil
   }
   steps->Add("write.calibration", t);
   t = StepTimes::Clock::now();
+  beside_s = 0;
   if (run.have_baseline) {
-    const std::string dir = request.out_dir + "/baseline";
-    if (!(st = MakeDir(dir)).ok()) return st;
-    if (!(st = WriteBaselineCsvs(run.baseline, dir, request.baseline_csv_interval_s)).ok())
-      return st;
-    AddBaselineFiles(dir, &written);
+    st = written_or_write(run.beside.baseline,
+                          [&] { return WriteBaselineFiles(run.baseline, request); });
+    if (!st.ok()) return st;
+    AddBaselineFiles(request.out_dir + "/baseline", &written);
   }
-  steps->Add("write.baseline", t);
+  steps->Add("write.baseline", SecondsSince(t) + beside_s);
   t = StepTimes::Clock::now();
   if (!(st = WriteTrackExports(JobTracks(run.Results()), request.out_dir, &written)).ok())
     return st;
@@ -264,13 +346,13 @@ Status SmootherRun::Write(const JobRequest& request, JobOutput* out) const {
 }  // namespace
 
 Status ComputeSmootherJob(const Drive& input, const JobRequest& request, bool compare,
-                          std::unique_ptr<JobRun>* out) {
+                          bool write_beside, std::unique_ptr<JobRun>* out) {
   Status st = CheckJobInputs(input, compare ? "compare" : "smooth");
   if (!st.ok()) return st;
   auto run = std::make_unique<SmootherRun>();
   run->compare = compare;
   run->steps = request.steps;
-  st = Solve(input, request, run.get());
+  st = Solve(input, request, write_beside, run.get());
   if (!st.ok()) return st;
   *out = std::move(run);
   return Status::Ok();

@@ -4,5 +4,6 @@ navfuse_test_program(jobs_tests
     input_check_test.cc
     job_request_test.cc
     low_rate_imu_test.cc
-  LIBS navfuse::jobs
+    smooth_job_test.cc
+  LIBS navfuse::jobs navfuse::simulation
   DRIVE LowRateImu.*)
