@@ -16,13 +16,19 @@ namespace navfuse {
 namespace smoother {
 
 struct Built {
+  // The problem's factors and losses (it does not own them), declared before it: destroyed
+  // after it.
+  std::vector<std::unique_ptr<ceres::CostFunction>> cost_functions;
+  std::vector<std::unique_ptr<ceres::LossFunction>> loss_functions;
   std::unique_ptr<ceres::Problem> problem;
   size_t gps_used = 0, gps_velocity_used = 0;
   std::vector<ceres::ResidualBlockId> lateral;  // moving intervals only
   std::vector<int> lateral_index;               // their interval k
   std::vector<ceres::ResidualBlockId> accel;
   std::vector<int> accel_index;
-  LmLinearization at_solution;  // after the solve by navfuse's minimizer (solve.h)
+  // After the last solve by navfuse's minimizer (solve.h), where the marginals are computed
+  // (ComputesMarginals); else empty.
+  LmLinearization at_solution;
 };
 
 // The problem over state s (its blocks are s's members). The GPS brackets are chosen with

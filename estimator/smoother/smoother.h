@@ -306,6 +306,10 @@ struct SmootherSolverOptions {
   // tests, the factorisation's analysis kept between iterations and solves): the reference the
   // smoother's solver is checked against; it rebuilds its program and analysis every solve.
   bool ceres_minimizer = false;
+  // Ceres' checks as the problem is built: a block that aliases another or is given twice to
+  // one factor is a fatal error. Off, as the builder never does either (problem_builder.cc);
+  // on, for the tests that hold it to that.
+  bool check_problem = false;
 };
 
 // Marginals (marginals.cc).
@@ -336,6 +340,9 @@ struct SmootherHold {
   // Per knot, that solve's stops (SmootherKnot::stationary) in place of the ones found
   // (stops.cc); empty: found.
   std::vector<char> stationary;
+  // This solve's values into SmootherResult::state, for another solve to hold (values above);
+  // false: state stays null (a copy of every block, for nothing).
+  bool keep_values = false;
 };
 
 struct SmootherOptions {
@@ -425,7 +432,7 @@ struct SmootherResult {
   std::string sigma_method;      // how the 1-sigma were obtained
   std::vector<std::string> notes;
   // Every parameter block's value at the solution, for holding them in another solve
-  // (SmootherHold::values).
+  // (SmootherHold::values); null unless SmootherHold::keep_values.
   std::shared_ptr<const smoother::State> state;
 };
 
