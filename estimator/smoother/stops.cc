@@ -270,13 +270,15 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
 }
 
 double PitchDriftAtStops(const Prepared& p, double min_stop_s) {
-  // The IMU's pitch averaged over the first and the last second of each stop.
+  // The pitch gravity is taken out of accel x with (the gyro's where it is used), averaged over
+  // the first and the last second of each stop.
   auto mean_pitch = [&](double t0, double t1) {
     const auto lo = std::lower_bound(p.imu.begin(), p.imu.end(), t0,
                                      [](const ImuPoint& q, double t) { return q.t < t; });
     double sum = 0;
     int n = 0;
-    for (auto it = lo; it != p.imu.end() && it->t <= t1; ++it, ++n) sum += it->imu_pitch;
+    for (auto it = lo; it != p.imu.end() && it->t <= t1; ++it, ++n)
+      sum += std::asin(std::clamp(it->g_sin_pitch / kGravity, -1.0, 1.0));
     return n > 0 ? sum / n : kNaN;
   };
   double sum2 = 0;

@@ -14,10 +14,11 @@ namespace smoother {
 // p->notes. Needs p->inc (the accel increments bridge fix gaps).
 void FindStops(const SmootherOptions& o, Prepared* p);
 
-// How far the IMU's own pitch moves while the car stands (p->stationary), RMS over the stops of
-// at least min_stop_s, rad; NaN without such stops. The true pitch is constant there, so this is
-// the AHRS settling from the braking before: the level a stop pins the accel bias to is that
-// uncertain.
+// How far the pitch gravity is taken out of accel x with (ImuPoint::g_sin_pitch: the gyro's
+// where model.gyro_pitch_tau_s uses it, else the IMU's own) moves while the car stands
+// (p->stationary), RMS over the stops of at least min_stop_s, rad; NaN without such stops. The
+// true pitch is constant there, so this is the AHRS settling from the braking before, as far as
+// it reaches that pitch: the level a stop pins the accel bias to is that uncertain.
 double PitchDriftAtStops(const Prepared& p, double min_stop_s);
 
 }  // namespace smoother

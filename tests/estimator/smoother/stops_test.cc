@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -100,6 +101,29 @@ TEST(Stops, CreepingWithoutFixesIsNotAStop) {
   smoother::FindStops(SmootherOptions(), &p);
   EXPECT_GT(StillShare(p, 1, 29), 0.9);
   EXPECT_EQ(StillShare(p, 60, 120), 0.0);
+}
+
+// A 20 s stop in which the IMU's own pitch settles by 0.5 deg while the pitch gravity is taken out
+// with (the gyro's) moves by 0.1 deg: the drift the accel bias's sigma carries is the latter's,
+// as the stop pins the bias to that pitch.
+TEST(Stops, PitchDriftAtStopsIsThatOfThePitchGravityIsTakenOutWith) {
+  Prepared p;
+  p.dt = 0.2;
+  p.num_knots = 201;  // 40 s
+  p.stationary.assign(p.num_knots, 0);
+  for (int k = 50; k < 150; ++k) p.stationary[k] = 1;  // 10-30 s
+  for (double t = 0; t <= 40.0; t += kImuDt) {
+    ImuPoint q;
+    q.t = t;
+    const double f = std::clamp((t - 10.0) / 20.0, 0.0, 1.0);
+    q.imu_pitch = 0.5 * f * kDeg;
+    q.g_sin_pitch = kGravity * std::sin(0.1 * f * kDeg);
+    p.imu.push_back(q);
+  }
+  const double drift = smoother::PitchDriftAtStops(p, 8.0);
+  // The means of the first and the last second sit 0.5 s inside the stop's 19.8 s.
+  EXPECT_NEAR(drift / kDeg, 0.1 * 18.8 / 20.0, 0.003);
+  EXPECT_TRUE(std::isnan(smoother::PitchDriftAtStops(p, 25.0)));  // no stop that long
 }
 
 }  // namespace
