@@ -1,6 +1,8 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "estimator/smoother/smoother.h"
 
@@ -63,20 +65,37 @@ void SumOutageWindows(OutageResult* result) {
   result->dr_percent_of_distance = ddist > 1 ? 100.0 * dmax_sum / ddist : kNaN;
 }
 
+Status OutageSolveOptions(const Drive& drive, const SmootherOptions& options,
+                          const OutageOptions& outage, SmootherOptions* o) {
+  *o = options;
+  o->gps_excluded_s = OutageWindows(drive, outage);
+  if (o->gps_excluded_s.empty())
+    return Status::Error("outage: the drive is too short for one " +
+                         std::to_string(outage.length_s) + " s window every " +
+                         std::to_string(outage.period_s) + " s");
+  o->marginals.compute_trajectory_sigma = false;
+  o->marginals.compute_covariance = false;
+  return Status::Ok();
+}
+
 Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
                        const SmootherPrior* prior, const SmootherInitialValues* initial,
                        const OutageOptions& outage, const DeadReckoningTrack& dr,
                        const SmootherProgressCallback& progress, OutageResult* result) {
   *result = OutageResult{};
-  SmootherOptions o = options;
-  o.gps_excluded_s = OutageWindows(drive, outage);
-  if (o.gps_excluded_s.empty())
-    return Status::Error("outage: the drive is too short for one " +
-                         std::to_string(outage.length_s) + " s window every " +
-                         std::to_string(outage.period_s) + " s");
-  o.marginals.compute_trajectory_sigma = false;
-  o.marginals.compute_covariance = false;
-  Status st = RunSmoother(drive, o, prior, initial, progress, &result->solution);
+  SmootherOptions o;
+  const Status st = OutageSolveOptions(drive, options, outage, &o);
+  if (!st.ok()) return st;
+  return EvaluateOutages(drive, PrepareSmootherInput(drive, o), prior, initial, dr, progress,
+                         result);
+}
+
+Status EvaluateOutages(const Drive& drive, SmootherInput input, const SmootherPrior* prior,
+                       const SmootherInitialValues* initial, const DeadReckoningTrack& dr,
+                       const SmootherProgressCallback& progress, OutageResult* result) {
+  *result = OutageResult{};
+  const std::vector<std::pair<double, double>> windows = input.options.gps_excluded_s;
+  Status st = RunSmoother(std::move(input), prior, initial, progress, &result->solution);
   if (!st.ok()) return st;
   const SmootherResult& sol = result->solution;
   const double tau = sol.calibration.gps_time_offset_s;
@@ -95,7 +114,7 @@ Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
                      : "the baseline's dead-reckoned track (complementary-filter heading, "
                        "accel speed), started at the smoother's position at the window start";
   const LocalFrame& frame = sol.frame;
-  for (const auto& w : o.gps_excluded_s) {
+  for (const auto& w : windows) {
     OutageWindow ow;
     ow.start_s = w.first;
     ow.end_s = w.second;

@@ -30,39 +30,58 @@ using smoother::Prepared;
 using smoother::Seconds;
 using smoother::State;
 
+SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& options) {
+  const auto t_start = Clock::now();
+  SmootherInput in;
+  // Knots and windows follow a sparse IMU (imu_rate_options.h); unchanged at 40 Hz.
+  std::string rate_note;
+  in.options = FollowImuRate(options, MeasureImuRate(drive.imu).median_interval_s, &rate_note);
+  const SmootherOptions& o = in.options;
+  auto t_step = Clock::now();
+  in.prepared = std::make_shared<Prepared>();
+  Prepared& p = *in.prepared;
+  in.status = smoother::PrepareDrive(drive, o, &p);
+  if (!in.status.ok()) return in;
+  in.steps.Add("prepare", t_step);
+  // Pre-integrate the IMU between knots, then find the stops.
+  t_step = Clock::now();
+  p.inc = smoother::IntegrateKnotIncrements(p.imu, p.num_knots, p.dt, o);
+  in.steps.Add("knot_increments", t_step);
+  t_step = Clock::now();
+  smoother::FindStops(o, &p);
+  smoother::HoldStops(o, &p);
+  in.steps.Add("stops", t_step);
+  in.notes = p.notes;
+  if (!rate_note.empty()) in.notes.insert(in.notes.begin(), rate_note);
+  in.seconds = Seconds(t_start);
+  return in;
+}
+
 Status RunSmoother(const Drive& drive, const SmootherOptions& options, const SmootherPrior* prior,
+                   const SmootherInitialValues* initial, const SmootherProgressCallback& progress,
+                   SmootherResult* result) {
+  return RunSmoother(PrepareSmootherInput(drive, options), prior, initial, progress, result);
+}
+
+Status RunSmoother(SmootherInput input, const SmootherPrior* prior,
                    const SmootherInitialValues* initial, const SmootherProgressCallback& progress,
                    SmootherResult* result) {
   const auto t_start = Clock::now();
   *result = SmootherResult{};
-  // Knots and windows follow a sparse IMU (imu_rate_options.h); unchanged at 40 Hz.
-  std::string rate_note;
-  const SmootherOptions o =
-      FollowImuRate(options, MeasureImuRate(drive.imu).median_interval_s, &rate_note);
-  // Prepare the drive.
+  if (!input.status.ok()) return input.status;
+  const SmootherOptions& o = input.options;
+  Prepared& p = *input.prepared;
   StepTimes& steps = result->steps;
-  auto t_step = Clock::now();
-  Prepared p;
-  Status st = smoother::PrepareDrive(drive, o, &p);
-  if (!st.ok()) return st;
-  steps.Add("prepare", t_step);
-  // Pre-integrate the IMU between knots, then find the stops.
-  t_step = Clock::now();
-  p.inc = smoother::IntegrateKnotIncrements(p.imu, p.num_knots, p.dt, o);
-  steps.Add("knot_increments", t_step);
-  t_step = Clock::now();
-  smoother::FindStops(o, &p);
-  smoother::HoldStops(o, &p);
-  steps.Add("stops", t_step);
-  result->notes = p.notes;
-  if (!rate_note.empty()) result->notes.insert(result->notes.begin(), rate_note);
+  steps = input.steps;
+  result->notes = input.notes;
+  Status st;
   // Initial values from the classical pipeline (DESIGN.md), filled by the job.
   const SmootherInitialValues* init =
       o.init.initialise_from_baseline && initial && initial->missing_note.empty() ? initial
                                                                                   : nullptr;
   if (o.init.initialise_from_baseline && initial && !init)
     result->notes.push_back(initial->missing_note);
-  t_step = Clock::now();
+  auto t_step = Clock::now();
   State s;
   smoother::InitialState(p, o, prior, init, &s, &result->notes);
   if (o.adapt.reject_mag_transients) {
@@ -139,7 +158,7 @@ Status RunSmoother(const Drive& drive, const SmootherOptions& options, const Smo
   smoother::ComputeTrajectorySigma(p, o, marginals, &s, result);
   steps.Add("marginals", t_cov);
   result->covariance_s = Seconds(t_cov);
-  result->wall_s = Seconds(t_start);
+  result->wall_s = input.seconds + Seconds(t_start);
   return Status::Ok();
 }
 

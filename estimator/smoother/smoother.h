@@ -42,8 +42,9 @@
 namespace navfuse {
 
 namespace smoother {
-struct State;  // every parameter block's value (smoother_internal.h)
-}
+struct State;     // every parameter block's value (smoother_internal.h)
+struct Prepared;  // the drive as the smoother's steps read it (smoother_internal.h)
+}  // namespace smoother
 
 // The smoother's options, one struct per step that reads it (RunSmoother's steps, smoother.cc).
 // Every value is printed in summary.json's options (SmootherOptionsToJson) under its field's
@@ -436,8 +437,25 @@ struct SmootherResult {
   std::shared_ptr<const smoother::State> state;
 };
 
-// Solves the drive. prior and initial may be null (no initial values: the smoother's own).
-// progress may be empty.
+// What the smoother does before it needs initial values: its options followed to the IMU's rate,
+// the drive prepared, the IMU integrated between knots, the stops found. A job runs it beside
+// the baseline whose series are the initial values.
+struct SmootherInput {
+  Status status;            // the preparation's: RunSmoother returns it where not ok
+  SmootherOptions options;  // as followed to the IMU's rate (FollowImuRate)
+  std::shared_ptr<smoother::Prepared> prepared;
+  std::vector<std::string> notes;
+  StepTimes steps;     // prepare, knot_increments, stops
+  double seconds = 0;  // their wall time
+};
+SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& options);
+
+// Solves the prepared drive. prior and initial may be null (no initial values: the smoother's
+// own). progress may be empty.
+Status RunSmoother(SmootherInput input, const SmootherPrior* prior,
+                   const SmootherInitialValues* initial, const SmootherProgressCallback& progress,
+                   SmootherResult* result);
+// The same from the drive: PrepareSmootherInput, then RunSmoother.
 Status RunSmoother(const Drive& drive, const SmootherOptions& options, const SmootherPrior* prior,
                    const SmootherInitialValues* initial, const SmootherProgressCallback& progress,
                    SmootherResult* result);
@@ -524,6 +542,15 @@ struct DeadReckoningTrack {
 Status EvaluateOutages(const Drive& drive, const SmootherOptions& options,
                        const SmootherPrior* prior, const SmootherInitialValues* initial,
                        const OutageOptions& outage, const DeadReckoningTrack& dead_reckoning,
+                       const SmootherProgressCallback& progress, OutageResult* result);
+// The re-solve's options from the smoother's: the fixes in OutageWindows left out, no marginals;
+// an error where the drive is too short for one window.
+Status OutageSolveOptions(const Drive& drive, const SmootherOptions& options,
+                          const OutageOptions& outage, SmootherOptions* o);
+// EvaluateOutages on an input prepared (PrepareSmootherInput) with OutageSolveOptions' options.
+Status EvaluateOutages(const Drive& drive, SmootherInput input, const SmootherPrior* prior,
+                       const SmootherInitialValues* initial,
+                       const DeadReckoningTrack& dead_reckoning,
                        const SmootherProgressCallback& progress, OutageResult* result);
 
 }  // namespace navfuse
