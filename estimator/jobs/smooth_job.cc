@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <utility>
 
 #include "estimator/jobs/initial_values.h"
 #include "estimator/jobs/job_steps.h"
@@ -110,7 +111,7 @@ void WriteBesideSolve(const JobRequest& request, bool outage_ok, SmootherRun* ru
 // request.progress from both, one call at a time, the re-solve's stages named "outage ...".
 // write_beside: the re-solve's thread then writes its files (WriteBesideSolve) once the smoother
 // has solved.
-Status SolveBoth(const Drive& drive, const JobRequest& request,
+Status SolveBoth(const Drive& drive, const JobRequest& request, SmootherInput smoother_input,
                  const SmootherInitialValues& initial, bool write_beside, SmootherRun* run) {
   std::mutex progress_mutex;
   auto progress = [&](const SmootherProgress& p, const char* what) {
@@ -150,7 +151,7 @@ Status SolveBoth(const Drive& drive, const JobRequest& request,
     });
   }
   const Status st = RunSmoother(
-      drive, request.smoother_options, run->prior.get(), &initial,
+      std::move(smoother_input), run->prior.get(), &initial,
       [&](const SmootherProgress& p) {
         if (p.stage == "covariance") tell_solved(true);
         progress(p, "");
@@ -175,11 +176,14 @@ Status SolveBoth(const Drive& drive, const JobRequest& request,
 
 // The drive prepared, the baseline with the chosen calibration and the user's filter options,
 // the smoother from the baseline's initial values, and the outage re-solve when asked for. An
-// error only when the smoother fails.
+// error only when the smoother fails. The smoother's own preparation (PrepareSmootherInput)
+// needs no initial values: it runs beside the circles and the baseline.
 Status Solve(const Drive& input, const JobRequest& request, bool write_beside, SmootherRun* run) {
   StepTimes& steps = run->steps;
   run->prepared = PrepareDrive(input, &steps);
   const Drive& drive = run->prepared.drive;
+  std::future<SmootherInput> smoother_input = std::async(
+      std::launch::async, [&] { return PrepareSmootherInput(drive, request.smoother_options); });
   auto t = StepTimes::Clock::now();
   run->baseline_calibration = ChooseCalibration(drive, request);
   steps.Add("circles", t);
@@ -194,7 +198,7 @@ Status Solve(const Drive& input, const JobRequest& request, bool write_beside, S
   run->have_baseline = baseline_status.ok();
   const SmootherInitialValues initial = InitialValuesFromBaseline(run->baseline, baseline_status);
   steps.Add("baseline", t);
-  return SolveBoth(drive, request, initial, write_beside, run);
+  return SolveBoth(drive, request, smoother_input.get(), initial, write_beside, run);
 }
 
 // trajectory.csv (and outage/), the calibration exports of the smoother's estimate (and of the
