@@ -324,19 +324,32 @@ std::vector<std::pair<std::string, Trajectory>> SmootherRun::Trajectories(
   return t;
 }
 
+// The summary first; then the report, which reads only the results and the summary, is built
+// and written on a thread of its own beside the other files; summary.json last, with the steps.
 Status SmootherRun::Write(const JobRequest& request, JobOutput* out) const {
   StepTimes steps = this->steps;
-  FileList files(request.out_dir);
-  Status st;
-  if (!(st = WriteSmootherFiles(*this, request, &files, &steps)).ok()) return st;
+  Status st = MakeDir(request.out_dir);
+  if (!st.ok()) return st;
   auto t = StepTimes::Clock::now();
   const Summary s = SmootherSummary(*this, request, compare);
   const nlohmann::json& comparison = s.metrics["comparison"];
   MakeSmootherSummary(*this, s, request, out);
   steps.Add("summary", t);
-  t = StepTimes::Clock::now();
-  if (!(st = WriteReport(request, Results(), &comparison, &files, out)).ok()) return st;
-  steps.Add("report", t);
+  FileList report_files(request.out_dir);
+  double report_s = 0;
+  std::future<Status> report = std::async(std::launch::async, [&] {
+    const auto start = StepTimes::Clock::now();
+    const Status rs = WriteReport(request, Results(), &comparison, &report_files, out);
+    report_s = SecondsSince(start);
+    return rs;
+  });
+  FileList files(request.out_dir);
+  st = WriteSmootherFiles(*this, request, &files, &steps);
+  const Status report_status = report.get();
+  if (!st.ok()) return st;
+  if (!report_status.ok()) return report_status;
+  steps.Add("report", report_s);
+  files.Add(out->report_path);
   if (!(st = WriteSummary(steps, request, &files, out)).ok()) return st;
   out->files = files.files();
   out->text =
