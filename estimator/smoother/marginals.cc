@@ -11,8 +11,7 @@
 
 namespace navfuse {
 namespace smoother {
-bool Marginals::Compute(const SmootherOptions& o, const Built& built,
-                        const SparseCholesky* solver) {
+bool Marginals::Compute(const SmootherOptions& o, const Built& built, SparseCholesky* solver) {
   ok_ = false;
   columns_.clear();
   problem_ = built.problem.get();
@@ -34,6 +33,7 @@ bool Marginals::Compute(const SmootherOptions& o, const Built& built,
                                                             ne.row_index().data(), at->jtj.data());
   const std::vector<int> order =
       solver ? solver->Order(ne.column_start(), ne.row_index()) : std::vector<int>{};
+  if (solver) solver->Release();
   if (!order.empty()) {
     ok_ = inverse_.Compute(upper, order, o.marginals.min_pivot_ratio);
   } else {

@@ -21,9 +21,9 @@ namespace smoother {
 class Marginals {
  public:
   // False when the Jacobian cannot be evaluated or H is rank deficient. H is factored in the
-  // solver's fill-reducing order where `solver` analysed H's pattern, else in one of its own.
-  bool Compute(const SmootherOptions& o, const Built& built,
-               const SparseCholesky* solver = nullptr);
+  // solver's fill-reducing order where `solver` analysed H's pattern, else in one of its own;
+  // the solver's factor is released first (its memory serves this one).
+  bool Compute(const SmootherOptions& o, const Built& built, SparseCholesky* solver = nullptr);
   bool ok() const { return ok_; }
   // The variance of the block's tangent coordinate i; NaN when not computed.
   double Variance(const double* block, int i = 0) const;

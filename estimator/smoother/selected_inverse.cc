@@ -21,11 +21,13 @@ bool SelectedInverse::Compute(const Eigen::Map<const Eigen::SparseMatrix<double>
   if (static_cast<int>(order.size()) != n) return false;
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> p(n);
   std::copy(order.begin(), order.end(), p.indices().data());
-  Eigen::SparseMatrix<double> permuted(n, n);
-  permuted.selfadjointView<Eigen::Upper>() = upper.selfadjointView<Eigen::Upper>().twistedBy(p);
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>>
       ldlt;
-  ldlt.compute(permuted);
+  {
+    Eigen::SparseMatrix<double> permuted(n, n);  // read in place by the factorisation: freed after
+    permuted.selfadjointView<Eigen::Upper>() = upper.selfadjointView<Eigen::Upper>().twistedBy(p);
+    ldlt.compute(permuted);
+  }
   if (ldlt.info() != Eigen::Success) return false;
   return FromFactor(ldlt.matrixL().nestedExpression(), ldlt.vectorD(), order, min_pivot_ratio);
 }

@@ -209,6 +209,15 @@ bool SparseCholesky::Factor(const std::vector<int>& column_start, const std::vec
   return m.schur.info() == Eigen::Success;
 }
 
+void SparseCholesky::Release() {
+  Impl& m = *impl_;
+  m.Free();
+  m.column_start.clear();
+  m.row_index.clear();
+  m.split = Split{};
+  m.b = m.w = m.c = Eigen::MatrixXd();
+}
+
 std::vector<int> SparseCholesky::Order(const std::vector<int>& column_start,
                                        const std::vector<int>& row_index) const {
   const Impl& m = *impl_;

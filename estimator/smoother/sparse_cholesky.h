@@ -29,6 +29,8 @@ class SparseCholesky {
   // matrix of that pattern. Empty where (column_start, row_index) is not that pattern.
   std::vector<int> Order(const std::vector<int>& column_start,
                          const std::vector<int>& row_index) const;
+  // Frees the factor, its analysis and workspaces (the next Factor analyses again).
+  void Release();
   int analyses() const { return analyses_; }  // symbolic analyses done
 
  private:
