@@ -106,12 +106,29 @@ void WriteBesideSolve(const JobRequest& request, bool outage_ok, SmootherRun* ru
     write(&b.baseline, [&] { return WriteBaselineFiles(run->baseline, request); });
 }
 
+// The two solves' preparations (PrepareSmootherInput): the outage re-solve's takes the
+// smoother's knot increments, the same IMU samples integrated over the same knots.
+struct SolveInputs {
+  SmootherInput smoother, outage;
+  Status outage_status;  // OutageSolveOptions': the drive may be too short for one window
+};
+
+SolveInputs PrepareSolveInputs(const Drive& drive, const JobRequest& request) {
+  SolveInputs in;
+  in.smoother = PrepareSmootherInput(drive, request.smoother_options);
+  if (!request.outage_enabled) return in;
+  SmootherOptions o;
+  in.outage_status = OutageSolveOptions(drive, request.smoother_options, request.outage, &o);
+  if (in.outage_status.ok()) in.outage = PrepareSmootherInput(drive, o, &in.smoother);
+  return in;
+}
+
 // The smoother and the outage re-solve: independent solves of the same drive, so the re-solve
 // runs on a thread of its own beside the smoother (a machine's second core). Progress reaches
 // request.progress from both, one call at a time, the re-solve's stages named "outage ...".
 // write_beside: the re-solve's thread then writes its files (WriteBesideSolve) once the smoother
 // has solved.
-Status SolveBoth(const Drive& drive, const JobRequest& request, SmootherInput smoother_input,
+Status SolveBoth(const Drive& drive, const JobRequest& request, SolveInputs inputs,
                  const SmootherInitialValues& initial, bool write_beside, SmootherRun* run) {
   std::mutex progress_mutex;
   auto progress = [&](const SmootherProgress& p, const char* what) {
@@ -142,16 +159,19 @@ Status SolveBoth(const Drive& drive, const JobRequest& request, SmootherInput sm
     }
     outage = std::async(std::launch::async, [&, dr = std::move(dr)]() {
       const auto start = StepTimes::Clock::now();
-      const Status os = EvaluateOutages(
-          drive, request.smoother_options, run->prior.get(), &initial, request.outage, dr,
-          [&](const SmootherProgress& p) { progress(p, "outage "); }, &run->outage);
+      const Status os =
+          !inputs.outage_status.ok()
+              ? inputs.outage_status
+              : EvaluateOutages(
+                    drive, std::move(inputs.outage), run->prior.get(), &initial, dr,
+                    [&](const SmootherProgress& p) { progress(p, "outage "); }, &run->outage);
       outage_s = std::chrono::duration<double>(StepTimes::Clock::now() - start).count();
       if (write_beside && solved_future.get()) WriteBesideSolve(request, os.ok(), run);
       return os;
     });
   }
   const Status st = RunSmoother(
-      std::move(smoother_input), run->prior.get(), &initial,
+      std::move(inputs.smoother), run->prior.get(), &initial,
       [&](const SmootherProgress& p) {
         if (p.stage == "covariance") tell_solved(true);
         progress(p, "");
@@ -176,14 +196,14 @@ Status SolveBoth(const Drive& drive, const JobRequest& request, SmootherInput sm
 
 // The drive prepared, the baseline with the chosen calibration and the user's filter options,
 // the smoother from the baseline's initial values, and the outage re-solve when asked for. An
-// error only when the smoother fails. The smoother's own preparation (PrepareSmootherInput)
-// needs no initial values: it runs beside the circles and the baseline.
+// error only when the smoother fails. The solves' preparations (PrepareSolveInputs) need no
+// initial values: they run beside the circles and the baseline.
 Status Solve(const Drive& input, const JobRequest& request, bool write_beside, SmootherRun* run) {
   StepTimes& steps = run->steps;
   run->prepared = PrepareDrive(input, &steps);
   const Drive& drive = run->prepared.drive;
-  std::future<SmootherInput> smoother_input = std::async(
-      std::launch::async, [&] { return PrepareSmootherInput(drive, request.smoother_options); });
+  std::future<SolveInputs> inputs =
+      std::async(std::launch::async, [&] { return PrepareSolveInputs(drive, request); });
   auto t = StepTimes::Clock::now();
   run->baseline_calibration = ChooseCalibration(drive, request);
   steps.Add("circles", t);
@@ -198,7 +218,7 @@ Status Solve(const Drive& input, const JobRequest& request, bool write_beside, S
   run->have_baseline = baseline_status.ok();
   const SmootherInitialValues initial = InitialValuesFromBaseline(run->baseline, baseline_status);
   steps.Add("baseline", t);
-  return SolveBoth(drive, request, smoother_input.get(), initial, write_beside, run);
+  return SolveBoth(drive, request, inputs.get(), initial, write_beside, run);
 }
 
 // trajectory.csv (and outage/), the calibration exports of the smoother's estimate (and of the

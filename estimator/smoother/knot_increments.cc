@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <utility>
 
 namespace navfuse {
@@ -220,6 +221,22 @@ KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int K, 
     }
   }
   return result;
+}
+
+bool SameSamples(const std::vector<ImuPoint>& a, const std::vector<ImuPoint>& b) {
+  if (a.size() != b.size()) return false;
+  const auto same = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+  for (size_t i = 0; i < a.size(); ++i) {
+    const ImuPoint &p = a[i], &q = b[i];
+    const bool equal = same(p.t, q.t) && same(p.yaw_rate, q.yaw_rate) && same(p.ax, q.ax) &&
+                       same(p.ay, q.ay) && same(p.g_sin_pitch, q.g_sin_pitch) &&
+                       same(p.roll, q.roll) && same(p.pitch, q.pitch) &&
+                       same(p.pitch_rate, q.pitch_rate) && same(p.imu_pitch, q.imu_pitch) &&
+                       same(p.mag.x(), q.mag.x()) && same(p.mag.y(), q.mag.y()) &&
+                       same(p.mag.z(), q.mag.z()) && p.mag_ok == q.mag_ok;
+    if (!equal) return false;
+  }
+  return true;
 }
 
 double YawIntegralError(const std::vector<ImuPoint>& imu, double max_step_s) {

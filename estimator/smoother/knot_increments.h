@@ -39,6 +39,9 @@ struct KnotIncrements {
   std::vector<double> accel_sigma_floor, lateral_sigma_floor;
 };
 
+// True where a and b hold the same samples, bit for bit.
+bool SameSamples(const std::vector<ImuPoint>& a, const std::vector<ImuPoint>& b);
+
 // Integrates imu (times increasing, from 0) over num_knots knots dt apart. Each sample stands
 // for the span between the midpoints to its neighbours, at most max_sample_hold_s either side.
 KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int num_knots, double dt,

@@ -30,7 +30,8 @@ using smoother::Prepared;
 using smoother::Seconds;
 using smoother::State;
 
-SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& options) {
+SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& options,
+                                   const SmootherInput* like) {
   const auto t_start = Clock::now();
   SmootherInput in;
   // Knots and windows follow a sparse IMU (imu_rate_options.h); unchanged at 40 Hz.
@@ -45,7 +46,11 @@ SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& op
   in.steps.Add("prepare", t_step);
   // Pre-integrate the IMU between knots, then find the stops.
   t_step = Clock::now();
-  p.inc = smoother::IntegrateKnotIncrements(p.imu, p.num_knots, p.dt, o);
+  const Prepared* q = like && like->status.ok() ? like->prepared.get() : nullptr;
+  if (q && q->num_knots == p.num_knots && q->dt == p.dt && smoother::SameSamples(q->imu, p.imu))
+    p.inc = q->inc;
+  else
+    p.inc = smoother::IntegrateKnotIncrements(p.imu, p.num_knots, p.dt, o);
   in.steps.Add("knot_increments", t_step);
   t_step = Clock::now();
   smoother::FindStops(o, &p);

@@ -448,7 +448,11 @@ struct SmootherInput {
   StepTimes steps;     // prepare, knot_increments, stops
   double seconds = 0;  // their wall time
 };
-SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& options);
+// like: another input of the same drive whose options differ at most in the fixes left out and
+// the marginals (the smoother's, for the outage re-solve's): its knot increments are taken where
+// its IMU samples and knots are this one's.
+SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& options,
+                                   const SmootherInput* like = nullptr);
 
 // Solves the prepared drive. prior and initial may be null (no initial values: the smoother's
 // own). progress may be empty.

@@ -145,6 +145,22 @@ TEST(KnotIncrements, WhiteNoiseOnLateralAccelSetsTheMeansVariance) {
   EXPECT_NEAR(v[v.size() / 2], sigma * sigma / 8, 0.25 * sigma * sigma / 8);
 }
 
+// The outage re-solve takes the smoother's increments only for the very same samples.
+TEST(KnotIncrements, SameSamplesIsBitForBit) {
+  std::vector<ImuPoint> a = ConstantSamples(0.0, 1.0, 0.025);
+  a[3].pitch_rate = kNaN;  // NaN is the same as NaN
+  std::vector<ImuPoint> b = a;
+  EXPECT_TRUE(SameSamples(a, b));
+  b[7].mag.z() += 1e-12;
+  EXPECT_FALSE(SameSamples(a, b));
+  b = a;
+  b[5].mag_ok = !b[5].mag_ok;
+  EXPECT_FALSE(SameSamples(a, b));
+  b = a;
+  b.pop_back();
+  EXPECT_FALSE(SameSamples(a, b));
+}
+
 }  // namespace
 }  // namespace smoother
 }  // namespace navfuse
