@@ -271,12 +271,18 @@ void PrintHalves(const Drive& drive, const SmootherOptions& o, const SmootherRes
 
 }  // namespace
 
-int main(int argc, char** argv) {
+// The command line: SmootherOptions' fields by flag, what to print, the recordings.
+struct Args {
   SmootherOptions o;
   std::vector<std::string> paths;
   bool halves = false, oracle_globals = false, oracle_biases = false, oracle_stops = false,
        oracle_all = false, oracle_full_walk = true;
   int phases = 1;
+};
+
+// 0, or the exit code with the message printed.
+int ParseArgs(int argc, char** argv, Args* args) {
+  SmootherOptions& o = args->o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--", 0) == 0 && i + 1 < argc) {
@@ -310,19 +316,19 @@ int main(int argc, char** argv) {
       else if (a == "--walk-adapt")
         o.adapt.adapt_accel_bias_walk = v != 0;
       else if (a == "--halves")
-        halves = v != 0;
+        args->halves = v != 0;
       else if (a == "--phases")
-        phases = static_cast<int>(v);
+        args->phases = static_cast<int>(v);
       else if (a == "--oracle-globals")
-        oracle_globals = v != 0;
+        args->oracle_globals = v != 0;
       else if (a == "--oracle-biases")
-        oracle_biases = v != 0;
+        args->oracle_biases = v != 0;
       else if (a == "--oracle-stops")
-        oracle_stops = v != 0;
+        args->oracle_stops = v != 0;
       else if (a == "--oracle-all")
-        oracle_all = v != 0;
+        args->oracle_all = v != 0;
       else if (a == "--oracle-full-walk")
-        oracle_full_walk = v != 0;
+        args->oracle_full_walk = v != 0;
       else if (a == "--mag-min-speed")
         o.noise.mag_min_speed_m_s = v;
       else if (a == "--imu-attitude")
@@ -339,12 +345,21 @@ int main(int argc, char** argv) {
       }
       continue;
     }
-    paths.push_back(a);
+    args->paths.push_back(a);
   }
-  if (paths.empty()) {
+  if (args->paths.empty()) {
     std::fprintf(stderr, "usage: smoother_real RECORDING...\n");
     return 2;
   }
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  Args args;
+  if (const int code = ParseArgs(argc, argv, &args)) return code;
+  SmootherOptions& o = args.o;
+  const std::vector<std::string>& paths = args.paths;
+  const int phases = args.phases;
   Drive drive;
   Status st = ReadRecordings(paths, ReadOptions(), &drive);
   if (!st.ok()) {
@@ -358,7 +373,7 @@ int main(int argc, char** argv) {
   const bool have_base = RunBaseline(drive, mag_cal, FilterOptions(), &base).ok();
   o.marginals.compute_trajectory_sigma = false;
   // The oracles hold the full solve's values.
-  o.hold.keep_values = oracle_globals || oracle_biases || oracle_all;
+  o.hold.keep_values = args.oracle_globals || args.oracle_biases || args.oracle_all;
   SmootherResult r;
   st = SmoothDrive(drive, o, nullptr, nullptr, &r);
   if (!st.ok()) {
@@ -409,16 +424,16 @@ int main(int argc, char** argv) {
       "nugget %.4f G), correlated over %.0f m of road\n",
       fr.sd_along_gauss, fr.sd_across_gauss, r.horizontal_field_gauss, std::sqrt(fr.sill_gauss2),
       std::sqrt(fr.nugget_gauss2), fr.correlation_m);
-  if (halves) PrintHalves(drive, o, r);
-  const bool w = oracle_full_walk;
-  if (oracle_stops)
+  if (args.halves) PrintHalves(drive, o, r);
+  const bool w = args.oracle_full_walk;
+  if (args.oracle_stops)
     PrintOracle("stops held", drive, OracleOptions(o, r, false, false, true, w), dr, phases, r);
-  if (oracle_globals)
+  if (args.oracle_globals)
     PrintOracle("globals held", drive, OracleOptions(o, r, true, false, false, w), dr, phases, r);
-  if (oracle_biases)
+  if (args.oracle_biases)
     PrintOracle("globals and biases held", drive, OracleOptions(o, r, true, true, false, w), dr,
                 phases, r);
-  if (oracle_all)
+  if (args.oracle_all)
     PrintOracle("globals, biases and stops held", drive, OracleOptions(o, r, true, true, true, w),
                 dr, phases, r);
   for (const std::string& n : r.notes)

@@ -165,7 +165,7 @@ Status SolveBoth(const Drive& drive, const JobRequest& request, SolveInputs inpu
               : EvaluateOutages(
                     drive, std::move(inputs.outage), run->prior.get(), &initial, dr,
                     [&](const SmootherProgress& p) { progress(p, "outage "); }, &run->outage);
-      outage_s = std::chrono::duration<double>(StepTimes::Clock::now() - start).count();
+      outage_s = SecondsSince(start);
       if (write_beside && solved_future.get()) WriteBesideSolve(request, os.ok(), run);
       return os;
     });

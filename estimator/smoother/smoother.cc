@@ -30,6 +30,11 @@ using smoother::Prepared;
 using smoother::Seconds;
 using smoother::State;
 
+SmootherInput::SmootherInput() = default;
+SmootherInput::~SmootherInput() = default;
+SmootherInput::SmootherInput(SmootherInput&&) noexcept = default;
+SmootherInput& SmootherInput::operator=(SmootherInput&&) noexcept = default;
+
 SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& options,
                                    const SmootherInput* like) {
   const auto t_start = Clock::now();
@@ -39,7 +44,7 @@ SmootherInput PrepareSmootherInput(const Drive& drive, const SmootherOptions& op
   in.options = FollowImuRate(options, MeasureImuRate(drive.imu).median_interval_s, &rate_note);
   const SmootherOptions& o = in.options;
   auto t_step = Clock::now();
-  in.prepared = std::make_shared<Prepared>();
+  in.prepared = std::make_unique<Prepared>();
   Prepared& p = *in.prepared;
   in.status = smoother::PrepareDrive(drive, o, &p);
   if (!in.status.ok()) return in;

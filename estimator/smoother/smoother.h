@@ -440,10 +440,16 @@ struct SmootherResult {
 // What the smoother does before it needs initial values: its options followed to the IMU's rate,
 // the drive prepared, the IMU integrated between knots, the stops found. A job runs it beside
 // the baseline whose series are the initial values.
+// Move-only: RunSmoother changes the prepared drive as it solves (transients, noise levels).
 struct SmootherInput {
+  SmootherInput();
+  ~SmootherInput();
+  SmootherInput(SmootherInput&&) noexcept;
+  SmootherInput& operator=(SmootherInput&&) noexcept;
+
   Status status;            // the preparation's: RunSmoother returns it where not ok
   SmootherOptions options;  // as followed to the IMU's rate (FollowImuRate)
-  std::shared_ptr<smoother::Prepared> prepared;
+  std::unique_ptr<smoother::Prepared> prepared;
   std::vector<std::string> notes;
   StepTimes steps;     // prepare, knot_increments, stops
   double seconds = 0;  // their wall time
