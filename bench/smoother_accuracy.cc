@@ -244,6 +244,8 @@ int main(int argc, char** argv) {
       so.adapt.lateral_adapt_min = std::atof(v);
     else if (k == "--walk-adapt")
       so.adapt.adapt_accel_bias_walk = std::atoi(v) != 0;
+    else if (k == "--mag-adapt")
+      so.adapt.adapt_mag_noise = std::atoi(v) != 0;
     else if (k == "--accel-arm-is-x-c")
       so.model.accel_x_arm_is_x_c = std::atoi(v) != 0;
     else if (k == "--sim-gps-outliers")

@@ -30,6 +30,10 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("accel_walk_adapt_block_s", o.adapt.accel_walk_adapt_block_s);
   f("accel_walk_adapt_ratio", o.adapt.accel_walk_adapt_ratio);
   f("accel_walk_adapt_max", o.adapt.accel_walk_adapt_max);
+  f("adapt_mag_noise", o.adapt.adapt_mag_noise);
+  f("mag_adapt_min", o.adapt.mag_adapt_min);
+  f("mag_adapt_max", o.adapt.mag_adapt_max);
+  f("mag_adapt_deadband", o.adapt.mag_adapt_deadband);
   f("yaw_rate_fit_half_window_s", o.knots.yaw_rate_fit_half_window_s);
   f("yaw_accel_errors_in_variables", o.knots.yaw_accel_errors_in_variables);
   f("yaw_rate_noise_window_s", o.knots.yaw_rate_noise_window_s);

@@ -195,6 +195,7 @@ nlohmann::json SmootherSolverJson(const SmootherResult& r, const SmootherOptions
           {"sigma_method", r.sigma_method},
           {"lateral_noise_used_m_s2_rts", JsonNumber(r.lateral_noise_m_s2_rts)},
           {"accel_bias_walk_used_m_s2_rts", JsonNumber(r.accel_bias_walk_m_s2_rts)},
+          {"mag_sigma_used_1s_rad", JsonNumber(r.mag_sigma_1s_rad)},
           {"scale_gauge",
            "B_h = 1 inside the solve; soft_iron reported with its horizontal 2x2 block "
            "normalised to determinant 1, B_h in metrics.horizontal_field_gauss"},

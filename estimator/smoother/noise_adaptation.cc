@@ -84,6 +84,11 @@ Eigen::Vector2d KnotFieldResidual(const Prepared& p, const State& s, int k) {
 
 namespace {
 
+// B_h, gauss, in the gauge of s (the solve's is B_h = 1 for a soft iron of determinant 1).
+double HorizontalFieldGauss(const State& s) {
+  return 1.0 / std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
+}
+
 // Its size at every knot, gauss (NaN where the knot has no factor).
 std::vector<double> MagResidualGauss(const Prepared& p, const State& s) {
   std::vector<double> r(p.num_knots, kNaN);
@@ -93,6 +98,50 @@ std::vector<double> MagResidualGauss(const Prepared& p, const State& s) {
 }
 
 }  // namespace
+
+std::vector<FieldResidualSample> FieldResidualSamples(const Prepared& p, const State& s) {
+  const int K = p.num_knots;
+  std::vector<FieldResidualSample> field(K);
+  double road = 0;
+  for (int k = 0; k < K; ++k) {
+    if (k > 0) road += 0.5 * (std::fabs(s.speed[k - 1]) + std::fabs(s.speed[k])) * p.dt;
+    FieldResidualSample& f = field[k];
+    f.distance_m = road;
+    f.heading_rad = s.heading[k];
+    f.speed_m_s = s.speed[k];
+    f.used = p.mag_ok[k];
+    if (!p.mag_measured[k]) {
+      f.along_gauss = f.across_gauss = kNaN;
+      continue;
+    }
+    // Turned from the body axes to magnetic north and east of it.
+    const Eigen::Vector2d e = KnotFieldResidual(p, s, k);
+    const double mh = s.heading[k] - s.heading_offset;
+    f.along_gauss = e.dot(Eigen::Vector2d(std::cos(mh), -std::sin(mh)));
+    f.across_gauss = e.dot(Eigen::Vector2d(std::sin(mh), std::cos(mh)));
+  }
+  return field;
+}
+
+double MagSigma1sFromField(const FieldResidualStats& st, double b_h_gauss,
+                           const std::vector<double>& speed_m_s, double dt_s,
+                           const SmootherOptions& o) {
+  if (!(st.sill_gauss2 > 0) || !std::isfinite(st.correlation_m) || !(b_h_gauss > 0)) return kNaN;
+  // The factor's information over the moving knots, sum dt / (sigma^2 max(1, v_ref / v)), set
+  // equal to the place-fixed field's, sum v dt / (2 s^2 l): the semivariogram's own speeds.
+  const double min_speed = FieldResidualOptions().min_speed_m_s;
+  double weight = 0, road = 0;
+  for (double v : speed_m_s) {
+    const double a = std::abs(v);
+    if (!(a >= min_speed)) continue;
+    weight += std::min(1.0, a / o.noise.mag_reference_speed_m_s);
+    road += a;
+  }
+  if (!(road > 0)) return kNaN;
+  const double b2 = b_h_gauss * b_h_gauss;
+  const double nugget = std::isfinite(st.nugget_gauss2) ? st.nugget_gauss2 / b2 : 0.0;
+  return std::sqrt(2.0 * st.sill_gauss2 / b2 * st.correlation_m * weight / road + nugget * dt_s);
+}
 
 std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepared* p) {
   const std::vector<double> r = MagResidualGauss(*p, s);
@@ -221,6 +270,34 @@ bool AdaptAccelBiasWalk(const Built& built, const SmootherOptions& o, const Prep
   return again;
 }
 
+bool AdaptMagNoise(const SmootherOptions& o, const State& s, const Prepared& p, SmootherOptions* e,
+                   std::vector<std::string>* notes) {
+  SmootherOptions& eff = *e;
+  const FieldResidualStats st = AnalyseFieldResidual(FieldResidualSamples(p, s));
+  const double b_h = HorizontalFieldGauss(s);
+  std::vector<double> speed;
+  for (int k = 0; k < p.num_knots; ++k)
+    if (p.mag_ok[k]) speed.push_back(s.speed[k]);
+  const double measured = MagSigma1sFromField(st, b_h, speed, p.dt, o);
+  if (!std::isfinite(measured)) {
+    notes->push_back(
+        Printf("magnetometer: the field residual reaches no sill within %.0f m of road; its "
+               "sigma stays %.3f rad for 1 s",
+               FieldResidualOptions().max_lag_m, eff.noise.mag_sigma_1s_rad));
+    return false;
+  }
+  const double d = std::clamp(measured, o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_min,
+                              o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_max);
+  const bool moved = std::abs(d / eff.noise.mag_sigma_1s_rad - 1.0) > o.adapt.mag_adapt_deadband;
+  notes->push_back(Printf(
+      "magnetometer noise from the field residual: %.3f rad for 1 s (places' field %.3f of B_h "
+      "over %.0f m; used %.3f)",
+      measured, std::sqrt(st.sill_gauss2) / b_h, st.correlation_m,
+      moved ? d : eff.noise.mag_sigma_1s_rad));
+  if (moved) eff.noise.mag_sigma_1s_rad = d;
+  return moved;
+}
+
 }  // namespace
 
 bool RecheckMagTransients(const SmootherOptions& o, const State& s, Prepared* pp,
@@ -248,6 +325,10 @@ bool AdaptNoiseLevels(const Built& built, const SmootherOptions& o, const State&
   if (!state->walk_adapted) {
     state->walk_adapted = true;
     again = AdaptAccelBiasWalk(built, o, *p, eff, notes) || again;
+  }
+  if (!state->mag_adapted) {
+    state->mag_adapted = true;
+    again = AdaptMagNoise(o, s, *p, eff, notes) || again;
   }
   return again;
 }

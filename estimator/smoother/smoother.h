@@ -263,6 +263,19 @@ struct SmootherAdaptOptions {
   double accel_walk_adapt_ratio = 0.5;
   double accel_walk_adapt_max = 8.0;
   int accel_walk_adapt_min_blocks = 10;  // fewer blocks: the walk is left as it is
+  // The magnetometer's per-second sigma (noise.mag_sigma_1s_rad) set from the field residual of
+  // the first solve (FieldResidualStats): a field fixed to places with spread s (the across-field
+  // sill over B_h, rad) and correlation length l (m) averages over one second at speed v to
+  // sqrt(2 s^2 l / v), v the drive's moving speeds as the factor weights them
+  // (MagnetometerKnotVariance), plus the nugget's white part. Where the semivariogram reaches no
+  // sill the option's sigma stays. Clamped to [min, max] x the option's: min, as the sill
+  // measured at one solve is itself uncertain and the slower drifts beyond the lags are not in
+  // it; max, as the option is the level tuned on the recordings. Changes under deadband
+  // (fraction) are left alone.
+  bool adapt_mag_noise = false;
+  double mag_adapt_min = 0.33;
+  double mag_adapt_max = 1.5;
+  double mag_adapt_deadband = 0.15;
   // Transient fields (trucks, bridges, rails) out of the magnetometer factor: spans above
   // reject_sigmas x the field residual's robust scale (at least min_gauss, G), grown while
   // above extend_sigmas and widened by pad_s, s; checked before the first solve and after it.
@@ -419,6 +432,7 @@ struct SmootherResult {
   double accel_x_arm_m = kNaN, accel_x_arm_sigma_m = kNaN;
   double lateral_noise_m_s2_rts = kNaN;    // the lateral density used (after adaptation)
   double accel_bias_walk_m_s2_rts = kNaN;  // the accel bias walk used (after adaptation)
+  double mag_sigma_1s_rad = kNaN;          // the magnetometer's 1 s sigma used (after adaptation)
   Calibration initial;                     // the initial values (classical pipeline)
   // Solver report.
   int iterations = 0;

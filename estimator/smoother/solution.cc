@@ -22,6 +22,7 @@ void SummariseSolve(const Prepared& p, const SmootherOptions& o, const SmootherO
                     const Built& built, SmootherResult* result) {
   result->lateral_noise_m_s2_rts = eff.noise.lateral_noise_m_s2_rts;
   result->accel_bias_walk_m_s2_rts = eff.noise.accel_bias_walk_m_s2_rts;
+  result->mag_sigma_1s_rad = eff.noise.mag_sigma_1s_rad;
   if (o.model.estimate_vertical_iron && !o.model.estimate_vertical_coupling)
     result->notes.push_back(
         "soft iron S_xz, S_yz held at 0 (sigma 0: not estimated): no drive tells them from the "
@@ -64,28 +65,13 @@ void WriteSolution(const Prepared& p, const SmootherOptions& o, const State& s,
   Calibration& c = result->calibration;
   const double det = s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1];
   const double kscale = std::sqrt(std::max(1e-12, det));
-  std::vector<FieldResidualSample> field(K);
-  {
-    double road = 0;
-    for (int k = 0; k < K; ++k) {
-      if (k > 0) road += 0.5 * (std::fabs(s.speed[k - 1]) + std::fabs(s.speed[k])) * p.dt;
-      FieldResidualSample& f = field[k];
-      f.distance_m = road;
-      f.heading_rad = s.heading[k];
-      f.speed_m_s = s.speed[k];
-      f.used = p.mag_ok[k];
-      SmootherKnot& n = result->knots[k];
-      n.mag_used = p.mag_ok[k];
-      if (!p.mag_measured[k]) {
-        f.along_gauss = f.across_gauss = kNaN;
-        continue;
-      }
-      // Turned from the body axes to magnetic north and east of it.
-      const Eigen::Vector2d e = KnotFieldResidual(p, s, k);
-      const double mh = s.heading[k] - s.heading_offset;
-      n.field_along_gauss = f.along_gauss = e.dot(Eigen::Vector2d(std::cos(mh), -std::sin(mh)));
-      n.field_across_gauss = f.across_gauss = e.dot(Eigen::Vector2d(std::sin(mh), std::cos(mh)));
-    }
+  const std::vector<FieldResidualSample> field = FieldResidualSamples(p, s);
+  for (int k = 0; k < K; ++k) {
+    SmootherKnot& n = result->knots[k];
+    n.mag_used = p.mag_ok[k];
+    if (!p.mag_measured[k]) continue;
+    n.field_along_gauss = field[k].along_gauss;
+    n.field_across_gauss = field[k].across_gauss;
   }
   result->field_residual = AnalyseFieldResidual(field);
   c.hard_iron_gauss = Eigen::Vector3d(s.hard_iron[0], s.hard_iron[1], s.hard_iron[2]);
