@@ -281,19 +281,19 @@ bool AdaptMagNoise(const SmootherOptions& o, const State& s, const Prepared& p, 
   const double measured = MagSigma1sFromField(st, b_h, speed, p.dt, o);
   if (!std::isfinite(measured)) {
     notes->push_back(
-        Printf("magnetometer: the field residual reaches no sill within %.0f m of road; its "
-               "sigma stays %.3f rad for 1 s",
+        Printf("magnetometer: the field residual reaches no sill within %.0f m of road; the "
+               "1 s sigma stays %.3f rad",
                FieldResidualOptions().max_lag_m, eff.noise.mag_sigma_1s_rad));
     return false;
   }
   const double d = std::clamp(measured, o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_min,
                               o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_max);
   const bool moved = std::abs(d / eff.noise.mag_sigma_1s_rad - 1.0) > o.adapt.mag_adapt_deadband;
-  notes->push_back(Printf(
-      "magnetometer noise from the field residual: %.3f rad for 1 s (places' field %.3f of B_h "
-      "over %.0f m; used %.3f)",
-      measured, std::sqrt(st.sill_gauss2) / b_h, st.correlation_m,
-      moved ? d : eff.noise.mag_sigma_1s_rad));
+  notes->push_back(
+      Printf("magnetometer: 1 s sigma from the field residual %.3f rad (places' field %.3f of B_h "
+             "over %.0f m; used %.3f)",
+             measured, std::sqrt(st.sill_gauss2) / b_h, st.correlation_m,
+             moved ? d : eff.noise.mag_sigma_1s_rad));
   if (moved) eff.noise.mag_sigma_1s_rad = d;
   return moved;
 }

@@ -3,6 +3,7 @@ navfuse_test_program(smoother_tests
     ../../test_util.cc
     smoother_test.cc
     field_residual_test.cc
+    noise_adaptation_test.cc
     knot_increments_test.cc
     selected_inverse_test.cc
     lm_solver_test.cc

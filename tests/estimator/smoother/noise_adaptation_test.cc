@@ -1,0 +1,88 @@
+#include "estimator/smoother/noise_adaptation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace navfuse {
+namespace smoother {
+namespace {
+
+FieldResidualStats Stats(double sill_gauss2, double length_m, double nugget_gauss2) {
+  FieldResidualStats st;
+  st.sill_gauss2 = sill_gauss2;
+  st.correlation_m = length_m;
+  st.nugget_gauss2 = nugget_gauss2;
+  return st;
+}
+
+// The variance of one-second means of a field fixed to places (exponentially correlated along
+// the road, sigma s, length l) driven through at speed v, times one second: the quantity the
+// magnetometer's per-second sigma stands for, counted over a long drive.
+double MonteCarloSigma1s(double s, double l_m, double v_m_s, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const double step_m = 0.5, window_s = 60.0;
+  const double a = std::exp(-step_m / l_m);
+  const int per_window = static_cast<int>(window_s * v_m_s / step_m);
+  double field = s * n01(rng), sum2 = 0;
+  const int windows = 4000;
+  for (int w = 0; w < windows; ++w) {
+    double sum = 0;
+    for (int i = 0; i < per_window; ++i) {
+      sum += field;
+      field = a * field + s * std::sqrt(1 - a * a) * n01(rng);
+    }
+    sum2 += (sum / per_window) * (sum / per_window);
+  }
+  return std::sqrt(sum2 / windows * window_s);
+}
+
+TEST(MagSigmaFromField, IsTheSpreadOfAPlaceFixedFieldOverOneSecondOfDriving) {
+  const SmootherOptions o;  // reference speed 8 m/s: 10 m/s weighs as itself
+  const std::vector<double> speed(1000, 10.0);
+  const double s = 0.05, l = 30.0;
+  const double sigma = MagSigma1sFromField(Stats(s * s, l, 0.0), 1.0, speed, 0.1, o);
+  EXPECT_NEAR(sigma, std::sqrt(2 * s * s * l / 10.0), 1e-12);
+  // The mean over 60 s falls short of the long-drive limit by l / (60 v) (5%).
+  EXPECT_NEAR(MonteCarloSigma1s(s, l, 10.0, 1) / sigma, 0.975, 0.04);
+}
+
+TEST(MagSigmaFromField, SlowKnotsTakeTheReferenceSpeedsSigmaAsTheFactorWidensThem) {
+  const SmootherOptions o;
+  // Below the reference speed the factor's variance grows as v_ref / v, which is the field's own
+  // growth: the sigma is the reference speed's.
+  const std::vector<double> slow(500, 4.0);
+  EXPECT_NEAR(MagSigma1sFromField(Stats(0.0025, 30, 0), 1.0, slow, 0.1, o),
+              std::sqrt(2 * 0.0025 * 30 / o.noise.mag_reference_speed_m_s), 1e-12);
+  // Stops do not count (a stop is one place, the factor weights it as the slowest speed).
+  std::vector<double> with_stops = slow;
+  with_stops.insert(with_stops.end(), 500, 0.0);
+  EXPECT_EQ(MagSigma1sFromField(Stats(0.0025, 30, 0), 1.0, slow, 0.1, o),
+            MagSigma1sFromField(Stats(0.0025, 30, 0), 1.0, with_stops, 0.1, o));
+}
+
+TEST(MagSigmaFromField, IsInRadiansOfTheHorizontalFieldAndCountsTheNugget) {
+  const SmootherOptions o;
+  const std::vector<double> speed(100, 10.0);
+  const double b_h = 0.2;
+  EXPECT_NEAR(MagSigma1sFromField(Stats(0.0025 * b_h * b_h, 30, 0), b_h, speed, 0.1, o),
+              MagSigma1sFromField(Stats(0.0025, 30, 0), 1.0, speed, 0.1, o), 1e-12);
+  const double clean = MagSigma1sFromField(Stats(0.0025, 30, 0), 1.0, speed, 0.1, o);
+  EXPECT_NEAR(MagSigma1sFromField(Stats(0.0025, 30, 0.01), 1.0, speed, 0.1, o),
+              std::sqrt(clean * clean + 0.01 * 0.1), 1e-12);
+}
+
+TEST(MagSigmaFromField, NoSillOrNoMovingKnotIsNotMeasured) {
+  const SmootherOptions o;
+  EXPECT_TRUE(std::isnan(
+      MagSigma1sFromField(Stats(kNaN, kNaN, 0.0), 1.0, std::vector<double>(100, 10.0), 0.1, o)));
+  EXPECT_TRUE(std::isnan(
+      MagSigma1sFromField(Stats(0.0025, 30, 0), 1.0, std::vector<double>(100, 0.5), 0.1, o)));
+}
+
+}  // namespace
+}  // namespace smoother
+}  // namespace navfuse
