@@ -140,7 +140,12 @@ double MagSigma1sFromField(const FieldResidualStats& st, double b_h_gauss,
   if (!(road > 0)) return kNaN;
   const double b2 = b_h_gauss * b_h_gauss;
   const double nugget = std::isfinite(st.nugget_gauss2) ? st.nugget_gauss2 / b2 : 0.0;
-  return std::sqrt(2.0 * st.sill_gauss2 / b2 * st.correlation_m * weight / road + nugget * dt_s);
+  // The spread the fit leaves out (the residual's variance beyond nugget and sill) is correlated
+  // beyond the lags, so counting it at the fitted length is a lower bound on what it adds.
+  double sill = st.sill_gauss2;
+  if (std::isfinite(st.sd_across_gauss) && std::isfinite(st.nugget_gauss2))
+    sill = std::max(sill, st.sd_across_gauss * st.sd_across_gauss - st.nugget_gauss2);
+  return std::sqrt(2.0 * sill / b2 * st.correlation_m * weight / road + nugget * dt_s);
 }
 
 std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepared* p) {

@@ -267,12 +267,14 @@ struct SmootherAdaptOptions {
   // the first solve (FieldResidualStats): a field fixed to places with spread s (the across-field
   // sill over B_h, rad) and correlation length l (m) averages over one second at speed v to
   // sqrt(2 s^2 l / v), v the drive's moving speeds as the factor weights them
-  // (MagnetometerKnotVariance), plus the nugget's white part. Where the semivariogram reaches no
+  // (MagnetometerKnotVariance), plus the nugget's white part. Where the residual's spread less the
+  // nugget is larger than the sill, it takes the sill's place: that part is correlated beyond the
+  // lags, so counting it at l is a lower bound. Where the semivariogram reaches no
   // sill the option's sigma stays. Clamped to [min, max] x the option's: min, as the sill
   // measured at one solve is itself uncertain and the slower drifts beyond the lags are not in
   // it; max, as the option is the level tuned on the recordings. Changes under deadband
   // (fraction) are left alone.
-  bool adapt_mag_noise = false;
+  bool adapt_mag_noise = true;
   double mag_adapt_min = 0.33;
   double mag_adapt_max = 1.5;
   double mag_adapt_deadband = 0.15;

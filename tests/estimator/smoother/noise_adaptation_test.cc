@@ -21,19 +21,22 @@ FieldResidualStats Stats(double sill_gauss2, double length_m, double nugget_gaus
 // The variance of one-second means of a field fixed to places (exponentially correlated along
 // the road, sigma s, length l) driven through at speed v, times one second: the quantity the
 // magnetometer's per-second sigma stands for, counted over a long drive.
-double MonteCarloSigma1s(double s, double l_m, double v_m_s, unsigned seed) {
+// A second, slower part (sigma s_slow, length l_slow) adds to the first where given.
+double MonteCarloSigma1s(double s, double l_m, double v_m_s, unsigned seed, double s_slow = 0,
+                         double l_slow_m = 1) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   const double step_m = 0.5, window_s = 60.0;
-  const double a = std::exp(-step_m / l_m);
+  const double a = std::exp(-step_m / l_m), a_slow = std::exp(-step_m / l_slow_m);
   const int per_window = static_cast<int>(window_s * v_m_s / step_m);
-  double field = s * n01(rng), sum2 = 0;
+  double field = s * n01(rng), slow = s_slow * n01(rng), sum2 = 0;
   const int windows = 4000;
   for (int w = 0; w < windows; ++w) {
     double sum = 0;
     for (int i = 0; i < per_window; ++i) {
-      sum += field;
+      sum += field + slow;
       field = a * field + s * std::sqrt(1 - a * a) * n01(rng);
+      slow = a_slow * slow + s_slow * std::sqrt(1 - a_slow * a_slow) * n01(rng);
     }
     sum2 += (sum / per_window) * (sum / per_window);
   }
@@ -48,6 +51,23 @@ TEST(MagSigmaFromField, IsTheSpreadOfAPlaceFixedFieldOverOneSecondOfDriving) {
   EXPECT_NEAR(sigma, std::sqrt(2 * s * s * l / 10.0), 1e-12);
   // The mean over 60 s falls short of the long-drive limit by l / (60 v) (5%).
   EXPECT_NEAR(MonteCarloSigma1s(s, l, 10.0, 1) / sigma, 0.975, 0.04);
+}
+
+TEST(MagSigmaFromField, CountsTheSpreadBeyondTheFittedSillAsALowerBound) {
+  const SmootherOptions o;
+  const std::vector<double> speed(1000, 10.0);
+  // A field of two scales: the fit over the lags sees the short one (0.03 over 10 m); the
+  // residual's spread holds the slow one too (0.03 over 150 m).
+  const double s = 0.03, l = 10.0, s_slow = 0.03, l_slow = 150.0;
+  FieldResidualStats st = Stats(s * s, l, 0.0);
+  const double short_only = MagSigma1sFromField(st, 1.0, speed, 0.1, o);
+  st.sd_across_gauss = std::hypot(s, s_slow);
+  const double both = MagSigma1sFromField(st, 1.0, speed, 0.1, o);
+  EXPECT_NEAR(both, std::sqrt(2.0) * short_only, 1e-12);
+  EXPECT_LT(both, MonteCarloSigma1s(s, l, 10.0, 2, s_slow, l_slow));
+  // A spread inside the fitted sill and nugget changes nothing.
+  st.sd_across_gauss = 0.5 * s;
+  EXPECT_EQ(MagSigma1sFromField(st, 1.0, speed, 0.1, o), short_only);
 }
 
 TEST(MagSigmaFromField, SlowKnotsTakeTheReferenceSpeedsSigmaAsTheFactorWidensThem) {

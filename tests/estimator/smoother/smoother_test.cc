@@ -89,8 +89,9 @@ TEST(Smoother, NoiseFreePlanarDriveRecoversTheModel) {
   EXPECT_LT(e.heading_rms_deg, 0.05);
   EXPECT_LT(e.position_rms_m, 0.05);
   // A residual scale of ~0 must not make every knot a transient (the threshold's floor).
-  for (const std::string& n : r.notes)
-    EXPECT_EQ(n.rfind("magnetometer:", 0), std::string::npos) << n;
+  for (const std::string& n : r.notes) EXPECT_EQ(n.find("transient field"), std::string::npos) << n;
+  // Nor a field residual of ~0 the magnetometer exact: its sigma stops at the adaptation's floor.
+  EXPECT_DOUBLE_EQ(r.mag_sigma_1s_rad, o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_min);
 }
 
 // The same with hills, road camber, mount tilt and body pitch/roll (the 3-D parts the planar
@@ -290,7 +291,7 @@ TEST(Smoother, TransientFieldsAreLeftOutOfTheCalibration) {
       int spans = 0;
       for (const std::string& n : r.notes) {
         const size_t at = n.find("magnetometer: ");
-        if (at == std::string::npos) continue;
+        if (at == std::string::npos || n.find("transient field") == std::string::npos) continue;
         note += n + "; ";
         int k = 0;
         if (std::sscanf(n.c_str() + at, "magnetometer: %d span", &k) == 1) spans += k;
