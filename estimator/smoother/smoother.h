@@ -124,6 +124,12 @@ struct SmootherStopOptions {
   // rotation test (the vibration alone, below idle_vibration_factor and 0.2 m/s^2).
   double rotation_factor = 4.0;
   double rotation_window_s = 1.0;  // s
+  // Fewer IMU samples than this per knot interval (the median): the rotation test does not widen
+  // the vibration's limit (it stays below idle_vibration_factor x idle and 0.2 m/s^2). A knot's
+  // mean of two samples keeps the engine's vibration, so the stops' median slow rotation is the
+  // vibration's and cruising passes 4x it (10 Hz shrirag10: 100-190 knots of driving a phase
+  // taken for stops in its outage windows).
+  int rotation_min_samples_per_knot = 4;
 };
 
 // Initial values (initial_state.cc).

@@ -19,6 +19,7 @@ namespace {
 struct Stillness {
   std::vector<double> vib, rate_mean, rate_sd, turn_lf, pitch_lf;
   std::vector<int> gps_slow;
+  int samples_per_knot = 0;  // the median over knots with samples
 };
 
 // m->turn_lf and m->pitch_lf: per knot, the std over rotation_window_s of the yaw and pitch
@@ -40,6 +41,12 @@ void MeasureSlowRotation(const SmootherOptions& o, const Prepared& p, Stillness*
     if (n[k] > 0) yaw_mean[k] = yaw[k] / n[k];
     if (n_pitch[k] > 0) pitch_mean[k] = pitch[k] / n_pitch[k];
   }
+  std::vector<double> counts;
+  for (int c : n)
+    if (c > 0) counts.push_back(c);
+  m->samples_per_knot = counts.empty() ? 0 : static_cast<int>(Median(std::move(counts)));
+  m->turn_lf.assign(K, kNaN);
+  m->pitch_lf.assign(K, kNaN);
   const int h = std::max(1, static_cast<int>(std::lround(0.5 * o.stops.rotation_window_s / p.dt)));
   auto sd = [&](const std::vector<double>& v, int k) {
     double s1 = 0, s2 = 0;
@@ -52,8 +59,6 @@ void MeasureSlowRotation(const SmootherOptions& o, const Prepared& p, Stillness*
     }
     return c > h ? std::sqrt(std::max(0.0, s2 / c - (s1 / c) * (s1 / c))) : kNaN;
   };
-  m->turn_lf.assign(K, kNaN);
-  m->pitch_lf.assign(K, kNaN);
   for (int k = 0; k < K; ++k) {
     m->turn_lf[k] = sd(yaw_mean, k);
     m->pitch_lf[k] = sd(pitch_mean, k);
@@ -210,13 +215,14 @@ StillLimits LearnStillLimits(const SmootherOptions& o, const Stillness& m,
   const double pitch = MedianWhere(m.pitch_lf, *confirmed, so.min_slow_knots);
   l.vib_gap = so.stationary_accel_std_m_s2;
   if (!std::isfinite(idle)) return l;
+  l.vib_gap = std::min(l.vib_gap, so.idle_vibration_factor * idle);
   if (so.rotation_factor > 0 && std::isfinite(turn)) {
-    // The rotation tells cruising from idling: the vibration need only be the stops'.
     l.turn_gap = so.rotation_factor * turn;
     if (std::isfinite(pitch)) l.pitch_gap = so.rotation_factor * pitch;
-    l.vib_gap = so.idle_vibration_factor * idle;
-  } else {
-    l.vib_gap = std::min(l.vib_gap, so.idle_vibration_factor * idle);
+    // Where each knot's mean averages the engine's vibration out, the rotation tells cruising
+    // from idling: the vibration need only be the stops'.
+    if (m.samples_per_knot >= so.rotation_min_samples_per_knot)
+      l.vib_gap = so.idle_vibration_factor * idle;
   }
   return l;
 }
@@ -249,6 +255,12 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
     cruising += quiet && !slow;
     still[k] = confirmed[k] || (quiet && slow);
   }
+  if (o.stops.rotation_factor > 0 && m.samples_per_knot < o.stops.rotation_min_samples_per_knot)
+    p->notes.push_back(Printf(
+        "stationary detection: %d IMU samples a knot interval, fewer than %d: their means keep "
+        "the engine's vibration, so where no fix is near the slow rotation does not widen the "
+        "vibration's limit",
+        m.samples_per_knot, o.stops.rotation_min_samples_per_knot));
   if (cruising > 0)
     p->notes.push_back(
         Printf("stationary detection: %d knots without a fix near as still as idling, yet by the "

@@ -128,5 +128,21 @@ TEST(LowRateImu, OneHertzDriveIsFlaggedAndItsEstimatesCoverTheFortyHertzOnes) {
   EXPECT_NEAR(slow["calibration"]["velocity_scale"].get<double>(), 1.0, 0.1);
 }
 
+// At 10 Hz a knot interval holds two samples, and their means keep the engine's vibration: the
+// slow rotation measured from them once let shrirag10's outage re-solve take 100-190 knots of
+// driving a phase for stops (outage RMS 11.1 m against 3.2 m at 40 Hz).
+TEST(LowRateImu, TenHertzOutageWindowsFindNoStopsWhereTheCarDrives) {
+  NAVFUSE_REQUIRE_DATASET("nu-f24-shrirag10/drive.mat");
+  const Drive drive = Read({"nu-f24-shrirag10/drive.mat"});
+  double outage[2];
+  for (int i = 0; i < 2; ++i) {
+    const nlohmann::json s = Summary(i == 0 ? drive : KeepEveryNthImuSample(drive, 4), "smooth");
+    ASSERT_FALSE(s.is_null());
+    outage[i] = NumberAt(s["metrics"]["gps_outage"]["smoother"], "rms_m");
+  }
+  std::printf("shrirag10 outage RMS: 40 Hz %.2f m, 10 Hz %.2f m\n", outage[0], outage[1]);
+  EXPECT_LT(outage[1], 1.5 * outage[0]);
+}
+
 }  // namespace
 }  // namespace navfuse

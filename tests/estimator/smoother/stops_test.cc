@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <string>
 
 #include "estimator/smoother/knot_increments.h"
 #include "estimator/smoother/smoother_internal.h"
@@ -24,7 +25,7 @@ constexpr double kEnd = 150.0;    // s
 // A car that stands 0-30 s with fixes, drives, and stands or creeps (what `gap` says, speed
 // in m/s) 70-100 s inside a fix gap 60-120 s. The engine idles with 0.45 m/s^2 of vibration,
 // more than the road gives at speed; moving, the road turns and pitches the car slowly.
-Prepared HandMadeDrive(const std::function<double(double)>& gap_speed) {
+Prepared HandMadeDrive(const std::function<double(double)>& gap_speed, double imu_dt = kImuDt) {
   auto speed = [&](double t) {
     if (t < 30) return 0.0;
     if (t < 40) return t - 30;
@@ -42,7 +43,7 @@ Prepared HandMadeDrive(const std::function<double(double)>& gap_speed) {
     seed = seed * 1664525u + 1013904223u;
     return 2.0 * (seed >> 8) / double(1u << 24) - 1.0;
   };
-  for (double t = 0; t <= kEnd; t += kImuDt) {
+  for (double t = 0; t <= kEnd; t += imu_dt) {
     const double v = speed(t), moving = v > 0.05 ? 1.0 : 0.0;
     ImuPoint q;
     q.t = t;
@@ -92,6 +93,27 @@ TEST(Stops, ShakyIdleWithoutFixesIsAStopLikeTheConfirmedOne) {
   smoother::FindStops(vibration_only, &q);
   EXPECT_GT(StillShare(q, 1, 29), 0.9);
   EXPECT_EQ(StillShare(q, 72, 98), 0.0);
+}
+
+// At 10 Hz a knot interval holds two samples, whose mean keeps the engine's vibration: the slow
+// rotation no longer widens the vibration's limit, and the shaky idle in the gap is not a stop,
+// as with the vibration alone (rotation_factor 0); nor is the creep.
+TEST(Stops, TwoSamplesAKnotDoNotWidenTheVibrationsLimit) {
+  for (double gap_speed : {0.0, 1.0}) {
+    Prepared p = HandMadeDrive([&](double) { return gap_speed; }, 0.1);
+    smoother::FindStops(SmootherOptions(), &p);
+    SmootherOptions vibration_only;
+    vibration_only.stops.rotation_factor = 0;
+    Prepared q = HandMadeDrive([&](double) { return gap_speed; }, 0.1);
+    smoother::FindStops(vibration_only, &q);
+    EXPECT_EQ(p.stationary, q.stationary) << gap_speed;
+    EXPECT_GT(StillShare(p, 1, 29), 0.9);
+    EXPECT_EQ(StillShare(p, 60, 120), 0.0) << gap_speed;
+    bool noted = false;
+    for (const std::string& n : p.notes)
+      noted |= n.find("2 IMU samples a knot") != std::string::npos;
+    EXPECT_TRUE(noted);
+  }
 }
 
 // Creeping at 1 m/s inside the gap shakes like the idle and is slow by accel x's count, but
