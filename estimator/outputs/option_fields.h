@@ -118,6 +118,9 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("slow_threshold_factor", o.stops.slow_threshold_factor);
   f("min_slow_knots", o.stops.min_slow_knots);
   f("idle_vibration_factor", o.stops.idle_vibration_factor);
+  f("rotation_factor", o.stops.rotation_factor);
+  f("rotation_window_s", o.stops.rotation_window_s);
+  f("rotation_min_samples_per_knot", o.stops.rotation_min_samples_per_knot);
   f("course_min_speed_m_s", o.init.course_min_speed_m_s);
   f("course_offset_half_window_s", o.init.course_offset_half_window_s);
   f("mag_fit_min_knots", o.init.mag_fit_min_knots);
