@@ -124,6 +124,31 @@ LateralOnlyFit FitLateralAlone(const SimulatedDrive& sim, const SmootherResult* 
   return f;
 }
 
+// The IMU's pitch error (its pitch minus the truth's), deg: the plain mean over the drive, the
+// level the accel bias is solved against, and its mean weighted by the yaw rate squared, the
+// level the gyro's tilt regression (EstimateTiltCorrection) sees.
+struct AhrsPitchError {
+  double mean_deg = 0, turn_weighted_deg = 0;
+};
+AhrsPitchError MeasureAhrsPitchError(const SimulatedDrive& sim) {
+  double sum = 0, sw = 0, swe = 0;
+  size_t i = 0, n = 0;
+  for (const TruthEpoch& e : sim.truth) {
+    if (!e.sent) continue;
+    if (i >= sim.drive.imu.size()) break;
+    const double err = sim.drive.imu[i++].pitch_rad - e.pitch_rad;
+    const double w = e.rate_rad_s.z() * e.rate_rad_s.z();
+    sum += err;
+    ++n;
+    sw += w;
+    swe += w * err;
+  }
+  AhrsPitchError a;
+  a.mean_deg = sum / std::max<size_t>(1, n) / kDeg;
+  a.turn_weighted_deg = sw > 0 ? swe / sw / kDeg : kNaN;
+  return a;
+}
+
 // --sim NAME=VALUE: the simulator's double fields that the flags above do not reach, and laps.
 bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
   const size_t eq = kv.find('=');
@@ -286,6 +311,10 @@ int main(int argc, char** argv) {
       so.adapt.accel_walk_adapt_ratio = std::atof(v);
     else if (k == "--gyro-pitch-tau")
       so.model.gyro_pitch_tau_s = std::atof(v);
+    else if (k == "--tilt-accel-time")
+      so.model.tilt_pitch_accel_time_s = std::atof(v);
+    else if (k == "--pitch-drift-min-stop")
+      so.marginals.pitch_drift_min_stop_s = std::atof(v);
     else if (k == "--baseline-init")
       so.init.initialise_from_baseline = std::atoi(v) != 0;
     else {
@@ -440,7 +469,8 @@ int main(int argc, char** argv) {
       inside += std::fabs(z) < 3;
     }
     for (const std::string& note : r.notes)
-      if (note.find("magnetometer:") != std::string::npos || note.find("accel:") == 0)
+      if (note.find("magnetometer:") != std::string::npos || note.find("accel:") == 0 ||
+          note.find("levelled") != std::string::npos)
         std::printf("  %s\n", note.c_str());
     std::printf(
         "  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg  soft iron "
@@ -453,6 +483,12 @@ int main(int argc, char** argv) {
         "nugget %.4f G), correlated over %.0f m of road\n",
         fr.sd_along_gauss, fr.sd_across_gauss, std::sqrt(fr.sill_gauss2),
         std::sqrt(fr.nugget_gauss2), fr.correlation_m);
+    const AhrsPitchError ahrs = MeasureAhrsPitchError(sim);
+    std::printf(
+        "  the IMU's pitch error: %+.3f deg mean, %+.3f deg weighted by the yaw rate squared (g "
+        "x their difference %+.4f m/s^2)\n",
+        ahrs.mean_deg, ahrs.turn_weighted_deg,
+        kGravity * (ahrs.turn_weighted_deg - ahrs.mean_deg) * kDeg);
     const LateralOnlyFit lateral = FitLateralAlone(sim, &r);
     std::printf(
         "  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f, with "
