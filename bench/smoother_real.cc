@@ -335,6 +335,8 @@ int ParseArgs(int argc, char** argv, Args* args) {
         o.model.use_imu_attitude = v != 0;
       else if (a == "--gyro-pitch-tau")
         o.model.gyro_pitch_tau_s = v;
+      else if (a == "--tilt-accel-time")
+        o.model.tilt_pitch_accel_time_s = v;
       else if (a == "--walk-ratio")
         o.adapt.accel_walk_adapt_ratio = v;
       else if (a == "--rotation-factor")

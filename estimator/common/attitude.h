@@ -35,7 +35,15 @@ void SampleTilt(const ImuSample& s, const TiltCorrection& c, double* roll_rad, d
 // circles runs, roll within 0.15 deg. Not applied (zero, with the reason
 // in note) with fewer than 60 windows, a standard error above 0.15 deg (turns of one rate only,
 // as a recording that is all circles) or a shift beyond 3 deg.
-TiltCorrection EstimateTiltCorrection(const std::vector<ImuSample>& imu);
+// pitch_accel_time_s > 0: the IMU's pitch error is taken as a constant plus gains times its
+// forward acceleration (accel x less the pitch's gravity) and the yaw rate squared (the
+// centripetal part of accel x), both low-passed over that time, s, and the shift is the
+// constant's: the VN-100's pitch follows the acceleration (BENCHMARKS.md, "The VN-100's pitch
+// under acceleration"), and as cars brake into turns its error in turns, where the regression
+// looks, is not its mean over the drive (0.11 deg off on the simulated 40-minute town drives).
+// The roll is fitted as with 0: a constant error.
+TiltCorrection EstimateTiltCorrection(const std::vector<ImuSample>& imu,
+                                      double pitch_accel_time_s = 0.0);
 
 // Magnetic dip of a centred dipole field (pole at 80.7 N, 72.7 W, epoch 2020): tan I = 2 tan
 // of the geomagnetic latitude. Good to a few degrees in mid-latitudes.

@@ -81,6 +81,7 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("gyro_pitch_tau_s", o.model.gyro_pitch_tau_s);
   f("gyro_pitch_min_rate_hz", o.model.gyro_pitch_min_rate_hz);
   f("level_from_gyro", o.model.level_from_gyro);
+  f("tilt_pitch_accel_time_s", o.model.tilt_pitch_accel_time_s);
   f("estimate_time_offset", o.model.estimate_time_offset);
   f("estimate_vertical_iron", o.model.estimate_vertical_iron);
   f("estimate_vertical_coupling", o.model.estimate_vertical_coupling);

@@ -50,7 +50,7 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   // --- IMU
   TiltCorrection& tilt = p->tilt;
   if (o.model.level_from_gyro) {
-    tilt = EstimateTiltCorrection(drive.imu);
+    tilt = EstimateTiltCorrection(drive.imu, o.model.tilt_pitch_accel_time_s);
     p->notes.push_back(tilt.note);
   }
   p->imu.reserve(drive.imu.size());

@@ -201,6 +201,11 @@ struct SmootherModelOptions {
   // The magnetometer levelled, and the Euler yaw rate taken, with the IMU's roll/pitch shifted
   // to the gyro's (EstimateTiltCorrection); gravity is removed with the IMU's own.
   bool level_from_gyro = true;
+  // ...the shift fitted beside the IMU pitch's response to its forward acceleration low-passed
+  // over this time, s: the VN-100's pitch follows the acceleration of the last 15-30 s, and
+  // taken as constant its error in turns (after braking) would shift b_a by -0.02 m/s^2 on the
+  // simulated town drives. 0: a constant error.
+  double tilt_pitch_accel_time_s = 16.0;
   bool estimate_time_offset = true;         // GPS-IMU time offset tau, else held at 0
   bool estimate_vertical_iron = true;       // b_z, S_xz, S_yz, S_zz under priors; else held
   bool estimate_vertical_coupling = false;  // S_xz, S_yz too (no drive tells them from b_xy)
