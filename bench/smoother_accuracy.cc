@@ -186,6 +186,8 @@ bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
       {"ahrs_pitch_per_accel_deg", &o->ahrs_pitch_per_accel_deg},
       {"ahrs_pitch_accel_time_s", &o->ahrs_pitch_accel_time_s},
       {"gyro_vibration_per_speed", &o->gyro_vibration_per_speed},
+      {"gyro_bias_x_rad_s", &o->gyro_bias_x_rad_s},
+      {"gyro_bias_y_rad_s", &o->gyro_bias_y_rad_s},
   };
   for (const auto& f : fields)
     if (name == f.name) {
