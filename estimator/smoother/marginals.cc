@@ -149,10 +149,14 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Margin
       const double pitch_term = !o.model.use_imu_attitude ? 0.0
                                 : ba_levelled             ? kGravity * p.tilt.sigma_pitch_rad
                                               : kGravity * o.priors.attitude_bias_sigma_deg * kDeg;
-      // The stops pin b_a to the level there, which the AHRS's settling after braking moves.
-      const double drift = PitchDriftAtStops(p, o.marginals.pitch_drift_min_stop_s);
-      const double stop_term =
-          o.model.use_imu_attitude && std::isfinite(drift) ? kGravity * drift : 0.0;
+      // The stops pin b_a to the level there, which the AHRS's settling after braking moves, by
+      // as much at each stop and independently once the levelling takes out the pitch's response
+      // to the braking (EstimateTiltCorrection): b_a, the mean, carries it over the stops' count.
+      int stops = 0;
+      const double drift = PitchDriftAtStops(p, o.marginals.pitch_drift_min_stop_s, &stops);
+      const double stop_term = o.model.use_imu_attitude && std::isfinite(drift)
+                                   ? kGravity * drift / std::sqrt(static_cast<double>(stops))
+                                   : 0.0;
       sg.accel_bias_m_s2 =
           Sqrt0(cov.MeanVariance(ab) + pitch_term * pitch_term + stop_term * stop_term);
       result->sigma_method =

@@ -281,7 +281,7 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
   }
 }
 
-double PitchDriftAtStops(const Prepared& p, double min_stop_s) {
+double PitchDriftAtStops(const Prepared& p, double min_stop_s, int* counted) {
   // The pitch gravity is taken out of accel x with (the gyro's where it is used), averaged over
   // the first and the last second of each stop.
   auto mean_pitch = [&](double t0, double t1) {
@@ -303,6 +303,7 @@ double PitchDriftAtStops(const Prepared& p, double min_stop_s) {
     sum2 += d * d;
     ++stops;
   }
+  if (counted != nullptr) *counted = stops;
   return stops > 0 ? std::sqrt(sum2 / stops) : kNaN;
 }
 

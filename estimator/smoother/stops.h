@@ -18,8 +18,9 @@ void FindStops(const SmootherOptions& o, Prepared* p);
 // where model.gyro_pitch_tau_s uses it, else the IMU's own) moves while the car stands
 // (p->stationary), RMS over the stops of at least min_stop_s, rad; NaN without such stops. The
 // true pitch is constant there, so this is the AHRS settling from the braking before, as far as
-// it reaches that pitch: the level a stop pins the accel bias to is that uncertain.
-double PitchDriftAtStops(const Prepared& p, double min_stop_s);
+// it reaches that pitch: the level a stop pins the accel bias to is that uncertain. *stops (if
+// given): how many stops the RMS is over.
+double PitchDriftAtStops(const Prepared& p, double min_stop_s, int* stops = nullptr);
 
 }  // namespace smoother
 }  // namespace navfuse

@@ -142,9 +142,11 @@ TEST(Stops, PitchDriftAtStopsIsThatOfThePitchGravityIsTakenOutWith) {
     q.g_sin_pitch = kGravity * std::sin(0.1 * f * kDeg);
     p.imu.push_back(q);
   }
-  const double drift = smoother::PitchDriftAtStops(p, 8.0);
+  int stops = 0;
+  const double drift = smoother::PitchDriftAtStops(p, 8.0, &stops);
   // The means of the first and the last second sit 0.5 s inside the stop's 19.8 s.
   EXPECT_NEAR(drift / kDeg, 0.1 * 18.8 / 20.0, 0.003);
+  EXPECT_EQ(stops, 1);
   EXPECT_TRUE(std::isnan(smoother::PitchDriftAtStops(p, 25.0)));  // no stop that long
 }
 
