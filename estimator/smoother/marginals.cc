@@ -90,8 +90,7 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Margin
                        SmootherResult* result) {
   State& s = *sp;
   Calibration& sg = result->sigma;
-  const double kscale =
-      std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
+  const double kscale = SoftIronScale(s);
   const bool ba_levelled = o.model.use_imu_attitude && p.tilt.applied;
   if (o.marginals.compute_covariance) {
     if (cov.ok()) {

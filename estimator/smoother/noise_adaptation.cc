@@ -74,20 +74,13 @@ double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<i
 }  // namespace
 
 Eigen::Vector2d KnotFieldResidual(const Prepared& p, const State& s, int k) {
-  const double kscale =
-      std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
   const Eigen::Vector2d h = MagnetometerFactor::Horizontal(p.mag[k], s.hard_iron.data(),
                                                            s.soft_h.data(), s.soft_v.data());
   const double mh = s.heading[k] - s.heading_offset;
-  return (h - Eigen::Vector2d(std::cos(mh), -std::sin(mh))) / kscale;
+  return (h - Eigen::Vector2d(std::cos(mh), -std::sin(mh))) / SoftIronScale(s);
 }
 
 namespace {
-
-// B_h, gauss, in the gauge of s (the solve's is B_h = 1 for a soft iron of determinant 1).
-double HorizontalFieldGauss(const State& s) {
-  return 1.0 / std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
-}
 
 // Its size at every knot, gauss (NaN where the knot has no factor).
 std::vector<double> MagResidualGauss(const Prepared& p, const State& s) {
@@ -279,7 +272,7 @@ bool AdaptMagNoise(const SmootherOptions& o, const State& s, const Prepared& p, 
                    std::vector<std::string>* notes) {
   SmootherOptions& eff = *e;
   const FieldResidualStats st = AnalyseFieldResidual(FieldResidualSamples(p, s));
-  const double b_h = HorizontalFieldGauss(s);
+  const double b_h = 1.0 / SoftIronScale(s);
   std::vector<double> speed;
   for (int k = 0; k < p.num_knots; ++k)
     if (p.mag_ok[k]) speed.push_back(s.speed[k]);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -88,6 +89,12 @@ struct State {
   double accel_x_arm = 1;  // accel x's centripetal arm (accel_x_arm_is_x_c false), m
   double antenna_x = 0;    // GPS antenna ahead of the rear axle, m
 };
+
+// The horizontal soft iron's sqrt(det), 1 / gauss: the corrected field over it is in gauss (the
+// solve's gauge has B_h = 1 at determinant 1); floored so that a degenerate iron stays finite.
+inline double SoftIronScale(const State& s) {
+  return std::sqrt(std::max(1e-12, s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1]));
+}
 
 // The block accel x's centripetal term uses: x_c, or its own arm (accel_x_arm_is_x_c false).
 inline double* AccelXArm(State* s, bool is_x_c) { return is_x_c ? &s->x_c : &s->accel_x_arm; }

@@ -63,8 +63,6 @@ void WriteSolution(const Prepared& p, const SmootherOptions& o, const State& s,
     result->stationary_knots += p.stationary[k];
   }
   Calibration& c = result->calibration;
-  const double det = s.soft_h[0] * s.soft_h[2] - s.soft_h[1] * s.soft_h[1];
-  const double kscale = std::sqrt(std::max(1e-12, det));
   const std::vector<FieldResidualSample> field = FieldResidualSamples(p, s);
   for (int k = 0; k < K; ++k) {
     SmootherKnot& n = result->knots[k];
@@ -76,7 +74,7 @@ void WriteSolution(const Prepared& p, const SmootherOptions& o, const State& s,
   result->field_residual = AnalyseFieldResidual(field);
   c.hard_iron_gauss = Eigen::Vector3d(s.hard_iron[0], s.hard_iron[1], s.hard_iron[2]);
   c.soft_iron = NormalisedSoftIron(s.soft_h, s.soft_v);
-  result->horizontal_field_gauss = 1.0 / kscale;
+  result->horizontal_field_gauss = 1.0 / SoftIronScale(s);
   c.heading_offset_deg = Wrap(s.heading_offset) / kDeg;
   c.velocity_scale = s.velocity_scale;
   c.x_c_m = s.x_c;
