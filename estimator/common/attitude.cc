@@ -179,13 +179,15 @@ TiltFit FitPitchShiftWithAccel(const std::vector<ImuSample>& imu, double time_s,
   std::vector<AccelTerms> accel;
   TiltFit f;
   for (int pass = 0; pass <= kRefits; ++pass) {
+    if (pass > 0) {
+      // The shift is minus the error, so the response is minus the gains' terms.
+      response.assign(imu.size(), 0.0);
+      for (size_t i = 0; i < imu.size(); ++i)
+        for (int m = 0; m < kAccelTerms; ++m) response[i] -= f.gain[m] * (accel[i][m] - f.mean[m]);
+    }
     SetWindowAccel(imu, time_s, response, &accel, rows);
     f = FitTiltShift(*rows, true, true);
     if (!std::isfinite(f.sigma)) return f;
-    // The shift is minus the error, so the response is minus the gains' terms.
-    response.assign(imu.size(), 0.0);
-    for (size_t i = 0; i < imu.size(); ++i)
-      for (int m = 0; m < kAccelTerms; ++m) response[i] -= f.gain[m] * (accel[i][m] - f.mean[m]);
   }
   return f;
 }
