@@ -65,6 +65,12 @@ void MeasureSlowRotation(const SmootherOptions& o, const Prepared& p, Stillness*
   }
 }
 
+// Whether the knots' means hold samples enough to average the engine's vibration out, so that
+// the slow rotation may widen the vibration's limit (stops.rotation_min_samples_per_knot).
+bool MeansLoseTheVibration(const SmootherOptions& o, const Stillness& m) {
+  return m.samples_per_knot >= o.stops.rotation_min_samples_per_knot;
+}
+
 Stillness MeasureStillness(const SmootherOptions& o, const Prepared* p) {
   const int K = p->num_knots;
   const double dt = p->dt;
@@ -221,8 +227,7 @@ StillLimits LearnStillLimits(const SmootherOptions& o, const Stillness& m,
     if (std::isfinite(pitch)) l.pitch_gap = so.rotation_factor * pitch;
     // Where each knot's mean averages the engine's vibration out, the rotation tells cruising
     // from idling: the vibration need only be the stops'.
-    if (m.samples_per_knot >= so.rotation_min_samples_per_knot)
-      l.vib_gap = so.idle_vibration_factor * idle;
+    if (MeansLoseTheVibration(o, m)) l.vib_gap = so.idle_vibration_factor * idle;
   }
   return l;
 }
@@ -255,7 +260,7 @@ void FindStops(const SmootherOptions& o, Prepared* p) {
     cruising += quiet && !slow;
     still[k] = confirmed[k] || (quiet && slow);
   }
-  if (o.stops.rotation_factor > 0 && m.samples_per_knot < o.stops.rotation_min_samples_per_knot)
+  if (o.stops.rotation_factor > 0 && !MeansLoseTheVibration(o, m))
     p->notes.push_back(Printf(
         "stationary detection: %d IMU samples a knot interval, fewer than %d: their means keep "
         "the engine's vibration, so where no fix is near the slow rotation does not widen the "
