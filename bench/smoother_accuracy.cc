@@ -198,9 +198,9 @@ bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
   return false;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line: what to simulate and how many seeds, the simulator's overrides (negative
+// or NaN: its default), the smoother's options by flag.
+struct Args {
   int seeds = 4, first = 1;
   double duration = 600;
   std::string noise = "default";
@@ -214,31 +214,36 @@ int main(int argc, char** argv) {
   int sim_rmc = -1;            // 0: GGA only (no receiver speed and course), like the recordings
   double sim_gyro_scale = -1;  // scales every simulated gyro noise (white and vibration)
   std::vector<std::string> sim_set;  // --sim NAME=VALUE, applied after the other flags
+};
+
+// 0, or the exit code with the message printed.
+int ParseArgs(int argc, char** argv, Args* a) {
+  SmootherOptions& so = a->so;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const char* v = argv[i + 1];
     if (k == "--seeds")
-      seeds = std::atoi(v);
+      a->seeds = std::atoi(v);
     else if (k == "--first")
-      first = std::atoi(v);
+      a->first = std::atoi(v);
     else if (k == "--duration")
-      duration = std::atof(v);
+      a->duration = std::atof(v);
     else if (k == "--noise")
-      noise = v;
+      a->noise = v;
     else if (k == "--knot")
       so.knots.knot_interval_s = std::atof(v);
     else if (k == "--sim-gps-white")
-      sim_white = std::atof(v);
+      a->sim_white = std::atof(v);
     else if (k == "--sim-gps-wander")
-      sim_wander = std::atof(v);
+      a->sim_wander = std::atof(v);
     else if (k == "--sim-gps-tau")
-      sim_tau = std::atof(v);
+      a->sim_tau = std::atof(v);
     else if (k == "--sim-mag-env")
-      sim_env = std::atof(v);
+      a->sim_env = std::atof(v);
     else if (k == "--sim-mag-disturbances")
-      sim_dist = std::atoi(v);
+      a->sim_dist = std::atoi(v);
     else if (k == "--sim-ahrs-noise")
-      sim_ahrs = std::atof(v);
+      a->sim_ahrs = std::atof(v);
     else if (k == "--gps-white")
       so.noise.gps_white_sigma_m = std::atof(v);
     else if (k == "--gps-wander")
@@ -276,21 +281,21 @@ int main(int argc, char** argv) {
     else if (k == "--accel-arm-is-x-c")
       so.model.accel_x_arm_is_x_c = std::atoi(v) != 0;
     else if (k == "--sim-gps-outliers")
-      sim_outliers = std::atof(v);
+      a->sim_outliers = std::atof(v);
     else if (k == "--sim-gps-frozen")
-      sim_frozen = std::atof(v);
+      a->sim_frozen = std::atof(v);
     else if (k == "--sim-gps-dropout-at")
-      sim_dropout = std::atof(v);
+      a->sim_dropout = std::atof(v);
     else if (k == "--sim-ahrs-pitch-bias")
-      sim_ahrs_pitch = std::atof(v);
+      a->sim_ahrs_pitch = std::atof(v);
     else if (k == "--sim-ahrs-roll-bias")
-      sim_ahrs_roll = std::atof(v);
+      a->sim_ahrs_roll = std::atof(v);
     else if (k == "--sim-gyro-noise-scale")
-      sim_gyro_scale = std::atof(v);
+      a->sim_gyro_scale = std::atof(v);
     else if (k == "--sim-ahrs-tilt-from-accel")
-      sim_tilt_from_accel = std::atoi(v);
+      a->sim_tilt_from_accel = std::atoi(v);
     else if (k == "--timeline")
-      timeline = std::atoi(v) != 0;
+      a->timeline = std::atoi(v) != 0;
     else if (k == "--vertical-iron")
       so.model.estimate_vertical_iron = std::atoi(v) != 0;
     else if (k == "--vertical-coupling")
@@ -306,11 +311,11 @@ int main(int argc, char** argv) {
     else if (k == "--reject-transients")
       so.adapt.reject_mag_transients = std::atoi(v) != 0;
     else if (k == "--sim-rmc")
-      sim_rmc = std::atoi(v);
+      a->sim_rmc = std::atoi(v);
     else if (k == "--gps-velocity")
       so.model.use_gps_velocity = std::atoi(v) != 0;
     else if (k == "--sim")
-      sim_set.emplace_back(v);
+      a->sim_set.emplace_back(v);
     else if (k == "--walk-ratio")
       so.adapt.accel_walk_adapt_ratio = std::atof(v);
     else if (k == "--gyro-pitch-tau")
@@ -326,6 +331,114 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  return 0;
+}
+
+// The simulator's options for one seed: the flags' overrides, then --sim NAME=VALUE, then the
+// noise preset. False (printed) on an unknown --sim name.
+bool SimulatorFor(const Args& a, int seed, SimulatorOptions* out) {
+  SimulatorOptions& o = *out;
+  o.seed = seed;
+  o.duration_s = a.duration;
+  if (a.sim_white >= 0) o.gps_white_sigma_m = a.sim_white;
+  if (a.sim_wander >= 0) o.gps_wander_sigma_m = a.sim_wander;
+  if (a.sim_tau > 0) o.gps_wander_tau_s = a.sim_tau;
+  if (a.sim_env >= 0) o.mag_environment_gauss = a.sim_env;
+  if (a.sim_dist >= 0) o.mag_disturbances = a.sim_dist;
+  if (a.sim_ahrs >= 0) o.ahrs_noise_deg = a.sim_ahrs;
+  if (a.sim_outliers >= 0) o.gps_outlier_probability = a.sim_outliers;
+  if (std::isfinite(a.sim_ahrs_pitch)) o.ahrs_pitch_bias_deg = a.sim_ahrs_pitch;
+  if (std::isfinite(a.sim_ahrs_roll)) o.ahrs_roll_bias_deg = a.sim_ahrs_roll;
+  if (a.sim_rmc >= 0) o.gps_rmc = a.sim_rmc != 0;
+  if (a.sim_tilt_from_accel >= 0) o.ahrs_tilt_from_accel = a.sim_tilt_from_accel != 0;
+  if (a.sim_gyro_scale >= 0) {
+    o.gyro_noise_deg_s_rthz *= a.sim_gyro_scale;
+    o.gyro_vibration_rad_s *= a.sim_gyro_scale;
+    o.gyro_vibration_per_speed *= a.sim_gyro_scale;
+    o.gyro_z_vibration_per_speed *= a.sim_gyro_scale;
+  }
+  if (a.sim_frozen >= 0) o.gps_frozen_probability = a.sim_frozen;
+  if (a.sim_dropout > -2) o.gps_dropout_start_fraction = a.sim_dropout;
+  for (const std::string& kv : a.sim_set)
+    if (!SetSimulatorField(kv, &o)) {
+      std::fprintf(stderr, "--sim %s: not NAME=VALUE with a known NAME\n", kv.c_str());
+      return false;
+    }
+  if (a.noise == "free") o = NoiseFreeOptions(o);
+  if (a.noise == "planar") o = PlanarOptions(NoiseFreeOptions(o));
+  if (a.noise == "planar-noisy") o = PlanarOptions(o);
+  return true;
+}
+
+// The smoothed track against the truth, and the good fixes' error and wander; per minute with
+// timeline (printed).
+struct TrackErrors {
+  double heading_rms_deg = 0, position_rms_m = 0, speed_rms_m_s = 0, gps_rms_m = 0,
+         wander_rms_m = 0;
+};
+TrackErrors CompareTrack(const SimulatedDrive& sim, const SmootherResult& r, double duration,
+                         bool timeline) {
+  double h2 = 0, p2 = 0, g2 = 0, wd2 = 0, v2 = 0;
+  int n = 0, ng = 0, nv = 0;
+  const double t_first = sim.truth.front().t_s;
+  const int bins = static_cast<int>(duration / 60.0) + 1;
+  std::vector<double> bin_p2(bins, 0.0), bin_g2(bins, 0.0), bin_w2(bins, 0.0);
+  std::vector<int> bin_n(bins, 0), bin_ng(bins, 0);
+  std::vector<double> bin_along(bins, 0.0), bin_cross(bins, 0.0);
+  for (const TruthEpoch& e : sim.truth) {
+    if (e.t_s < r.knots.front().t_s || e.t_s > r.knots.back().t_s) continue;
+    const double dh = std::remainder(HeadingAt(r, e.t_s) - e.heading_rad, 2 * M_PI);
+    const Eigen::Vector2d d = PositionAt(r, e.t_s) - TruthEnu(e, r.frame);
+    const double d2 = d.squaredNorm();
+    h2 += dh * dh;
+    p2 += d2;
+    if (e.speed_m_s > 0.5) {
+      v2 += std::pow(SpeedAt(r, e.t_s) - e.speed_m_s, 2);
+      ++nv;
+    }
+    ++n;
+    const int b = std::clamp(static_cast<int>((e.t_s - t_first) / 60.0), 0, bins - 1);
+    bin_p2[b] += d2;
+    ++bin_n[b];
+    // Along / across the direction of travel (heading clockwise from north, ENU positions).
+    const Eigen::Vector2d fwd(std::sin(e.heading_rad), std::cos(e.heading_rad));
+    bin_along[b] += d.dot(fwd);
+    bin_cross[b] += fwd.x() * d.y() - fwd.y() * d.x();
+  }
+  for (const TruthFix& f : sim.fixes) {
+    if (f.kind != FixKind::kGood) continue;
+    g2 += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
+    wd2 += f.wander_east_m * f.wander_east_m + f.wander_north_m * f.wander_north_m;
+    ++ng;
+    const int b = std::clamp(static_cast<int>((f.fix_utc_s - t_first) / 60.0), 0, bins - 1);
+    bin_g2[b] += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
+    bin_w2[b] += f.wander_east_m * f.wander_east_m + f.wander_north_m * f.wander_north_m;
+    ++bin_ng[b];
+  }
+  if (timeline)
+    for (int b = 0; b < bins; ++b)
+      if (bin_n[b] > 0)
+        std::printf(
+            "  t %4d-%4d s  smoother %.2f m (mean along %+.2f, left %+.2f)  GPS good fixes %.2f "
+            "m (wander %.2f m, %d)\n",
+            60 * b, 60 * (b + 1), std::sqrt(bin_p2[b] / bin_n[b]), bin_along[b] / bin_n[b],
+            bin_cross[b] / bin_n[b], std::sqrt(bin_g2[b] / std::max(1, bin_ng[b])),
+            std::sqrt(bin_w2[b] / std::max(1, bin_ng[b])), bin_ng[b]);
+  TrackErrors t;
+  t.heading_rms_deg = std::sqrt(h2 / n) / kDeg;
+  t.position_rms_m = std::sqrt(p2 / n);
+  t.speed_rms_m_s = std::sqrt(v2 / std::max(1, nv));
+  t.gps_rms_m = std::sqrt(g2 / std::max(1, ng));
+  t.wander_rms_m = std::sqrt(wd2 / std::max(1, ng));
+  return t;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args a;
+  if (const int code = ParseArgs(argc, argv, &a)) return code;
+  SmootherOptions& so = a.so;
   so.marginals.compute_trajectory_sigma = false;
   int inside = 0, total = 0;
   std::vector<std::string> names;
@@ -337,37 +450,9 @@ int main(int argc, char** argv) {
     int heading = 0, position = 0, soft = 0, hard_x = 0, hard_y = 0, d = 0, s_a = 0, x_c = 0;
     int all = 0;
   } met, fit;
-  for (int seed = first; seed < first + seeds; ++seed) {
+  for (int seed = a.first; seed < a.first + a.seeds; ++seed) {
     SimulatorOptions o;
-    o.seed = seed;
-    o.duration_s = duration;
-    if (sim_white >= 0) o.gps_white_sigma_m = sim_white;
-    if (sim_wander >= 0) o.gps_wander_sigma_m = sim_wander;
-    if (sim_tau > 0) o.gps_wander_tau_s = sim_tau;
-    if (sim_env >= 0) o.mag_environment_gauss = sim_env;
-    if (sim_dist >= 0) o.mag_disturbances = sim_dist;
-    if (sim_ahrs >= 0) o.ahrs_noise_deg = sim_ahrs;
-    if (sim_outliers >= 0) o.gps_outlier_probability = sim_outliers;
-    if (std::isfinite(sim_ahrs_pitch)) o.ahrs_pitch_bias_deg = sim_ahrs_pitch;
-    if (std::isfinite(sim_ahrs_roll)) o.ahrs_roll_bias_deg = sim_ahrs_roll;
-    if (sim_rmc >= 0) o.gps_rmc = sim_rmc != 0;
-    if (sim_tilt_from_accel >= 0) o.ahrs_tilt_from_accel = sim_tilt_from_accel != 0;
-    if (sim_gyro_scale >= 0) {
-      o.gyro_noise_deg_s_rthz *= sim_gyro_scale;
-      o.gyro_vibration_rad_s *= sim_gyro_scale;
-      o.gyro_vibration_per_speed *= sim_gyro_scale;
-      o.gyro_z_vibration_per_speed *= sim_gyro_scale;
-    }
-    if (sim_frozen >= 0) o.gps_frozen_probability = sim_frozen;
-    if (sim_dropout > -2) o.gps_dropout_start_fraction = sim_dropout;
-    for (const std::string& kv : sim_set)
-      if (!SetSimulatorField(kv, &o)) {
-        std::fprintf(stderr, "--sim %s: not NAME=VALUE with a known NAME\n", kv.c_str());
-        return 2;
-      }
-    if (noise == "free") o = NoiseFreeOptions(o);
-    if (noise == "planar") o = PlanarOptions(NoiseFreeOptions(o));
-    if (noise == "planar-noisy") o = PlanarOptions(o);
+    if (!SimulatorFor(a, seed, &o)) return 2;
     const SimulatedDrive sim = Simulate(o);
     SmootherResult r;
     const Status st = SmoothDrive(sim.drive, so, nullptr, nullptr, &r);
@@ -403,59 +488,14 @@ int main(int argc, char** argv) {
     SimulatorOptions od = o;
     od.mag_disturbances = 0;
     const FieldOnlyFit field = FitFieldAlone(Simulate(od), so);
-    double h2 = 0, p2 = 0, g2 = 0, wd2 = 0, v2 = 0;
-    int n = 0, ng = 0, nv = 0;
-    const double t_first = sim.truth.front().t_s;
-    const int bins = static_cast<int>(duration / 60.0) + 1;
-    std::vector<double> bin_p2(bins, 0.0), bin_g2(bins, 0.0), bin_w2(bins, 0.0);
-    std::vector<int> bin_n(bins, 0), bin_ng(bins, 0);
-    std::vector<double> bin_along(bins, 0.0), bin_cross(bins, 0.0);
-    for (const TruthEpoch& e : sim.truth) {
-      if (e.t_s < r.knots.front().t_s || e.t_s > r.knots.back().t_s) continue;
-      const double dh = std::remainder(HeadingAt(r, e.t_s) - e.heading_rad, 2 * M_PI);
-      const Eigen::Vector2d d = PositionAt(r, e.t_s) - TruthEnu(e, r.frame);
-      const double d2 = d.squaredNorm();
-      h2 += dh * dh;
-      p2 += d2;
-      if (e.speed_m_s > 0.5) {
-        v2 += std::pow(SpeedAt(r, e.t_s) - e.speed_m_s, 2);
-        ++nv;
-      }
-      ++n;
-      const int b = std::clamp(static_cast<int>((e.t_s - t_first) / 60.0), 0, bins - 1);
-      bin_p2[b] += d2;
-      ++bin_n[b];
-      // Along / across the direction of travel (heading clockwise from north, ENU positions).
-      const Eigen::Vector2d fwd(std::sin(e.heading_rad), std::cos(e.heading_rad));
-      bin_along[b] += d.dot(fwd);
-      bin_cross[b] += fwd.x() * d.y() - fwd.y() * d.x();
-    }
-    for (const TruthFix& f : sim.fixes) {
-      if (f.kind != FixKind::kGood) continue;
-      g2 += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
-      wd2 += f.wander_east_m * f.wander_east_m + f.wander_north_m * f.wander_north_m;
-      ++ng;
-      const int b = std::clamp(static_cast<int>((f.fix_utc_s - t_first) / 60.0), 0, bins - 1);
-      bin_g2[b] += f.error_east_m * f.error_east_m + f.error_north_m * f.error_north_m;
-      bin_w2[b] += f.wander_east_m * f.wander_east_m + f.wander_north_m * f.wander_north_m;
-      ++bin_ng[b];
-    }
-    if (timeline)
-      for (int b = 0; b < bins; ++b)
-        if (bin_n[b] > 0)
-          std::printf(
-              "  t %4d-%4d s  smoother %.2f m (mean along %+.2f, left %+.2f)  GPS good fixes %.2f "
-              "m (wander %.2f m, %d)\n",
-              60 * b, 60 * (b + 1), std::sqrt(bin_p2[b] / bin_n[b]), bin_along[b] / bin_n[b],
-              bin_cross[b] / bin_n[b], std::sqrt(bin_g2[b] / std::max(1, bin_ng[b])),
-              std::sqrt(bin_w2[b] / std::max(1, bin_ng[b])), bin_ng[b]);
+    const TrackErrors te = CompareTrack(sim, r, a.duration, a.timeline);
     std::printf(
         "seed %d  %s it=%d solve=%.2fs  heading_rms=%.3f deg  pos_rms=%.2f m  "
         "(gps good-fix rms %.2f m, their wander %.2f m)  soft iron rel Frobenius %.4f  "
         "speed_rms=%.3f m/s (moving)  lateral density %.3f m/s^2 s^1/2\n",
-        seed, r.termination.c_str(), r.iterations, r.solve_s, std::sqrt(h2 / n) / kDeg,
-        std::sqrt(p2 / n), std::sqrt(g2 / std::max(1, ng)), std::sqrt(wd2 / std::max(1, ng)),
-        (eh - th).norm() / th.norm(), std::sqrt(v2 / std::max(1, nv)), r.lateral_noise_m_s2_rts);
+        seed, r.termination.c_str(), r.iterations, r.solve_s, te.heading_rms_deg, te.position_rms_m,
+        te.gps_rms_m, te.wander_rms_m, (eh - th).norm() / th.norm(), te.speed_rms_m_s,
+        r.lateral_noise_m_s2_rts);
     if (names.empty())
       for (const Row& row : rows) names.push_back(row.name);
     z2.resize(rows.size(), 0.0);
@@ -500,8 +540,8 @@ int main(int argc, char** argv) {
         lateral.x_c_err_m, lateral.x_c_err_weighted_m, lateral.x_c_err_smoother_speed_m);
     const double soft_rel = (eh - th).norm() / th.norm();
     const bool ok[] = {
-        std::sqrt(h2 / n) / kDeg <= 1.0,
-        std::sqrt(p2 / n) <= 1.5,
+        te.heading_rms_deg <= 1.0,
+        te.position_rms_m <= 1.5,
         soft_rel <= 0.01,
         std::fabs(rows[0].err) <= 0.003,
         std::fabs(rows[1].err) <= 0.003,
