@@ -103,6 +103,7 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("function_tolerance", o.solver.function_tolerance);
   f("cost_tolerance", o.solver.cost_tolerance);
   f("adapt_cost_tolerance", o.solver.adapt_cost_tolerance);
+  f("adapt_relative_tolerance", o.solver.adapt_relative_tolerance);
   f("initial_trust_region_radius", o.solver.initial_trust_region_radius);
   f("compute_covariance", o.marginals.compute_covariance);
   f("compute_trajectory_sigma", o.marginals.compute_trajectory_sigma);

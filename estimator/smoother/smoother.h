@@ -319,9 +319,13 @@ struct SmootherSolverOptions {
   // Converged once a step lowers the cost by less than this (absolute): every parameter is
   // then within about 0.045 sigma of the optimum, however long the drive.
   double cost_tolerance = 1e-3;
-  // The first solve, whose residuals set the noise levels, stops at this cost change: the
-  // levels barely move from there, and the next solve converges to cost_tolerance.
+  // The first solve, whose residuals set the noise levels, stops at a cost change below this,
+  // or below adapt_relative_tolerance x the cost where that is larger: the levels are ratios of
+  // residual sums, which the remaining decrease moves by a fraction of that size (under 0.3%),
+  // and the next solve converges to cost_tolerance. Relative on long drives, whose cost grows
+  // with their length while the levels' precision does not need to.
   double adapt_cost_tolerance = 1.0;
+  double adapt_relative_tolerance = 1e-3;
   // The cost test only counts while the trust region is at least this large: a step held back
   // by damping gains little for that reason, not because the optimum is near.
   double cost_test_min_radius = 1e4;

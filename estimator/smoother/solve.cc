@@ -23,15 +23,16 @@ class ProgressForwarder : public ceres::IterationCallback {
 };
 
 // Stops the solve when a successful step lowered the cost by less than tolerance (absolute:
-// SmootherOptions::solver.cost_tolerance).
+// SmootherOptions::solver.cost_tolerance), or by less than relative x the cost.
 class CostChangeConvergence : public ceres::IterationCallback {
  public:
-  CostChangeConvergence(double tolerance, double min_radius)
-      : tolerance_(tolerance), min_radius_(min_radius) {}
+  CostChangeConvergence(double tolerance, double relative, double min_radius)
+      : tolerance_(tolerance), relative_(relative), min_radius_(min_radius) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     // Not while the trust region is small: a step held back by damping gains little for that
     // reason, not because the optimum is near.
-    if (s.iteration > 0 && s.step_is_successful && s.cost_change < tolerance_ &&
+    const double tolerance = std::max(tolerance_, relative_ * s.cost);
+    if (s.iteration > 0 && s.step_is_successful && s.cost_change < tolerance &&
         s.trust_region_radius >= min_radius_) {
       converged_ = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
@@ -41,7 +42,7 @@ class CostChangeConvergence : public ceres::IterationCallback {
   bool converged() const { return converged_; }
 
  private:
-  double tolerance_, min_radius_;
+  double tolerance_, relative_, min_radius_;
   bool converged_ = false;
 };
 
@@ -108,7 +109,7 @@ Status Solve(const ceres::Solver::Options& options, const SmootherOptions& o, in
   CostChangeConvergence cost_test(
       adapting ? std::max(o.solver.cost_tolerance, o.solver.adapt_cost_tolerance)
                : o.solver.cost_tolerance,
-      o.solver.cost_test_min_radius);
+      adapting ? o.solver.adapt_relative_tolerance : 0.0, o.solver.cost_test_min_radius);
   LmSummary summary;
   if (o.solver.ceres_minimizer) {
     CeresSolve(options, &fwd, &cost_test, built->problem.get(), &summary);
