@@ -20,6 +20,84 @@ double RobustSd(std::vector<double> v) {
   return 1.4826 * median(v);
 }
 
+// |a - b| wrapped to [0, pi], rad.
+double TurnBetween(double a, double b) { return std::fabs(std::remainder(a - b, 2.0 * kPi)); }
+
+// E[L^2] / E[L] of the runs of road between turns (a run ends where the heading leaves its
+// start by half of turn_deg), m.
+double RunLength(const std::vector<FieldResidualSample>& s, const FieldResidualOptions& o) {
+  const double half_turn = 0.5 * o.turn_deg * kPi / 180.0;
+  double sum = 0, sum2 = 0;
+  size_t start = 0;
+  for (size_t k = 1; k <= s.size(); ++k) {
+    if (k < s.size() && TurnBetween(s[k].heading_rad, s[start].heading_rad) < half_turn) continue;
+    const double length = s[k - 1].distance_m - s[start].distance_m;
+    sum += length;
+    sum2 += length * length;
+    start = k;
+  }
+  return sum > 0 ? sum2 / sum : kNaN;
+}
+
+// The street part (field_residual.h): the semivariance of pairs across a turn less that of
+// pairs on one heading, at the same lags beyond the short scale, over samples street_step_m
+// apart; its standard error from the spread of that difference over street_blocks spans of road.
+void MeasureStreetPart(const std::vector<FieldResidualSample>& all, const FieldResidualOptions& o,
+                       FieldResidualStats* st) {
+  std::vector<const FieldResidualSample*> s;
+  std::vector<double> cos_h, sin_h;
+  for (const FieldResidualSample& x : all)
+    if (x.speed_m_s >= o.min_speed_m_s &&
+        (s.empty() || x.distance_m - s.back()->distance_m >= o.street_step_m)) {
+      s.push_back(&x);
+      cos_h.push_back(std::cos(x.heading_rad));
+      sin_h.push_back(std::sin(x.heading_rad));
+    }
+  if (s.size() < 2) return;
+  const double straight = o.straight_tolerance_deg * kPi / 180.0;
+  const double cos_turn = std::cos(o.turn_deg * kPi / 180.0);
+  const double road = s.back()->distance_m - s.front()->distance_m;
+  const int blocks = o.street_blocks;
+  // Per block: the semivariance sums and pair counts, on one heading and turned.
+  std::vector<double> same(blocks, 0.0), turned(blocks, 0.0);
+  std::vector<long> n_same(blocks, 0), n_turned(blocks, 0);
+  for (size_t i = 0; i < s.size(); ++i) {
+    const int b = std::min(
+        blocks - 1, static_cast<int>(blocks * (s[i]->distance_m - s.front()->distance_m) / road));
+    for (size_t j = i + 1; j < s.size(); ++j) {
+      const double d = s[j]->distance_m - s[i]->distance_m;
+      if (d > o.street_max_lag_m) break;
+      if (d < o.street_min_lag_m) continue;
+      const double e = s[j]->across_gauss - s[i]->across_gauss;
+      // One heading as the short scale's pairs are (unwrapped: not a circle later).
+      if (std::fabs(s[j]->heading_rad - s[i]->heading_rad) <= straight) {
+        same[b] += 0.5 * e * e;
+        ++n_same[b];
+      } else if (cos_h[i] * cos_h[j] + sin_h[i] * sin_h[j] <= cos_turn) {
+        turned[b] += 0.5 * e * e;
+        ++n_turned[b];
+      }
+    }
+  }
+  double sum_same = 0, sum_turned = 0;
+  long total_same = 0, total_turned = 0;
+  std::vector<double> diff;
+  for (int b = 0; b < blocks; ++b) {
+    sum_same += same[b], sum_turned += turned[b];
+    total_same += n_same[b], total_turned += n_turned[b];
+    if (n_same[b] > 0 && n_turned[b] > 0)
+      diff.push_back(turned[b] / n_turned[b] - same[b] / n_same[b]);
+  }
+  if (total_same < o.min_street_pairs || total_turned < o.min_street_pairs) return;
+  st->street_gauss2 = std::max(0.0, sum_turned / total_turned - sum_same / total_same);
+  st->street_length_m = RunLength(all, o);
+  if (diff.size() < 3) return;
+  double mean = 0, var = 0;
+  for (double x : diff) mean += x / diff.size();
+  for (double x : diff) var += (x - mean) * (x - mean) / (diff.size() - 1);
+  st->street_se_gauss2 = std::sqrt(var / diff.size());
+}
+
 }  // namespace
 
 FieldResidualStats AnalyseFieldResidual(const std::vector<FieldResidualSample>& all,
@@ -42,6 +120,7 @@ FieldResidualStats AnalyseFieldResidual(const std::vector<FieldResidualSample>& 
     st.sd_along_gauss = RobustSd(a);
     st.sd_across_gauss = RobustSd(c);
   }
+  MeasureStreetPart(s, o, &st);
 
   // Semivariogram of the across-field residual on straights while moving.
   const int bins = std::max(1, static_cast<int>(std::ceil(o.max_lag_m / o.bin_m)));

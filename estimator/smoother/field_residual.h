@@ -21,6 +21,12 @@
 // out (by D, and on a loop of few headings partly by the iron): on simulated drives a bound on D
 // from the residual came out 2-3 times below D's actual error, where the formal sigma holds.
 //
+// Beyond the short scale, the recordings' residual holds a part that stays along a street and
+// changes at a turn: pairs far apart on one heading differ by less than pairs as far apart across
+// a turn. That difference is the street part's variance (the places' field of a street, or a
+// residue of the calibration by heading); it holds over a street's length, as long as the drive
+// keeps one heading (runs between turns).
+//
 // Distance along the road treats a revisited place as new road (circles, a second lap).
 #include <cstddef>
 #include <vector>
@@ -47,6 +53,14 @@ struct FieldResidualOptions {
   int min_pairs_per_bin = 30;                      // bins with fewer pairs are left out of the fit
   int min_bins = 6;                                // fewer usable bins: no fit
   double min_length_m = 1.0, max_length_m = 75.0;  // range of the correlation length searched
+  // The street part: pairs street_min_lag_m to street_max_lag_m apart (beyond the short scale,
+  // whose length the recordings show at 9-40 m), on one heading against turned by at least
+  // turn_deg; a run of road ends where the heading leaves its start by half of turn_deg.
+  double street_min_lag_m = 80.0, street_max_lag_m = 640.0;
+  double turn_deg = 90.0;
+  double street_step_m = 5.0;    // samples closer along the road than this are one (m)
+  long min_street_pairs = 1000;  // fewer pairs of either kind: not measured
+  int street_blocks = 8;         // spans of road for its standard error
 };
 
 struct FieldResidualStats {
@@ -58,6 +72,11 @@ struct FieldResidualStats {
   std::vector<double> lag_m, semivariance_gauss2;
   std::vector<long> pairs;
   double nugget_gauss2 = kNaN, sill_gauss2 = kNaN, correlation_m = kNaN;
+  // The street part (see above): its variance, gauss^2 (0 where the turned pairs differ by no
+  // more), the standard error of that difference (from the spans of road; NaN: fewer than 3
+  // with pairs), and the length it holds over, E[L^2] / E[L] of the runs between turns, m (what
+  // an exponential correlation of length l holds over is 2 l).
+  double street_gauss2 = kNaN, street_se_gauss2 = kNaN, street_length_m = kNaN;
 };
 
 // samples in time order.

@@ -133,12 +133,19 @@ double MagSigma1sFromField(const FieldResidualStats& st, double b_h_gauss,
   if (!(road > 0)) return kNaN;
   const double b2 = b_h_gauss * b_h_gauss;
   const double nugget = std::isfinite(st.nugget_gauss2) ? st.nugget_gauss2 / b2 : 0.0;
-  // The spread the fit leaves out (the residual's variance beyond nugget and sill) is correlated
-  // beyond the lags, so counting it at the fitted length is a lower bound on what it adds.
+  // The street part holds over the runs between turns (E[L^2] / E[L] where an exponential
+  // correlation holds over 2 l).
+  const bool has_street = std::isfinite(st.street_gauss2) && std::isfinite(st.street_length_m);
+  const double street = has_street ? st.street_gauss2 : 0.0;
+  // The spread the fit and the street part leave out (the residual's variance beyond them) is
+  // correlated beyond the lags, so counting it at the fitted length is a lower bound on what it
+  // adds.
   double sill = st.sill_gauss2;
   if (std::isfinite(st.sd_across_gauss) && std::isfinite(st.nugget_gauss2))
-    sill = std::max(sill, st.sd_across_gauss * st.sd_across_gauss - st.nugget_gauss2);
-  return std::sqrt(2.0 * sill / b2 * st.correlation_m * weight / road + nugget * dt_s);
+    sill = std::max(sill, st.sd_across_gauss * st.sd_across_gauss - st.nugget_gauss2 - street);
+  const double held_m2 =
+      2.0 * sill * st.correlation_m + (has_street ? street * st.street_length_m : 0.0);
+  return std::sqrt(held_m2 / b2 * weight / road + nugget * dt_s);
 }
 
 std::string RejectMagTransients(const SmootherOptions& o, const State& s, Prepared* p) {
@@ -287,10 +294,17 @@ bool AdaptMagNoise(const SmootherOptions& o, const State& s, const Prepared& p, 
   const double d = std::clamp(measured, o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_min,
                               o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_max);
   const bool moved = std::abs(d / eff.noise.mag_sigma_1s_rad - 1.0) > o.adapt.mag_adapt_deadband;
+  // The street part with how far its variance is from none, in standard errors.
+  const std::string street =
+      std::isfinite(st.street_gauss2)
+          ? Printf("; a street's own %.3f of B_h over %.0f m, %.1f standard errors from none",
+                   std::sqrt(st.street_gauss2) / b_h, st.street_length_m,
+                   st.street_gauss2 / st.street_se_gauss2)
+          : std::string();
   notes->push_back(
       Printf("magnetometer: 1 s sigma from the field residual %.3f rad (places' field %.3f of B_h "
-             "over %.0f m; used %.3f)",
-             measured, std::sqrt(st.sill_gauss2) / b_h, st.correlation_m,
+             "over %.0f m%s; used %.3f)",
+             measured, std::sqrt(st.sill_gauss2) / b_h, st.correlation_m, street.c_str(),
              moved ? d : eff.noise.mag_sigma_1s_rad));
   if (moved) eff.noise.mag_sigma_1s_rad = d;
   return moved;

@@ -278,8 +278,10 @@ struct SmootherAdaptOptions {
   // the first solve (FieldResidualStats): a field fixed to places with spread s (the across-field
   // sill over B_h, rad) and correlation length l (m) averages over one second at speed v to
   // sqrt(2 s^2 l / v), v the drive's moving speeds as the factor weights them
-  // (MagnetometerKnotVariance), plus the nugget's white part. Where the residual's spread less the
-  // nugget is larger than the sill, it takes the sill's place: that part is correlated beyond the
+  // (MagnetometerKnotVariance), plus the nugget's white part, plus a street's own part (variance
+  // s_st^2, what pairs across a turn add) held over the runs between turns, sqrt(s_st^2 L / v)
+  // with L = E[L_run^2] / E[L_run]. Where the residual's spread less the nugget and the street
+  // part is larger than the sill, it takes the sill's place: that part is correlated beyond the
   // lags, so counting it at l is a lower bound. Where the semivariogram reaches no
   // sill the option's sigma stays. Clamped to [min, max] x the option's: min, as the sill
   // measured at one solve is itself uncertain and the slower drifts beyond the lags are not in

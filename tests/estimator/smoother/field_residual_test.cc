@@ -14,25 +14,28 @@ constexpr double kPi = 3.14159265358979323846;
 // A town drive at 10 m/s, 5 samples a second: straights of `block_m` joined by 90-degree
 // turns over 10 m. The across-field residual is an exponentially correlated field of length
 // length_m and sigma sigma_gauss along the road, plus white noise, plus a calibration residue
-// which depends on the heading alone (it must not show in the semivariogram).
+// which depends on the heading alone (it must not show in the semivariogram), plus a street's
+// own field of sigma street_gauss, one value for each straight and its turn.
 std::vector<FieldResidualSample> TownDrive(double length_m, double sigma_gauss, double white_gauss,
                                            double residue_gauss, unsigned seed,
-                                           double road_m = 8000, double block_m = 160) {
+                                           double road_m = 8000, double block_m = 160,
+                                           double street_gauss = 0) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   const double step = 2.0;  // m between samples
   const double a = std::exp(-step / length_m);
   double across = sigma_gauss * n01(rng), along = sigma_gauss * n01(rng);
   std::vector<FieldResidualSample> out;
-  double heading = 0;
+  double heading = 0, street = street_gauss * n01(rng);
   for (double s = 0; s < road_m; s += step) {
     const double in_block = std::fmod(s, block_m + 10.0);
     if (in_block > block_m) heading += 0.5 * kPi * step / 10.0;  // the turn
+    if (in_block < step) street = street_gauss * n01(rng);       // the next straight
     FieldResidualSample x;
     x.distance_m = s;
     x.heading_rad = heading;
     x.speed_m_s = 10.0;
-    x.across_gauss = across + white_gauss * n01(rng) + residue_gauss * std::cos(heading);
+    x.across_gauss = across + white_gauss * n01(rng) + residue_gauss * std::cos(heading) + street;
     x.along_gauss = along + white_gauss * n01(rng) + residue_gauss * std::sin(heading);
     out.push_back(x);
     across = a * across + sigma_gauss * std::sqrt(1 - a * a) * n01(rng);
@@ -59,6 +62,29 @@ TEST(FieldResidual, RecoversTheFieldsCorrelationLengthAndSillOnStraights) {
       EXPECT_GT(st.sd_across_gauss, 0.012);
     }
   }
+}
+
+TEST(FieldResidual, AStreetsOwnFieldShowsAcrossTurnsAndHoldsOverTheStraight) {
+  for (unsigned seed : {11u, 12u, 13u}) {
+    SCOPED_TRACE(testing::Message() << "seed " << seed);
+    // Over 30 000 m of road: 176 straights of 160 m, each with its own 0.01 G.
+    const FieldResidualStats st =
+        AnalyseFieldResidual(TownDrive(15, 0.01, 0.002, 0, seed, 30000, 160, 0.01));
+    // Over seeds 11-21: 0.0090-0.0100.
+    EXPECT_NEAR(std::sqrt(st.street_gauss2), 0.01, 0.0015);
+    // Runs of a straight's 160 m and half a turn.
+    EXPECT_NEAR(st.street_length_m, 165.0, 5.0);
+    // The short scale is still the places' field.
+    EXPECT_NEAR(std::sqrt(st.sill_gauss2), 0.01, 0.0015);
+    // Without the streets' own, what the turned pairs add is the pairs' noise (seeds 11-21:
+    // 0-0.0030).
+    const FieldResidualStats none =
+        AnalyseFieldResidual(TownDrive(15, 0.01, 0.002, 0, seed, 30000));
+    EXPECT_LT(std::sqrt(none.street_gauss2), 0.004);
+  }
+  // Too little road for pairs of both kinds: not measured.
+  EXPECT_TRUE(
+      std::isnan(AnalyseFieldResidual(TownDrive(15, 0.01, 0.002, 0, 14, 300)).street_gauss2));
 }
 
 TEST(FieldResidual, NoCorrelationLengthWhereTheFieldHoldsBeyondTheStraights) {

@@ -70,6 +70,46 @@ TEST(MagSigmaFromField, CountsTheSpreadBeyondTheFittedSillAsALowerBound) {
   EXPECT_EQ(MagSigma1sFromField(st, 1.0, speed, 0.1, o), short_only);
 }
 
+// The same for a street's own field: sigma s, one value for each run of length_m.
+double MonteCarloStreetSigma1s(double s, double length_m, double v_m_s, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const double window_s = 60.0, window_m = window_s * v_m_s;
+  double sum2 = 0;
+  const int windows = 20000;
+  for (int w = 0; w < windows; ++w) {
+    // A window starts anywhere in a run; each run it covers adds its value times its share.
+    double at = -u01(rng) * length_m, sum = 0;
+    while (at < window_m) {
+      const double covered = std::min(at + length_m, window_m) - std::max(at, 0.0);
+      sum += s * n01(rng) * covered;
+      at += length_m;
+    }
+    sum2 += (sum / window_m) * (sum / window_m);
+  }
+  return std::sqrt(sum2 / windows * window_s);
+}
+
+TEST(MagSigmaFromField, CountsAStreetsOwnFieldOverItsRuns) {
+  const SmootherOptions o;
+  const std::vector<double> speed(1000, 10.0);
+  const double s = 0.03, l = 10.0, street = 0.02, runs = 150.0;
+  FieldResidualStats st = Stats(s * s, l, 0.0);
+  const double short_only = MagSigma1sFromField(st, 1.0, speed, 0.1, o);
+  st.street_gauss2 = street * street;
+  st.street_length_m = runs;
+  const double with_street = MagSigma1sFromField(st, 1.0, speed, 0.1, o);
+  EXPECT_NEAR(with_street, std::sqrt((2 * s * s * l + street * street * runs) / 10.0), 1e-12);
+  // The street part alone against driving through it: a 60 s mean falls short of the long-drive
+  // limit by a third of a run over the window (8%).
+  const double street_only = std::sqrt(with_street * with_street - short_only * short_only);
+  EXPECT_NEAR(MonteCarloStreetSigma1s(street, runs, 10.0, 3) / street_only, 0.96, 0.04);
+  // The residual's spread beyond the sill is no longer counted where the street part holds it.
+  st.sd_across_gauss = std::hypot(s, street);
+  EXPECT_NEAR(MagSigma1sFromField(st, 1.0, speed, 0.1, o), with_street, 1e-12);
+}
+
 TEST(MagSigmaFromField, SlowKnotsTakeTheReferenceSpeedsSigmaAsTheFactorWidensThem) {
   const SmootherOptions o;
   // Below the reference speed the factor's variance grows as v_ref / v, which is the field's own
