@@ -18,6 +18,12 @@ FieldResidualStats Stats(double sill_gauss2, double length_m, double nugget_gaus
   return st;
 }
 
+// The sigma for a long drive at 10 m/s (the default reference speed 8 m/s: 10 m/s weighs as
+// itself) in a field of B_h 1 G, knots 0.1 s apart.
+double SigmaAtTenMetresASecond(const FieldResidualStats& st) {
+  return MagSigma1sFromField(st, 1.0, std::vector<double>(1000, 10.0), 0.1, SmootherOptions());
+}
+
 // The variance of one-second means of a field fixed to places (exponentially correlated along
 // the road, sigma s, length l) driven through at speed v, times one second: the quantity the
 // magnetometer's per-second sigma stands for, counted over a long drive.
@@ -44,30 +50,26 @@ double MonteCarloSigma1s(double s, double l_m, double v_m_s, unsigned seed, doub
 }
 
 TEST(MagSigmaFromField, IsTheSpreadOfAPlaceFixedFieldOverOneSecondOfDriving) {
-  const SmootherOptions o;  // reference speed 8 m/s: 10 m/s weighs as itself
-  const std::vector<double> speed(1000, 10.0);
   const double s = 0.05, l = 30.0;
-  const double sigma = MagSigma1sFromField(Stats(s * s, l, 0.0), 1.0, speed, 0.1, o);
+  const double sigma = SigmaAtTenMetresASecond(Stats(s * s, l, 0.0));
   EXPECT_NEAR(sigma, std::sqrt(2 * s * s * l / 10.0), 1e-12);
   // The mean over 60 s falls short of the long-drive limit by l / (60 v) (5%).
   EXPECT_NEAR(MonteCarloSigma1s(s, l, 10.0, 1) / sigma, 0.975, 0.04);
 }
 
 TEST(MagSigmaFromField, CountsTheSpreadBeyondTheFittedSillAsALowerBound) {
-  const SmootherOptions o;
-  const std::vector<double> speed(1000, 10.0);
   // A field of two scales: the fit over the lags sees the short one (0.03 over 10 m); the
   // residual's spread holds the slow one too (0.03 over 150 m).
   const double s = 0.03, l = 10.0, s_slow = 0.03, l_slow = 150.0;
   FieldResidualStats st = Stats(s * s, l, 0.0);
-  const double short_only = MagSigma1sFromField(st, 1.0, speed, 0.1, o);
+  const double short_only = SigmaAtTenMetresASecond(st);
   st.sd_across_gauss = std::hypot(s, s_slow);
-  const double both = MagSigma1sFromField(st, 1.0, speed, 0.1, o);
+  const double both = SigmaAtTenMetresASecond(st);
   EXPECT_NEAR(both, std::sqrt(2.0) * short_only, 1e-12);
   EXPECT_LT(both, MonteCarloSigma1s(s, l, 10.0, 2, s_slow, l_slow));
   // A spread inside the fitted sill and nugget changes nothing.
   st.sd_across_gauss = 0.5 * s;
-  EXPECT_EQ(MagSigma1sFromField(st, 1.0, speed, 0.1, o), short_only);
+  EXPECT_EQ(SigmaAtTenMetresASecond(st), short_only);
 }
 
 // The same for a street's own field: sigma s, one value for each run of length_m.
@@ -92,14 +94,12 @@ double MonteCarloStreetSigma1s(double s, double length_m, double v_m_s, unsigned
 }
 
 TEST(MagSigmaFromField, CountsAStreetsOwnFieldOverItsRuns) {
-  const SmootherOptions o;
-  const std::vector<double> speed(1000, 10.0);
   const double s = 0.03, l = 10.0, street = 0.02, runs = 150.0;
   FieldResidualStats st = Stats(s * s, l, 0.0);
-  const double short_only = MagSigma1sFromField(st, 1.0, speed, 0.1, o);
+  const double short_only = SigmaAtTenMetresASecond(st);
   st.street_gauss2 = street * street;
   st.street_length_m = runs;
-  const double with_street = MagSigma1sFromField(st, 1.0, speed, 0.1, o);
+  const double with_street = SigmaAtTenMetresASecond(st);
   EXPECT_NEAR(with_street, std::sqrt((2 * s * s * l + street * street * runs) / 10.0), 1e-12);
   // The street part alone against driving through it: a 60 s mean falls short of the long-drive
   // limit by a third of a run over the window (8%).
@@ -107,7 +107,7 @@ TEST(MagSigmaFromField, CountsAStreetsOwnFieldOverItsRuns) {
   EXPECT_NEAR(MonteCarloStreetSigma1s(street, runs, 10.0, 3) / street_only, 0.96, 0.04);
   // The residual's spread beyond the sill is no longer counted where the street part holds it.
   st.sd_across_gauss = std::hypot(s, street);
-  EXPECT_NEAR(MagSigma1sFromField(st, 1.0, speed, 0.1, o), with_street, 1e-12);
+  EXPECT_NEAR(SigmaAtTenMetresASecond(st), with_street, 1e-12);
 }
 
 TEST(MagSigmaFromField, SlowKnotsTakeTheReferenceSpeedsSigmaAsTheFactorWidensThem) {
