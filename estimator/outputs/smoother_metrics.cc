@@ -134,6 +134,7 @@ nlohmann::json OutageJson(const OutageResult& out, const OutageOptions& options)
 }
 
 nlohmann::json FieldResidualJson(const FieldResidualStats& fr) {
+  const FieldResidualOptions o;  // what AnalyseFieldResidual measured with
   return {
       {"knots", fr.samples},
       {"sd_along_gauss", JsonNumber(fr.sd_along_gauss)},
@@ -145,14 +146,16 @@ nlohmann::json FieldResidualJson(const FieldResidualStats& fr) {
       {"street_variance_standard_errors", JsonNumber(fr.street_gauss2 / fr.street_se_gauss2)},
       {"street_length_m", JsonNumber(fr.street_length_m)},
       {"note",
-       "the magnetometer's corrected, levelled field minus the Earth field the smoothed heading "
-       "gives, along magnetic north and across it, at the knots whose factor was used (robust sd, "
-       "gauss); its along-road correlation from the across component's semivariogram on "
-       "straights, fitted as nugget + sill (1 - exp(-d / correlation_m)); street_gauss: the part "
-       "that holds along a street and changes at a turn (pairs 80-640 m apart turned by 90 deg or "
-       "more against pairs on one heading), its variance's distance from none in standard errors "
-       "over 8 spans of road, and street_length_m, E[L^2] / E[L] of the runs between turns; per "
-       "knot in trajectory.csv"}};
+       Printf("the magnetometer's corrected, levelled field minus the Earth field the smoothed "
+              "heading gives, along magnetic north and across it, at the knots whose factor was "
+              "used (robust sd, gauss); its along-road correlation from the across component's "
+              "semivariogram on straights, fitted as nugget + sill (1 - exp(-d / "
+              "correlation_m)); street_gauss: the part that holds along a street and changes at "
+              "a turn (pairs %.0f-%.0f m apart turned by %.0f deg or more against pairs on one "
+              "heading), its variance's distance from none in standard errors over %d spans of "
+              "road, and street_length_m, E[L^2] / E[L] of the runs between turns; per knot in "
+              "trajectory.csv",
+              o.street_min_lag_m, o.street_max_lag_m, o.turn_deg, o.street_blocks)}};
 }
 
 }  // namespace

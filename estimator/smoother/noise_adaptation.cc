@@ -294,13 +294,15 @@ bool AdaptMagNoise(const SmootherOptions& o, const State& s, const Prepared& p, 
   const double d = std::clamp(measured, o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_min,
                               o.noise.mag_sigma_1s_rad * o.adapt.mag_adapt_max);
   const bool moved = std::abs(d / eff.noise.mag_sigma_1s_rad - 1.0) > o.adapt.mag_adapt_deadband;
-  // The street part with how far its variance is from none, in standard errors.
-  const std::string street =
-      std::isfinite(st.street_gauss2)
-          ? Printf("; a street's own %.3f of B_h over %.0f m, %.1f standard errors from none",
-                   std::sqrt(st.street_gauss2) / b_h, st.street_length_m,
-                   st.street_gauss2 / st.street_se_gauss2)
-          : std::string();
+  // The street part with how far its variance is from none, in standard errors (where the road
+  // had spans enough for one).
+  std::string street;
+  if (std::isfinite(st.street_gauss2)) {
+    street = Printf("; a street's own %.3f of B_h over %.0f m", std::sqrt(st.street_gauss2) / b_h,
+                    st.street_length_m);
+    if (st.street_se_gauss2 > 0)
+      street += Printf(", %.1f standard errors from none", st.street_gauss2 / st.street_se_gauss2);
+  }
   notes->push_back(
       Printf("magnetometer: 1 s sigma from the field residual %.3f rad (places' field %.3f of B_h "
              "over %.0f m%s; used %.3f)",
