@@ -116,6 +116,9 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_option("--mag-environment-length", o.mag_environment_length_m,
                   "correlation length of the roadside field (m)")
       ->capture_default_str();
+  sub->add_option("--mag-street", o.mag_street_gauss,
+                  "sigma per axis of a field each street holds from turn to turn (gauss)")
+      ->capture_default_str();
   sub->add_option("--ahrs-yaw-offset", o.ahrs_yaw_offset_deg,
                   "VN-100 yaw field minus true heading (deg)")
       ->capture_default_str();

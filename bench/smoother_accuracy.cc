@@ -183,6 +183,7 @@ bool SetSimulatorField(const std::string& kv, SimulatorOptions* o) {
       {"gps_latency_jitter_s", &o->gps_latency_jitter_s},
       {"max_speed_m_s", &o->max_speed_m_s},
       {"mag_environment_length_m", &o->mag_environment_length_m},
+      {"mag_street_gauss", &o->mag_street_gauss},
       {"ahrs_pitch_per_accel_deg", &o->ahrs_pitch_per_accel_deg},
       {"ahrs_pitch_accel_time_s", &o->ahrs_pitch_accel_time_s},
       {"gyro_vibration_per_speed", &o->gyro_vibration_per_speed},

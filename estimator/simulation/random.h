@@ -1,12 +1,13 @@
 // The simulator's random sources: its own uniform and normal draws on std::mt19937_64 (the
 // std:: distributions are implementation-defined), a Gauss-Markov process in time and one along
-// the road.
+// the road, and a value per street that changes across the turns.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "estimator/common/numeric.h"
@@ -98,6 +99,34 @@ class SpatialProcess {
  private:
   double step_ = 1.0;
   std::vector<double> x_;
+};
+
+// A value per street along the road: each stretch between turns holds its own draw (sigma), and
+// across a turn [start, start + length) the value passes from one to the next as a raised cosine.
+// Before the first turn the road is one street (the circles are driven in one place).
+class StreetProcess {
+ public:
+  StreetProcess() = default;  // zero everywhere
+  StreetProcess(double sigma, std::vector<std::pair<double, double>> turns, Rng* rng) {
+    if (sigma <= 0) return;
+    turns_ = std::move(turns);
+    for (size_t i = 0; i <= turns_.size(); ++i) x_.push_back(sigma * rng->Normal());
+  }
+  double At(double s) const {
+    if (x_.empty()) return 0.0;
+    const auto it =
+        std::upper_bound(turns_.begin(), turns_.end(), s,
+                         [](double v, const std::pair<double, double>& t) { return v < t.first; });
+    const size_t i = static_cast<size_t>(it - turns_.begin());  // turns started by s
+    if (i == 0) return x_[0];
+    const double u = (s - turns_[i - 1].first) / std::max(1e-9, turns_[i - 1].second);
+    if (u >= 1.0) return x_[i];
+    return x_[i - 1] + (x_[i] - x_[i - 1]) * 0.5 * (1.0 - std::cos(kPi * u));
+  }
+
+ private:
+  std::vector<std::pair<double, double>> turns_;
+  std::vector<double> x_;  // turns_.size() + 1 streets
 };
 
 }  // namespace simulation

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "estimator/common/numeric.h"
@@ -85,6 +86,13 @@ class Path {
   }
   double length() const { return s_end_; }
   double end_heading() const { return psi_end_; }
+  // The street turns (Hann pieces), as [start, start + length) along the road, in order.
+  std::vector<std::pair<double, double>> Turns() const {
+    std::vector<std::pair<double, double>> turns;
+    for (const PathPiece& p : pieces_)
+      if (p.kind == PathPiece::kHann) turns.emplace_back(p.s0, p.len);
+    return turns;
+  }
 
  private:
   void Add(PathPiece p, double turn) {

@@ -26,6 +26,7 @@ using simulation::Rng;
 using simulation::Route;
 using simulation::SpatialProcess;
 using simulation::SpeedState;
+using simulation::StreetProcess;
 using simulation::WrapPi;
 
 // One stream per noise source, so switching one off leaves the others as they were.
@@ -44,6 +45,7 @@ enum StreamId : uint64_t {
   kBiasStream,
   kCamberStream,
   kMagEnvironmentStream,
+  kMagStreetStream,
 };
 
 // ---------------------------------------------------------------- rotations
@@ -110,6 +112,7 @@ SimulatorOptions NoiseFreeOptions(SimulatorOptions o) {
   o.mag_noise_gauss = 0;
   o.mag_disturbances = 0;
   o.mag_environment_gauss = 0;
+  o.mag_street_gauss = 0;
   o.ahrs_yaw_drift_deg_rts = 0;
   o.ahrs_noise_deg = 0;
   o.imu_jitter_s = 0;
@@ -177,6 +180,7 @@ struct ImuModel {
   Eigen::Vector3d m_ned, gyro_bias_xy;
   SpatialProcess camber;
   std::vector<SpatialProcess> environment;  // one per NED axis, gauss
+  std::vector<StreetProcess> street;        // one per NED axis, gauss
   // Magnetic disturbances: fixed fields in the navigation frame met along the loop.
   struct Disturbance {
     double t_mid, half;
@@ -189,7 +193,7 @@ struct ImuModel {
 
 ImuModel MakeImuModel(const SimulatorOptions& o, const Route& route) {
   Rng dist_rng(o.seed, kDisturbanceStream), camber_rng(o.seed, kCamberStream);
-  Rng env_rng(o.seed, kMagEnvironmentStream);
+  Rng env_rng(o.seed, kMagEnvironmentStream), street_rng(o.seed, kMagStreetStream);
   const double s_max = route.path.length() + 100.0;
   const double dec = o.declination_deg * kDeg, inc = o.inclination_deg * kDeg;
   ImuModel m;
@@ -203,6 +207,8 @@ ImuModel MakeImuModel(const SimulatorOptions& o, const Route& route) {
   for (int i = 0; i < 3; ++i)
     m.environment.emplace_back(o.mag_environment_gauss, o.mag_environment_length_m, s_max,
                                &env_rng);
+  for (int i = 0; i < 3; ++i)
+    m.street.emplace_back(o.mag_street_gauss, route.path.Turns(), &street_rng);
   const double loop_len_s =
       std::max(0.0, std::min(o.duration_s, route.speed.end_time()) - route.loop_t0);
   for (int i = 0; i < o.mag_disturbances; ++i) {
@@ -297,7 +303,7 @@ void TruthEpochAt(const SimulatorOptions& o, const Route& route, const ImuModel&
   tr.rate_rad_s = m.r_mount.transpose() * w_car;
   tr.force_m_s2 = m.r_mount.transpose() * f_car;
   Eigen::Vector3d field_nav = m.m_ned;
-  for (int i = 0; i < 3; ++i) field_nav[i] += m.environment[i].At(sp.s);
+  for (int i = 0; i < 3; ++i) field_nav[i] += m.environment[i].At(sp.s) + m.street[i].At(sp.s);
   for (const ImuModel::Disturbance& d : m.disturbances) {
     const double u = (tr.t_s - o.start_unix_s - d.t_mid) / d.half;
     if (std::fabs(u) < 1.0) field_nav += d.field * 0.5 * (1.0 + std::cos(kPi * u));

@@ -153,6 +153,12 @@ struct SimulatorOptions {
   // so it is constant while the car stands and correlated over metres while it drives.
   double mag_environment_gauss = 0.01;     // sigma per axis
   double mag_environment_length_m = 40.0;  // correlation length along the road
+  // A field each street holds from one turn to the next (tram lines, buildings' steel, a street's
+  // own calibration residue), blended across the turn: the recordings' field residual has such a
+  // part, 0.005-0.013 G across the heading (BENCHMARKS.md, "A street's own field"). Sigma per
+  // NED axis, gauss; 0: none, so that the drive's iron and D stay as recoverable as the
+  // environment above leaves them.
+  double mag_street_gauss = 0.0;
 
   // --- onboard AHRS fields of $VNYMR
   double ahrs_yaw_offset_deg = -102.0;        // reported yaw - psi (real drives: -102, -71)

@@ -81,6 +81,7 @@ struct SimulatorNoiseFields {
     f("mag_disturbance_s", o.mag_disturbance_s);
     f("mag_environment_gauss", o.mag_environment_gauss);
     f("mag_environment_length_m", o.mag_environment_length_m);
+    f("mag_street_gauss", o.mag_street_gauss);
     f("ahrs_yaw_drift_deg_rts", o.ahrs_yaw_drift_deg_rts);
     f("ahrs_noise_deg", o.ahrs_noise_deg);
     f("imu_jitter_s", o.imu_jitter_s);

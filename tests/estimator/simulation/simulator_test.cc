@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -295,6 +296,32 @@ TEST(SimulatorTest, MagnetometerLiesOnTheTruthEllipsoid) {
   }
   EXPECT_NEAR(Mean(radius), 0.52, 0.001);
   EXPECT_NEAR(Std(radius), noisy.mag_noise_gauss, 0.5 * noisy.mag_noise_gauss);
+}
+
+TEST(SimulatorTest, AStreetsOwnFieldHoldsFromTurnToTurn) {
+  SimulatorOptions o = NoiseFreeOptions(Short(600));
+  o.mag_street_gauss = 0.02;
+  const SimulatedDrive sim = Simulate(o);
+  // On each straight of the loop (no yaw rate, moving) one field, its strength |m_ned + street|.
+  std::vector<std::vector<double>> streets;
+  bool on_straight = false;
+  for (const TruthEpoch& e : sim.truth) {
+    const bool straight = e.distance_m > 0 && e.speed_m_s > 0.5 && e.yaw_rate_rad_s == 0.0;
+    if (straight && !on_straight) streets.emplace_back();
+    if (straight) streets.back().push_back(e.mag_gauss.norm());
+    on_straight = straight;
+  }
+  ASSERT_GE(streets.size(), 10u);  // the loop's 12 straights, less those its stops split
+  std::vector<double> strength;
+  for (const std::vector<double>& f : streets) {
+    EXPECT_LT(*std::max_element(f.begin(), f.end()) - *std::min_element(f.begin(), f.end()), 1e-12);
+    strength.push_back(f.front());
+  }
+  // From street to street it changes by about the field's sigma (0.02 G per axis).
+  EXPECT_GT(Std(strength), 0.005);
+  // Off, the strength is the Earth field's everywhere.
+  const SimulatedDrive off = Simulate(NoiseFreeOptions(Short(600)));
+  for (const TruthEpoch& e : off.truth) EXPECT_NEAR(e.mag_gauss.norm(), o.field_gauss, 1e-12);
 }
 
 // Errors of the fixes as written (parsed back from the sentences) against the truth.
