@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 namespace navfuse {
 namespace {
@@ -23,14 +24,30 @@ double RobustSd(std::vector<double> v) {
 // |a - b| wrapped to [0, pi], rad.
 double TurnBetween(double a, double b) { return std::fabs(std::remainder(a - b, 2.0 * kPi)); }
 
-// E[L^2] / E[L] of the runs of road between turns (a run ends where the heading leaves its
-// start by half of turn_deg), m.
-double RunLength(const std::vector<FieldResidualSample>& s, const FieldResidualOptions& o) {
+// The run of road each heading belongs to, counted from 0: a run ends where the heading leaves
+// its start by half of turn_deg.
+std::vector<int> RunIndex(const std::vector<double>& heading_rad, const FieldResidualOptions& o) {
   const double half_turn = 0.5 * o.turn_deg * kPi / 180.0;
+  std::vector<int> run(heading_rad.size(), 0);
+  size_t start = 0;
+  for (size_t k = 1; k < heading_rad.size(); ++k) {
+    run[k] = run[k - 1];
+    if (TurnBetween(heading_rad[k], heading_rad[start]) < half_turn) continue;
+    ++run[k];
+    start = k;
+  }
+  return run;
+}
+
+// E[L^2] / E[L] of the runs of road between turns (RunIndex), m.
+double RunLength(const std::vector<FieldResidualSample>& s, const FieldResidualOptions& o) {
+  std::vector<double> heading;
+  for (const FieldResidualSample& x : s) heading.push_back(x.heading_rad);
+  const std::vector<int> run = RunIndex(heading, o);
   double sum = 0, sum2 = 0;
   size_t start = 0;
   for (size_t k = 1; k <= s.size(); ++k) {
-    if (k < s.size() && TurnBetween(s[k].heading_rad, s[start].heading_rad) < half_turn) continue;
+    if (k < s.size() && run[k] == run[start]) continue;
     const double length = s[k - 1].distance_m - s[start].distance_m;
     sum += length;
     sum2 += length * length;
@@ -39,28 +56,57 @@ double RunLength(const std::vector<FieldResidualSample>& s, const FieldResidualO
   return sum > 0 ? sum2 / sum : kNaN;
 }
 
+// Semivariance sums and pair counts of one kind of pair, per span of road.
+struct PairSums {
+  explicit PairSums(int blocks) : sum(blocks, 0.0), n(blocks, 0) {}
+  void Add(int block, double e) {
+    sum[block] += 0.5 * e * e;
+    ++n[block];
+  }
+  long Total() const { return std::accumulate(n.begin(), n.end(), 0L); }
+  double Mean() const { return std::accumulate(sum.begin(), sum.end(), 0.0) / Total(); }
+  std::vector<double> sum;
+  std::vector<long> n;
+};
+
+// The street part's variance and standard error (field_residual.h) from the turned pairs
+// against the pairs of one heading (`base`), the error from the spread of the spans' differences.
+void SetStreetPart(const PairSums& turned, const PairSums& base, FieldResidualStats* st) {
+  st->street_gauss2 = std::max(0.0, turned.Mean() - base.Mean());
+  std::vector<double> diff;
+  for (size_t b = 0; b < turned.n.size(); ++b)
+    if (base.n[b] > 0 && turned.n[b] > 0)
+      diff.push_back(turned.sum[b] / turned.n[b] - base.sum[b] / base.n[b]);
+  if (diff.size() < 3) return;
+  double mean = 0, var = 0;
+  for (double x : diff) mean += x / diff.size();
+  for (double x : diff) var += (x - mean) * (x - mean) / (diff.size() - 1);
+  st->street_se_gauss2 = std::sqrt(var / diff.size());
+}
+
 // The street part (field_residual.h): the semivariance of pairs across a turn less that of
 // pairs on one heading, at the same lags beyond the short scale, over samples street_step_m
-// apart; its standard error from the spread of that difference over street_blocks spans of road.
+// apart. Pairs on one heading are taken within one run of road (a street's own field) or on
+// any run (a residue by heading, which pairs on a parallel street share), whichever differ less.
 void MeasureStreetPart(const std::vector<FieldResidualSample>& all, const FieldResidualOptions& o,
                        FieldResidualStats* st) {
   std::vector<const FieldResidualSample*> s;
-  std::vector<double> cos_h, sin_h;
+  std::vector<double> heading, cos_h, sin_h;
   for (const FieldResidualSample& x : all)
     if (x.speed_m_s >= o.min_speed_m_s &&
         (s.empty() || x.distance_m - s.back()->distance_m >= o.street_step_m)) {
       s.push_back(&x);
+      heading.push_back(x.heading_rad);
       cos_h.push_back(std::cos(x.heading_rad));
       sin_h.push_back(std::sin(x.heading_rad));
     }
   if (s.size() < 2) return;
+  const std::vector<int> run = RunIndex(heading, o);
   const double straight = o.straight_tolerance_deg * kPi / 180.0;
   const double cos_turn = std::cos(o.turn_deg * kPi / 180.0);
   const double road = s.back()->distance_m - s.front()->distance_m;
   const int blocks = o.street_blocks;
-  // Per block: the semivariance sums and pair counts, on one heading and turned.
-  std::vector<double> same(blocks, 0.0), turned(blocks, 0.0);
-  std::vector<long> n_same(blocks, 0), n_turned(blocks, 0);
+  PairSums one_heading(blocks), one_street(blocks), turned(blocks);
   for (size_t i = 0; i < s.size(); ++i) {
     const int b = std::min(
         blocks - 1, static_cast<int>(blocks * (s[i]->distance_m - s.front()->distance_m) / road));
@@ -70,32 +116,19 @@ void MeasureStreetPart(const std::vector<FieldResidualSample>& all, const FieldR
       if (d < o.street_min_lag_m) continue;
       const double e = s[j]->across_gauss - s[i]->across_gauss;
       // One heading as the short scale's pairs are (unwrapped: not a circle later).
-      if (std::fabs(s[j]->heading_rad - s[i]->heading_rad) <= straight) {
-        same[b] += 0.5 * e * e;
-        ++n_same[b];
+      if (std::fabs(heading[j] - heading[i]) <= straight) {
+        one_heading.Add(b, e);
+        if (run[i] == run[j]) one_street.Add(b, e);
       } else if (cos_h[i] * cos_h[j] + sin_h[i] * sin_h[j] <= cos_turn) {
-        turned[b] += 0.5 * e * e;
-        ++n_turned[b];
+        turned.Add(b, e);
       }
     }
   }
-  double sum_same = 0, sum_turned = 0;
-  long total_same = 0, total_turned = 0;
-  std::vector<double> diff;
-  for (int b = 0; b < blocks; ++b) {
-    sum_same += same[b], sum_turned += turned[b];
-    total_same += n_same[b], total_turned += n_turned[b];
-    if (n_same[b] > 0 && n_turned[b] > 0)
-      diff.push_back(turned[b] / n_turned[b] - same[b] / n_same[b]);
-  }
-  if (total_same < o.min_street_pairs || total_turned < o.min_street_pairs) return;
-  st->street_gauss2 = std::max(0.0, sum_turned / total_turned - sum_same / total_same);
+  if (one_heading.Total() < o.min_street_pairs || turned.Total() < o.min_street_pairs) return;
+  const bool by_street =
+      one_street.Total() >= o.min_street_pairs && one_street.Mean() < one_heading.Mean();
+  SetStreetPart(turned, by_street ? one_street : one_heading, st);
   st->street_length_m = RunLength(all, o);
-  if (diff.size() < 3) return;
-  double mean = 0, var = 0;
-  for (double x : diff) mean += x / diff.size();
-  for (double x : diff) var += (x - mean) * (x - mean) / (diff.size() - 1);
-  st->street_se_gauss2 = std::sqrt(var / diff.size());
 }
 
 }  // namespace

@@ -21,11 +21,16 @@
 // out (by D, and on a loop of few headings partly by the iron): on simulated drives a bound on D
 // from the residual came out 2-3 times below D's actual error, where the formal sigma holds.
 //
-// Beyond the short scale, the recordings' residual holds a part that stays along a street and
-// changes at a turn: pairs far apart on one heading differ by less than pairs as far apart across
-// a turn. That difference is the street part's variance (the places' field of a street, or a
-// residue of the calibration by heading); it holds over a street's length, as long as the drive
-// keeps one heading (runs between turns).
+// Beyond the short scale, the residual can hold a part that stays along a street and changes at
+// a turn: pairs far apart on one heading differ by less than pairs as far apart across a turn.
+// That difference is the street part's variance; it holds over a street's length, as long as the
+// drive keeps one heading (runs between turns). It is of two kinds, which pairs on one heading
+// tell apart on a grid of streets: a street's own field (tram lines, buildings' steel), which a
+// parallel street on the same heading does not share, and a residue of the calibration by
+// heading, which it does. So the pairs on one heading are taken within one run of road or over
+// every run, whichever differ less: within one run alone would miss a residue by heading where
+// a street's far ends differ (all four recordings), over every run alone a street's own field on
+// a grid (the simulator's mag_street_gauss).
 //
 // Distance along the road treats a revisited place as new road (circles, a second lap).
 #include <cstddef>
@@ -54,8 +59,9 @@ struct FieldResidualOptions {
   int min_bins = 6;                                // fewer usable bins: no fit
   double min_length_m = 1.0, max_length_m = 75.0;  // range of the correlation length searched
   // The street part: pairs street_min_lag_m to street_max_lag_m apart (beyond the short scale,
-  // whose length the recordings show at 9-40 m), on one heading against turned by at least
-  // turn_deg; a run of road ends where the heading leaves its start by half of turn_deg.
+  // whose length the recordings show at 9-40 m), on one heading (within one run of road, or
+  // over every run) against turned by at least turn_deg; a run ends where the heading leaves
+  // its start by half of turn_deg.
   double street_min_lag_m = 80.0, street_max_lag_m = 640.0;
   double turn_deg = 90.0;
   double street_step_m = 5.0;    // samples closer along the road than this are one (m)

@@ -12,14 +12,16 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // A town drive at 10 m/s, 5 samples a second: straights of `block_m` joined by 90-degree
-// turns over 10 m. The across-field residual is an exponentially correlated field of length
-// length_m and sigma sigma_gauss along the road, plus white noise, plus a calibration residue
-// which depends on the heading alone (it must not show in the semivariogram), plus a street's
-// own field of sigma street_gauss, one value for each straight and its turn.
+// turns over 10 m, all to the right (round a block), or on a grid left and right by turns (a
+// staircase, whose every other street is parallel). The across-field residual is an
+// exponentially correlated field of length length_m and sigma sigma_gauss along the road, plus
+// white noise, plus a calibration residue which depends on the heading alone (it must not show
+// in the semivariogram), plus a street's own field of sigma street_gauss, one value for each
+// straight and its turn.
 std::vector<FieldResidualSample> TownDrive(double length_m, double sigma_gauss, double white_gauss,
                                            double residue_gauss, unsigned seed,
                                            double road_m = 8000, double block_m = 160,
-                                           double street_gauss = 0) {
+                                           double street_gauss = 0, bool staircase = false) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   const double step = 2.0;  // m between samples
@@ -29,8 +31,9 @@ std::vector<FieldResidualSample> TownDrive(double length_m, double sigma_gauss, 
   double heading = 0, street = street_gauss * n01(rng);
   for (double s = 0; s < road_m; s += step) {
     const double in_block = std::fmod(s, block_m + 10.0);
-    if (in_block > block_m) heading += 0.5 * kPi * step / 10.0;  // the turn
-    if (in_block < step) street = street_gauss * n01(rng);       // the next straight
+    const bool left = staircase && static_cast<long>(s / (block_m + 10.0)) / 2 % 2 == 1;
+    if (in_block > block_m) heading += (left ? -0.5 : 0.5) * kPi * step / 10.0;  // the turn
+    if (in_block < step) street = street_gauss * n01(rng);  // the next straight
     FieldResidualSample x;
     x.distance_m = s;
     x.heading_rad = heading;
@@ -85,6 +88,23 @@ TEST(FieldResidual, AStreetsOwnFieldShowsAcrossTurnsAndHoldsOverTheStraight) {
   // Too little road for pairs of both kinds: not measured.
   EXPECT_TRUE(
       std::isnan(AnalyseFieldResidual(TownDrive(15, 0.01, 0.002, 0, 14, 300)).street_gauss2));
+}
+
+TEST(FieldResidual, AStreetsOwnFieldShowsWhereAParallelStreetSharesItsHeading) {
+  for (unsigned seed : {11u, 12u, 13u}) {
+    SCOPED_TRACE(testing::Message() << "seed " << seed);
+    // A zigzag on a grid: every other straight is parallel to the one before it, 340 m on,
+    // inside the lags. Pairs on one heading but on two streets differ by the streets' own
+    // field as much as pairs across a turn; the pairs within one street do not.
+    const FieldResidualStats st =
+        AnalyseFieldResidual(TownDrive(15, 0.01, 0.002, 0, seed, 30000, 160, 0.01, true));
+    // Over seeds 11-21: 0.0087-0.0112 (with every run's pairs on one heading: 0-0.007).
+    EXPECT_NEAR(std::sqrt(st.street_gauss2), 0.01, 0.0015);
+    // Without the streets' own field: the pairs' noise (seeds 11-21: 0-0.0029).
+    const FieldResidualStats none =
+        AnalyseFieldResidual(TownDrive(15, 0.01, 0.002, 0, seed, 30000, 160, 0, true));
+    EXPECT_LT(std::sqrt(none.street_gauss2), 0.004);
+  }
 }
 
 TEST(FieldResidual, NoCorrelationLengthWhereTheFieldHoldsBeyondTheStraights) {
