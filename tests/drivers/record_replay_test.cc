@@ -63,9 +63,19 @@ std::vector<std::string> Delivered(const std::vector<LogLine>& lines, const Repl
   return out;
 }
 
+// Lines per second: the inverse slope of a straight-line fit of time against line number, so
+// that a reader held up by the machine's load at the first or last line does not move it.
 double RateHz(const std::vector<int64_t>& t_ns) {
   if (t_ns.size() < 2) return 0;
-  return (t_ns.size() - 1) / ((t_ns.back() - t_ns.front()) * 1e-9);
+  const double n = static_cast<double>(t_ns.size()), mean_i = 0.5 * (n - 1);
+  double mean_t = 0;
+  for (int64_t t : t_ns) mean_t += (t - t_ns.front()) * 1e-9 / n;
+  double sit = 0, sii = 0;
+  for (size_t i = 0; i < t_ns.size(); ++i) {
+    sit += (i - mean_i) * ((t_ns[i] - t_ns.front()) * 1e-9 - mean_t);
+    sii += (i - mean_i) * (i - mean_i);
+  }
+  return sii / sit;
 }
 
 // The first `n` lines of drive `d` (the rest of the drive is not needed for a short test).
@@ -76,6 +86,30 @@ std::vector<LogLine> FirstSeconds(const Drive& d, double seconds) {
   for (const LogLine& l : d.lines)
     if ((l.t_ns - t0) * 1e-9 < seconds) out.push_back(l);
   return out;
+}
+
+// The texts of the last IMU and the last GPS line of `lines`.
+std::vector<std::string> LastTexts(const std::vector<LogLine>& lines) {
+  std::vector<std::string> last;
+  for (Stream s : {Stream::kImu, Stream::kGps}) {
+    const std::vector<std::string> texts = TextsOf(lines, s);
+    if (!texts.empty()) last.push_back(texts.back());
+  }
+  return last;
+}
+
+// Waits, up to 10 s, until the log at `path` holds every one of `texts` (a replay's last
+// lines): what was in flight when the replay ended has been recorded. A fixed pause is too short
+// on a loaded machine.
+void AwaitRecorded(const std::string& path, const std::vector<std::string>& texts) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < end) {
+    const std::string log = ::navfuse::testing::Slurp(path);
+    if (std::all_of(texts.begin(), texts.end(),
+                    [&](const std::string& t) { return log.find(t) != std::string::npos; }))
+      return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 // Plays lines on ptys at two links from its own thread.
@@ -173,7 +207,7 @@ TEST(RecordReplayTest, RealCirclesThroughPtysWithTheNavfuseBinary) {
   ASSERT_GT(pid, 0);
   replay.Join();
   ASSERT_TRUE(replay.result().ok()) << replay.result().message();
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the last lines in flight
+  AwaitRecorded(log, LastTexts(source.lines));
   kill(pid, SIGINT);
   int status = WaitFor(pid, 10);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << Slurp(dir.File("record.err"));
@@ -266,7 +300,7 @@ TEST(RecordReplayTest, GarbageAndBadChecksumsAreWrittenAsReceivedAndCounted) {
   RecorderStatus final_status;
   std::thread stopper([&] {
     replay.Join();
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    AwaitRecorded(o.output_path, LastTexts(noisy.lines));
     stop = true;
   });
   Status st = Record(o, stop, {}, &final_status);
@@ -312,7 +346,7 @@ TEST(RecordReplayTest, UnpluggedImuIsReopenedWhileGpsKeepsRecording) {
   std::vector<RecorderStatus> seen;
   std::thread stopper([&] {
     replay.Join();
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    AwaitRecorded(o.output_path, LastTexts(lines));
     stop = true;
   });
   RecorderStatus final_status;
