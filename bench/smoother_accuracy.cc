@@ -483,6 +483,7 @@ int main(int argc, char** argv) {
         {"tau_s", c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
         {"b_a", c.accel_bias_m_s2 - t.accel_bias_m_s2, s.accel_bias_m_s2},
         {"x_a_m", c.gps_antenna_x_m - t.gps_antenna_x_m, s.gps_antenna_x_m},
+        {"mount_yaw_deg", r.mount_yaw_deg - o.mount_yaw_deg, r.mount_yaw_sigma_deg},
     };
     // The field alone, without the transients the smoother leaves out (the other random
     // streams do not change when one is turned off).

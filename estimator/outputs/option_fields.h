@@ -92,6 +92,8 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("x_c_prior_m", o.priors.x_c_prior_m);
   f("x_c_prior_sigma_m", o.priors.x_c_prior_sigma_m);
   f("accel_x_arm_is_x_c", o.model.accel_x_arm_is_x_c);
+  f("estimate_mount_yaw", o.model.estimate_mount_yaw);
+  f("mount_yaw_prior_sigma_deg", o.priors.mount_yaw_prior_sigma_deg);
   f("velocity_scale_prior_sigma", o.priors.velocity_scale_prior_sigma);
   f("time_offset_prior_sigma_s", o.priors.time_offset_prior_sigma_s);
   f("lateral_bias_prior_sigma_m_s2", o.priors.lateral_bias_prior_sigma_m_s2);

@@ -173,6 +173,8 @@ nlohmann::json SmootherMetrics(const SmootherResult& r, const BaselineResult* ba
   if (out) metrics["gps_outage"] = OutageJson(*out, outage_options);
   metrics["lateral_bias_m_s2"] = {{"value", r.lateral_bias_m_s2},
                                   {"sigma", JsonNumber(r.lateral_bias_sigma_m_s2)}};
+  metrics["mount_yaw_deg"] = {{"value", r.mount_yaw_deg},
+                              {"sigma", JsonNumber(r.mount_yaw_sigma_deg)}};
   metrics["accel_x_arm_m"] = {{"value", JsonNumber(r.accel_x_arm_m)},
                               {"sigma", JsonNumber(r.accel_x_arm_sigma_m)}};
   metrics["horizontal_field_gauss"] = JsonNumber(r.horizontal_field_gauss);

@@ -223,6 +223,7 @@ void InitialState(const Prepared& p, const SmootherOptions& o, const SmootherPri
   s->velocity_scale = 1.0;
   s->time_offset = 0.0;
   s->lateral_bias = 0.0;
+  s->mount_yaw = 0.0;
 }
 
 }  // namespace smoother

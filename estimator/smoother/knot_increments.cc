@@ -11,7 +11,8 @@ namespace navfuse {
 namespace smoother {
 namespace {
 
-using LateralSums = std::vector<std::array<double, 5>>;  // a_y, omega w0, omega w1, c0, c1 (x h)
+// a_y, omega w0, omega w1, c0, c1, a_x less gravity (x h)
+using LateralSums = std::vector<std::array<double, 6>>;
 using RateWeights = std::vector<std::vector<std::pair<size_t, double>>>;
 
 // Sample-and-hold integration, split at knot times: the increments' sums and covered time, and
@@ -22,7 +23,7 @@ void HoldIntegrate(const std::vector<ImuPoint>& imu, int K, double dt, const Smo
   inc->accel.assign(K - 1, AccelIncrement{});
   inc->lateral.assign(K - 1, LateralIncrement{});
   inc->covered_s.assign(K - 1, 0.0);
-  lat_sum->assign(K - 1, {0, 0, 0, 0, 0});
+  lat_sum->assign(K - 1, {0, 0, 0, 0, 0, 0});
   // Each sample stands for the span between the midpoints to its neighbours (holding it from
   // its own time on would delay every increment by half a sample), but for no more than
   // max_sample_hold_s on either side: across an IMU gap, holding the last turn rate for
@@ -41,6 +42,7 @@ void HoldIntegrate(const std::vector<ImuPoint>& imu, int K, double dt, const Smo
       inc->dpsi[k] += q.yaw_rate * h;
       AccelIncrement& ac = inc->accel[k];
       ac.accel_dt_m_s += q.ax * h;
+      ac.accel_y_dt_m_s += q.ay * h;
       ac.omega_sq_dt_rad2_s += q.yaw_rate * q.yaw_rate * h;
       ac.gravity_dt_m_s += q.g_sin_pitch * h;
       ac.dt_s += h;
@@ -51,6 +53,7 @@ void HoldIntegrate(const std::vector<ImuPoint>& imu, int K, double dt, const Smo
       ls[2] += q.yaw_rate * alpha * h;
       ls[3] += (1 - alpha) * h;
       ls[4] += alpha * h;
+      ls[5] += (q.ax - q.g_sin_pitch) * h;
       inc->covered_s[k] += h;
       a = e;
     }
@@ -191,6 +194,7 @@ KnotIncrements IntegrateKnotIncrements(const std::vector<ImuPoint>& imu, int K, 
       l.omega_w1_rad_s = lat_sum[k][2] / c;
       l.weight_c0 = lat_sum[k][3] / c;
       l.weight_c1 = lat_sum[k][4] / c;
+      l.accel_x_mean_m_s2 = lat_sum[k][5] / c;
     }
     l.omega_dot_mean_rad_s2 = (rate_at_knot[k + 1] - rate_at_knot[k]) / dt;
     // Its noise: sum over the samples of (weight at k+1 - weight at k)^2, times the samples'

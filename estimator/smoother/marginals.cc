@@ -130,6 +130,8 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Margin
       sg.x_c_m = Sqrt0(var1(&s.x_c));
       result->lateral_bias_sigma_m_s2 = Sqrt0(var1(&s.lateral_bias));
       result->accel_x_arm_sigma_m = Sqrt0(var1(AccelXArm(s, o.model.accel_x_arm_is_x_c)));
+      result->mount_yaw_sigma_deg =
+          o.model.estimate_mount_yaw ? Sqrt0(var1(&s.mount_yaw)) / kDeg : 0.0;
       sg.gps_time_offset_s = o.model.estimate_time_offset ? Sqrt0(var1(&s.time_offset)) : 0.0;
       sg.gps_antenna_x_m = o.model.estimate_antenna_arm ? Sqrt0(var1(&s.antenna_x)) : 0.0;
       // The estimates are the bias knots' means (solution.cc), their sigma the mean's.

@@ -57,8 +57,9 @@ double KnotErrorOverWhite(const Prepared& p, const State& s, const std::vector<i
   for (int k : knots) {
     const LateralIncrement& l = p.inc.lateral[k];
     if (!(l.accel_y_mean_variance_m2_s4 > 0)) continue;
-    e.push_back(std::abs(LateralAccelFactor::Error(
-        l, s.speed[k], s.speed[k + 1], s.gyro_bias[p.bias_index[k]], s.x_c, s.lateral_bias)));
+    e.push_back(std::abs(LateralAccelFactor::Error(l, s.speed[k], s.speed[k + 1],
+                                                   s.gyro_bias[p.bias_index[k]], s.x_c,
+                                                   s.lateral_bias, s.mount_yaw)));
     white.push_back(l.accel_y_mean_variance_m2_s4);
     eiv.push_back(s.x_c * s.x_c * l.omega_dot_variance_rad2_s4);
   }

@@ -75,7 +75,7 @@ void AddIntervalFactors(const Prepared& p, const SmootherOptions& o,
                   p.inc.accel[k],
                   std::max(o.noise.accel_noise_m_s_rts * std::sqrt(c), p.inc.accel_sigma_floor[k])),
               nullptr, &s->speed[k], &s->speed[k + 1], &s->accel_bias[j], &s->velocity_scale,
-              AccelXArm(s, o.model.accel_x_arm_is_x_c));
+              AccelXArm(s, o.model.accel_x_arm_is_x_c), &s->mount_yaw);
       // The walk's check looks where GPS holds the speed (not in outage windows).
       if (c > o.knots.full_coverage_fraction * dt &&
           !InAny(p.t0_unix + (k + 0.5) * dt, o.gps_excluded_s)) {
@@ -91,7 +91,8 @@ void AddIntervalFactors(const Prepared& p, const SmootherOptions& o,
         LateralAccelFactor::Create(
             p.inc.lateral[k],
             std::max(o.noise.lateral_noise_m_s2_rts / std::sqrt(c), p.inc.lateral_sigma_floor[k])),
-        lateral_loss, &s->speed[k], &s->speed[k + 1], &s->gyro_bias[j], &s->x_c, &s->lateral_bias);
+        lateral_loss, &s->speed[k], &s->speed[k + 1], &s->gyro_bias[j], &s->x_c, &s->lateral_bias,
+        &s->mount_yaw);
     if (!stopped && c > o.knots.full_coverage_fraction * dt) {
       out->lateral.push_back(lateral_id);
       out->lateral_index.push_back(k);
@@ -217,6 +218,14 @@ void AddPriors(const Prepared& p, const SmootherOptions& o, const SmootherPrior*
   // b_y: mounting roll and accel y offset, a fraction of a m/s^2.
   Add(out, PriorFactor<1>::Create(0.0, o.priors.lateral_bias_prior_sigma_m_s2), nullptr,
       &s->lateral_bias);
+  // m: a mount a few degrees off the car's axis; the turns decide (their lateral acceleration in
+  // accel x, the forward one in accel y).
+  if (o.model.estimate_mount_yaw) {
+    Add(out, PriorFactor<1>::Create(0.0, o.priors.mount_yaw_prior_sigma_deg * kDeg), nullptr,
+        &s->mount_yaw);
+  } else {
+    pr.SetParameterBlockConstant(&s->mount_yaw);
+  }
   // Vertical iron: driving barely sees it (tilts of a few degrees). b_z from the dipole dip
   // (c_z = tan(dip) in the B_h = 1 gauge), S_xz = S_yz = 0, S_zz = horizontal scale.
   const double scale =
@@ -281,6 +290,7 @@ std::vector<GlobalBlock> GlobalBlocks(State* s, const SmootherOptions& o) {
       {"gps_time_offset", &s->time_offset, 1, o.model.estimate_time_offset},
       {"gps_antenna_x", &s->antenna_x, 1, o.model.estimate_antenna_arm},
       {"accel_x_arm", &s->accel_x_arm, 1, !o.model.accel_x_arm_is_x_c},
+      {"mount_yaw", &s->mount_yaw, 1, o.model.estimate_mount_yaw},
   };
 }
 

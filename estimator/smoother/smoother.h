@@ -221,6 +221,10 @@ struct SmootherModelOptions {
   // accel x's centripetal arm tied to x_c (the rigid planar car); false: its own arm, under
   // the x_c prior (accel x sees turns through slip and pitch too).
   bool accel_x_arm_is_x_c = false;
+  // The mount's yaw m, the IMU's x axis left of the car's forward, under a weak prior: a mount a
+  // few degrees off turns every turn's lateral acceleration into accel x (0.1 of it at 6 deg;
+  // freecode23's mount is yawed 7 deg, BENCHMARKS.md "The mount's yaw"). false: held at 0.
+  bool estimate_mount_yaw = true;
   // The receiver's own velocity (Doppler, free of the position's wander) where the drive has
   // it, above gps_velocity_min_speed_m_s (m/s; below, receivers hold the course).
   bool use_gps_velocity = true;
@@ -239,6 +243,7 @@ struct SmootherPriorOptions {
   double velocity_scale_prior_sigma = 0.1;  // an accelerometer's scale is within a few % of 1
   double time_offset_prior_sigma_s = 1.0;   // a puck's latency is well under a second, s
   double lateral_bias_prior_sigma_m_s2 = 0.5;  // mounting roll and accel y offset, m/s^2
+  double mount_yaw_prior_sigma_deg = 10.0;     // a dashboard mount's yaw off the car's axis, deg
   double inclination_sigma_deg = 5.0;          // dipole-model dip error, for the b_z prior, deg
   double vertical_soft_iron_prior_rel = 0.05;  // sigma of S_xz, S_yz, S_zz / horizontal scale
   // A calibration prior's hard iron (calibration.json) with at least this sigma, G: a
@@ -449,6 +454,7 @@ struct SmootherResult {
   double lateral_bias_m_s2 = 0, lateral_bias_sigma_m_s2 = kNaN;
   // accel x's centripetal arm (model.accel_x_arm_is_x_c false; else x_c), m
   double accel_x_arm_m = kNaN, accel_x_arm_sigma_m = kNaN;
+  double mount_yaw_deg = 0, mount_yaw_sigma_deg = kNaN;  // the IMU's x left of forward (0 held)
   double lateral_noise_m_s2_rts = kNaN;    // the lateral density used (after adaptation)
   double accel_bias_walk_m_s2_rts = kNaN;  // the accel bias walk used (after adaptation)
   double mag_sigma_1s_rad = kNaN;          // the magnetometer's 1 s sigma used (after adaptation)

@@ -88,6 +88,7 @@ struct State {
   double heading_offset = 0, velocity_scale = 1, x_c = 1, time_offset = 0, lateral_bias = 0;
   double accel_x_arm = 1;  // accel x's centripetal arm (accel_x_arm_is_x_c false), m
   double antenna_x = 0;    // GPS antenna ahead of the rear axle, m
+  double mount_yaw = 0;    // the IMU's x axis left of the car's forward, rad
 };
 
 // The horizontal soft iron's sqrt(det), 1 / gauss: the corrected field over it is in gauss (the

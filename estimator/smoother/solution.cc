@@ -85,6 +85,7 @@ void WriteSolution(const Prepared& p, const SmootherOptions& o, const State& s,
       std::accumulate(s.accel_bias.begin(), s.accel_bias.end(), 0.0) / p.num_bias + ba_shift;
   result->lateral_bias_m_s2 = s.lateral_bias;
   result->accel_x_arm_m = *AccelXArm(s, o.model.accel_x_arm_is_x_c);
+  result->mount_yaw_deg = s.mount_yaw / kDeg;
 
   Calibration& sg = result->sigma;
   sg.hard_iron_gauss.setConstant(kNaN);

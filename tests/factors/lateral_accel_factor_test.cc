@@ -4,6 +4,7 @@
 #include <ceres/solver.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
@@ -39,7 +40,7 @@ LateralIncrement Simulate(double v0, double v1, double w_start, double w_end, do
 TEST(LateralAccelFactor, ZeroAtConsistentState) {
   const LateralIncrement inc = Simulate(8.0, 8.5, 0.1, 0.3, 0.004, 1.3, 0.05, 8);
   std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, 0.1));
-  const Eigen::VectorXd r = testing::Evaluate(*f, {{8.0}, {8.5}, {0.004}, {1.3}, {0.05}});
+  const Eigen::VectorXd r = testing::Evaluate(*f, {{8.0}, {8.5}, {0.004}, {1.3}, {0.05}, {0.0}});
   EXPECT_NEAR(r[0], 0.0, 1e-12);
 }
 
@@ -47,21 +48,33 @@ TEST(LateralAccelFactor, LeverArmSeenThroughYawAcceleration) {
   const LateralIncrement inc = Simulate(8.0, 8.0, 0.0, 0.2, 0.0, 1.0, 0.0, 8);  // wdot = 1
   const double sigma = 0.1;
   std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, sigma));
-  const Eigen::VectorXd r = testing::Evaluate(*f, {{8.0}, {8.0}, {0.0}, {0.0}, {0.0}});
+  const Eigen::VectorXd r = testing::Evaluate(*f, {{8.0}, {8.0}, {0.0}, {0.0}, {0.0}, {0.0}});
   EXPECT_NEAR(r[0], 1.0 * 1.0 / sigma, 1e-9);  // the missing wdot * x_c, whitened
+}
+
+// A mount yawed by m: its y sees cos(m) of the lateral and sin(m) of the forward acceleration.
+TEST(LateralAccelFactor, AMountsYawTakesTheForwardAccelerationOutOfAccelY) {
+  LateralIncrement inc = Simulate(8.0, 8.0, 0.2, 0.2, 0.0, 1.0, 0.0, 8);  // 1.6 m/s^2 lateral
+  const double m = 0.1, forward = 1.5, lateral = inc.accel_y_mean_m_s2;
+  inc.accel_y_mean_m_s2 = std::cos(m) * lateral + std::sin(m) * forward;
+  inc.accel_x_mean_m_s2 = std::cos(m) * forward - std::sin(m) * lateral;
+  std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, 0.05));
+  EXPECT_NEAR(testing::Evaluate(*f, {{8.0}, {8.0}, {0.0}, {1.0}, {0.0}, {m}})[0], 0.0, 1e-12);
+  EXPECT_GT(std::abs(testing::Evaluate(*f, {{8.0}, {8.0}, {0.0}, {1.0}, {0.0}, {0.0}})[0]), 2.0);
+  testing::ExpectGradientsMatch(*f, {{8.1}, {7.9}, {0.01}, {0.9}, {0.03}, {0.07}});
 }
 
 TEST(LateralAccelFactor, JacobiansMatchNumeric) {
   const LateralIncrement inc = Simulate(6.0, 6.4, 0.2, -0.1, 0.01, 1.0, 0.1, 8);
   std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, 0.2));
-  testing::ExpectGradientsMatch(*f, {{6.1}, {6.3}, {0.02}, {0.7}, {0.08}});
+  testing::ExpectGradientsMatch(*f, {{6.1}, {6.3}, {0.02}, {0.7}, {0.08}, {0.0}});
 }
 
 TEST(LateralAccelFactor, JacobiansMatchNumericWithYawAccelNoise) {
   LateralIncrement inc = Simulate(6.0, 6.4, 0.2, -0.1, 0.01, 1.0, 0.1, 8);
   inc.omega_dot_variance_rad2_s4 = 0.02;
   std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, 0.2));
-  testing::ExpectGradientsMatch(*f, {{6.1}, {6.3}, {0.02}, {0.7}, {0.08}});
+  testing::ExpectGradientsMatch(*f, {{6.1}, {6.3}, {0.02}, {0.7}, {0.08}, {0.0}});
 }
 
 TEST(LateralAccelFactor, JacobiansMatchNumericWithBothNoiseVariances) {
@@ -69,7 +82,7 @@ TEST(LateralAccelFactor, JacobiansMatchNumericWithBothNoiseVariances) {
   inc.omega_dot_variance_rad2_s4 = 0.02;
   inc.accel_y_mean_variance_m2_s4 = 0.01;
   std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, 0.2));
-  testing::ExpectGradientsMatch(*f, {{6.1}, {6.3}, {0.02}, {0.7}, {0.08}});
+  testing::ExpectGradientsMatch(*f, {{6.1}, {6.3}, {0.02}, {0.7}, {0.08}, {0.0}});
 }
 
 // The knot's own a_y variance sets the ratio, sigma only the weight: sigma(1 + x_c^2 s_w^2/v).
@@ -79,7 +92,7 @@ TEST(LateralAccelFactor, SampleVarianceSetsTheRatioSigmaTheWeight) {
   inc.accel_y_mean_variance_m2_s4 = 0.01;
   const double sigma = 0.2, x_c = 0.5;
   std::unique_ptr<ceres::CostFunction> f(LateralAccelFactor::Create(inc, sigma));
-  const Eigen::VectorXd r = testing::Evaluate(*f, {{8.0}, {8.0}, {0.0}, {x_c}, {0.0}});
+  const Eigen::VectorXd r = testing::Evaluate(*f, {{8.0}, {8.0}, {0.0}, {x_c}, {0.0}, {0.0}});
   const double scale = sigma * std::sqrt(1.0 + x_c * x_c * 0.03 / 0.01);
   EXPECT_NEAR(r[0], (1.0 - x_c) / scale, 1e-12);
 }
@@ -104,15 +117,15 @@ std::vector<LateralIncrement> Regression(uint64_t seed) {
 }
 double FittedXc(std::vector<LateralIncrement> incs, double sigma, double wdot_variance,
                 double ay_variance) {
-  double v0 = 0, v1 = 0, bg = 0, by = 0, xc = 1.0;
+  double v0 = 0, v1 = 0, bg = 0, by = 0, xc = 1.0, yaw = 0;
   ceres::Problem problem;
   for (LateralIncrement& inc : incs) {
     inc.omega_dot_variance_rad2_s4 = wdot_variance;
     inc.accel_y_mean_variance_m2_s4 = ay_variance;
     problem.AddResidualBlock(LateralAccelFactor::Create(inc, sigma), nullptr, &v0, &v1, &bg, &xc,
-                             &by);
+                             &by, &yaw);
   }
-  for (double* b : {&v0, &v1, &bg, &by}) problem.SetParameterBlockConstant(b);
+  for (double* b : {&v0, &v1, &bg, &by, &yaw}) problem.SetParameterBlockConstant(b);
   ceres::Solver::Options options;
   ceres::Solver::Summary summary;
   ceres::Solve(options, &problem, &summary);

@@ -833,7 +833,9 @@ TEST(Smoother, RealDriveFreecode23ConvergesAndBridgesOutages) {
 // The one check of the sigmas a recording allows: its halves, solved alone, agree within
 // them. Without the accel bias walk's adaptation freecode23's x_c differed by 3.8 sigma and its
 // s_a by 2.0 (a speed scale that moved with slow accel error the walk could not carry); with
-// the walk raised from the residuals the halves agree (measured |z| 0.1-0.9).
+// the walk raised from the residuals the halves agree (measured |z| 0.1-0.9). Most of that slow
+// error was the mount's yaw (7 deg: 0.12 of every turn's lateral acceleration in accel x): with
+// it estimated the halves agree on it too, and the walk is raised less.
 TEST(Smoother, RealDriveHalvesAgreeWithinTheirSigma) {
   NAVFUSE_REQUIRE_DATASET("nu-s24-freecode23/first_test/town_imu.csv");
   Drive drive;
@@ -851,12 +853,24 @@ TEST(Smoother, RealDriveHalvesAgreeWithinTheirSigma) {
   const double z_sa = z([](const Calibration& c) { return c.velocity_scale; });
   const double z_xc = z([](const Calibration& c) { return c.x_c_m; });
   const double z_d = z([](const Calibration& c) { return c.heading_offset_deg; });
-  std::printf("halves: z s_a %+.2f, x_c %+.2f, D %+.2f; bias walk %.4f / %.4f\n", z_sa, z_xc, z_d,
-              half[0].accel_bias_walk_m_s2_rts, half[1].accel_bias_walk_m_s2_rts);
+  const double z_yaw = (half[0].mount_yaw_deg - half[1].mount_yaw_deg) /
+                       std::hypot(half[0].mount_yaw_sigma_deg, half[1].mount_yaw_sigma_deg);
+  std::printf(
+      "halves: z s_a %+.2f, x_c %+.2f, D %+.2f, mount yaw %+.2f (%.2f, %.2f deg); bias "
+      "walk %.4f / %.4f\n",
+      z_sa, z_xc, z_d, z_yaw, half[0].mount_yaw_deg, half[1].mount_yaw_deg,
+      half[0].accel_bias_walk_m_s2_rts, half[1].accel_bias_walk_m_s2_rts);
   EXPECT_LT(std::abs(z_sa), 2.0);
   EXPECT_LT(std::abs(z_xc), 2.0);
   EXPECT_LT(std::abs(z_d), 2.0);
-  EXPECT_GT(half[0].accel_bias_walk_m_s2_rts, 2 * o.noise.accel_bias_walk_m_s2_rts);
+  EXPECT_LT(std::abs(z_yaw), 2.0);
+  for (const SmootherResult& h : half) EXPECT_GT(h.mount_yaw_deg, 4.0);
+  o.model.estimate_mount_yaw = false;
+  SmootherResult held;
+  ASSERT_TRUE(SmoothDrive(DriveWindow(drive, 0, mid), o, nullptr, nullptr, &held).ok());
+  std::printf("first half, mount yaw held at 0: bias walk %.4f\n", held.accel_bias_walk_m_s2_rts);
+  EXPECT_GT(held.accel_bias_walk_m_s2_rts, 2 * o.noise.accel_bias_walk_m_s2_rts);
+  EXPECT_LT(half[0].accel_bias_walk_m_s2_rts, 0.7 * held.accel_bias_walk_m_s2_rts);
 }
 
 }  // namespace
