@@ -119,6 +119,40 @@ TEST(Smoother, NoiseFreeHillyDriveRecoversTheModel) {
   EXPECT_LT(e.position_rms_m, 0.1);
 }
 
+// A mount yawed by 5 deg on the noise-free hilly drive: the rigid body's accel x carries
+// -sin(5 deg) of every turn's lateral acceleration and accel y sin(5 deg) of the forward one.
+// Estimated, the yaw comes back and the rest with it; held at 0, the turns go into the speed.
+TEST(Smoother, NoiseFreeYawedMountRecoversTheModel) {
+  SimulatorOptions so = NoiseFreeOptions(ShortDrive(1, 400));
+  so.ahrs_pitch_per_accel_deg = 0;
+  so.mount_yaw_deg = 5.0;
+  const SimulatedDrive sim = Simulate(so);
+  SmootherOptions o;
+  o.model.gyro_pitch_tau_s = 0;
+  o.marginals.compute_trajectory_sigma = false;
+  SmootherResult r, held;
+  ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &r).ok());
+  o.model.estimate_mount_yaw = false;
+  ASSERT_TRUE(SmoothDrive(sim.drive, o, nullptr, nullptr, &held).ok());
+  const Calibration& t = sim.calibration;
+  std::printf(
+      "mount yaw %.4f deg (sigma %.4f); s_a error %+.5f, held at 0 %+.5f; x_c error "
+      "%+.4f, held %+.4f m\n",
+      r.mount_yaw_deg, r.mount_yaw_sigma_deg, r.calibration.velocity_scale - t.velocity_scale,
+      held.calibration.velocity_scale - t.velocity_scale, r.calibration.x_c_m - t.x_c_m,
+      held.calibration.x_c_m - t.x_c_m);
+  // Measured: 5.069 deg (5.074 on the planar drive), s_a 2e-4, x_c 0.6 mm; held at 0, x_c
+  // 2.7 cm off and the position 13 times further.
+  EXPECT_NEAR(r.mount_yaw_deg, 5.0, 0.1);
+  EXPECT_NEAR(r.calibration.heading_offset_deg, t.heading_offset_deg, 0.1);
+  EXPECT_NEAR(r.calibration.x_c_m, t.x_c_m, 0.01);
+  EXPECT_NEAR(r.calibration.velocity_scale, t.velocity_scale, 0.001);
+  const TruthErrors e = CompareWithTruth(r, sim), eh = CompareWithTruth(held, sim);
+  std::printf("position RMS %.3f m, held at 0 %.3f m\n", e.position_rms_m, eh.position_rms_m);
+  EXPECT_LT(e.position_rms_m, 0.1);
+  EXPECT_GT(eh.position_rms_m, 0.2);
+}
+
 // The gyro's pitch (gyro_pitch_tau_s) on the noise-free hilly drive, whose AHRS pitch follows
 // the acceleration as the recordings' VN-100 does (2 deg per m/s^2 of V_dot low-passed over
 // 16 s): with the IMU's pitch s_a, the time offset and the antenna arm take it up (measured
