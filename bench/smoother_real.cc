@@ -415,13 +415,14 @@ int main(int argc, char** argv) {
       "heading RMS deg: smoother %.2f filter %.2f gyro %.2f vn100 %.2f | outage RMS %.2f+-%.2f m "
       "(max %.1f) vs DR %.1f m | %s it=%d %.2fs | D %.2f+-%.2f s_a %.4f+-%.4f x_c %.2f+-%.2f "
       "tau %.3f+-%.3f x_a %.2f+-%.2f accel-x arm %.2f+-%.2f b_a %.4f+-%.4f mount yaw %.2f+-%.2f "
-      "deg | accel bias walk %.4f (outages %.4f)\n",
+      "deg (outages %.2f) | accel bias walk %.4f (outages %.4f)\n",
       smoother_deg, he("filter"), he("gyro"), he("vn100_yaw"), out.rms_m, out.rms_sigma_m,
       out.max_m, out.dr_rms_m, r.termination.c_str(), r.iterations, r.solve_s, c.heading_offset_deg,
       s.heading_offset_deg, c.velocity_scale, s.velocity_scale, c.x_c_m, s.x_c_m,
       c.gps_time_offset_s, s.gps_time_offset_s, c.gps_antenna_x_m, s.gps_antenna_x_m,
       r.accel_x_arm_m, r.accel_x_arm_sigma_m, c.accel_bias_m_s2, s.accel_bias_m_s2, r.mount_yaw_deg,
-      r.mount_yaw_sigma_deg, r.accel_bias_walk_m_s2_rts, out.solution.accel_bias_walk_m_s2_rts);
+      r.mount_yaw_sigma_deg, out.solution.mount_yaw_deg, r.accel_bias_walk_m_s2_rts,
+      out.solution.accel_bias_walk_m_s2_rts);
   PrintOutageSplit(drive, r, out);
   if (have_base && base.has_gps)
     PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
