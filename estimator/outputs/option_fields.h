@@ -143,6 +143,7 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("ceres_minimizer", o.solver.ceres_minimizer);
   f("check_problem", o.solver.check_problem);
   f("arm_note_sigmas", o.marginals.arm_note_sigmas);
+  f("mount_yaw_note_sigmas", o.marginals.mount_yaw_note_sigmas);
   f("pitch_drift_min_stop_s", o.marginals.pitch_drift_min_stop_s);
   f("sample_noise_floors_sigma", o.knots.sample_noise_floors_sigma);
   f("follow_imu_rate", o.imu_rate.follow_imu_rate);

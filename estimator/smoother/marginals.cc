@@ -173,6 +173,14 @@ void ComputeCovariance(const Prepared& p, const SmootherOptions& o, const Margin
             "planar car (rear-axle slip and pitch in turns, perhaps); x_c is the lateral "
             "factor's",
             result->accel_x_arm_m, result->accel_x_arm_sigma_m, s.x_c, sg.x_c_m));
+      const double yaw = result->mount_yaw_deg, yaw_sigma = result->mount_yaw_sigma_deg;
+      if (o.model.estimate_mount_yaw &&
+          std::abs(yaw) > o.marginals.mount_yaw_note_sigmas * yaw_sigma)
+        result->notes.push_back(Printf(
+            "mount: the IMU's x axis points %.1f +- %.1f deg %s of the car's forward (from the "
+            "turns, whose lateral acceleration a yawed mount puts into accel x); speed, s_a and "
+            "x_c are the car's",
+            std::abs(yaw), yaw_sigma, yaw > 0 ? "left" : "right"));
     } else {
       result->notes.push_back("covariance: the problem is rank deficient at the solution");
     }

@@ -359,6 +359,9 @@ struct SmootherMarginalOptions {
   double min_pivot_ratio = 1e-14;
   // accel x's own arm further than this many sigma from x_c gets a note.
   double arm_note_sigmas = 3.0;
+  // The mount's yaw further than this many sigma from 0 gets a note (the user may want to turn
+  // the IMU, or to know why accel x alone does not give the car's speed).
+  double mount_yaw_note_sigmas = 3.0;
   // Stops at least this long tell how far the IMU's pitch settles while the car stands, which
   // the accel bias's sigma carries (PitchDriftAtStops), s: a shorter one is mostly the braking.
   double pitch_drift_min_stop_s = 8.0;

@@ -151,6 +151,12 @@ TEST(Smoother, NoiseFreeYawedMountRecoversTheModel) {
   std::printf("position RMS %.3f m, held at 0 %.3f m\n", e.position_rms_m, eh.position_rms_m);
   EXPECT_LT(e.position_rms_m, 0.1);
   EXPECT_GT(eh.position_rms_m, 0.2);
+  // The user is told which way the IMU points.
+  const auto note = std::find_if(r.notes.begin(), r.notes.end(), [](const std::string& n) {
+    return n.rfind("mount: the IMU's x axis points 5.1", 0) == 0;
+  });
+  ASSERT_NE(note, r.notes.end());
+  EXPECT_NE(note->find("left of the car's forward"), std::string::npos) << *note;
 }
 
 // The gyro's pitch (gyro_pitch_tau_s) on the noise-free hilly drive, whose AHRS pitch follows
