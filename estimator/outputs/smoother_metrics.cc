@@ -153,9 +153,8 @@ nlohmann::json FieldResidualJson(const FieldResidualStats& fr) {
               "correlation_m)); street_gauss: the part that holds along a street and changes at "
               "a turn (pairs %.0f-%.0f m apart turned by %.0f deg or more against pairs on one "
               "heading, within one street or on any, whichever differ less), its variance's "
-              "distance from none in standard "
-              "errors over %d spans of "
-              "road, and street_length_m, E[L^2] / E[L] of the runs between turns; per knot in "
+              "distance from none in standard errors over %d spans of road, and "
+              "street_length_m, E[L^2] / E[L] of the runs between turns; per knot in "
               "trajectory.csv",
               o.street_min_lag_m, o.street_max_lag_m, o.turn_deg, o.street_blocks)}};
 }

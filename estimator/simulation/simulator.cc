@@ -7,6 +7,8 @@
 #include <ctime>
 #include <fstream>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "drivers/drive_log.h"
 #include "drivers/sentences.h"
@@ -207,8 +209,8 @@ ImuModel MakeImuModel(const SimulatorOptions& o, const Route& route) {
   for (int i = 0; i < 3; ++i)
     m.environment.emplace_back(o.mag_environment_gauss, o.mag_environment_length_m, s_max,
                                &env_rng);
-  for (int i = 0; i < 3; ++i)
-    m.street.emplace_back(o.mag_street_gauss, route.path.Turns(), &street_rng);
+  const std::vector<std::pair<double, double>> turns = route.path.Turns();
+  for (int i = 0; i < 3; ++i) m.street.emplace_back(o.mag_street_gauss, turns, &street_rng);
   const double loop_len_s =
       std::max(0.0, std::min(o.duration_s, route.speed.end_time()) - route.loop_t0);
   for (int i = 0; i < o.mag_disturbances; ++i) {

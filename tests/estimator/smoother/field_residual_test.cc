@@ -12,8 +12,8 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 // A town drive at 10 m/s, 5 samples a second: straights of `block_m` joined by 90-degree
-// turns over 10 m, all to the right (round a block), or on a grid left and right by turns (a
-// staircase, whose every other street is parallel). The across-field residual is an
+// turns over 10 m, all to the right (round a block), or on a grid two to the right and two to
+// the left (a zigzag, whose every other street is parallel). The across-field residual is an
 // exponentially correlated field of length length_m and sigma sigma_gauss along the road, plus
 // white noise, plus a calibration residue which depends on the heading alone (it must not show
 // in the semivariogram), plus a street's own field of sigma street_gauss, one value for each
