@@ -7,8 +7,9 @@
 // with --halves 1 how the two halves of the drive, smoothed alone, agree (PrintHalves); with
 // --oracle-globals 1, --oracle-biases 1, --oracle-stops 1, --oracle-all 1 the outage figure with
 // the full solve's global blocks, bias knots or stops held, beside the floor the fixes set
-// (PrintOracle).
+// (PrintOracle); with --oracle-hold NAME,... the named global blocks alone held.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -277,6 +278,8 @@ struct Args {
   std::vector<std::string> paths;
   bool halves = false, oracle_globals = false, oracle_biases = false, oracle_stops = false,
        oracle_all = false, oracle_full_walk = true;
+  std::vector<std::string>
+      oracle_hold;  // --oracle-hold NAME,NAME: those globals (and accel_bias_walk) held alone
   int phases = 1;
 };
 
@@ -285,6 +288,14 @@ int ParseArgs(int argc, char** argv, Args* args) {
   SmootherOptions& o = args->o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--oracle-hold" && i + 1 < argc) {
+      std::string names = argv[++i];
+      for (size_t at = 0, comma; at <= names.size(); at = comma + 1) {
+        comma = std::min(names.find(',', at), names.size());
+        args->oracle_hold.push_back(names.substr(at, comma - at));
+      }
+      continue;
+    }
     if (a.rfind("--", 0) == 0 && i + 1 < argc) {
       const double v = std::atof(argv[++i]);
       if (a == "--lateral")
@@ -379,7 +390,8 @@ int main(int argc, char** argv) {
   const bool have_base = RunBaseline(drive, mag_cal, FilterOptions(), &base).ok();
   o.marginals.compute_trajectory_sigma = false;
   // The oracles hold the full solve's values.
-  o.hold.keep_values = args.oracle_globals || args.oracle_biases || args.oracle_all;
+  o.hold.keep_values =
+      args.oracle_globals || args.oracle_biases || args.oracle_all || !args.oracle_hold.empty();
   SmootherResult r;
   st = SmoothDrive(drive, o, nullptr, nullptr, &r);
   if (!st.ok()) {
@@ -441,6 +453,19 @@ int main(int argc, char** argv) {
   if (args.oracle_biases)
     PrintOracle("globals and biases held", drive, OracleOptions(o, r, true, true, false, w), dr,
                 phases, r);
+  if (!args.oracle_hold.empty()) {
+    SmootherOptions held = OracleOptions(o, r, false, false, false, false);
+    held.hold.global_names = args.oracle_hold;
+    // "accel_bias_walk": the full solve's walk, not adapted (as with --oracle-globals).
+    const std::vector<std::string>& names = args.oracle_hold;
+    if (std::find(names.begin(), names.end(), "accel_bias_walk") != names.end()) {
+      held.noise.accel_bias_walk_m_s2_rts = r.accel_bias_walk_m_s2_rts;
+      held.adapt.adapt_accel_bias_walk = false;
+    }
+    std::string label = "held:";
+    for (const std::string& n : args.oracle_hold) label += " " + n;
+    PrintOracle(label.c_str(), drive, held, dr, phases, r);
+  }
   if (args.oracle_all)
     PrintOracle("globals, biases and stops held", drive, OracleOptions(o, r, true, true, true, w),
                 dr, phases, r);

@@ -3,6 +3,8 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <string>
+#include <vector>
 
 #include "estimator/smoother/problem_builder.h"
 
@@ -23,10 +25,12 @@ void HoldBlocks(const Prepared& p, const SmootherOptions& o, State* s, ceres::Pr
   const SmootherHold& h = o.hold;
   if (!h.values) return;
   State v = *h.values;  // GlobalBlocks takes a mutable state
-  if (h.globals) {
-    const std::vector<GlobalBlock> from = GlobalBlocks(&v, o);
-    const std::vector<GlobalBlock> to = GlobalBlocks(s, o);
-    for (size_t i = 0; i < to.size(); ++i) Hold(from[i].values, to[i].size, to[i].values, problem);
+  const std::vector<GlobalBlock> from = GlobalBlocks(&v, o);
+  const std::vector<GlobalBlock> to = GlobalBlocks(s, o);
+  for (size_t i = 0; i < to.size(); ++i) {
+    const std::vector<std::string>& names = h.global_names;
+    if (h.globals || std::find(names.begin(), names.end(), to[i].name) != names.end())
+      Hold(from[i].values, to[i].size, to[i].values, problem);
   }
   if (!h.biases) return;
   CHECK_EQ(v.gyro_bias.size(), s->gyro_bias.size()) << "held values from another drive";

@@ -13,35 +13,40 @@ namespace {
 
 // The noise density the residuals ids (of intervals index) show at the solution: the robust
 // (MAD) scale of the whitened residuals times the density they were whitened with. NaN with
-// fewer than min_blocks blocks.
+// fewer than min_blocks disjoint blocks.
 // The errors are correlated over seconds (slip, body roll, road), so the scale is taken of means
 // over block_n consecutive intervals: a density is sigma(mean over T) * sqrt(T), which for white
-// noise is the same at every T and for correlated noise grows with T.
+// noise is the same at every T and for correlated noise grows with T. The means are of every
+// block_n consecutive intervals, overlapping (as the overlapping Allan variance takes them):
+// disjoint blocks alone leave a short drive a few dozen means, whose median scatters by a
+// quarter, and the walk, set from its square, by half.
 double MeasuredDensity(const Built& b, const std::vector<ceres::ResidualBlockId>& ids,
                        const std::vector<int>& index, double density, int block_n,
                        size_t min_blocks) {
-  std::vector<double> a;
-  a.reserve(ids.size() / block_n + 1);
-  double sum = 0;
-  int n = 0;
+  std::vector<double> a, run;  // run: the residuals of the current run of consecutive intervals
+  a.reserve(ids.size());
+  size_t disjoint = 0;
+  double sum = 0;  // of run's last block_n
+  auto end_run = [&] {
+    disjoint += run.size() / block_n;
+    run.clear();
+    sum = 0;
+  };
   for (size_t i = 0; i < ids.size(); ++i) {
     double r = 0, cost = 0;
     if (!b.problem->EvaluateResidualBlock(ids[i], false, &cost, &r, nullptr)) continue;
     // whitened r = e / (density / sqrt(c)): the mean of r over a block of equal c, divided by
     // sqrt(block_n), has the density's scale when the noise is white.
-    if (index[i] != index[i > 0 ? i - 1 : 0] + (i > 0 ? 1 : 0)) {
-      sum = 0;
-      n = 0;
-    }
+    if (i > 0 && index[i] != index[i - 1] + 1) end_run();
+    run.push_back(r);
     sum += r;
-    ++n;
-    if (n == block_n) {
+    const size_t m = run.size();
+    if (m > static_cast<size_t>(block_n)) sum -= run[m - 1 - block_n];
+    if (m >= static_cast<size_t>(block_n))
       a.push_back(std::abs(sum) / std::sqrt(static_cast<double>(block_n)));
-      sum = 0;
-      n = 0;
-    }
   }
-  if (a.size() < min_blocks) return kNaN;
+  end_run();
+  if (disjoint < min_blocks) return kNaN;
   std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
   return 1.4826 * a[a.size() / 2] * density;
 }

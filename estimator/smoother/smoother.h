@@ -376,6 +376,9 @@ struct SmootherHold {
   // grids); null: nothing is held.
   std::shared_ptr<const smoother::State> values;
   bool globals = false;  // every global block (problem_builder.h GlobalBlocks)
+  // With globals false, only the global blocks of these names (GlobalBlock::name): which
+  // global's estimate an outage figure loses most to.
+  std::vector<std::string> global_names;
   // The gyro and accel bias knots, and the GPS wander knots outside gps_excluded_s.
   bool biases = false;
   // Per knot, that solve's stops (SmootherKnot::stationary) in place of the ones found

@@ -504,12 +504,13 @@ TEST(Smoother, GpsAntennaAheadOfTheAxleIsEstimatedNotTakenForATimeOffset) {
 // Accel x of a real car also sees turns through things the rigid planar model leaves out (the
 // rear axle's slip, pitch in turns): on the recordings its omega^2 arm came out between -0.2
 // and 4.2 m across halves of one drive while the lateral x_c agreed. Here accel x carries
-// 0.8 m less arm than x_c (a_x + 0.8 omega^2). Held to x_c, the term moves x_c (here from +1.7
-// to +4.3 cm off: the speed in turns takes the misfit to the lateral factor); with its own arm
-// (the default), x_c stays where the lateral factor puts it and the arm comes out x_c - 0.8.
+// 1.6 m less arm than x_c (a_x + 1.6 omega^2). Held to x_c, the term moves x_c (here from +1.1
+// to -3.1 cm off, 6-9 cm on seeds 5 and 7: the speed in turns takes the misfit to the lateral
+// factor; at 0.8 m the move is within the seeds' scatter); with its own arm (the default), x_c
+// stays where the lateral factor puts it and the arm comes out x_c - 1.6.
 TEST(Smoother, AccelXTurnTermOfItsOwnLeavesXcToTheLateralFactor) {
   SimulatedDrive sim = Simulate(ShortDrive(3, 600));
-  const double shift_m = 0.8;
+  const double shift_m = 1.6;
   for (ImuSample& s : sim.drive.imu)
     s.accel_m_s2.x() += shift_m * s.gyro_rad_s.z() * s.gyro_rad_s.z();
   double err[2] = {0, 0};
