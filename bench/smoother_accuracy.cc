@@ -263,6 +263,8 @@ int ParseArgs(int argc, char** argv, Args* a) {
       so.noise.accel_bias_walk_m_s2_rts = std::atof(v);
     else if (k == "--gyro-bias-walk")
       so.noise.gyro_bias_walk_rad_s_rts = std::atof(v);
+    else if (k == "--velocity-scale-prior")
+      so.priors.velocity_scale_prior_sigma = std::atof(v);
     else if (k == "--kinematics")
       so.noise.kinematics_noise_m_rts = std::atof(v);
     else if (k == "--rate-window")

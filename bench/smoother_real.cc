@@ -324,6 +324,8 @@ int ParseArgs(int argc, char** argv, Args* args) {
         o.model.use_gps_velocity = v != 0;
       else if (a == "--accel-arm-is-x-c")
         o.model.accel_x_arm_is_x_c = v != 0;
+      else if (a == "--velocity-scale-prior")
+        o.priors.velocity_scale_prior_sigma = v;
       else if (a == "--mount-yaw")
         o.model.estimate_mount_yaw = v != 0;
       else if (a == "--walk-adapt")
@@ -425,14 +427,16 @@ int main(int argc, char** argv) {
   const Calibration& s = r.sigma;
   std::printf(
       "heading RMS deg: smoother %.2f filter %.2f gyro %.2f vn100 %.2f | outage RMS %.2f+-%.2f m "
-      "(max %.1f) vs DR %.1f m | %s it=%d %.2fs | D %.2f+-%.2f s_a %.4f+-%.4f x_c %.2f+-%.2f "
+      "(max %.1f) vs DR %.1f m | %s it=%d %.2fs | D %.2f+-%.2f s_a %.4f+-%.4f (outages %.4f) "
+      "x_c %.2f+-%.2f "
       "tau %.3f+-%.3f x_a %.2f+-%.2f accel-x arm %.2f+-%.2f b_a %.4f+-%.4f mount yaw %.2f+-%.2f "
       "deg (outages %.2f) | accel bias walk %.4f (outages %.4f)\n",
       smoother_deg, he("filter"), he("gyro"), he("vn100_yaw"), out.rms_m, out.rms_sigma_m,
       out.max_m, out.dr_rms_m, r.termination.c_str(), r.iterations, r.solve_s, c.heading_offset_deg,
-      s.heading_offset_deg, c.velocity_scale, s.velocity_scale, c.x_c_m, s.x_c_m,
-      c.gps_time_offset_s, s.gps_time_offset_s, c.gps_antenna_x_m, s.gps_antenna_x_m,
-      r.accel_x_arm_m, r.accel_x_arm_sigma_m, c.accel_bias_m_s2, s.accel_bias_m_s2, r.mount_yaw_deg,
+      s.heading_offset_deg, c.velocity_scale, s.velocity_scale,
+      out.solution.calibration.velocity_scale, c.x_c_m, s.x_c_m, c.gps_time_offset_s,
+      s.gps_time_offset_s, c.gps_antenna_x_m, s.gps_antenna_x_m, r.accel_x_arm_m,
+      r.accel_x_arm_sigma_m, c.accel_bias_m_s2, s.accel_bias_m_s2, r.mount_yaw_deg,
       r.mount_yaw_sigma_deg, out.solution.mount_yaw_deg, r.accel_bias_walk_m_s2_rts,
       out.solution.accel_bias_walk_m_s2_rts);
   PrintOutageSplit(drive, r, out);

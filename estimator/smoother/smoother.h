@@ -236,12 +236,15 @@ struct SmootherModelOptions {
 
 // Priors on the global blocks, weak and explicit (problem_builder.cc, marginals.cc).
 struct SmootherPriorOptions {
-  double x_c_prior_m = 1.0;                 // dashboard mount: about 1 m ahead of the rear axle, m
-  double x_c_prior_sigma_m = 2.0;           // m
-  double antenna_x_prior_m = 1.0;           // a puck on the dashboard or roof, m
-  double antenna_x_prior_sigma_m = 2.0;     // m
-  double velocity_scale_prior_sigma = 0.1;  // an accelerometer's scale is within a few % of 1
-  double time_offset_prior_sigma_s = 1.0;   // a puck's latency is well under a second, s
+  double x_c_prior_m = 1.0;              // dashboard mount: about 1 m ahead of the rear axle, m
+  double x_c_prior_sigma_m = 2.0;        // m
+  double antenna_x_prior_m = 1.0;        // a puck on the dashboard or roof, m
+  double antenna_x_prior_sigma_m = 2.0;  // m
+  // An accelerometer's scale is within a few % of 1 (the recordings' VN-100s read g at rest
+  // 0.4-3.6% off). Weak against a drive's own sigma (0.005-0.015); an outage re-solve, a third
+  // of its fixes removed, leans on it.
+  double velocity_scale_prior_sigma = 0.03;
+  double time_offset_prior_sigma_s = 1.0;      // a puck's latency is well under a second, s
   double lateral_bias_prior_sigma_m_s2 = 0.5;  // mounting roll and accel y offset, m/s^2
   double mount_yaw_prior_sigma_deg = 10.0;     // a dashboard mount's yaw off the car's axis, deg
   double inclination_sigma_deg = 5.0;          // dipole-model dip error, for the b_z prior, deg
