@@ -476,7 +476,8 @@ int main(int argc, char** argv) {
   for (const std::string& n : r.notes)
     if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
         n.find("bias walk") != std::string::npos || n.find("baseline") != std::string::npos ||
-        n.find("1 s sigma") != std::string::npos || n.find("levelled") != std::string::npos)
+        n.find("1 s sigma") != std::string::npos || n.find("levelled") != std::string::npos ||
+        n.rfind("pitch:", 0) == 0)
       std::printf("  note: %s\n", n.c_str());
   return 0;
 }

@@ -83,6 +83,9 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("stationary_heading_sigma_rad", o.noise.stationary_heading_sigma_rad);
   f("use_imu_attitude", o.model.use_imu_attitude);
   f("gyro_pitch_tau_s", o.model.gyro_pitch_tau_s);
+  f("pitch_response_time_s", o.model.pitch_response_time_s);
+  f("pitch_response_highpass_s", o.model.pitch_response_highpass_s);
+  f("pitch_response_min_r2", o.model.pitch_response_min_r2);
   f("gyro_pitch_min_rate_hz", o.model.gyro_pitch_min_rate_hz);
   f("level_from_gyro", o.model.level_from_gyro);
   f("tilt_pitch_accel_time_s", o.model.tilt_pitch_accel_time_s);

@@ -6,44 +6,11 @@
 
 #include "drivers/format.h"
 #include "estimator/common/imu_rate.h"
+#include "estimator/smoother/gyro_pitch.h"
 
 namespace navfuse {
 namespace smoother {
 namespace {
-
-// The pitch from the gyro (SmootherOptions::model.gyro_pitch_tau_s), for gravity in accel x and for
-// levelling the magnetometer: theta = theta_g + LP(theta_imu - theta_g), theta_g the Euler pitch
-// rate integrated, LP a first-order low pass run forwards and then backwards (zero phase, so a
-// constant gyro bias, a ramp in theta_g, passes through unchanged). Across a gap longer than
-// max_gap_s theta_g is held; the IMU's pitch then carries the change, over tau.
-void GyroAidedPitch(double tau_s, double max_gap_s, std::vector<ImuPoint>* imu) {
-  std::vector<ImuPoint>& v = *imu;
-  const size_t n = v.size();
-  std::vector<double> gyro(n, 0.0), low(n);
-  for (size_t i = 1; i < n; ++i) {
-    const double dt = v[i].t - v[i - 1].t;
-    const double r0 = v[i - 1].pitch_rate, r1 = v[i].pitch_rate;
-    const bool step = std::isfinite(r0) && std::isfinite(r1) && dt <= max_gap_s;
-    gyro[i] = gyro[i - 1] + (step ? 0.5 * (r0 + r1) * dt : 0.0);
-  }
-  auto imu_pitch = [&](size_t i) {
-    return std::asin(std::clamp(v[i].g_sin_pitch / kGravity, -1.0, 1.0));
-  };
-  low[0] = imu_pitch(0) - gyro[0];
-  for (size_t i = 1; i < n; ++i) {
-    const double a = std::exp(-(v[i].t - v[i - 1].t) / tau_s);
-    low[i] = a * low[i - 1] + (1.0 - a) * (imu_pitch(i) - gyro[i]);
-  }
-  for (size_t i = n - 1; i-- > 0;) {
-    const double a = std::exp(-(v[i + 1].t - v[i].t) / tau_s);
-    low[i] = a * low[i + 1] + (1.0 - a) * low[i];
-  }
-  for (size_t i = 0; i < n; ++i) {
-    const double pitch = gyro[i] + low[i];
-    v[i].pitch += pitch - imu_pitch(i);  // the levelling pitch, shifted as the IMU's was
-    v[i].g_sin_pitch = kGravity * std::sin(pitch);
-  }
-}
 
 // The usable IMU samples, on the time axis of the first, and the knots they span.
 Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
@@ -91,9 +58,11 @@ Status PrepareImu(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     return Status::Error(
         Printf("smoother: fewer than %d usable IMU samples", o.prepare.min_imu_samples));
   const PitchSource pitch = SmootherPitchSource(drive, o);
-  if (pitch == PitchSource::kGyroHeld)
-    GyroAidedPitch(o.model.gyro_pitch_tau_s, 2.0 * o.knots.max_sample_hold_s, &p->imu);
-  else if (pitch == PitchSource::kImu && o.model.gyro_pitch_tau_s > 0)
+  if (pitch == PitchSource::kGyroHeld) {
+    std::string note;
+    GyroAidedPitch(o.model, 2.0 * o.knots.max_sample_hold_s, &p->imu, &note);
+    if (!note.empty()) p->notes.push_back(note);
+  } else if (pitch == PitchSource::kImu && o.model.gyro_pitch_tau_s > 0)
     p->notes.push_back(Printf(
         "pitch: the IMU's own (its samples at %.3g Hz are too sparse to integrate the gyro's "
         "pitch from; at least %.0f Hz)",

@@ -200,6 +200,14 @@ struct SmootherModelOptions {
   // last 15-30 s, which would push s_a 2-3.5% high and pull tau and x_a (BENCHMARKS.md, "The
   // VN-100's pitch under acceleration"); 0: the IMU's own.
   double gyro_pitch_tau_s = 30.0;
+  // ...held to the IMU's pitch cleared of its response to the car's acceleration: accel x less
+  // the pitch's gravity, low-passed over this time, s (as the AHRS's filter runs), times a gain
+  // fitted on the drive (the IMU's pitch less the gyro's, both high-passed over highpass_s
+  // against the gyro's drift; 1.9-2.1 deg per m/s^2 on the recordings, 1.9 for the simulator's
+  // 2). What leaks slower than gyro_pitch_tau_s otherwise stays in s_a. 0: not cleared.
+  double pitch_response_time_s = 16.0;
+  double pitch_response_highpass_s = 60.0;  // s
+  double pitch_response_min_r2 = 0.1;       // a weaker fit (little acceleration) is not used
   // ...from samples at least this frequent, Hz, else the IMU's own pitch: a sparsely sampled gyro
   // integrates its vibration into the pitch (on the recordings decimated to 10 Hz, s_a 0.986-
   // 1.023 and outages up to 1.6 times the 40 Hz figure; at 1 Hz s_a 0.82-1.13).

@@ -13,6 +13,7 @@ navfuse_test_program(smoother_tests
     solve_test.cc
     imu_rate_options_test.cc
     stops_test.cc
+    gyro_pitch_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
   DRIVE
     Smoother.NoiseFreeHillyDriveRecoversTheModel
