@@ -124,6 +124,12 @@ void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadR
               static_cast<double>(differ) / phases);
 }
 
+// The full solve's accel bias walk in o, not adapted.
+void HoldFullWalk(const SmootherResult& full, SmootherOptions* o) {
+  o->noise.accel_bias_walk_m_s2_rts = full.accel_bias_walk_m_s2_rts;
+  o->adapt.adapt_accel_bias_walk = false;
+}
+
 // The all-else-known bound (--oracle-globals, --oracle-biases, --oracle-stops, --oracle-all): the
 // outage re-solve with the full solve's global blocks held (globals), and its bias knots and GPS
 // wander outside the windows (biases), and its stops (stops). Held globals come with the full
@@ -136,10 +142,7 @@ SmootherOptions OracleOptions(SmootherOptions o, const SmootherResult& full, boo
   o.hold.biases = biases;
   if (stops)
     for (const SmootherKnot& k : full.knots) o.hold.stationary.push_back(k.stationary);
-  if (globals && full_walk) {
-    o.noise.accel_bias_walk_m_s2_rts = full.accel_bias_walk_m_s2_rts;
-    o.adapt.adapt_accel_bias_walk = false;
-  }
+  if (globals && full_walk) HoldFullWalk(full, &o);
   return o;
 }
 
@@ -462,10 +465,8 @@ int main(int argc, char** argv) {
     held.hold.global_names = args.oracle_hold;
     // "accel_bias_walk": the full solve's walk, not adapted (as with --oracle-globals).
     const std::vector<std::string>& names = args.oracle_hold;
-    if (std::find(names.begin(), names.end(), "accel_bias_walk") != names.end()) {
-      held.noise.accel_bias_walk_m_s2_rts = r.accel_bias_walk_m_s2_rts;
-      held.adapt.adapt_accel_bias_walk = false;
-    }
+    if (std::find(names.begin(), names.end(), "accel_bias_walk") != names.end())
+      HoldFullWalk(r, &held);
     std::string label = "held:";
     for (const std::string& n : args.oracle_hold) label += " " + n;
     PrintOracle(label.c_str(), drive, held, dr, phases, r);

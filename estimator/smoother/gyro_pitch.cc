@@ -43,19 +43,22 @@ std::vector<double> HighPass(const std::vector<ImuPoint>& v, std::vector<double>
 // high-passed over m.pitch_response_highpass_s (theta_g drifts with the gyro's bias). Less the
 // mean, so that the constant pitch error stays the levelling's and b_a's. Empty where the fit
 // explains less than m.pitch_response_min_r2 of the difference (too little acceleration).
-std::vector<double> PitchResponse(const std::vector<ImuPoint>& v, const std::vector<double>& gyro,
-                                  const SmootherModelOptions& m, std::string* note) {
+std::vector<double> PitchResponse(const std::vector<ImuPoint>& v,
+                                  const std::vector<double>& imu_pitch,
+                                  const std::vector<double>& gyro, const SmootherModelOptions& m,
+                                  std::string* note) {
   const size_t n = v.size();
+  auto forward = [&](size_t i) { return v[i].ax - v[i].g_sin_pitch; };
   std::vector<double> a_lp(n), diff(n);
-  double state = v[0].ax - v[0].g_sin_pitch, mean = 0;
+  double state = forward(0), mean = 0;
   for (size_t i = 0; i < n; ++i) {
     if (i > 0) {
       const double k = 1.0 - std::exp(-(v[i].t - v[i - 1].t) / m.pitch_response_time_s);
-      state += k * (v[i].ax - v[i].g_sin_pitch - state);
+      state += k * (forward(i) - state);
     }
     a_lp[i] = state;
     mean += state / n;
-    diff[i] = ImuPitch(v[i]) - gyro[i];
+    diff[i] = imu_pitch[i] - gyro[i];
   }
   const std::vector<double> hd = HighPass(v, diff, m.pitch_response_highpass_s);
   const std::vector<double> ha = HighPass(v, a_lp, m.pitch_response_highpass_s);
@@ -86,7 +89,8 @@ void GyroAidedPitch(const SmootherModelOptions& m, double max_gap_s, std::vector
                     std::string* note) {
   std::vector<ImuPoint>& v = *imu;
   const size_t n = v.size();
-  std::vector<double> gyro(n, 0.0), ref(n);
+  std::vector<double> gyro(n, 0.0), imu_pitch(n), ref(n);
+  for (size_t i = 0; i < n; ++i) imu_pitch[i] = ImuPitch(v[i]);
   for (size_t i = 1; i < n; ++i) {
     const double dt = v[i].t - v[i - 1].t;
     const double r0 = v[i - 1].pitch_rate, r1 = v[i].pitch_rate;
@@ -94,14 +98,15 @@ void GyroAidedPitch(const SmootherModelOptions& m, double max_gap_s, std::vector
     gyro[i] = gyro[i - 1] + (step ? 0.5 * (r0 + r1) * dt : 0.0);
   }
   note->clear();
-  const std::vector<double> response =
-      m.pitch_response_time_s > 0 ? PitchResponse(v, gyro, m, note) : std::vector<double>();
+  const std::vector<double> response = m.pitch_response_time_s > 0
+                                           ? PitchResponse(v, imu_pitch, gyro, m, note)
+                                           : std::vector<double>();
   for (size_t i = 0; i < n; ++i)
-    ref[i] = ImuPitch(v[i]) - gyro[i] - (response.empty() ? 0.0 : response[i]);
+    ref[i] = imu_pitch[i] - gyro[i] - (response.empty() ? 0.0 : response[i]);
   const std::vector<double> low = ZeroPhaseLowPass(v, ref, m.gyro_pitch_tau_s);
   for (size_t i = 0; i < n; ++i) {
     const double pitch = gyro[i] + low[i];
-    v[i].pitch += pitch - ImuPitch(v[i]);  // the levelling pitch, shifted as the IMU's was
+    v[i].pitch += pitch - imu_pitch[i];  // the levelling pitch, shifted as the IMU's was
     v[i].g_sin_pitch = kGravity * std::sin(pitch);
   }
 }

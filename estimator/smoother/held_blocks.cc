@@ -27,8 +27,8 @@ void HoldBlocks(const Prepared& p, const SmootherOptions& o, State* s, ceres::Pr
   State v = *h.values;  // GlobalBlocks takes a mutable state
   const std::vector<GlobalBlock> from = GlobalBlocks(&v, o);
   const std::vector<GlobalBlock> to = GlobalBlocks(s, o);
+  const std::vector<std::string>& names = h.global_names;
   for (size_t i = 0; i < to.size(); ++i) {
-    const std::vector<std::string>& names = h.global_names;
     if (h.globals || std::find(names.begin(), names.end(), to[i].name) != names.end())
       Hold(from[i].values, to[i].size, to[i].values, problem);
   }
