@@ -7,7 +7,8 @@
 // with --halves 1 how the two halves of the drive, smoothed alone, agree (PrintHalves); with
 // --oracle-globals 1, --oracle-biases 1, --oracle-stops 1, --oracle-all 1 the outage figure with
 // the full solve's global blocks, bias knots or stops held, beside the floor the fixes set
-// (PrintOracle); with --oracle-hold NAME,... the named global blocks alone held.
+// (PrintOracle); with --oracle-hold NAME,... the named global blocks alone held; with --windows 1
+// each outage window's figure beside its fixes' floor (PrintOutageWindows).
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -81,6 +82,24 @@ void PrintOutageSplit(const Drive& drive, const SmootherResult& full, const Outa
       std::sqrt(diff2 / n));
 }
 
+// Each window of `out`: its start from the drive's start, fixes, GPS path length, the outage
+// solution's RMS and largest error against the removed fixes, and the full solution's RMS against
+// the same fixes (the part of the window's figure the fixes' own error sets).
+void PrintOutageWindows(const Drive& drive, const SmootherResult& full, const OutageResult& out) {
+  const double t0 = drive.imu.empty() ? 0.0 : drive.imu.front().t_s;
+  for (const OutageWindow& w : out.windows) {
+    OutageResult one;
+    one.windows.push_back(w);
+    size_t n = 0;
+    const double floor2 = FloorSum2(drive, full, one, &n);
+    std::printf(
+        "  window %6.0f-%6.0f s: %3zu fixes over %6.0f m, RMS %5.2f m (max %5.1f), full "
+        "solution vs the fixes %5.2f m; %3zu trusted, RMS %5.2f m\n",
+        w.start_s - t0, w.end_s - t0, w.fixes, w.distance_m, w.rms_m, w.max_m,
+        n ? std::sqrt(floor2 / n) : kNaN, w.trusted_fixes, w.trusted_rms_m);
+  }
+}
+
 // Knots inside the windows whose stop flag the outage re-solve sets otherwise than the full
 // solve: *stood the ones it takes for a stop and the full solve does not, *moved the others
 // (without the fixes the stops are found from the IMU alone, stops.cc).
@@ -100,12 +119,14 @@ void StopsOnlyWithoutFixes(const SmootherResult& full, const OutageResult& out, 
 // The outage figure at `phases` phases of the period (OutageOptions::offset_s = i P / phases),
 // each phase's RMS and their pooled RMS over every removed fix: one phase's few windows make a
 // noisy figure. Beside each, the knots whose stop flag differs from the full solve's
-// (StopsOnlyWithoutFixes: +stood -moved).
+// (StopsOnlyWithoutFixes: +stood -moved). Then the same against the fixes the altitude check
+// trusts (OutageResult::trusted_rms_m).
 void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadReckoningTrack& dr,
                        int phases, const SmootherResult& full, const OutageResult& first) {
-  double sum2 = 0;
-  size_t n = 0;
+  double sum2 = 0, tsum2 = 0;
+  size_t n = 0, tn = 0;
   int differ = 0;
+  std::string trusted;
   std::printf("  outage by phase:");
   for (int i = 0; i < phases; ++i) {
     OutageOptions oo;
@@ -119,9 +140,14 @@ void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadR
     sum2 += r.rms_m * r.rms_m * OutageFixes(r);
     n += OutageFixes(r);
     differ += stood + moved;
+    trusted += " " + std::to_string(r.trusted_rms_m).substr(0, 4);
+    if (r.trusted_fixes > 0) tsum2 += r.trusted_rms_m * r.trusted_rms_m * r.trusted_fixes;
+    tn += r.trusted_fixes;
   }
   std::printf(" m; pooled %.2f m; stop flags differ on %.1f knots a phase\n", std::sqrt(sum2 / n),
               static_cast<double>(differ) / phases);
+  std::printf("  outage by phase, trusted fixes (%zu of %zu):%s m; pooled %.2f m\n", tn, n,
+              trusted.c_str(), std::sqrt(tsum2 / tn));
 }
 
 // The full solve's accel bias walk in o, not adapted.
@@ -280,7 +306,7 @@ struct Args {
   SmootherOptions o;
   std::vector<std::string> paths;
   bool halves = false, oracle_globals = false, oracle_biases = false, oracle_stops = false,
-       oracle_all = false, oracle_full_walk = true;
+       oracle_all = false, oracle_full_walk = true, windows = false;
   std::vector<std::string>
       oracle_hold;  // --oracle-hold NAME,NAME: those globals (and accel_bias_walk) held alone
   int phases = 1;
@@ -337,6 +363,12 @@ int ParseArgs(int argc, char** argv, Args* args) {
         o.adapt.adapt_mag_noise = v != 0;
       else if (a == "--halves")
         args->halves = v != 0;
+      else if (a == "--altitude-suspect-sigma")
+        o.gps_altitude.suspect_sigma_m = v;
+      else if (a == "--altitude-check")
+        o.gps_altitude.check = v != 0;
+      else if (a == "--windows")
+        args->windows = v != 0;
       else if (a == "--phases")
         args->phases = static_cast<int>(v);
       else if (a == "--oracle-globals")
@@ -430,19 +462,21 @@ int main(int argc, char** argv) {
   const Calibration& s = r.sigma;
   std::printf(
       "heading RMS deg: smoother %.2f filter %.2f gyro %.2f vn100 %.2f | outage RMS %.2f+-%.2f m "
-      "(max %.1f) vs DR %.1f m | %s it=%d %.2fs | D %.2f+-%.2f s_a %.4f+-%.4f (outages %.4f) "
+      "(max %.1f; trusted fixes %.2f) vs DR %.1f m | %s it=%d %.2fs | D %.2f+-%.2f s_a %.4f+-%.4f "
+      "(outages %.4f) "
       "x_c %.2f+-%.2f "
       "tau %.3f+-%.3f x_a %.2f+-%.2f accel-x arm %.2f+-%.2f b_a %.4f+-%.4f mount yaw %.2f+-%.2f "
       "deg (outages %.2f) | accel bias walk %.4f (outages %.4f)\n",
       smoother_deg, he("filter"), he("gyro"), he("vn100_yaw"), out.rms_m, out.rms_sigma_m,
-      out.max_m, out.dr_rms_m, r.termination.c_str(), r.iterations, r.solve_s, c.heading_offset_deg,
-      s.heading_offset_deg, c.velocity_scale, s.velocity_scale,
+      out.max_m, out.trusted_rms_m, out.dr_rms_m, r.termination.c_str(), r.iterations, r.solve_s,
+      c.heading_offset_deg, s.heading_offset_deg, c.velocity_scale, s.velocity_scale,
       out.solution.calibration.velocity_scale, c.x_c_m, s.x_c_m, c.gps_time_offset_s,
       s.gps_time_offset_s, c.gps_antenna_x_m, s.gps_antenna_x_m, r.accel_x_arm_m,
       r.accel_x_arm_sigma_m, c.accel_bias_m_s2, s.accel_bias_m_s2, r.mount_yaw_deg,
       r.mount_yaw_sigma_deg, out.solution.mount_yaw_deg, r.accel_bias_walk_m_s2_rts,
       out.solution.accel_bias_walk_m_s2_rts);
   PrintOutageSplit(drive, r, out);
+  if (args.windows) PrintOutageWindows(drive, r, out);
   if (have_base && base.has_gps)
     PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
   const FieldResidualStats& fr = r.field_residual;
@@ -478,7 +512,7 @@ int main(int argc, char** argv) {
     if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
         n.find("bias walk") != std::string::npos || n.find("baseline") != std::string::npos ||
         n.find("1 s sigma") != std::string::npos || n.find("levelled") != std::string::npos ||
-        n.rfind("pitch:", 0) == 0)
+        n.rfind("pitch:", 0) == 0 || n.rfind("GPS:", 0) == 0)
       std::printf("  note: %s\n", n.c_str());
   return 0;
 }

@@ -92,6 +92,8 @@ void AddDriftRows(const nlohmann::json& metrics, RowList* rows) {
                             {"smoother", o["smoother"].value(field, nlohmann::json())}};
     };
     rows->Add("outage_rms_m", what + "position RMS (m)", pair("rms_m"));
+    rows->Add("outage_trusted_rms_m", "  the same RMS, altitude-checked fixes only (m)",
+              pair("trusted_rms_m"));
     rows->Add("outage_max_m", what + "position max (m)", pair("max_m"));
     rows->Add("outage_percent", what + "sum of max / distance (%)", pair("percent_of_distance"));
   }

@@ -154,6 +154,12 @@ void VisitSmootherOptions(O& o, F&& f) {
   f("hold_intervals", o.imu_rate.hold_intervals);
   f("yaw_rate_fit_intervals", o.imu_rate.yaw_rate_fit_intervals);
   f("noise_window_intervals", o.imu_rate.noise_window_intervals);
+  f("gps_altitude_check", o.gps_altitude.check);
+  f("gps_altitude_max_grade", o.gps_altitude.max_grade);
+  f("gps_altitude_margin_m", o.gps_altitude.margin_m);
+  f("gps_altitude_drift_m_s", o.gps_altitude.drift_m_s);
+  f("gps_altitude_horizon_s", o.gps_altitude.horizon_s);
+  f("gps_altitude_suspect_sigma_m", o.gps_altitude.suspect_sigma_m);
 }
 
 // Calls f(name, field) for every field of o (O: CalibrationOptions, const or not).

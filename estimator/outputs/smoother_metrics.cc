@@ -99,13 +99,16 @@ nlohmann::json OutageJson(const OutageResult& out, const OutageOptions& options)
                    {"end_s", w.end_s},
                    {"fixes", w.fixes},
                    {"dead_reckoning_fixes", w.dr_fixes},
+                   {"trusted_fixes", w.trusted_fixes},
                    {"distance_m", w.distance_m},
                    {"smoother",
                     {{"rms_m", JsonNumber(w.rms_m)},
                      {"max_m", JsonNumber(w.max_m)},
-                     {"percent_of_distance", JsonNumber(w.percent_of_distance)}}},
+                     {"percent_of_distance", JsonNumber(w.percent_of_distance)},
+                     {"trusted_rms_m", JsonNumber(w.trusted_rms_m)}}},
                    {"dead_reckoning",
                     {{"rms_m", JsonNumber(w.dr_rms_m)},
+                     {"trusted_rms_m", JsonNumber(w.dr_trusted_rms_m)},
                      {"max_m", JsonNumber(w.dr_max_m)},
                      {"percent_of_distance", JsonNumber(w.dr_percent_of_distance)}}}});
   }
@@ -116,13 +119,19 @@ nlohmann::json OutageJson(const OutageResult& out, const OutageOptions& options)
            {{"rms_m", JsonNumber(out.rms_m)},
             {"rms_sigma_m", JsonNumber(out.rms_sigma_m)},
             {"max_m", JsonNumber(out.max_m)},
-            {"percent_of_distance", JsonNumber(out.percent_of_distance)}}},
+            {"percent_of_distance", JsonNumber(out.percent_of_distance)},
+            {"trusted_rms_m", JsonNumber(out.trusted_rms_m)}}},
           {"dead_reckoning",
            {{"rms_m", JsonNumber(out.dr_rms_m)},
+            {"trusted_rms_m", JsonNumber(out.dr_trusted_rms_m)},
             {"max_m", JsonNumber(out.dr_max_m)},
             {"percent_of_distance", JsonNumber(out.dr_percent_of_distance)},
             {"method", out.dead_reckoning_method}}},
           {"per_window", per},
+          {"trusted_fixes", out.trusted_fixes},
+          {"trusted_note",
+           "trusted_rms_m: the same RMS over the removed fixes the GPS altitude check trusts "
+           "(trusted_fixes of them; a fix at an altitude no road allows is off horizontally too)"},
           {"percent_of_distance_note",
            "100 x (sum over the windows of the largest error in each) / (sum of the GPS distance "
            "travelled in them); per_window holds each window's own 100 max / distance (null "

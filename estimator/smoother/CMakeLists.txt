@@ -5,6 +5,7 @@ add_library(navfuse_smoother
   smoother.cc
   imu_rate_options.cc
   prepared_drive.cc
+  gps_altitude.cc
   gyro_pitch.cc
   knot_increments.cc
   stops.cc

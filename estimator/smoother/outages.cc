@@ -48,6 +48,19 @@ void SumOutageWindows(OutageResult* result) {
         std::isfinite(result->dr_max_m) ? std::max(result->dr_max_m, w.dr_max_m) : w.dr_max_m;
   }
   result->rms_m = n > 0 ? std::sqrt(sum2 / n) : kNaN;
+  double tsum2 = 0, dtsum2 = 0;
+  size_t dtn = 0;
+  result->trusted_fixes = 0;
+  for (const OutageWindow& w : result->windows) {
+    if (w.trusted_fixes > 0) tsum2 += w.trusted_rms_m * w.trusted_rms_m * w.trusted_fixes;
+    if (w.dr_trusted_fixes > 0)
+      dtsum2 += w.dr_trusted_rms_m * w.dr_trusted_rms_m * w.dr_trusted_fixes;
+    result->trusted_fixes += w.trusted_fixes;
+    dtn += w.dr_trusted_fixes;
+  }
+  result->trusted_rms_m =
+      result->trusted_fixes > 0 ? std::sqrt(tsum2 / result->trusted_fixes) : kNaN;
+  result->dr_trusted_rms_m = dtn > 0 ? std::sqrt(dtsum2 / dtn) : kNaN;
   double w1 = 0, w2 = 0;
   size_t nw = 0;
   for (const OutageWindow& w : result->windows) {
@@ -95,6 +108,7 @@ Status EvaluateOutages(const Drive& drive, SmootherInput input, const SmootherPr
                        const SmootherProgressCallback& progress, OutageResult* result) {
   *result = OutageResult{};
   const std::vector<std::pair<double, double>> windows = input.options.gps_excluded_s;
+  const std::vector<bool> suspect = GpsAltitudeSuspects(drive.gps, input.options.gps_altitude);
   Status st = RunSmoother(std::move(input), prior, initial, progress, &result->solution);
   if (!st.ok()) return st;
   const SmootherResult& sol = result->solution;
@@ -118,12 +132,13 @@ Status EvaluateOutages(const Drive& drive, SmootherInput input, const SmootherPr
     OutageWindow ow;
     ow.start_s = w.first;
     ow.end_s = w.second;
-    double s2 = 0, ds2 = 0, mx = 0, dmx = 0;
+    double s2 = 0, ds2 = 0, ts2 = 0, dts2 = 0, mx = 0, dmx = 0;
     Eigen::Vector2d prev = Eigen::Vector2d::Constant(kNaN);
     const Eigen::Vector2d start = AntennaPositionAt(sol, w.first - tau);
     Eigen::Vector2d dr0;
     const bool have_dr = dr_at(w.first - tau, &dr0);
-    for (const GpsFix& f : drive.gps) {
+    for (size_t i = 0; i < drive.gps.size(); ++i) {
+      const GpsFix& f = drive.gps[i];
       if (!std::isfinite(f.t_s) || f.t_s < w.first || f.t_s > w.second) continue;
       const Eigen::Vector2d z = frame.ToEnu(f.lat_deg, f.lon_deg, 0.0).head<2>();
       if (std::isfinite(prev.x())) ow.distance_m += (z - prev).norm();
@@ -132,16 +147,26 @@ Status EvaluateOutages(const Drive& drive, SmootherInput input, const SmootherPr
       s2 += e * e;
       mx = std::max(mx, e);
       ++ow.fixes;
+      if (!suspect[i]) {
+        ts2 += e * e;
+        ++ow.trusted_fixes;
+      }
       Eigen::Vector2d d;
       if (have_dr && dr_at(f.t_s - tau, &d)) {
         const double de = (start + (d - dr0) - z).norm();
         ds2 += de * de;
         dmx = std::max(dmx, de);
         ++ow.dr_fixes;
+        if (!suspect[i]) {
+          dts2 += de * de;
+          ++ow.dr_trusted_fixes;
+        }
       }
     }
     if (ow.fixes == 0) continue;
     ow.rms_m = std::sqrt(s2 / ow.fixes);
+    if (ow.trusted_fixes > 0) ow.trusted_rms_m = std::sqrt(ts2 / ow.trusted_fixes);
+    if (ow.dr_trusted_fixes > 0) ow.dr_trusted_rms_m = std::sqrt(dts2 / ow.dr_trusted_fixes);
     ow.max_m = mx;
     ow.percent_of_distance = ow.distance_m > 1 ? 100.0 * mx / ow.distance_m : kNaN;
     if (ow.dr_fixes > 0) {

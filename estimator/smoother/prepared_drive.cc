@@ -89,7 +89,11 @@ Status PrepareFixes(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   if (!first) return Status::Error("smoother: the drive has no GPS fix");
   p->frame = LocalFrame(first->lat_deg, first->lon_deg, 0.0);
   p->inclination_deg = DipoleInclinationDeg(first->lat_deg, first->lon_deg);
-  for (const GpsFix& f : drive.gps) {
+  const std::vector<bool> suspect = GpsAltitudeSuspects(drive.gps, o.gps_altitude);
+  const std::string note = GpsAltitudeNote(drive.gps, suspect, o.gps_altitude, p->t0_unix);
+  if (!note.empty()) p->notes.push_back(note);
+  for (size_t i = 0; i < drive.gps.size(); ++i) {
+    const GpsFix& f = drive.gps[i];
     if (!std::isfinite(f.lat_deg) || !std::isfinite(f.lon_deg) || !std::isfinite(f.t_s)) continue;
     FixPoint x;
     x.unix_s = f.t_s;
@@ -100,6 +104,12 @@ Status PrepareFixes(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     const double hdop = std::isfinite(f.hdop) && f.hdop > 0 ? f.hdop : o.noise.gps_default_hdop;
     x.sigma_m = o.noise.gps_white_sigma_m * hdop;
     x.hdop = hdop;
+    x.altitude_suspect = suspect[i];
+    if (x.altitude_suspect && x.sigma_m < o.gps_altitude.suspect_sigma_m) {
+      // The receiver velocity's sigma scales with the HDOP as the position's does.
+      x.hdop *= o.gps_altitude.suspect_sigma_m / x.sigma_m;
+      x.sigma_m = o.gps_altitude.suspect_sigma_m;
+    }
     x.excluded = InAny(f.t_s, o.gps_excluded_s);
     if (f.has_speed()) x.speed = f.speed_m_s;
     if (f.has_course()) x.course = f.course_deg * kDeg;

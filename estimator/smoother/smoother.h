@@ -37,6 +37,7 @@
 #include "estimator/common/step_times.h"
 #include "estimator/common/trajectory.h"
 #include "estimator/smoother/field_residual.h"
+#include "estimator/smoother/gps_altitude.h"
 #include "estimator/smoother/imu_rate_options.h"
 
 namespace navfuse {
@@ -413,6 +414,7 @@ struct SmootherOptions {
   SmootherSolverOptions solver;
   SmootherMarginalOptions marginals;
   SmootherImuRateOptions imu_rate;  // knots and windows follow a sparse IMU (imu_rate_options.h)
+  GpsAltitudeOptions gps_altitude;  // fixes at altitudes no road allows (gps_altitude.h)
   // GPS fixes whose receive time falls in these [start, end] spans (Unix s) are left out
   // (the outage evaluation).
   std::vector<std::pair<double, double>> gps_excluded_s;
@@ -573,6 +575,10 @@ struct OutageWindow {
   // percent_of_distance: 100 max / distance_m, NaN below 1 m of travel.
   double rms_m = kNaN, max_m = kNaN, percent_of_distance = kNaN;           // smoother
   double dr_rms_m = kNaN, dr_max_m = kNaN, dr_percent_of_distance = kNaN;  // dead reckoning
+  // Against the removed fixes the altitude check trusts (gps_altitude.h): how the smoother and
+  // the dead reckoning fare where the fixes are worth comparing with.
+  size_t trusted_fixes = 0, dr_trusted_fixes = 0;
+  double trusted_rms_m = kNaN, dr_trusted_rms_m = kNaN;
 };
 
 // Over all windows: RMS over every removed fix, the largest error, and percent_of_distance =
@@ -586,6 +592,8 @@ struct OutageResult {
   // with fewer than two windows). Tells a change of rms_m from the luck of where the windows fall.
   double rms_sigma_m = kNaN;
   double dr_rms_m = kNaN, dr_max_m = kNaN, dr_percent_of_distance = kNaN;
+  size_t trusted_fixes = 0;  // of every window's removed fixes, the ones trusted
+  double trusted_rms_m = kNaN, dr_trusted_rms_m = kNaN;
   std::string dead_reckoning_method;
   SmootherResult solution;  // the re-solve without the removed fixes
 };

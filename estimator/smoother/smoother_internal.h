@@ -52,6 +52,7 @@ struct FixPoint {
   double hdop = kNaN;
   bool receiver_velocity = false;  // speed and course from the receiver, not differenced
   bool excluded = false;
+  bool altitude_suspect = false;  // at an altitude no road allows (gps_altitude.h)
 };
 
 // Everything computed once from the drive: the samples, the knot increments, per-knot flags.

@@ -14,6 +14,7 @@ navfuse_test_program(smoother_tests
     imu_rate_options_test.cc
     stops_test.cc
     gyro_pitch_test.cc
+    gps_altitude_test.cc
   LIBS navfuse::smoother navfuse::jobs navfuse::simulation
   DRIVE
     Smoother.NoiseFreeHillyDriveRecoversTheModel

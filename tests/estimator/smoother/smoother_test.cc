@@ -793,19 +793,36 @@ TEST(Smoother, FortyMinuteTownDrivesMeetEveryTarget) {
   EXPECT_GE(inside, 0.95 * total) << inside << " of " << total;
 }
 
+// Twenty fixes inside the first window are given an altitude 30 m up (multipath): the trusted
+// figure leaves them out, and the solution's notes say so.
 TEST(Smoother, OutageEvaluationBridgesGapsFarBetterThanNothing) {
-  const SimulatedDrive sim = Simulate(ShortDrive(3, 600));
+  SimulatedDrive sim = Simulate(ShortDrive(3, 600));
   OutageOptions oo;  // 60 s every 180 s
   const auto windows = OutageWindows(sim.drive, oo);
   ASSERT_GE(windows.size(), 2u);
   EXPECT_NEAR(windows[0].second - windows[0].first, 60.0, 1e-9);
+  size_t lifted = 0;
+  for (GpsFix& f : sim.drive.gps)
+    if (f.t_s > windows[0].first + 20 && lifted < 20) {
+      f.alt_m += 30.0;
+      ++lifted;
+    }
   OutageResult out;
   ASSERT_TRUE(
       SmoothDriveOutages(sim.drive, SmootherOptions(), nullptr, oo, {}, nullptr, &out).ok());
   ASSERT_EQ(out.windows.size(), windows.size());
   EXPECT_GT(out.solution.gps_excluded, 100u);
   EXPECT_LT(out.rms_m, 15.0);
-  for (const OutageWindow& w : out.windows) EXPECT_GT(w.fixes, 40u);
+  size_t fixes = 0;
+  for (const OutageWindow& w : out.windows) {
+    EXPECT_GT(w.fixes, 40u);
+    fixes += w.fixes;
+  }
+  EXPECT_EQ(out.windows[0].trusted_fixes, out.windows[0].fixes - 20);
+  EXPECT_EQ(out.trusted_fixes, fixes - 20);
+  EXPECT_TRUE(std::isfinite(out.trusted_rms_m));
+  EXPECT_TRUE(std::any_of(out.solution.notes.begin(), out.solution.notes.end(),
+                          [](const std::string& n) { return n.rfind("GPS: 20 fixes", 0) == 0; }));
 }
 
 TEST(Smoother, TrajectoryHasDesignColumnsThenSigma) {
