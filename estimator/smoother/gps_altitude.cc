@@ -110,8 +110,11 @@ std::string GpsAltitudeNote(const std::vector<GpsFix>& gps, const std::vector<bo
     if (i == 0 || !suspect[i - 1]) {
       size_t end = i;
       while (end + 1 < gps.size() && suspect[end + 1]) ++end;
+      const std::string span = end == i
+                                   ? Printf("%.0f s", gps[i].t_s - t0_s)
+                                   : Printf("%.0f-%.0f s", gps[i].t_s - t0_s, gps[end].t_s - t0_s);
       if (shown < 4)
-        spans += Printf("%s%.0f-%.0f s", shown ? ", " : "", gps[i].t_s - t0_s, gps[end].t_s - t0_s);
+        spans += (shown ? ", " : "") + span;
       else if (shown == 4)
         spans += ", ...";
       ++shown;
@@ -124,10 +127,10 @@ std::string GpsAltitudeNote(const std::vector<GpsFix>& gps, const std::vector<bo
                                   "weighted as the others (the GPS factor's Huber loss "
                                   "bounds them)");
   return Printf(
-      "GPS: %zu fixes at altitudes no road allows (%s; up to %.0f m from the road's, which "
+      "GPS: %zu fix%s at altitudes no road allows (%s; up to %.0f m from the road's, which "
       "climbs at most %.0f%%): multipath or a poor constellation, which moves the position too; "
       "%s; the outage figures are also given without them",
-      n, spans.c_str(), worst, 100.0 * o.max_grade, weight.c_str());
+      n, n == 1 ? "" : "es", spans.c_str(), worst, 100.0 * o.max_grade, weight.c_str());
 }
 
 }  // namespace navfuse

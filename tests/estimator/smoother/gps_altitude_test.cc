@@ -78,11 +78,13 @@ TEST(GpsAltitude, ThirtySecondsThirtyMetresHighAtWalkingPaceAreTheSuspects) {
 }
 
 TEST(GpsAltitude, OneFixTwelveMetresHighIsTheSuspect) {
-  const std::vector<bool> s = GpsAltitudeSuspects(
-      FixesAlong(300, 8, [](double t, double) { return t == 150 ? 22.0 : 10.0; }),
-      GpsAltitudeOptions());
+  const std::vector<GpsFix> gps =
+      FixesAlong(300, 8, [](double t, double) { return t == 150 ? 22.0 : 10.0; });
+  const std::vector<bool> s = GpsAltitudeSuspects(gps, GpsAltitudeOptions());
   EXPECT_EQ(Count(s), 1u);
   EXPECT_TRUE(s[150]);
+  const std::string note = GpsAltitudeNote(gps, s, GpsAltitudeOptions(), gps[0].t_s);
+  EXPECT_EQ(note.rfind("GPS: 1 fix at altitudes no road allows (150 s; up to 12 m", 0), 0u) << note;
 }
 
 // A step that stays (a receiver's datum changing) larger than any skip within the horizon
