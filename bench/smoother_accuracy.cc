@@ -436,6 +436,110 @@ TrackErrors CompareTrack(const SimulatedDrive& sim, const SmootherResult& r, dou
   return t;
 }
 
+// One estimate's error against the truth and its sigma.
+struct ErrorRow {
+  const char* name;
+  double err, sigma;
+};
+
+// Every estimate the smoother reports a sigma for, against the simulated truth.
+std::vector<ErrorRow> ErrorRows(const SimulatorOptions& o, const SimulatedDrive& sim,
+                                const SmootherResult& r) {
+  const Calibration& t = sim.calibration;
+  const Calibration& c = r.calibration;
+  const Calibration& s = r.sigma;
+  const Eigen::Matrix2d eh = NormalisedH(c.soft_iron), th = NormalisedH(t.soft_iron);
+  return {
+      {"hard_x_G", c.hard_iron_gauss.x() - t.hard_iron_gauss.x(), s.hard_iron_gauss.x()},
+      {"hard_y_G", c.hard_iron_gauss.y() - t.hard_iron_gauss.y(), s.hard_iron_gauss.y()},
+      {"soft_xx", eh(0, 0) - th(0, 0), s.soft_iron(0, 0)},
+      {"soft_xy", eh(0, 1) - th(0, 1), s.soft_iron(0, 1)},
+      {"soft_yy", eh(1, 1) - th(1, 1), s.soft_iron(1, 1)},
+      {"D_deg", std::remainder(c.heading_offset_deg - t.heading_offset_deg, 360.0),
+       s.heading_offset_deg},
+      {"s_a", c.velocity_scale - t.velocity_scale, s.velocity_scale},
+      {"x_c_m", c.x_c_m - t.x_c_m, s.x_c_m},
+      {"b_g", c.gyro_bias_rad_s - t.gyro_bias_rad_s, s.gyro_bias_rad_s},
+      {"tau_s", c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
+      {"b_a", c.accel_bias_m_s2 - t.accel_bias_m_s2, s.accel_bias_m_s2},
+      {"x_a_m", c.gps_antenna_x_m - t.gps_antenna_x_m, s.gps_antenna_x_m},
+      {"mount_yaw_deg", r.mount_yaw_deg - o.mount_yaw_deg, r.mount_yaw_sigma_deg},
+  };
+}
+
+// Issue 6's targets, per seed: the smoother's, and the all-else-known fits' (the field alone,
+// the lateral accel alone with the true speed), which say what the data itself allows.
+struct Targets {
+  int heading = 0, position = 0, soft = 0, hard_x = 0, hard_y = 0, d = 0, s_a = 0, x_c = 0;
+  int all = 0;
+};
+
+// Counts into *met the targets one seed's smoother meets (rows as ErrorRows gives them).
+void CountTargets(const TrackErrors& te, double soft_rel, const std::vector<ErrorRow>& rows,
+                  Targets* met) {
+  const bool ok[] = {
+      te.heading_rms_deg <= 1.0,
+      te.position_rms_m <= 1.5,
+      soft_rel <= 0.01,
+      std::fabs(rows[0].err) <= 0.003,
+      std::fabs(rows[1].err) <= 0.003,
+      std::fabs(rows[5].err) <= 0.5,
+      std::fabs(rows[6].err) <= 0.005,
+      std::fabs(rows[7].err) <= 0.02,
+  };
+  int* const counts[] = {&met->heading, &met->position, &met->soft, &met->hard_x,
+                         &met->hard_y,  &met->d,        &met->s_a,  &met->x_c};
+  bool all = true;
+  for (size_t i = 0; i < std::size(ok); ++i) {
+    *counts[i] += ok[i];
+    all = all && ok[i];
+  }
+  met->all += all;
+}
+
+// One seed's diagnostics after its rows: the smoother's notes on the magnetometer, accel and
+// levelling, the field alone, the field residual, the IMU's pitch error and the lateral accel
+// alone; the all-else-known fits' targets counted into *fit.
+void PrintSeedDiagnostics(const SimulatorOptions& o, const SimulatedDrive& sim,
+                          const SmootherOptions& so, SmootherResult* r, Targets* fit) {
+  for (const std::string& note : r->notes)
+    if (note.find("magnetometer:") != std::string::npos || note.find("accel:") == 0 ||
+        note.find("levelled") != std::string::npos)
+      std::printf("  %s\n", note.c_str());
+  // The field alone, without the transients the smoother leaves out (the other random streams
+  // do not change when one is turned off).
+  SimulatorOptions od = o;
+  od.mag_disturbances = 0;
+  const FieldOnlyFit field = FitFieldAlone(Simulate(od), so);
+  std::printf(
+      "  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg  soft iron "
+      "%.4f\n",
+      field.hard_iron_err.x(), field.hard_iron_err.y(), field.heading_offset_err_deg,
+      field.soft_iron_rel);
+  const FieldResidualStats& fr = r->field_residual;
+  std::printf(
+      "  the field residual: %.4f G along, %.4f G across magnetic north (sill %.4f G, "
+      "nugget %.4f G), correlated over %.0f m of road\n",
+      fr.sd_along_gauss, fr.sd_across_gauss, std::sqrt(fr.sill_gauss2), std::sqrt(fr.nugget_gauss2),
+      fr.correlation_m);
+  const AhrsPitchError ahrs = MeasureAhrsPitchError(sim);
+  std::printf(
+      "  the IMU's pitch error: %+.3f deg mean, %+.3f deg weighted by the yaw rate squared (g "
+      "x their difference %+.4f m/s^2)\n",
+      ahrs.mean_deg, ahrs.turn_weighted_deg,
+      kGravity * (ahrs.turn_weighted_deg - ahrs.mean_deg) * kDeg);
+  const LateralOnlyFit lateral = FitLateralAlone(sim, r);
+  std::printf(
+      "  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f, with "
+      "the smoother's speed %+.4f)\n",
+      lateral.x_c_err_m, lateral.x_c_err_weighted_m, lateral.x_c_err_smoother_speed_m);
+  fit->soft += field.soft_iron_rel <= 0.01;
+  fit->hard_x += std::fabs(field.hard_iron_err.x()) <= 0.003;
+  fit->hard_y += std::fabs(field.hard_iron_err.y()) <= 0.003;
+  fit->d += std::fabs(field.heading_offset_err_deg) <= 0.5;
+  fit->x_c += std::fabs(lateral.x_c_err_m) <= 0.02;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -447,12 +551,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> names;
   std::vector<double> z2, e2;
   int runs = 0;
-  // Issue 6's targets, per seed: the smoother's, and the all-else-known fits' (the field alone,
-  // the lateral accel alone with the true speed), which say what the data itself allows.
-  struct Targets {
-    int heading = 0, position = 0, soft = 0, hard_x = 0, hard_y = 0, d = 0, s_a = 0, x_c = 0;
-    int all = 0;
-  } met, fit;
+  Targets met, fit;
   for (int seed = a.first; seed < a.first + a.seeds; ++seed) {
     SimulatorOptions o;
     if (!SimulatorFor(a, seed, &o)) return 2;
@@ -463,109 +562,33 @@ int main(int argc, char** argv) {
       std::printf("seed %d: %s\n", seed, st.message().c_str());
       continue;
     }
-    const Calibration& t = sim.calibration;
-    const Calibration& c = r.calibration;
-    const Calibration& s = r.sigma;
-    struct Row {
-      const char* name;
-      double err, sigma;
-    };
-    const Eigen::Matrix2d eh = NormalisedH(c.soft_iron), th = NormalisedH(t.soft_iron);
-    std::vector<Row> rows = {
-        {"hard_x_G", c.hard_iron_gauss.x() - t.hard_iron_gauss.x(), s.hard_iron_gauss.x()},
-        {"hard_y_G", c.hard_iron_gauss.y() - t.hard_iron_gauss.y(), s.hard_iron_gauss.y()},
-        {"soft_xx", eh(0, 0) - th(0, 0), s.soft_iron(0, 0)},
-        {"soft_xy", eh(0, 1) - th(0, 1), s.soft_iron(0, 1)},
-        {"soft_yy", eh(1, 1) - th(1, 1), s.soft_iron(1, 1)},
-        {"D_deg", std::remainder(c.heading_offset_deg - t.heading_offset_deg, 360.0),
-         s.heading_offset_deg},
-        {"s_a", c.velocity_scale - t.velocity_scale, s.velocity_scale},
-        {"x_c_m", c.x_c_m - t.x_c_m, s.x_c_m},
-        {"b_g", c.gyro_bias_rad_s - t.gyro_bias_rad_s, s.gyro_bias_rad_s},
-        {"tau_s", c.gps_time_offset_s - t.gps_time_offset_s, s.gps_time_offset_s},
-        {"b_a", c.accel_bias_m_s2 - t.accel_bias_m_s2, s.accel_bias_m_s2},
-        {"x_a_m", c.gps_antenna_x_m - t.gps_antenna_x_m, s.gps_antenna_x_m},
-        {"mount_yaw_deg", r.mount_yaw_deg - o.mount_yaw_deg, r.mount_yaw_sigma_deg},
-    };
-    // The field alone, without the transients the smoother leaves out (the other random
-    // streams do not change when one is turned off).
-    SimulatorOptions od = o;
-    od.mag_disturbances = 0;
-    const FieldOnlyFit field = FitFieldAlone(Simulate(od), so);
+    const std::vector<ErrorRow> rows = ErrorRows(o, sim, r);
+    const Eigen::Matrix2d eh = NormalisedH(r.calibration.soft_iron),
+                          th = NormalisedH(sim.calibration.soft_iron);
+    const double soft_rel = (eh - th).norm() / th.norm();
     const TrackErrors te = CompareTrack(sim, r, a.duration, a.timeline);
     std::printf(
         "seed %d  %s it=%d solve=%.2fs  heading_rms=%.3f deg  pos_rms=%.2f m  "
         "(gps good-fix rms %.2f m, their wander %.2f m)  soft iron rel Frobenius %.4f  "
         "speed_rms=%.3f m/s (moving)  lateral density %.3f m/s^2 s^1/2\n",
         seed, r.termination.c_str(), r.iterations, r.solve_s, te.heading_rms_deg, te.position_rms_m,
-        te.gps_rms_m, te.wander_rms_m, (eh - th).norm() / th.norm(), te.speed_rms_m_s,
-        r.lateral_noise_m_s2_rts);
+        te.gps_rms_m, te.wander_rms_m, soft_rel, te.speed_rms_m_s, r.lateral_noise_m_s2_rts);
     if (names.empty())
-      for (const Row& row : rows) names.push_back(row.name);
+      for (const ErrorRow& row : rows) names.push_back(row.name);
     z2.resize(rows.size(), 0.0);
     e2.resize(rows.size(), 0.0);
     ++runs;
     for (size_t i = 0; i < rows.size(); ++i) {
-      z2[i] += std::pow(rows[i].err / rows[i].sigma, 2);
+      const double z = rows[i].err / rows[i].sigma;
+      z2[i] += z * z;
       e2[i] += rows[i].err * rows[i].err;
-    }
-    for (const Row& row : rows) {
-      const double z = row.err / row.sigma;
-      std::printf("  %-9s err %+11.5f  sigma %10.5f  z %+6.2f%s\n", row.name, row.err, row.sigma, z,
-                  std::fabs(z) < 3 ? "" : "  <-- outside 3 sigma");
+      std::printf("  %-9s err %+11.5f  sigma %10.5f  z %+6.2f%s\n", rows[i].name, rows[i].err,
+                  rows[i].sigma, z, std::fabs(z) < 3 ? "" : "  <-- outside 3 sigma");
       ++total;
       inside += std::fabs(z) < 3;
     }
-    for (const std::string& note : r.notes)
-      if (note.find("magnetometer:") != std::string::npos || note.find("accel:") == 0 ||
-          note.find("levelled") != std::string::npos)
-        std::printf("  %s\n", note.c_str());
-    std::printf(
-        "  the field alone (all else known): hard_x %+.5f  hard_y %+.5f  D %+.3f deg  soft iron "
-        "%.4f\n",
-        field.hard_iron_err.x(), field.hard_iron_err.y(), field.heading_offset_err_deg,
-        field.soft_iron_rel);
-    const FieldResidualStats& fr = r.field_residual;
-    std::printf(
-        "  the field residual: %.4f G along, %.4f G across magnetic north (sill %.4f G, "
-        "nugget %.4f G), correlated over %.0f m of road\n",
-        fr.sd_along_gauss, fr.sd_across_gauss, std::sqrt(fr.sill_gauss2),
-        std::sqrt(fr.nugget_gauss2), fr.correlation_m);
-    const AhrsPitchError ahrs = MeasureAhrsPitchError(sim);
-    std::printf(
-        "  the IMU's pitch error: %+.3f deg mean, %+.3f deg weighted by the yaw rate squared (g "
-        "x their difference %+.4f m/s^2)\n",
-        ahrs.mean_deg, ahrs.turn_weighted_deg,
-        kGravity * (ahrs.turn_weighted_deg - ahrs.mean_deg) * kDeg);
-    const LateralOnlyFit lateral = FitLateralAlone(sim, &r);
-    std::printf(
-        "  the lateral accel alone (all else known): x_c %+.4f m (noise-weighted %+.4f, with "
-        "the smoother's speed %+.4f)\n",
-        lateral.x_c_err_m, lateral.x_c_err_weighted_m, lateral.x_c_err_smoother_speed_m);
-    const double soft_rel = (eh - th).norm() / th.norm();
-    const bool ok[] = {
-        te.heading_rms_deg <= 1.0,
-        te.position_rms_m <= 1.5,
-        soft_rel <= 0.01,
-        std::fabs(rows[0].err) <= 0.003,
-        std::fabs(rows[1].err) <= 0.003,
-        std::fabs(rows[5].err) <= 0.5,
-        std::fabs(rows[6].err) <= 0.005,
-        std::fabs(rows[7].err) <= 0.02,
-    };
-    int* const counts[] = {&met.heading, &met.position, &met.soft, &met.hard_x,
-                           &met.hard_y,  &met.d,        &met.s_a,  &met.x_c};
-    bool all = true;
-    for (size_t i = 0; i < std::size(ok); ++i) {
-      *counts[i] += ok[i];
-      all = all && ok[i];
-    }
-    met.all += all;
-    fit.soft += field.soft_iron_rel <= 0.01;
-    fit.hard_x += std::fabs(field.hard_iron_err.x()) <= 0.003;
-    fit.hard_y += std::fabs(field.hard_iron_err.y()) <= 0.003;
-    fit.d += std::fabs(field.heading_offset_err_deg) <= 0.5;
-    fit.x_c += std::fabs(lateral.x_c_err_m) <= 0.02;
+    PrintSeedDiagnostics(o, sim, so, &r, &fit);
+    CountTargets(te, soft_rel, rows, &met);
     std::fflush(stdout);
   }
   for (size_t i = 0; i < names.size(); ++i)
