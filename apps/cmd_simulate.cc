@@ -26,51 +26,21 @@ std::vector<double> ParseList(const std::string& text, size_t n, const std::stri
   return v;
 }
 
-}  // namespace
+// The simulate command's flags: SimulatorOptions set directly, and the lists and switches the
+// callback turns into them (ApplyFlags).
+struct Flags {
+  SimulatorOptions o;
+  std::string log_path, truth_path;
+  std::string hard_iron, soft_iron, mount_tilt;
+  bool noise_free = false, planar = false, no_outliers = false, no_dropout = false;
+  bool no_frozen = false, no_hold = false, no_disturbances = false, left = false;
+  bool gga_only = false;
+  bool no_lights = false, flat = false;
+};
 
-void AddSimulateCommand(CLI::App& app) {
-  struct Flags {
-    SimulatorOptions o;
-    std::string log_path, truth_path;
-    std::string hard_iron, soft_iron, mount_tilt;
-    bool noise_free = false, planar = false, no_outliers = false, no_dropout = false;
-    bool no_frozen = false, no_hold = false, no_disturbances = false, left = false;
-    bool gga_only = false;
-    bool no_lights = false, flat = false;
-  };
-  auto f = std::make_shared<Flags>();
+// The route: circles, loop, lights, hills.
+void AddRouteOptions(CLI::App* sub, Flags* f) {
   SimulatorOptions& o = f->o;
-  CLI::App* sub = app.add_subcommand(
-      "simulate",
-      "simulate a drive with known truth: circles, then a city loop; VN-100 $VNYMR at 40 Hz and "
-      "GPS $GPGGA/$GPRMC at 1 Hz as a drive log, TRUTH.json and the truth trajectory beside it");
-  sub->add_option("-o,--output", f->log_path, "drive log to write")->required();
-  sub->add_option(
-         "--truth", f->truth_path,
-         "TRUTH.json to write; the truth trajectory goes beside it as <name>_trajectory.csv")
-      ->required();
-  sub->add_option("--seed", o.seed, "random seed (same seed, same bytes)")->capture_default_str();
-  sub->add_option("--duration", o.duration_s,
-                  "drive length (s): circles first, the loop sized to fit")
-      ->capture_default_str();
-  sub->add_option("--laps", o.laps,
-                  "times round the city loop, the loop sized so that they fill the duration")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  sub->add_option("--start-time", o.start_unix_s, "first IMU epoch, Unix s")->capture_default_str();
-  sub->add_option("--imu-rate", o.imu_rate_hz, "IMU output rate (Hz)")->capture_default_str();
-  sub->add_option("--gps-rate", o.gps_rate_hz, "GPS fix rate (Hz)")->capture_default_str();
-  sub->add_option("--truth-rate", o.truth_csv_rate_hz,
-                  "truth trajectory rows per second (0: every IMU epoch)")
-      ->capture_default_str();
-  sub->add_option("--lat", o.origin_lat_deg, "start latitude (deg)")->capture_default_str();
-  sub->add_option("--lon", o.origin_lon_deg, "start longitude (deg)")->capture_default_str();
-  sub->add_option("--declination", o.declination_deg, "magnetic declination (deg, east +)")
-      ->capture_default_str();
-  sub->add_option("--inclination", o.inclination_deg, "magnetic inclination (deg)")
-      ->capture_default_str();
-  sub->add_option("--field", o.field_gauss, "total Earth field (gauss)")->capture_default_str();
-  // Route.
   sub->add_option("--circles", o.circles, "calibration circles before the loop")
       ->capture_default_str();
   sub->add_option("--circle-radius", o.circle_radius_m, "circle radius (m)")->capture_default_str();
@@ -83,7 +53,11 @@ void AddSimulateCommand(CLI::App& app) {
   sub->add_option("--hill-grade", o.hill_grade_deg, "steepest road grade of the hills (deg)")
       ->capture_default_str();
   sub->add_flag("--flat", f->flat, "no hills");
-  // Vehicle truth.
+}
+
+// The vehicle's truth and the IMU's errors.
+void AddVehicleOptions(CLI::App* sub, Flags* f) {
+  SimulatorOptions& o = f->o;
   sub->add_option("--x-c", o.x_c_m, "IMU ahead of the rear axle (m)")->capture_default_str();
   sub->add_option("--mount-tilt", f->mount_tilt, "IMU mounting roll,pitch (deg)");
   sub->add_option("--mount-yaw", o.mount_yaw_deg, "IMU mounting yaw (deg, adds to D)")
@@ -130,7 +104,11 @@ void AddSimulateCommand(CLI::App& app) {
                   "time constant of that pitch error (s; 0: instantaneous)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  // GPS.
+}
+
+// The GPS puck's errors and defects.
+void AddGpsOptions(CLI::App* sub, Flags* f) {
+  SimulatorOptions& o = f->o;
   sub->add_option("--gps-sigma,--gps-white-sigma", o.gps_white_sigma_m,
                   "GPS white error per axis at HDOP 1 (m), scaled by HDOP")
       ->capture_default_str();
@@ -158,33 +136,79 @@ void AddSimulateCommand(CLI::App& app) {
                 "zero every random part (overrides the noise options); systematic truth stays");
   sub->add_flag("--planar", f->planar,
                 "flat road, no mount tilt, no body pitch/roll: the planar model holds exactly");
+}
+
+// f's options with its lists and switches applied (CommandError on a bad list).
+SimulatorOptions ApplyFlags(const Flags& f) {
+  SimulatorOptions o = f.o;
+  if (!f.hard_iron.empty()) {
+    const auto v = ParseList(f.hard_iron, 3, "--hard-iron");
+    o.hard_iron_gauss = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  if (!f.soft_iron.empty()) {
+    const auto v = ParseList(f.soft_iron, 9, "--soft-iron");
+    for (int i = 0; i < 9; ++i) o.soft_iron(i / 3, i % 3) = v[i];
+  }
+  if (!f.mount_tilt.empty()) {
+    const auto v = ParseList(f.mount_tilt, 2, "--mount-tilt");
+    o.mount_roll_deg = v[0];
+    o.mount_pitch_deg = v[1];
+  }
+  if (f.left) o.circles_clockwise = false;
+  if (f.no_lights) o.light_stops = false;
+  if (f.flat) o.hill_grade_deg = 0;
+  if (f.no_outliers) o.gps_outlier_probability = 0;
+  if (f.no_dropout) o.gps_dropout_start_fraction = -1;
+  if (f.no_frozen) o.gps_frozen_probability = 0;
+  if (f.no_hold) o.gps_static_hold = false;
+  if (f.gga_only) o.gps_rmc = false;
+  if (f.no_disturbances) o.mag_disturbances = 0;
+  if (f.noise_free) o = NoiseFreeOptions(o);
+  if (f.planar) o = PlanarOptions(o);
+  return o;
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app) {
+  auto f = std::make_shared<Flags>();
+  SimulatorOptions& o = f->o;
+  CLI::App* sub = app.add_subcommand(
+      "simulate",
+      "simulate a drive with known truth: circles, then a city loop; VN-100 $VNYMR at 40 Hz and "
+      "GPS $GPGGA/$GPRMC at 1 Hz as a drive log, TRUTH.json and the truth trajectory beside it");
+  sub->add_option("-o,--output", f->log_path, "drive log to write")->required();
+  sub->add_option(
+         "--truth", f->truth_path,
+         "TRUTH.json to write; the truth trajectory goes beside it as <name>_trajectory.csv")
+      ->required();
+  sub->add_option("--seed", o.seed, "random seed (same seed, same bytes)")->capture_default_str();
+  sub->add_option("--duration", o.duration_s,
+                  "drive length (s): circles first, the loop sized to fit")
+      ->capture_default_str();
+  sub->add_option("--laps", o.laps,
+                  "times round the city loop, the loop sized so that they fill the duration")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--start-time", o.start_unix_s, "first IMU epoch, Unix s")->capture_default_str();
+  sub->add_option("--imu-rate", o.imu_rate_hz, "IMU output rate (Hz)")->capture_default_str();
+  sub->add_option("--gps-rate", o.gps_rate_hz, "GPS fix rate (Hz)")->capture_default_str();
+  sub->add_option("--truth-rate", o.truth_csv_rate_hz,
+                  "truth trajectory rows per second (0: every IMU epoch)")
+      ->capture_default_str();
+  sub->add_option("--lat", o.origin_lat_deg, "start latitude (deg)")->capture_default_str();
+  sub->add_option("--lon", o.origin_lon_deg, "start longitude (deg)")->capture_default_str();
+  sub->add_option("--declination", o.declination_deg, "magnetic declination (deg, east +)")
+      ->capture_default_str();
+  sub->add_option("--inclination", o.inclination_deg, "magnetic inclination (deg)")
+      ->capture_default_str();
+  sub->add_option("--field", o.field_gauss, "total Earth field (gauss)")->capture_default_str();
+  AddRouteOptions(sub, f.get());
+  AddVehicleOptions(sub, f.get());
+  AddGpsOptions(sub, f.get());
 
   sub->callback([f]() {
-    SimulatorOptions o = f->o;
-    if (!f->hard_iron.empty()) {
-      const auto v = ParseList(f->hard_iron, 3, "--hard-iron");
-      o.hard_iron_gauss = Eigen::Vector3d(v[0], v[1], v[2]);
-    }
-    if (!f->soft_iron.empty()) {
-      const auto v = ParseList(f->soft_iron, 9, "--soft-iron");
-      for (int i = 0; i < 9; ++i) o.soft_iron(i / 3, i % 3) = v[i];
-    }
-    if (!f->mount_tilt.empty()) {
-      const auto v = ParseList(f->mount_tilt, 2, "--mount-tilt");
-      o.mount_roll_deg = v[0];
-      o.mount_pitch_deg = v[1];
-    }
-    if (f->left) o.circles_clockwise = false;
-    if (f->no_lights) o.light_stops = false;
-    if (f->flat) o.hill_grade_deg = 0;
-    if (f->no_outliers) o.gps_outlier_probability = 0;
-    if (f->no_dropout) o.gps_dropout_start_fraction = -1;
-    if (f->no_frozen) o.gps_frozen_probability = 0;
-    if (f->no_hold) o.gps_static_hold = false;
-    if (f->gga_only) o.gps_rmc = false;
-    if (f->no_disturbances) o.mag_disturbances = 0;
-    if (f->noise_free) o = NoiseFreeOptions(o);
-    if (f->planar) o = PlanarOptions(o);
+    const SimulatorOptions o = ApplyFlags(*f);
     const std::string err = CheckSimulatorOptions(o);
     if (!err.empty()) throw CommandError{"simulate: " + err, 2};
 
