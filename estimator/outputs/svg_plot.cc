@@ -196,32 +196,32 @@ std::string FormatTick(double value, double step) {
   return buf;
 }
 
-std::string RenderSvg(const Plot& plot) {
-  const double width = plot.width_px, height = plot.height_px;
+namespace {
 
-  // Series without a colour take the palette colours no other series asked for, in order.
-  std::vector<std::string> colors;
-  {
-    std::vector<std::string> taken;
-    for (const PlotSeries& s : plot.series)
-      if (!s.color.empty()) taken.push_back(s.color);
-    size_t next = 0;
-    for (const PlotSeries& s : plot.series) {
-      if (!s.color.empty()) {
-        colors.push_back(s.color);
-        continue;
-      }
-      std::string c = PaletteColor(next);
-      for (size_t tries = 0; tries < 10; ++tries) {
-        c = PaletteColor(next++);
-        if (std::find(taken.begin(), taken.end(), c) == taken.end()) break;
-      }
-      taken.push_back(c);
-      colors.push_back(c);
+// Series without a colour take the palette colours no other series asked for, in order.
+std::vector<std::string> SeriesColors(const Plot& plot) {
+  std::vector<std::string> colors, taken;
+  for (const PlotSeries& s : plot.series)
+    if (!s.color.empty()) taken.push_back(s.color);
+  size_t next = 0;
+  for (const PlotSeries& s : plot.series) {
+    if (!s.color.empty()) {
+      colors.push_back(s.color);
+      continue;
     }
+    std::string c = PaletteColor(next);
+    for (size_t tries = 0; tries < 10; ++tries) {
+      c = PaletteColor(next++);
+      if (std::find(taken.begin(), taken.end(), c) == taken.end()) break;
+    }
+    taken.push_back(c);
+    colors.push_back(c);
   }
+  return colors;
+}
 
-  // Legend entries (series, then distinct span labels) decide the top margin.
+// Legend entries: the named series, then the distinct span labels.
+std::vector<LegendItem> LegendItems(const Plot& plot, const std::vector<std::string>& colors) {
   std::vector<LegendItem> legend;
   for (size_t i = 0; i < plot.series.size(); ++i) {
     const PlotSeries& s = plot.series[i];
@@ -247,33 +247,42 @@ std::string RenderSvg(const Plot& plot) {
     it.opacity = std::max(sp.opacity, 0.35);
     legend.push_back(it);
   }
+  return legend;
+}
 
-  const double left = 72, right = 18, bottom = 48;
-  const double title_h = plot.title.empty() ? 8 : 28;
-  // Lay the legend out in rows across the plot width.
-  struct Placed {
-    double x, y;
-  };
-  std::vector<Placed> placed;
-  {
-    double x = left, row = 0;
-    for (const LegendItem& it : legend) {
-      const double w = 34 + kCharPx * it.label.size() + 14;
-      if (x + w > width - right && x > left) {
-        x = left;
-        ++row;
-      }
-      placed.push_back({x, title_h + row * kLegendRowPx + 10});
-      x += w;
-    }
-  }
-  const double legend_h = legend.empty() ? 4 : (placed.back().y - title_h - 10) + kLegendRowPx + 6;
-  const double top = title_h + legend_h;
-  const double pw = std::max(width - left - right, 50.0);
-  const double ph = std::max(height - top - bottom, 50.0);
-
-  // Data ranges.
+// Where everything goes: the margins, the legend's entries laid out in rows across the width
+// (their height decides the top margin), the plot area and the data-to-pixel mapping.
+struct Layout {
+  double width = 0, height = 0;
+  double left = 72, right = 18, bottom = 48, title_h = 8, top = 0, pw = 0, ph = 0;
+  std::vector<std::pair<double, double>> legend_xy;  // each legend entry's x, y, px
   Range xr, yr;
+  Mapper m{};
+};
+
+void PlaceLegend(const std::vector<LegendItem>& legend, Layout* l) {
+  double x = l->left, row = 0;
+  for (const LegendItem& it : legend) {
+    const double w = 34 + kCharPx * it.label.size() + 14;
+    if (x + w > l->width - l->right && x > l->left) {
+      x = l->left;
+      ++row;
+    }
+    l->legend_xy.emplace_back(x, l->title_h + row * kLegendRowPx + 10);
+    x += w;
+  }
+  const double legend_h =
+      legend.empty() ? 4 : (l->legend_xy.back().second - l->title_h - 10) + kLegendRowPx + 6;
+  l->top = l->title_h + legend_h;
+  l->pw = std::max(l->width - l->left - l->right, 50.0);
+  l->ph = std::max(l->height - l->top - l->bottom, 50.0);
+}
+
+// The axes' ranges: the data's (the spans' where there is none), the plot's own limits, and
+// with equal_aspect one unit per pixel on both.
+void FitRanges(const Plot& plot, Layout* l) {
+  Range& xr = l->xr;
+  Range& yr = l->yr;
   for (const PlotSeries& s : plot.series) {
     const size_t n = std::min(s.x.size(), s.y.size());
     for (size_t i = 0; i < n; ++i) {
@@ -294,149 +303,183 @@ std::string RenderSvg(const Plot& plot) {
   if (!(xr.hi > xr.lo)) xr.hi = xr.lo + 1;
   if (!(yr.hi > yr.lo)) yr.hi = yr.lo + 1;
   if (plot.equal_aspect) {
-    const double ux = (xr.hi - xr.lo) / pw, uy = (yr.hi - yr.lo) / ph;
+    const double ux = (xr.hi - xr.lo) / l->pw, uy = (yr.hi - yr.lo) / l->ph;
     const double u = std::max(ux, uy);
     const double cx = 0.5 * (xr.lo + xr.hi), cy = 0.5 * (yr.lo + yr.hi);
-    xr.lo = cx - 0.5 * u * pw, xr.hi = cx + 0.5 * u * pw;
-    yr.lo = cy - 0.5 * u * ph, yr.hi = cy + 0.5 * u * ph;
+    xr.lo = cx - 0.5 * u * l->pw, xr.hi = cx + 0.5 * u * l->pw;
+    yr.lo = cy - 0.5 * u * l->ph, yr.hi = cy + 0.5 * u * l->ph;
   }
-  const Mapper m{left, top, pw, ph, xr.lo, xr.hi, yr.lo, yr.hi};
+  l->m = Mapper{l->left, l->top, l->pw, l->ph, xr.lo, xr.hi, yr.lo, yr.hi};
+}
 
+Layout LayOut(const Plot& plot, const std::vector<LegendItem>& legend) {
+  Layout l;
+  l.width = plot.width_px;
+  l.height = plot.height_px;
+  l.title_h = plot.title.empty() ? 8 : 28;
+  PlaceLegend(legend, &l);
+  FitRanges(plot, &l);
+  return l;
+}
+
+// The <svg> element's opening, its title, clip path, background and the plot's title.
+void AppendHeader(const Plot& plot, const Layout& l, const std::string& clip, std::string* s) {
   const std::string id = EscapeXml(plot.id);
-  const std::string clip = id + "-clip";
-  std::string s;
-  s.reserve(64 * 1024);
-  s += "<svg id=\"" + id + "\" class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" +
-       F1(width) + "\" height=\"" + F1(height) + "\" viewBox=\"0 0 " + F1(width) + " " +
-       F1(height) + "\" role=\"img\" aria-label=\"" + EscapeXml(plot.title) +
-       "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\" font-size=\"" + F1(kFontPx) +
-       "\">\n";
-  s += "<title>" + EscapeXml(plot.title) + "</title>\n";
-  s += "<defs><clipPath id=\"" + clip + "\"><rect x=\"" + F1(left) + "\" y=\"" + F1(top) +
-       "\" width=\"" + F1(pw) + "\" height=\"" + F1(ph) + "\"/></clipPath></defs>\n";
-  s += "<rect x=\"0\" y=\"0\" width=\"" + F1(width) + "\" height=\"" + F1(height) +
-       "\" fill=\"#ffffff\"/>\n";
+  *s += "<svg id=\"" + id + "\" class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" +
+        F1(l.width) + "\" height=\"" + F1(l.height) + "\" viewBox=\"0 0 " + F1(l.width) + " " +
+        F1(l.height) + "\" role=\"img\" aria-label=\"" + EscapeXml(plot.title) +
+        "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\" font-size=\"" + F1(kFontPx) +
+        "\">\n";
+  *s += "<title>" + EscapeXml(plot.title) + "</title>\n";
+  *s += "<defs><clipPath id=\"" + clip + "\"><rect x=\"" + F1(l.left) + "\" y=\"" + F1(l.top) +
+        "\" width=\"" + F1(l.pw) + "\" height=\"" + F1(l.ph) + "\"/></clipPath></defs>\n";
+  *s += "<rect x=\"0\" y=\"0\" width=\"" + F1(l.width) + "\" height=\"" + F1(l.height) +
+        "\" fill=\"#ffffff\"/>\n";
   if (!plot.title.empty()) {
-    s += "<text class=\"plot-title\" x=\"" + F1(left) + "\" y=\"19\" font-size=\"14\" " +
-         "font-weight=\"bold\" fill=\"#222\">" + EscapeXml(plot.title) + "</text>\n";
+    *s += "<text class=\"plot-title\" x=\"" + F1(l.left) + "\" y=\"19\" font-size=\"14\" " +
+          "font-weight=\"bold\" fill=\"#222\">" + EscapeXml(plot.title) + "</text>\n";
   }
+}
 
-  // Legend.
-  s += "<g class=\"legend\">\n";
+void AppendLegend(const std::vector<LegendItem>& legend, const Layout& l, std::string* s) {
+  *s += "<g class=\"legend\">\n";
   for (size_t i = 0; i < legend.size(); ++i) {
     const LegendItem& it = legend[i];
-    const double x = placed[i].x, y = placed[i].y;
+    const double x = l.legend_xy[i].first, y = l.legend_xy[i].second;
     if (it.is_span) {
-      s += "<rect x=\"" + F1(x) + "\" y=\"" + F1(y - 6) + "\" width=\"26\" height=\"12\" fill=\"" +
-           it.color + "\" fill-opacity=\"" + F1(it.opacity) + "\"/>";
+      *s += "<rect x=\"" + F1(x) + "\" y=\"" + F1(y - 6) + "\" width=\"26\" height=\"12\" fill=\"" +
+            it.color + "\" fill-opacity=\"" + F1(it.opacity) + "\"/>";
     } else {
       if (it.line)
-        s += "<line x1=\"" + F1(x) + "\" y1=\"" + F1(y) + "\" x2=\"" + F1(x + 26) + "\" y2=\"" +
-             F1(y) + "\" stroke=\"" + it.color + "\" stroke-width=\"2.5\"" +
-             (it.dashed ? " stroke-dasharray=\"6 3\"" : "") + "/>";
+        *s += "<line x1=\"" + F1(x) + "\" y1=\"" + F1(y) + "\" x2=\"" + F1(x + 26) + "\" y2=\"" +
+              F1(y) + "\" stroke=\"" + it.color + "\" stroke-width=\"2.5\"" +
+              (it.dashed ? " stroke-dasharray=\"6 3\"" : "") + "/>";
       if (it.markers)
-        s += "<circle cx=\"" + F1(x + 13) + "\" cy=\"" + F1(y) + "\" r=\"3\" fill=\"" + it.color +
-             "\"/>";
+        *s += "<circle cx=\"" + F1(x + 13) + "\" cy=\"" + F1(y) + "\" r=\"3\" fill=\"" + it.color +
+              "\"/>";
     }
-    s += "<text x=\"" + F1(x + 32) + "\" y=\"" + F1(y + 4) + "\" fill=\"#222\">" +
-         EscapeXml(it.label) + "</text>\n";
+    *s += "<text x=\"" + F1(x + 32) + "\" y=\"" + F1(y + 4) + "\" fill=\"#222\">" +
+          EscapeXml(it.label) + "</text>\n";
   }
-  s += "</g>\n";
+  *s += "</g>\n";
+}
 
-  // Grid and ticks.
-  const int xtarget = std::max(3, static_cast<int>(pw / 90));
-  const int ytarget = std::max(3, static_cast<int>(ph / 55));
-  const Ticks xt = NiceTicks(xr.lo, xr.hi, xtarget);
-  const Ticks yt = NiceTicks(yr.lo, yr.hi, ytarget);
-  s += "<g class=\"grid\" stroke=\"#e3e3e3\" stroke-width=\"1\">\n";
+void AppendGrid(const Layout& l, const Ticks& xt, const Ticks& yt, std::string* s) {
+  *s += "<g class=\"grid\" stroke=\"#e3e3e3\" stroke-width=\"1\">\n";
   for (double v : xt.values)
-    s += "<line x1=\"" + F1(m.X(v)) + "\" y1=\"" + F1(top) + "\" x2=\"" + F1(m.X(v)) + "\" y2=\"" +
-         F1(top + ph) + "\"/>";
+    *s += "<line x1=\"" + F1(l.m.X(v)) + "\" y1=\"" + F1(l.top) + "\" x2=\"" + F1(l.m.X(v)) +
+          "\" y2=\"" + F1(l.top + l.ph) + "\"/>";
   for (double v : yt.values)
-    s += "<line x1=\"" + F1(left) + "\" y1=\"" + F1(m.Y(v)) + "\" x2=\"" + F1(left + pw) +
-         "\" y2=\"" + F1(m.Y(v)) + "\"/>";
-  s += "\n</g>\n";
+    *s += "<line x1=\"" + F1(l.left) + "\" y1=\"" + F1(l.m.Y(v)) + "\" x2=\"" + F1(l.left + l.pw) +
+          "\" y2=\"" + F1(l.m.Y(v)) + "\"/>";
+  *s += "\n</g>\n";
+}
 
-  // Spans.
-  s += "<g class=\"spans\" clip-path=\"url(#" + clip + ")\">\n";
+void AppendSpans(const Plot& plot, const Layout& l, const std::string& clip, std::string* s) {
+  *s += "<g class=\"spans\" clip-path=\"url(#" + clip + ")\">\n";
   for (const PlotSpan& sp : plot.spans) {
     if (!std::isfinite(sp.x_begin) || !std::isfinite(sp.x_end)) continue;
-    const double a = m.X(std::min(sp.x_begin, sp.x_end)), b = m.X(std::max(sp.x_begin, sp.x_end));
-    s += "<rect class=\"span\" data-label=\"" + EscapeXml(sp.label) + "\" x=\"" + F1(a) +
-         "\" y=\"" + F1(top) + "\" width=\"" + F1(std::max(b - a, 1.0)) + "\" height=\"" + F1(ph) +
-         "\" fill=\"" + sp.color + "\" fill-opacity=\"" + F1(sp.opacity) + "\"/>\n";
+    const double a = l.m.X(std::min(sp.x_begin, sp.x_end));
+    const double b = l.m.X(std::max(sp.x_begin, sp.x_end));
+    *s += "<rect class=\"span\" data-label=\"" + EscapeXml(sp.label) + "\" x=\"" + F1(a) +
+          "\" y=\"" + F1(l.top) + "\" width=\"" + F1(std::max(b - a, 1.0)) + "\" height=\"" +
+          F1(l.ph) + "\" fill=\"" + sp.color + "\" fill-opacity=\"" + F1(sp.opacity) + "\"/>\n";
   }
-  s += "</g>\n";
+  *s += "</g>\n";
+}
 
-  // Series.
-  const double px_per_x = pw / (xr.hi - xr.lo);
-  for (size_t i = 0; i < plot.series.size(); ++i) {
-    const PlotSeries& ser = plot.series[i];
-    const std::string& color = colors[i];
-    auto runs = Runs(ser);
-    size_t total = 0;
-    for (const auto& r : runs) total += r.size();
-    const bool thin = total > plot.max_points;
-    std::string path, dots;
-    size_t drawn = 0;
-    if (ser.style != SeriesStyle::kMarkers) {
-      for (const auto& r : runs) {
-        const std::vector<Pt> pts = thin ? ThinLine(r, px_per_x, xr.lo) : r;
-        for (size_t k = 0; k < pts.size(); ++k) {
-          path += (k == 0 ? "M" : "L") + F1(m.X(pts[k].x)) + " " + F1(m.Y(pts[k].y));
-        }
-        if (pts.size() == 1) path += "h0.01";  // a lone point stays visible with round caps
-        drawn += pts.size();
+// One series: its line as one path (thinned to the pixels past max_points), its markers as
+// another (every stride-th point past max_points).
+void AppendSeries(const Plot& plot, const PlotSeries& ser, const std::string& color,
+                  const Layout& l, const std::string& clip, std::string* s) {
+  const double px_per_x = l.pw / (l.xr.hi - l.xr.lo);
+  auto runs = Runs(ser);
+  size_t total = 0;
+  for (const auto& r : runs) total += r.size();
+  const bool thin = total > plot.max_points;
+  std::string path, dots;
+  size_t drawn = 0;
+  if (ser.style != SeriesStyle::kMarkers) {
+    for (const auto& r : runs) {
+      const std::vector<Pt> pts = thin ? ThinLine(r, px_per_x, l.xr.lo) : r;
+      for (size_t k = 0; k < pts.size(); ++k) {
+        path += (k == 0 ? "M" : "L") + F1(l.m.X(pts[k].x)) + " " + F1(l.m.Y(pts[k].y));
       }
+      if (pts.size() == 1) path += "h0.01";  // a lone point stays visible with round caps
+      drawn += pts.size();
     }
-    if (ser.style != SeriesStyle::kLine) {
-      const size_t stride = thin ? (total + plot.max_points - 1) / plot.max_points : 1;
-      size_t idx = 0, marks = 0;
-      for (const auto& r : runs)
-        for (const Pt& p : r) {
-          if (idx++ % stride) continue;
-          dots += "M" + F1(m.X(p.x)) + " " + F1(m.Y(p.y)) + "h0";
-          ++marks;
-        }
-      if (ser.style == SeriesStyle::kMarkers) drawn = marks;
-    }
-    s += "<g class=\"series\" data-name=\"" + EscapeXml(ser.name) + "\" data-points=\"" +
-         std::to_string(drawn) + "\" data-source-points=\"" + std::to_string(total) +
-         "\" clip-path=\"url(#" + clip + ")\" opacity=\"" + F1(ser.opacity) + "\">\n";
-    if (!path.empty())
-      s += "<path d=\"" + path + "\" fill=\"none\" stroke=\"" + color + "\" stroke-width=\"" +
-           F1(ser.line_width_px) + "\" stroke-linejoin=\"round\" stroke-linecap=\"round\"" +
-           (ser.dashed ? " stroke-dasharray=\"6 3\"" : "") + "/>\n";
-    if (!dots.empty())
-      s += "<path d=\"" + dots + "\" fill=\"none\" stroke=\"" + color + "\" stroke-width=\"" +
-           F1(2 * ser.marker_radius_px) + "\" stroke-linecap=\"round\"/>\n";
-    s += "</g>\n";
   }
+  if (ser.style != SeriesStyle::kLine) {
+    const size_t stride = thin ? (total + plot.max_points - 1) / plot.max_points : 1;
+    size_t idx = 0, marks = 0;
+    for (const auto& r : runs)
+      for (const Pt& p : r) {
+        if (idx++ % stride) continue;
+        dots += "M" + F1(l.m.X(p.x)) + " " + F1(l.m.Y(p.y)) + "h0";
+        ++marks;
+      }
+    if (ser.style == SeriesStyle::kMarkers) drawn = marks;
+  }
+  *s += "<g class=\"series\" data-name=\"" + EscapeXml(ser.name) + "\" data-points=\"" +
+        std::to_string(drawn) + "\" data-source-points=\"" + std::to_string(total) +
+        "\" clip-path=\"url(#" + clip + ")\" opacity=\"" + F1(ser.opacity) + "\">\n";
+  if (!path.empty())
+    *s += "<path d=\"" + path + "\" fill=\"none\" stroke=\"" + color + "\" stroke-width=\"" +
+          F1(ser.line_width_px) + "\" stroke-linejoin=\"round\" stroke-linecap=\"round\"" +
+          (ser.dashed ? " stroke-dasharray=\"6 3\"" : "") + "/>\n";
+  if (!dots.empty())
+    *s += "<path d=\"" + dots + "\" fill=\"none\" stroke=\"" + color + "\" stroke-width=\"" +
+          F1(2 * ser.marker_radius_px) + "\" stroke-linecap=\"round\"/>\n";
+  *s += "</g>\n";
+}
 
-  // Axes: frame, ticks, labels, titles.
-  s += "<g class=\"axes\" fill=\"#333\">\n";
-  s += "<rect x=\"" + F1(left) + "\" y=\"" + F1(top) + "\" width=\"" + F1(pw) + "\" height=\"" +
-       F1(ph) + "\" fill=\"none\" stroke=\"#888\" stroke-width=\"1\"/>\n";
+// The axes: frame, ticks, tick labels and the axis titles; then the <svg>'s end.
+void AppendAxes(const Plot& plot, const Layout& l, const Ticks& xt, const Ticks& yt,
+                std::string* s) {
+  const double left = l.left, top = l.top, pw = l.pw, ph = l.ph;
+  *s += "<g class=\"axes\" fill=\"#333\">\n";
+  *s += "<rect x=\"" + F1(left) + "\" y=\"" + F1(top) + "\" width=\"" + F1(pw) + "\" height=\"" +
+        F1(ph) + "\" fill=\"none\" stroke=\"#888\" stroke-width=\"1\"/>\n";
   for (double v : xt.values) {
-    const double x = m.X(v);
-    s += "<line x1=\"" + F1(x) + "\" y1=\"" + F1(top + ph) + "\" x2=\"" + F1(x) + "\" y2=\"" +
-         F1(top + ph + 5) + "\" stroke=\"#888\"/>";
-    s += "<text x=\"" + F1(x) + "\" y=\"" + F1(top + ph + 18) + "\" text-anchor=\"middle\">" +
-         FormatTick(v, xt.step) + "</text>\n";
+    const double x = l.m.X(v);
+    *s += "<line x1=\"" + F1(x) + "\" y1=\"" + F1(top + ph) + "\" x2=\"" + F1(x) + "\" y2=\"" +
+          F1(top + ph + 5) + "\" stroke=\"#888\"/>";
+    *s += "<text x=\"" + F1(x) + "\" y=\"" + F1(top + ph + 18) + "\" text-anchor=\"middle\">" +
+          FormatTick(v, xt.step) + "</text>\n";
   }
   for (double v : yt.values) {
-    const double y = m.Y(v);
-    s += "<line x1=\"" + F1(left - 5) + "\" y1=\"" + F1(y) + "\" x2=\"" + F1(left) + "\" y2=\"" +
-         F1(y) + "\" stroke=\"#888\"/>";
-    s += "<text x=\"" + F1(left - 8) + "\" y=\"" + F1(y + 4) + "\" text-anchor=\"end\">" +
-         FormatTick(v, yt.step) + "</text>\n";
+    const double y = l.m.Y(v);
+    *s += "<line x1=\"" + F1(left - 5) + "\" y1=\"" + F1(y) + "\" x2=\"" + F1(left) + "\" y2=\"" +
+          F1(y) + "\" stroke=\"#888\"/>";
+    *s += "<text x=\"" + F1(left - 8) + "\" y=\"" + F1(y + 4) + "\" text-anchor=\"end\">" +
+          FormatTick(v, yt.step) + "</text>\n";
   }
-  s += "<text class=\"axis-title\" x=\"" + F1(left + pw / 2) + "\" y=\"" + F1(height - 10) +
-       "\" text-anchor=\"middle\">" + EscapeXml(plot.x_label) + "</text>\n";
+  *s += "<text class=\"axis-title\" x=\"" + F1(left + pw / 2) + "\" y=\"" + F1(l.height - 10) +
+        "\" text-anchor=\"middle\">" + EscapeXml(plot.x_label) + "</text>\n";
   const double ymid = top + ph / 2;
-  s += "<text class=\"axis-title\" x=\"16\" y=\"" + F1(ymid) + "\" text-anchor=\"middle\" " +
-       "transform=\"rotate(-90 16 " + F1(ymid) + ")\">" + EscapeXml(plot.y_label) + "</text>\n";
-  s += "</g>\n</svg>\n";
+  *s += "<text class=\"axis-title\" x=\"16\" y=\"" + F1(ymid) + "\" text-anchor=\"middle\" " +
+        "transform=\"rotate(-90 16 " + F1(ymid) + ")\">" + EscapeXml(plot.y_label) + "</text>\n";
+  *s += "</g>\n</svg>\n";
+}
+
+}  // namespace
+
+std::string RenderSvg(const Plot& plot) {
+  const std::vector<std::string> colors = SeriesColors(plot);
+  const std::vector<LegendItem> legend = LegendItems(plot, colors);
+  const Layout l = LayOut(plot, legend);
+  const std::string clip = EscapeXml(plot.id) + "-clip";
+  const Ticks xt = NiceTicks(l.xr.lo, l.xr.hi, std::max(3, static_cast<int>(l.pw / 90)));
+  const Ticks yt = NiceTicks(l.yr.lo, l.yr.hi, std::max(3, static_cast<int>(l.ph / 55)));
+  std::string s;
+  s.reserve(64 * 1024);
+  AppendHeader(plot, l, clip, &s);
+  AppendLegend(legend, l, &s);
+  AppendGrid(l, xt, yt, &s);
+  AppendSpans(plot, l, clip, &s);
+  for (size_t i = 0; i < plot.series.size(); ++i)
+    AppendSeries(plot, plot.series[i], colors[i], l, clip, &s);
+  AppendAxes(plot, l, xt, yt, &s);
   return s;
 }
 
