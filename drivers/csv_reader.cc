@@ -279,20 +279,135 @@ bool LooksBinary(std::string_view data, size_t* offset) {
 
 enum class Dialect { kHeader, kRostopic, kHeaderless };
 
+// The file's text in *data and, past a UTF-8 byte order mark, in *view; an error for a file
+// that is missing, empty or binary.
+Status CsvText(const std::string& path, std::string* data, std::string_view* view) {
+  if (!ReadWholeFile(path, data)) return Status::Error(path + ": cannot open file");
+  *view = std::string_view(*data);
+  if (view->size() >= 3 && std::memcmp(view->data(), "\xEF\xBB\xBF", 3) == 0)
+    view->remove_prefix(3);
+  if (Trim(*view).empty()) return Status::Error(path + ": empty file");
+  size_t bad_offset = 0;
+  if (LooksBinary(*view, &bad_offset)) {
+    return Status::Error(path + ": binary data (byte " + std::to_string(bad_offset) +
+                         "), not a CSV text file");
+  }
+  return Status::Ok();
+}
+
+// What the first record says of the file: its dialect, its column names and (headerless)
+// where the split sentence starts; map is the user's columns with the headerless receive time
+// added.
+struct CsvLayout {
+  Dialect dialect = Dialect::kHeader;
+  std::vector<std::string> names;
+  ColumnMap map;
+  int sentence_cell = -1;  // headerless: where the split sentence starts
+};
+
+// A headerless row's leading cells before its sentence are the receive time: sec + nsec,
+// seconds, or nanoseconds.
+void HeaderlessTime(const CsvRecord& rec, int sentence_cell, ColumnMap* map) {
+  double c0 = kNaN, c1 = kNaN;
+  const bool n0 = rec.n > 0 && ParseNumber(rec.cells[0], &c0);
+  const bool n1 = rec.n > 1 && ParseNumber(rec.cells[1], &c1);
+  if (n0 && IsInteger(rec.cells[0]) && c0 >= kUnixMinS && c0 <= kUnixMaxS && n1 &&
+      IsInteger(rec.cells[1]) && c1 >= 0 && c1 < 1e9 && sentence_cell >= 2) {
+    map->role_to_column["t_sec"] = "col1";
+    map->role_to_column["t_nsec"] = "col2";
+  } else if (n0 && c0 >= kUnixMinS && c0 <= kUnixMaxS) {
+    map->role_to_column["t"] = "col1";
+  } else if (n0 && c0 >= kUnixMinS * 1e9 && c0 <= kUnixMaxS * 1e9) {
+    map->role_to_column["t_ns"] = "col1";
+  }
+}
+
+CsvLayout DetectLayout(const CsvRecord& rec, const ReadOptions& options) {
+  CsvLayout l;
+  l.map = options.columns;
+  // A header is a first row with no number and no sentence in it.
+  bool header = true;
+  for (size_t i = 0; i < rec.n; ++i) {
+    double v;
+    if (ParseNumber(rec.cells[i], &v) || StartsWithDollar(rec.cells[i])) header = false;
+  }
+  if (header) {
+    for (size_t i = 0; i < rec.n; ++i) l.names.emplace_back(Trim(rec.cells[i]));
+    if (!l.names.empty() && l.names[0] == "%time") l.dialect = Dialect::kRostopic;
+    for (std::string& n : l.names) {
+      if (n.rfind("field.", 0) == 0) n.erase(0, 6);
+    }
+    return l;
+  }
+  l.dialect = Dialect::kHeaderless;
+  l.sentence_cell = SentenceCell(rec);
+  const size_t width = l.sentence_cell >= 0 ? static_cast<size_t>(l.sentence_cell) : rec.n;
+  for (size_t i = 0; i < width; ++i) l.names.push_back("col" + std::to_string(i + 1));
+  if (l.sentence_cell >= 0) l.names.push_back("raw");
+  // Users name headerless columns by 1-based number ("t=1") or as "col1".
+  auto& roles = l.map.role_to_column;
+  for (auto& [role, column] : roles) {
+    if (IsInteger(column)) column = "col" + column;
+  }
+  const bool user_time = roles.count("t") || roles.count("t_sec") || roles.count("t_ns");
+  if (l.sentence_cell >= 0 && !user_time) HeaderlessTime(rec, l.sentence_cell, &l.map);
+  if (l.sentence_cell >= 0 && !roles.count("sentence")) roles["sentence"] = "raw";
+  return l;
+}
+
+// The record fitted to the columns (a sentence split on its commas joined again), or why it
+// does not fit (empty when it does).
+std::string FitRecord(const CsvLayout& l, CsvRecord* rec) {
+  if (l.dialect == Dialect::kHeaderless) {
+    if (l.sentence_cell >= 0) {
+      const int at = SentenceCell(*rec);
+      if (at != l.sentence_cell)
+        return at < 0 ? std::string(rec->terminated ? "no sentence in the row"
+                                                    : "truncated row (no sentence)")
+                      : "wrong number of cells before the sentence: " + std::to_string(at) +
+                            ", first row has " + std::to_string(l.sentence_cell);
+      JoinTail(rec, static_cast<size_t>(at));
+    }
+  } else if (rec->n > l.names.size()) {
+    // Where a header names a sentence column, a row whose unquoted sentence was split on
+    // commas is re-joined there.
+    const int at = SentenceCell(*rec);
+    if (at >= 0 && static_cast<size_t>(at) < l.names.size())
+      JoinRange(rec, static_cast<size_t>(at), rec->n - l.names.size() + 1);
+  }
+  if (rec->n == l.names.size()) return "";
+  return std::string(rec->terminated ? "" : "truncated row: ") +
+         "wrong number of cells: " + std::to_string(rec->n) + ", expected " +
+         std::to_string(l.names.size());
+}
+
+// The record's cells as FieldPicker takes them: numbers, text, or nothing where the picker
+// reads no role from the field and it holds no sentence.
+void RecordValues(const CsvRecord& rec, const std::vector<bool>& read_field,
+                  std::vector<FieldValue>* values) {
+  for (size_t i = 0; i < rec.n; ++i) {
+    FieldValue& v = (*values)[i];
+    const std::string& cell = rec.cells[i];
+    v.number = kNaN;
+    v.text.clear();
+    v.is_text = false;
+    if (!read_field[i] && cell.find('$') == std::string::npos) continue;
+    double x;
+    if (ParseNumber(cell, &x)) {
+      v.number = x;  // FieldPicker reads ns, us or s time columns by magnitude
+    } else if (!Trim(cell).empty()) {
+      v.is_text = true;
+      v.text = cell;
+    }
+  }
+}
+
 }  // namespace
 
 Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
   std::string data;
-  if (!ReadWholeFile(path, &data)) return Status::Error(path + ": cannot open file");
-  std::string_view view(data);
-  if (view.size() >= 3 && std::memcmp(view.data(), "\xEF\xBB\xBF", 3) == 0) view.remove_prefix(3);
-  if (Trim(view).empty()) return Status::Error(path + ": empty file");
-  size_t bad_offset = 0;
-  if (LooksBinary(view, &bad_offset)) {
-    return Status::Error(path + ": binary data (byte " + std::to_string(bad_offset) +
-                         "), not a CSV text file");
-  }
-
+  std::string_view view;
+  if (Status st = CsvText(path, &data, &view); !st.ok()) return st;
   CsvScanner scanner(view);
   CsvRecord rec;
   // The first record decides the dialect; skip a malformed one.
@@ -304,55 +419,11 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
     }
   }
   if (!have_first) return Status::Error(path + ": no CSV rows found");
-
-  // A header is a first row with no number and no sentence in it.
-  bool header = true;
-  for (size_t i = 0; i < rec.n; ++i) {
-    double v;
-    if (ParseNumber(rec.cells[i], &v) || StartsWithDollar(rec.cells[i])) header = false;
-  }
-
-  Dialect dialect = Dialect::kHeader;
-  std::vector<std::string> names;
-  ColumnMap map = options.columns;
-  int sentence_cell = -1;  // headerless: where the split sentence starts
-  if (header) {
-    for (size_t i = 0; i < rec.n; ++i) names.emplace_back(Trim(rec.cells[i]));
-    if (!names.empty() && names[0] == "%time") dialect = Dialect::kRostopic;
-    for (std::string& n : names) {
-      if (n.rfind("field.", 0) == 0) n.erase(0, 6);
-    }
-  } else {
-    dialect = Dialect::kHeaderless;
-    sentence_cell = SentenceCell(rec);
-    size_t width = sentence_cell >= 0 ? static_cast<size_t>(sentence_cell) : rec.n;
-    for (size_t i = 0; i < width; ++i) names.push_back("col" + std::to_string(i + 1));
-    if (sentence_cell >= 0) names.push_back("raw");
-    // Users name headerless columns by 1-based number ("t=1") or as "col1".
-    for (auto& [role, column] : map.role_to_column) {
-      if (IsInteger(column)) column = "col" + column;
-    }
-    auto& roles = map.role_to_column;
-    bool user_time = roles.count("t") || roles.count("t_sec") || roles.count("t_ns");
-    if (sentence_cell >= 0 && !user_time) {
-      // The leading cells are the receive time: sec + nsec, seconds, or nanoseconds.
-      double c0 = kNaN, c1 = kNaN;
-      bool n0 = rec.n > 0 && ParseNumber(rec.cells[0], &c0);
-      bool n1 = rec.n > 1 && ParseNumber(rec.cells[1], &c1);
-      if (n0 && IsInteger(rec.cells[0]) && c0 >= kUnixMinS && c0 <= kUnixMaxS && n1 &&
-          IsInteger(rec.cells[1]) && c1 >= 0 && c1 < 1e9 && sentence_cell >= 2) {
-        map.role_to_column["t_sec"] = "col1";
-        map.role_to_column["t_nsec"] = "col2";
-      } else if (n0 && c0 >= kUnixMinS && c0 <= kUnixMaxS) {
-        map.role_to_column["t"] = "col1";
-      } else if (n0 && c0 >= kUnixMinS * 1e9 && c0 <= kUnixMaxS * 1e9) {
-        map.role_to_column["t_ns"] = "col1";
-      }
-    }
-    if (sentence_cell >= 0 && !roles.count("sentence")) roles["sentence"] = "raw";
-  }
+  const CsvLayout layout = DetectLayout(rec, options);
+  const std::vector<std::string>& names = layout.names;
 
   // A map holding only mag_unit still goes to FieldPicker, which then detects the columns.
+  const ColumnMap& map = layout.map;
   const ColumnMap* user = map.empty() && map.mag_unit == MagUnit::kAuto ? nullptr : &map;
   FieldPicker picker(names, BaseName(path), user);
   if (picker.kind() == FieldPicker::Kind::kNothing) {
@@ -363,70 +434,27 @@ Status ReadCsv(const std::string& path, const ReadOptions& options, DriveBuilder
   const size_t rows_in_file = static_cast<size_t>(std::count(view.begin(), view.end(), '\n')) + 1;
   out->Reserve(rows_in_file,
                picker.numeric_kind() == FieldPicker::Kind::kImuNumbers ? rows_in_file : 0);
-  const char* dialect_name = dialect == Dialect::kRostopic     ? "rostopic echo -p"
-                             : dialect == Dialect::kHeaderless ? "no header row"
-                                                               : "header row";
+  const char* dialect_name = layout.dialect == Dialect::kRostopic     ? "rostopic echo -p"
+                             : layout.dialect == Dialect::kHeaderless ? "no header row"
+                                                                      : "header row";
   out->Note(path + ": CSV (" + dialect_name + "), " + picker.Describe());
 
-  // Where a header names a sentence column, rows whose unquoted sentence was split on commas
-  // are re-joined there.
   std::vector<FieldValue> values(names.size());
   std::vector<bool> read_field(names.size());
   for (size_t i = 0; i < names.size(); ++i) read_field[i] = picker.ReadsField(i);
-  bool pending = !header;  // a headerless first record is data
+  bool pending = layout.dialect == Dialect::kHeaderless;  // a headerless first record is data
   int64_t rows = 0;
   SourceRef where{path, 0};
   while (pending || scanner.Next(&rec)) {
     pending = false;
     ++rows;
     where.line = rec.line;
-    if (!rec.error.empty()) {
-      out->Reject(where, rec.error, RecordText(view, rec));
-      continue;
-    }
-    if (dialect == Dialect::kHeaderless) {
-      if (sentence_cell >= 0) {
-        int at = SentenceCell(rec);
-        if (at != sentence_cell) {
-          out->Reject(where,
-                      at < 0 ? std::string(rec.terminated ? "no sentence in the row"
-                                                          : "truncated row (no sentence)")
-                             : "wrong number of cells before the sentence: " + std::to_string(at) +
-                                   ", first row has " + std::to_string(sentence_cell),
-                      RecordText(view, rec));
-          continue;
-        }
-        JoinTail(&rec, static_cast<size_t>(at));
-      }
-    } else if (rec.n > names.size()) {
-      int at = SentenceCell(rec);
-      if (at >= 0 && static_cast<size_t>(at) < names.size()) {
-        JoinRange(&rec, static_cast<size_t>(at), rec.n - names.size() + 1);
-      }
-    }
-    if (rec.n != names.size()) {
-      std::string reason = std::string(rec.terminated ? "" : "truncated row: ") +
-                           "wrong number of cells: " + std::to_string(rec.n) + ", expected " +
-                           std::to_string(names.size());
+    std::string reason = rec.error.empty() ? FitRecord(layout, &rec) : rec.error;
+    if (!reason.empty()) {
       out->Reject(where, reason, RecordText(view, rec));
       continue;
     }
-    for (size_t i = 0; i < rec.n; ++i) {
-      FieldValue& v = values[i];
-      const std::string& cell = rec.cells[i];
-      v.number = kNaN;
-      v.text.clear();
-      v.is_text = false;
-      // A field the picker reads no role from matters only as a sentence.
-      if (!read_field[i] && cell.find('$') == std::string::npos) continue;
-      double x;
-      if (ParseNumber(cell, &x)) {
-        v.number = x;  // FieldPicker reads ns, us or s time columns by magnitude
-      } else if (!Trim(cell).empty()) {
-        v.is_text = true;
-        v.text = cell;
-      }
-    }
+    RecordValues(rec, read_field, &values);
     picker.Add(values, 0, where, out);
   }
   if (rows == 0) return Status::Error(path + ": CSV has a header row but no data rows");
