@@ -547,12 +547,16 @@ class TempCopy {
   std::string path_;
 };
 
-}  // namespace
+// The user's columns, or nullptr where there are none (FieldPicker then detects them).
+const ColumnMap* UserColumns(const ReadOptions& options) {
+  return options.columns.empty() && options.columns.mag_unit == MagUnit::kAuto ? nullptr
+                                                                               : &options.columns;
+}
 
-Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+// The file's format checked: an error for a big-endian, unknown or unreadable one; otherwise
+// *good the bytes matio may read and *problem what damages the rest ("" for none).
+Status CheckMatBytes(const std::string& path, const std::string& bytes, size_t* good,
+                     std::string* problem) {
   const bool marked = bytes.size() >= 128 && bytes[126] == 'I' && bytes[127] == 'M';
   if (bytes.size() >= 128 && bytes[126] == 'M' && bytes[127] == 'I') {
     return Status::Error(path +
@@ -562,25 +566,132 @@ Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder
   const unsigned version =
       marked ? static_cast<unsigned char>(bytes[124]) | static_cast<unsigned char>(bytes[125]) << 8
              : 0;
-  size_t good = bytes.size();
-  std::string problem;
+  *good = bytes.size();
+  problem->clear();
   if (marked && version == 0x0100) {
     MatV5Check check = CheckMatV5(bytes, MatTableOptions{});
     if (check.good_elements == 0 && !check.problem.empty())
       return Status::Error(path + ": damaged MAT v5 file: " + check.problem);
-    good = check.good_bytes;
-    problem = check.problem;
+    *good = check.good_bytes;
+    *problem = check.problem;
   } else if (marked && version != 0x0200) {  // 0x0200: v7.3, an HDF5 file that HDF5 checks
     char v[8];
     std::snprintf(v, sizeof v, "0x%04x", version);
     return Status::Error(path + ": MAT file of unknown version " + v);
   } else if (!marked) {
-    good = CheckMatV4(bytes, &problem);
-    if (good == 0) {
+    *good = CheckMatV4(bytes, problem);
+    if (*good == 0) {
       return Status::Error(path + ": not a readable MATLAB .mat file (" +
-                           (problem.empty() ? std::string("empty") : problem) + ")");
+                           (problem->empty() ? std::string("empty") : *problem) + ")");
     }
   }
+  return Status::Ok();
+}
+
+// What ReadMat found: every variable ("name (class dims)"), what was read, and how many
+// variables are objects of an opaque class not (yet) read.
+struct MatContents {
+  std::vector<std::string> found, summary;
+  size_t opaque = 0;
+};
+
+// A scalar struct of equal-length fields, read as a table.
+void ReadStructVariable(const std::string& path, const std::string& name, matvar_t* var,
+                        const ReadOptions& options, DriveBuilder* out, MatContents* c) {
+  const size_t rows = StructRowCount(var);
+  if (rows == 0) return;
+  std::vector<MatColumn> cols;
+  const unsigned nf = Mat_VarGetNumberOfFields(var);
+  char* const* names = Mat_VarGetStructFieldnames(var);
+  for (unsigned i = 0; i < nf; ++i) {
+    std::string field = names && names[i] ? names[i] : "field" + std::to_string(i);
+    AddFieldColumns(field, Mat_VarGetStructFieldByIndex(var, i, 0), rows, 1, &cols);
+  }
+  std::string described;
+  if (AddTable(path, name, cols, rows, UserColumns(options), out, &described))
+    c->summary.push_back(name + ": struct of " + std::to_string(rows) + " rows, " + described);
+}
+
+// Every variable matio reads: structs and numeric matrices into *out, the rest counted.
+void ReadMatVariables(mat_t* mat, const std::string& path, const ReadOptions& options,
+                      DriveBuilder* out, MatContents* c) {
+  while (true) {
+    MatVarPtr var(Mat_VarReadNext(mat));
+    if (!var) break;
+    const std::string name = var->name ? var->name : "";
+    if (var->class_type == MAT_C_OPAQUE || var->class_type == MAT_C_OBJECT) {
+      ++c->opaque;
+      continue;
+    }
+    if (name.empty() || name.rfind("__", 0) == 0) continue;  // __function_workspace__ etc.
+    c->found.push_back(name + " (" + ClassText(var->class_type) + " " + DimsText(var.get()) + ")");
+    if (var->class_type == MAT_C_STRUCT && NumElements(var.get()) == 1) {
+      ReadStructVariable(path, name, var.get(), options, out, c);
+    } else if (IsNumericClass(var->class_type)) {
+      BareMatrixResult r = AddBareMatrix(path, name, var.get(), out);
+      if (r.recognised) c->summary.push_back(r.what);
+    }
+  }
+}
+
+// MATLAB table objects, read from the file's subsystem data (drivers/mat_table.h); "; why"
+// when they could not be parsed, else "".
+std::string ReadMatTableObjects(const std::string& bytes, const std::string& path,
+                                const ReadOptions& options, DriveBuilder* out, MatContents* c) {
+  std::vector<MatTable> tables;
+  Status ts = ParseMatTables(bytes, path, MatTableOptions{}, &tables);
+  for (const MatTable& t : tables) {
+    std::vector<MatColumn> cols;
+    for (const MatTableColumn& col : t.columns) cols.push_back({col.name, col.numbers, col.texts});
+    std::string described;
+    if (!AddTable(path, t.var, cols, t.rows, UserColumns(options), out, &described)) continue;
+    c->summary.push_back(t.var + ": table of " + std::to_string(t.rows) + " rows, " + described);
+    for (const std::string& n : t.notes) out->Note(path + ": " + n);
+    --c->opaque;
+  }
+  return ts.ok() ? "" : "; " + ts.message();
+}
+
+// The error for a file of which nothing was read: its objects' class, or its variables.
+Status NothingRead(const std::string& path, const std::string& bytes, const MatContents& c,
+                   const std::string& table_error) {
+  if (c.opaque > 0) {
+    std::string cls = "table";
+    std::string var;
+    for (const OpaqueVar& v : FindOpaqueVars(bytes)) {
+      if (v.class_name != "?") {
+        cls = v.class_name;
+        var = v.name;
+        break;
+      }
+    }
+    if (cls == "table" || cls == "timetable") {
+      return Status::Error(
+          path + ": holds a MATLAB " + cls + " object" + (var.empty() ? "" : " '" + var + "'") +
+          " (opaque MCOS class) whose columns navfuse could not use" + table_error +
+          "; in MATLAB save it with table2struct(T, 'ToScalar', true) or "
+          "export it with writetable to CSV");
+    }
+    return Status::Error(path + ": holds a MATLAB object of class '" + cls + "'" +
+                         (var.empty() ? "" : " ('" + var + "')") +
+                         " (opaque MCOS class), which navfuse cannot read; save its data as "
+                         "numeric arrays or a struct of arrays");
+  }
+  std::string list;
+  for (const std::string& f : c.found) list += (list.empty() ? "" : ", ") + f;
+  return Status::Error(path + ": no IMU or GPS data recognised in the .mat file (variables: " +
+                       (list.empty() ? std::string("none") : list) + ")");
+}
+
+}  // namespace
+
+Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder* out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error(path + ": cannot open");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  size_t good = 0;
+  std::string problem;
+  if (Status st = CheckMatBytes(path, bytes, &good, &problem); !st.ok()) return st;
   TempCopy copy;
   if (!problem.empty()) {
     Status st = copy.Write(std::string_view(bytes).substr(0, good), ".mat");
@@ -590,95 +701,16 @@ Status ReadMat(const std::string& path, const ReadOptions& options, DriveBuilder
   }
   mat_t* mat = Mat_Open(problem.empty() ? path.c_str() : copy.path().c_str(), MAT_ACC_RDONLY);
   if (mat == nullptr) return Status::Error(path + ": not a readable MATLAB .mat file");
-  std::vector<std::string> found;    // "name (class dims)" of every variable
-  std::vector<std::string> summary;  // what was read
-  size_t opaque = 0;
-  while (true) {
-    MatVarPtr var(Mat_VarReadNext(mat));
-    if (!var) break;
-    const std::string name = var->name ? var->name : "";
-    if (var->class_type == MAT_C_OPAQUE || var->class_type == MAT_C_OBJECT) {
-      ++opaque;
-      continue;
-    }
-    if (name.empty() || name.rfind("__", 0) == 0) continue;  // __function_workspace__ etc.
-    found.push_back(name + " (" + ClassText(var->class_type) + " " + DimsText(var.get()) + ")");
-    if (var->class_type == MAT_C_STRUCT && NumElements(var.get()) == 1) {
-      const size_t rows = StructRowCount(var.get());
-      if (rows == 0) continue;
-      std::vector<MatColumn> cols;
-      const unsigned nf = Mat_VarGetNumberOfFields(var.get());
-      char* const* names = Mat_VarGetStructFieldnames(var.get());
-      for (unsigned i = 0; i < nf; ++i) {
-        std::string field = names && names[i] ? names[i] : "field" + std::to_string(i);
-        AddFieldColumns(field, Mat_VarGetStructFieldByIndex(var.get(), i, 0), rows, 1, &cols);
-      }
-      const ColumnMap* user = options.columns.empty() && options.columns.mag_unit == MagUnit::kAuto
-                                  ? nullptr
-                                  : &options.columns;
-      std::string described;
-      if (AddTable(path, name, cols, rows, user, out, &described)) {
-        summary.push_back(name + ": struct of " + std::to_string(rows) + " rows, " + described);
-      }
-    } else if (IsNumericClass(var->class_type)) {
-      BareMatrixResult r = AddBareMatrix(path, name, var.get(), out);
-      if (r.recognised) summary.push_back(r.what);
-    }
-  }
+  MatContents c;
+  ReadMatVariables(mat, path, options, out, &c);
   Mat_Close(mat);
-
-  // MATLAB table objects, read from the file's subsystem data (drivers/mat_table.h).
-  std::string table_error;
-  if (opaque > 0) {
-    std::vector<MatTable> tables;
-    Status ts = ParseMatTables(bytes, path, MatTableOptions{}, &tables);
-    if (!ts.ok()) table_error = "; " + ts.message();
-    const ColumnMap* user = options.columns.empty() && options.columns.mag_unit == MagUnit::kAuto
-                                ? nullptr
-                                : &options.columns;
-    for (const MatTable& t : tables) {
-      std::vector<MatColumn> cols;
-      for (const MatTableColumn& c : t.columns) cols.push_back({c.name, c.numbers, c.texts});
-      std::string described;
-      if (!AddTable(path, t.var, cols, t.rows, user, out, &described)) continue;
-      summary.push_back(t.var + ": table of " + std::to_string(t.rows) + " rows, " + described);
-      for (const std::string& n : t.notes) out->Note(path + ": " + n);
-      --opaque;
-    }
-  }
-
-  if (summary.empty()) {
-    if (opaque > 0) {
-      std::string cls = "table";
-      std::string var;
-      for (const OpaqueVar& v : FindOpaqueVars(bytes)) {
-        if (v.class_name != "?") {
-          cls = v.class_name;
-          var = v.name;
-          break;
-        }
-      }
-      if (cls == "table" || cls == "timetable") {
-        return Status::Error(
-            path + ": holds a MATLAB " + cls + " object" + (var.empty() ? "" : " '" + var + "'") +
-            " (opaque MCOS class) whose columns navfuse could not use" + table_error +
-            "; in MATLAB save it with table2struct(T, 'ToScalar', true) or "
-            "export it with writetable to CSV");
-      }
-      return Status::Error(path + ": holds a MATLAB object of class '" + cls + "'" +
-                           (var.empty() ? "" : " ('" + var + "')") +
-                           " (opaque MCOS class), which navfuse cannot read; save its data as "
-                           "numeric arrays or a struct of arrays");
-    }
-    std::string list;
-    for (const std::string& f : found) list += (list.empty() ? "" : ", ") + f;
-    return Status::Error(path + ": no IMU or GPS data recognised in the .mat file (variables: " +
-                         (list.empty() ? std::string("none") : list) + ")");
-  }
+  const std::string table_error =
+      c.opaque > 0 ? ReadMatTableObjects(bytes, path, options, out, &c) : "";
+  if (c.summary.empty()) return NothingRead(path, bytes, c, table_error);
   out->AddSource(path);
-  for (const std::string& s : summary) out->Note(path + ": " + s);
-  if (opaque > 0) {
-    out->Note(path + ": skipped " + std::to_string(opaque) +
+  for (const std::string& s : c.summary) out->Note(path + ": " + s);
+  if (c.opaque > 0) {
+    out->Note(path + ": skipped " + std::to_string(c.opaque) +
               " MATLAB object(s) of an opaque class that navfuse cannot read");
   }
   return Status::Ok();
