@@ -132,11 +132,11 @@ DriveBuilder::DriveBuilder(const DriveBuilder& other, Drive* drive)
       numeric_imu_(other.numeric_imu_),
       mag_only_(other.mag_only_),
       pending_files_(other.pending_files_),
+      memos_(other.memos_),
       nmea_(other.nmea_),
       order_(other.order_),
       lines_from_log_only_(other.lines_from_log_only_),
-      time_order_(other.time_order_),
-      memos_(other.memos_) {}
+      time_order_(other.time_order_) {}
 
 bool DriveBuilder::Append(DriveBuilder&& later, Drive&& later_drive) {
   for (const auto& entry : later.time_order_) {

@@ -292,23 +292,23 @@ int FieldPicker::Find(std::string_view role) const {
 
 std::string FieldPicker::Describe() const { return description_; }
 
-void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_ns,
-                      const SourceRef& where, DriveBuilder* out) const {
-  auto num = [&](Role role) -> double {
-    int i = At(role);
-    if (i < 0 || static_cast<size_t>(i) >= values.size()) return kNaN;
-    const FieldValue& v = values[i];
-    if (v.is_text) {
-      // Numbers written as text (CSV cells) are read here.
-      if (v.text.empty()) return kNaN;
-      char* end = nullptr;
-      double x = std::strtod(v.text.c_str(), &end);
-      return end == v.text.c_str() ? kNaN : x;
-    }
-    return v.number;
-  };
+double FieldPicker::Number(const std::vector<FieldValue>& values, Role role) const {
+  const int i = At(role);
+  if (i < 0 || static_cast<size_t>(i) >= values.size()) return kNaN;
+  const FieldValue& v = values[i];
+  if (v.is_text) {
+    // Numbers written as text (CSV cells) are read here.
+    if (v.text.empty()) return kNaN;
+    char* end = nullptr;
+    double x = std::strtod(v.text.c_str(), &end);
+    return end == v.text.c_str() ? kNaN : x;
+  }
+  return v.number;
+}
 
-  // Receive time: header stamp if it is Unix time, else a record-time column, else fallback.
+int64_t FieldPicker::ReceiveTimeNs(const std::vector<FieldValue>& values,
+                                   int64_t fallback_t_ns) const {
+  auto num = [&](Role role) { return Number(values, role); };
   int64_t t_ns = 0;
   if (At(kRecSec) >= 0 && At(kRecNsec) >= 0 && At(kTSec) >= 0) {
     t_ns = PlausibleUnixNs(num(kRecSec));
@@ -326,23 +326,81 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
   }
   if (!t_ns && At(kRecTime) >= 0) t_ns = PlausibleUnixNs(num(kRecTime));
   if (!t_ns) t_ns = fallback_t_ns;
+  return t_ns;
+}
 
-  // 1. A raw sentence, in the sentence column or in any text field.
-  int si = At(kSentence);
-  const std::string* sentence = nullptr;
+const std::string* FieldPicker::Sentence(const std::vector<FieldValue>& values) const {
+  const int si = At(kSentence);
   if (si >= 0 && static_cast<size_t>(si) < values.size() && values[si].is_text &&
-      values[si].text.find('$') != std::string::npos) {
-    sentence = &values[si].text;
-  } else {
-    for (const auto& v : values) {
-      if (v.is_text &&
-          (v.text.find("$VN") != std::string::npos ||
-           (v.text.find("$G") != std::string::npos && v.text.find('*') != std::string::npos))) {
-        sentence = &v.text;
-        break;
-      }
+      values[si].text.find('$') != std::string::npos)
+    return &values[si].text;
+  for (const auto& v : values) {
+    if (v.is_text &&
+        (v.text.find("$VN") != std::string::npos ||
+         (v.text.find("$G") != std::string::npos && v.text.find('*') != std::string::npos)))
+      return &v.text;
+  }
+  return nullptr;
+}
+
+void FieldPicker::AddImuNumbers(const std::vector<FieldValue>& values, int64_t t_ns,
+                                const SourceRef& where, DriveBuilder* out) const {
+  auto num = [&](Role role) { return Number(values, role); };
+  constexpr double kDegToRad = M_PI / 180.0;
+  ImuSample s;
+  s.gyro_rad_s = {num(kGyroX), num(kGyroY), num(kGyroZ)};
+  s.accel_m_s2 = {num(kAccelX), num(kAccelY), num(kAccelZ)};
+  s.mag_gauss = {num(kMagX), num(kMagY), num(kMagZ)};
+  if (At(kYaw) >= 0 && At(kPitch) >= 0 && At(kRoll) >= 0) {
+    s.yaw_rad = num(kYaw) * kDegToRad;
+    s.pitch_rad = num(kPitch) * kDegToRad;
+    s.roll_rad = num(kRoll) * kDegToRad;
+  } else if (At(kQw) >= 0) {
+    double x = num(kQx), y = num(kQy), z = num(kQz), w = num(kQw);
+    double n = std::sqrt(x * x + y * y + z * z + w * w);
+    if (n > 0.5) {
+      x /= n, y /= n, z /= n, w /= n;
+      // Z-Y-X (yaw, pitch, roll) as the VN-100 reports them.
+      s.yaw_rad = std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+      s.pitch_rad = std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0));
+      s.roll_rad = std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y));
     }
   }
+  if (!s.gyro_rad_s.allFinite() || !s.accel_m_s2.allFinite()) {
+    out->Reject(where, "IMU record with a missing or non-numeric gyro/accel value");
+    return;
+  }
+  out->AddImu(t_ns, s, mag_unit_, where);
+}
+
+void FieldPicker::AddGpsNumbers(const std::vector<FieldValue>& values, int64_t t_ns,
+                                const SourceRef& where, DriveBuilder* out) const {
+  auto num = [&](Role role) { return Number(values, role); };
+  GpsFix f;
+  f.lat_deg = num(kLat);
+  f.lon_deg = num(kLon);
+  f.alt_m = num(kAlt);
+  f.hdop = num(kHdop);
+  double q = num(kFix);
+  // Range-checked as doubles: casting a huge value to int is undefined.
+  if (std::isfinite(q) && q >= -1 && q <= 99) f.fix_quality = static_cast<int>(q);
+  double st = num(kNavsatStatus);  // NavSatStatus: -1 no fix, 0 fix, 1 SBAS, 2 GBAS
+  if (std::isfinite(st) && !std::isfinite(q)) f.fix_quality = st < 0 ? 0 : (st > 0 ? 2 : 1);
+  double sats = num(kSats);
+  if (std::isfinite(sats) && sats >= 0 && sats <= 999) f.satellites = static_cast<int>(sats);
+  f.speed_m_s = num(kSpeed);
+  f.course_deg = num(kCourse);
+  int ui = At(kUtcTod);
+  if (ui >= 0 && static_cast<size_t>(ui) < values.size())
+    f.time_of_day_s = TimeOfDayCell(values[ui]);
+  out->AddGps(t_ns, f, where);
+}
+
+void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_ns,
+                      const SourceRef& where, DriveBuilder* out) const {
+  const int64_t t_ns = ReceiveTimeNs(values, fallback_t_ns);
+  // 1. A raw sentence, in the sentence column or in any text field.
+  const std::string* sentence = Sentence(values);
   if (t_ns <= 0 && (sentence || kind_ != Kind::kNothing)) {
     out->Reject(where, "no usable receive time in the record");
     return;
@@ -358,37 +416,10 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
                 i >= 0 && static_cast<size_t>(i) < values.size() ? values[i].text : "");
     return;
   }
-
-  if (numeric_kind_ == Kind::kImuNumbers) {
-    constexpr double kDegToRad = M_PI / 180.0;
-    ImuSample s;
-    s.gyro_rad_s = {num(kGyroX), num(kGyroY), num(kGyroZ)};
-    s.accel_m_s2 = {num(kAccelX), num(kAccelY), num(kAccelZ)};
-    s.mag_gauss = {num(kMagX), num(kMagY), num(kMagZ)};
-    if (At(kYaw) >= 0 && At(kPitch) >= 0 && At(kRoll) >= 0) {
-      s.yaw_rad = num(kYaw) * kDegToRad;
-      s.pitch_rad = num(kPitch) * kDegToRad;
-      s.roll_rad = num(kRoll) * kDegToRad;
-    } else if (At(kQw) >= 0) {
-      double x = num(kQx), y = num(kQy), z = num(kQz), w = num(kQw);
-      double n = std::sqrt(x * x + y * y + z * z + w * w);
-      if (n > 0.5) {
-        x /= n, y /= n, z /= n, w /= n;
-        // Z-Y-X (yaw, pitch, roll) as the VN-100 reports them.
-        s.yaw_rad = std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
-        s.pitch_rad = std::asin(std::clamp(2 * (w * y - z * x), -1.0, 1.0));
-        s.roll_rad = std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y));
-      }
-    }
-    if (!s.gyro_rad_s.allFinite() || !s.accel_m_s2.allFinite()) {
-      out->Reject(where, "IMU record with a missing or non-numeric gyro/accel value");
-      return;
-    }
-    out->AddImu(t_ns, s, mag_unit_, where);
-    return;
-  }
+  // 2. The numbers.
+  if (numeric_kind_ == Kind::kImuNumbers) return AddImuNumbers(values, t_ns, where, out);
   if (numeric_kind_ == Kind::kMagNumbers) {
-    Eigen::Vector3d m(num(kMagX), num(kMagY), num(kMagZ));
+    Eigen::Vector3d m(Number(values, kMagX), Number(values, kMagY), Number(values, kMagZ));
     if (!m.allFinite()) {
       out->Reject(where, "magnetometer record with a non-numeric value");
       return;
@@ -396,27 +427,7 @@ void FieldPicker::Add(const std::vector<FieldValue>& values, int64_t fallback_t_
     out->AddMag(t_ns, m, mag_unit_, where);
     return;
   }
-  if (numeric_kind_ == Kind::kGpsNumbers) {
-    GpsFix f;
-    f.lat_deg = num(kLat);
-    f.lon_deg = num(kLon);
-    f.alt_m = num(kAlt);
-    f.hdop = num(kHdop);
-    double q = num(kFix);
-    // Range-checked as doubles: casting a huge value to int is undefined.
-    if (std::isfinite(q) && q >= -1 && q <= 99) f.fix_quality = static_cast<int>(q);
-    double st = num(kNavsatStatus);  // NavSatStatus: -1 no fix, 0 fix, 1 SBAS, 2 GBAS
-    if (std::isfinite(st) && !std::isfinite(q)) f.fix_quality = st < 0 ? 0 : (st > 0 ? 2 : 1);
-    double sats = num(kSats);
-    if (std::isfinite(sats) && sats >= 0 && sats <= 999) f.satellites = static_cast<int>(sats);
-    f.speed_m_s = num(kSpeed);
-    f.course_deg = num(kCourse);
-    int ui = At(kUtcTod);
-    if (ui >= 0 && static_cast<size_t>(ui) < values.size())
-      f.time_of_day_s = TimeOfDayCell(values[ui]);
-    out->AddGps(t_ns, f, where);
-    return;
-  }
+  if (numeric_kind_ == Kind::kGpsNumbers) return AddGpsNumbers(values, t_ns, where, out);
   out->Reject(where, "record holds no VN-100 or GPS data");
 }
 

@@ -110,6 +110,18 @@ class FieldPicker {
   };
   int Find(std::string_view role) const;
   int At(Role role) const { return at_[role]; }
+  // The field of role as a number (text read as one), NaN where the record has none.
+  double Number(const std::vector<FieldValue>& values, Role role) const;
+  // The record's receive time, ns: a Unix-time header stamp, else a record-time column, else
+  // fallback_t_ns.
+  int64_t ReceiveTimeNs(const std::vector<FieldValue>& values, int64_t fallback_t_ns) const;
+  // The record's raw sentence: the sentence column's, else any text field's; nullptr for none.
+  const std::string* Sentence(const std::vector<FieldValue>& values) const;
+  // The numbers of an IMU / GPS record into out (or a rejection naming what is missing).
+  void AddImuNumbers(const std::vector<FieldValue>& values, int64_t t_ns, const SourceRef& where,
+                     DriveBuilder* out) const;
+  void AddGpsNumbers(const std::vector<FieldValue>& values, int64_t t_ns, const SourceRef& where,
+                     DriveBuilder* out) const;
   Kind kind_ = Kind::kNothing;
   Kind numeric_kind_ = Kind::kNothing;  // what the numbers hold, used when no sentence is found
   std::vector<std::string> names_;
