@@ -408,33 +408,12 @@ int ParseArgs(int argc, char** argv, Args* args) {
   return 0;
 }
 
-int main(int argc, char** argv) {
-  Args args;
-  if (const int code = ParseArgs(argc, argv, &args)) return code;
-  SmootherOptions& o = args.o;
-  const std::vector<std::string>& paths = args.paths;
-  const int phases = args.phases;
-  Drive drive;
-  Status st = ReadRecordings(paths, ReadOptions(), &drive);
-  if (!st.ok()) {
-    std::fprintf(stderr, "%s\n", st.message().c_str());
-    return 1;
-  }
-  Calibration mag_cal;
-  MagCalibrationResult mr;
-  if (CalibrateMagnetometer(drive, CalibrationOptions(), &mr).ok()) mag_cal = mr.calibration;
-  BaselineResult base;
-  const bool have_base = RunBaseline(drive, mag_cal, FilterOptions(), &base).ok();
-  o.marginals.compute_trajectory_sigma = false;
-  // The oracles hold the full solve's values.
-  o.hold.keep_values =
-      args.oracle_globals || args.oracle_biases || args.oracle_all || !args.oracle_hold.empty();
-  SmootherResult r;
-  st = SmoothDrive(drive, o, nullptr, nullptr, &r);
-  if (!st.ok()) {
-    std::fprintf(stderr, "smoother: %s\n", st.message().c_str());
-    return 1;
-  }
+namespace {
+
+// The headline: heading RMS of the smoother beside the baseline's, the outage figure, and every
+// global estimate with its sigma (beside the outage re-solve's where it moves).
+void PrintHeadline(const SmootherResult& r, const BaselineResult& base, bool have_base,
+                   const OutageResult& out) {
   double smoother_deg = kNaN;
   if (have_base && base.has_gps) {
     std::vector<double> t, h;
@@ -449,15 +428,6 @@ int main(int argc, char** argv) {
     auto it = base.heading_errors.find(key);
     return it == base.heading_errors.end() ? kNaN : it->second.rms_deg;
   };
-  DeadReckoningTrack dr;
-  if (have_base) {
-    dr.t_s = base.series.t_s;
-    dr.east_m = base.series.dr_east_m;
-    dr.north_m = base.series.dr_north_m;
-  }
-  OutageResult out;
-  st = SmoothDriveOutages(drive, o, nullptr, OutageOptions(), dr, nullptr, &out);
-  if (phases > 1) PrintOutagePhases(drive, o, dr, phases, r, out);
   const Calibration& c = r.calibration;
   const Calibration& s = r.sigma;
   std::printf(
@@ -475,17 +445,12 @@ int main(int argc, char** argv) {
       r.accel_x_arm_sigma_m, c.accel_bias_m_s2, s.accel_bias_m_s2, r.mount_yaw_deg,
       r.mount_yaw_sigma_deg, out.solution.mount_yaw_deg, r.accel_bias_walk_m_s2_rts,
       out.solution.accel_bias_walk_m_s2_rts);
-  PrintOutageSplit(drive, r, out);
-  if (args.windows) PrintOutageWindows(drive, r, out);
-  if (have_base && base.has_gps)
-    PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
-  const FieldResidualStats& fr = r.field_residual;
-  std::printf(
-      "  field residual: %.4f G along, %.4f G across magnetic north (B_h %.4f G; sill %.4f G, "
-      "nugget %.4f G), correlated over %.0f m of road\n",
-      fr.sd_along_gauss, fr.sd_across_gauss, r.horizontal_field_gauss, std::sqrt(fr.sill_gauss2),
-      std::sqrt(fr.nugget_gauss2), fr.correlation_m);
-  if (args.halves) PrintHalves(drive, o, r);
+}
+
+// The oracles args asks for (PrintOracle), in the order of the command line's description.
+void PrintOracles(const Args& args, const Drive& drive, const SmootherOptions& o,
+                  const SmootherResult& r, const DeadReckoningTrack& dr) {
+  const int phases = args.phases;
   const bool w = args.oracle_full_walk;
   if (args.oracle_stops)
     PrintOracle("stops held", drive, OracleOptions(o, r, false, false, true, w), dr, phases, r);
@@ -508,6 +473,57 @@ int main(int argc, char** argv) {
   if (args.oracle_all)
     PrintOracle("globals, biases and stops held", drive, OracleOptions(o, r, true, true, true, w),
                 dr, phases, r);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  if (const int code = ParseArgs(argc, argv, &args)) return code;
+  SmootherOptions& o = args.o;
+  Drive drive;
+  Status st = ReadRecordings(args.paths, ReadOptions(), &drive);
+  if (!st.ok()) {
+    std::fprintf(stderr, "%s\n", st.message().c_str());
+    return 1;
+  }
+  Calibration mag_cal;
+  MagCalibrationResult mr;
+  if (CalibrateMagnetometer(drive, CalibrationOptions(), &mr).ok()) mag_cal = mr.calibration;
+  BaselineResult base;
+  const bool have_base = RunBaseline(drive, mag_cal, FilterOptions(), &base).ok();
+  o.marginals.compute_trajectory_sigma = false;
+  // The oracles hold the full solve's values.
+  o.hold.keep_values =
+      args.oracle_globals || args.oracle_biases || args.oracle_all || !args.oracle_hold.empty();
+  SmootherResult r;
+  st = SmoothDrive(drive, o, nullptr, nullptr, &r);
+  if (!st.ok()) {
+    std::fprintf(stderr, "smoother: %s\n", st.message().c_str());
+    return 1;
+  }
+  DeadReckoningTrack dr;
+  if (have_base) {
+    dr.t_s = base.series.t_s;
+    dr.east_m = base.series.dr_east_m;
+    dr.north_m = base.series.dr_north_m;
+  }
+  OutageResult out;
+  st = SmoothDriveOutages(drive, o, nullptr, OutageOptions(), dr, nullptr, &out);
+  if (args.phases > 1) PrintOutagePhases(drive, o, dr, args.phases, r, out);
+  PrintHeadline(r, base, have_base, out);
+  PrintOutageSplit(drive, r, out);
+  if (args.windows) PrintOutageWindows(drive, r, out);
+  if (have_base && base.has_gps)
+    PrintAntennaLead(r, base.gps, FilterOptions().min_course_speed_m_s);
+  const FieldResidualStats& fr = r.field_residual;
+  std::printf(
+      "  field residual: %.4f G along, %.4f G across magnetic north (B_h %.4f G; sill %.4f G, "
+      "nugget %.4f G), correlated over %.0f m of road\n",
+      fr.sd_along_gauss, fr.sd_across_gauss, r.horizontal_field_gauss, std::sqrt(fr.sill_gauss2),
+      std::sqrt(fr.nugget_gauss2), fr.correlation_m);
+  if (args.halves) PrintHalves(drive, o, r);
+  PrintOracles(args, drive, o, r, dr);
   for (const std::string& n : r.notes)
     if (n.find("noise density") != std::string::npos || n.find("initial") != std::string::npos ||
         n.find("bias walk") != std::string::npos || n.find("baseline") != std::string::npos ||
