@@ -13,8 +13,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <deque>
+#include <functional>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -218,121 +220,99 @@ struct Args {
 };
 
 // 0, or the exit code with the message printed.
+// Setters for ParseArgs' flag tables: each reads the flag's value into its field.
+using Setter = std::function<void(const char*)>;
+Setter Double(double* x) {
+  return [x](const char* v) { *x = std::atof(v); };
+}
+Setter Int(int* x) {
+  return [x](const char* v) { *x = std::atoi(v); };
+}
+Setter Bool(bool* x) {
+  return [x](const char* v) { *x = std::atoi(v) != 0; };
+}
+Setter Text(std::string* x) {
+  return [x](const char* v) { *x = v; };
+}
+Setter Append(std::vector<std::string>* x) {
+  return [x](const char* v) { x->emplace_back(v); };
+}
+
+// The flags that set the run and the simulated drives.
+std::map<std::string, Setter> RunFlags(Args* a) {
+  return {
+      {"--seeds", Int(&a->seeds)},
+      {"--first", Int(&a->first)},
+      {"--duration", Double(&a->duration)},
+      {"--noise", Text(&a->noise)},
+      {"--sim-gps-white", Double(&a->sim_white)},
+      {"--sim-gps-wander", Double(&a->sim_wander)},
+      {"--sim-gps-tau", Double(&a->sim_tau)},
+      {"--sim-mag-env", Double(&a->sim_env)},
+      {"--sim-mag-disturbances", Int(&a->sim_dist)},
+      {"--sim-ahrs-noise", Double(&a->sim_ahrs)},
+      {"--sim-gps-outliers", Double(&a->sim_outliers)},
+      {"--sim-gps-frozen", Double(&a->sim_frozen)},
+      {"--sim-gps-dropout-at", Double(&a->sim_dropout)},
+      {"--sim-ahrs-pitch-bias", Double(&a->sim_ahrs_pitch)},
+      {"--sim-ahrs-roll-bias", Double(&a->sim_ahrs_roll)},
+      {"--sim-gyro-noise-scale", Double(&a->sim_gyro_scale)},
+      {"--sim-ahrs-tilt-from-accel", Int(&a->sim_tilt_from_accel)},
+      {"--timeline", Bool(&a->timeline)},
+      {"--sim-rmc", Int(&a->sim_rmc)},
+      {"--sim", Append(&a->sim_set)},
+  };
+}
+
+// The flags that set SmootherOptions fields.
+std::map<std::string, Setter> SmootherFlags(SmootherOptions* o) {
+  return {
+      {"--knot", Double(&o->knots.knot_interval_s)},
+      {"--gps-white", Double(&o->noise.gps_white_sigma_m)},
+      {"--gps-wander", Double(&o->noise.gps_wander_sigma_m)},
+      {"--gps-tau", Double(&o->noise.gps_wander_tau_s)},
+      {"--lateral", Double(&o->noise.lateral_noise_m_s2_rts)},
+      {"--accel", Double(&o->noise.accel_noise_m_s_rts)},
+      {"--gyro", Double(&o->noise.gyro_noise_rad_rts)},
+      {"--mag", Double(&o->noise.mag_sigma_1s_rad)},
+      {"--accel-bias-walk", Double(&o->noise.accel_bias_walk_m_s2_rts)},
+      {"--gyro-bias-walk", Double(&o->noise.gyro_bias_walk_rad_s_rts)},
+      {"--velocity-scale-prior", Double(&o->priors.velocity_scale_prior_sigma)},
+      {"--kinematics", Double(&o->noise.kinematics_noise_m_rts)},
+      {"--rate-window", Double(&o->knots.yaw_rate_fit_half_window_s)},
+      {"--lat-adapt", Bool(&o->adapt.adapt_lateral_noise)},
+      {"--eiv-ratio", Bool(&o->knots.yaw_accel_ratio_from_samples)},
+      {"--accel-s-a", Bool(&o->knots.accel_noise_scales_with_s_a)},
+      {"--lat-adapt-min", Double(&o->adapt.lateral_adapt_min)},
+      {"--walk-adapt", Bool(&o->adapt.adapt_accel_bias_walk)},
+      {"--mag-adapt", Bool(&o->adapt.adapt_mag_noise)},
+      {"--accel-arm-is-x-c", Bool(&o->model.accel_x_arm_is_x_c)},
+      {"--vertical-iron", Bool(&o->model.estimate_vertical_iron)},
+      {"--vertical-coupling", Bool(&o->model.estimate_vertical_coupling)},
+      {"--vertical-soft-prior", Double(&o->priors.vertical_soft_iron_prior_rel)},
+      {"--transient-sigmas", Double(&o->adapt.mag_transient_reject_sigmas)},
+      {"--transient-extend", Double(&o->adapt.mag_transient_extend_sigmas)},
+      {"--transient-pad", Double(&o->adapt.mag_transient_pad_s)},
+      {"--reject-transients", Bool(&o->adapt.reject_mag_transients)},
+      {"--gps-velocity", Bool(&o->model.use_gps_velocity)},
+      {"--walk-ratio", Double(&o->adapt.accel_walk_adapt_ratio)},
+      {"--gyro-pitch-tau", Double(&o->model.gyro_pitch_tau_s)},
+      {"--tilt-accel-time", Double(&o->model.tilt_pitch_accel_time_s)},
+      {"--pitch-drift-min-stop", Double(&o->marginals.pitch_drift_min_stop_s)},
+      {"--baseline-init", Bool(&o->init.initialise_from_baseline)},
+  };
+}
+
 int ParseArgs(int argc, char** argv, Args* a) {
-  SmootherOptions& so = a->so;
+  std::map<std::string, Setter> flags = RunFlags(a);
+  flags.merge(SmootherFlags(&a->so));
   for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string k = argv[i];
-    const char* v = argv[i + 1];
-    if (k == "--seeds")
-      a->seeds = std::atoi(v);
-    else if (k == "--first")
-      a->first = std::atoi(v);
-    else if (k == "--duration")
-      a->duration = std::atof(v);
-    else if (k == "--noise")
-      a->noise = v;
-    else if (k == "--knot")
-      so.knots.knot_interval_s = std::atof(v);
-    else if (k == "--sim-gps-white")
-      a->sim_white = std::atof(v);
-    else if (k == "--sim-gps-wander")
-      a->sim_wander = std::atof(v);
-    else if (k == "--sim-gps-tau")
-      a->sim_tau = std::atof(v);
-    else if (k == "--sim-mag-env")
-      a->sim_env = std::atof(v);
-    else if (k == "--sim-mag-disturbances")
-      a->sim_dist = std::atoi(v);
-    else if (k == "--sim-ahrs-noise")
-      a->sim_ahrs = std::atof(v);
-    else if (k == "--gps-white")
-      so.noise.gps_white_sigma_m = std::atof(v);
-    else if (k == "--gps-wander")
-      so.noise.gps_wander_sigma_m = std::atof(v);
-    else if (k == "--gps-tau")
-      so.noise.gps_wander_tau_s = std::atof(v);
-    else if (k == "--lateral")
-      so.noise.lateral_noise_m_s2_rts = std::atof(v);
-    else if (k == "--accel")
-      so.noise.accel_noise_m_s_rts = std::atof(v);
-    else if (k == "--gyro")
-      so.noise.gyro_noise_rad_rts = std::atof(v);
-    else if (k == "--mag")
-      so.noise.mag_sigma_1s_rad = std::atof(v);
-    else if (k == "--accel-bias-walk")
-      so.noise.accel_bias_walk_m_s2_rts = std::atof(v);
-    else if (k == "--gyro-bias-walk")
-      so.noise.gyro_bias_walk_rad_s_rts = std::atof(v);
-    else if (k == "--velocity-scale-prior")
-      so.priors.velocity_scale_prior_sigma = std::atof(v);
-    else if (k == "--kinematics")
-      so.noise.kinematics_noise_m_rts = std::atof(v);
-    else if (k == "--rate-window")
-      so.knots.yaw_rate_fit_half_window_s = std::atof(v);
-    else if (k == "--lat-adapt")
-      so.adapt.adapt_lateral_noise = std::atoi(v) != 0;
-    else if (k == "--eiv-ratio")
-      so.knots.yaw_accel_ratio_from_samples = std::atoi(v) != 0;
-    else if (k == "--accel-s-a")
-      so.knots.accel_noise_scales_with_s_a = std::atoi(v) != 0;
-    else if (k == "--lat-adapt-min")
-      so.adapt.lateral_adapt_min = std::atof(v);
-    else if (k == "--walk-adapt")
-      so.adapt.adapt_accel_bias_walk = std::atoi(v) != 0;
-    else if (k == "--mag-adapt")
-      so.adapt.adapt_mag_noise = std::atoi(v) != 0;
-    else if (k == "--accel-arm-is-x-c")
-      so.model.accel_x_arm_is_x_c = std::atoi(v) != 0;
-    else if (k == "--sim-gps-outliers")
-      a->sim_outliers = std::atof(v);
-    else if (k == "--sim-gps-frozen")
-      a->sim_frozen = std::atof(v);
-    else if (k == "--sim-gps-dropout-at")
-      a->sim_dropout = std::atof(v);
-    else if (k == "--sim-ahrs-pitch-bias")
-      a->sim_ahrs_pitch = std::atof(v);
-    else if (k == "--sim-ahrs-roll-bias")
-      a->sim_ahrs_roll = std::atof(v);
-    else if (k == "--sim-gyro-noise-scale")
-      a->sim_gyro_scale = std::atof(v);
-    else if (k == "--sim-ahrs-tilt-from-accel")
-      a->sim_tilt_from_accel = std::atoi(v);
-    else if (k == "--timeline")
-      a->timeline = std::atoi(v) != 0;
-    else if (k == "--vertical-iron")
-      so.model.estimate_vertical_iron = std::atoi(v) != 0;
-    else if (k == "--vertical-coupling")
-      so.model.estimate_vertical_coupling = std::atoi(v) != 0;
-    else if (k == "--vertical-soft-prior")
-      so.priors.vertical_soft_iron_prior_rel = std::atof(v);
-    else if (k == "--transient-sigmas")
-      so.adapt.mag_transient_reject_sigmas = std::atof(v);
-    else if (k == "--transient-extend")
-      so.adapt.mag_transient_extend_sigmas = std::atof(v);
-    else if (k == "--transient-pad")
-      so.adapt.mag_transient_pad_s = std::atof(v);
-    else if (k == "--reject-transients")
-      so.adapt.reject_mag_transients = std::atoi(v) != 0;
-    else if (k == "--sim-rmc")
-      a->sim_rmc = std::atoi(v);
-    else if (k == "--gps-velocity")
-      so.model.use_gps_velocity = std::atoi(v) != 0;
-    else if (k == "--sim")
-      a->sim_set.emplace_back(v);
-    else if (k == "--walk-ratio")
-      so.adapt.accel_walk_adapt_ratio = std::atof(v);
-    else if (k == "--gyro-pitch-tau")
-      so.model.gyro_pitch_tau_s = std::atof(v);
-    else if (k == "--tilt-accel-time")
-      so.model.tilt_pitch_accel_time_s = std::atof(v);
-    else if (k == "--pitch-drift-min-stop")
-      so.marginals.pitch_drift_min_stop_s = std::atof(v);
-    else if (k == "--baseline-init")
-      so.init.initialise_from_baseline = std::atoi(v) != 0;
-    else {
-      std::fprintf(stderr, "unknown %s\n", k.c_str());
+    const auto it = flags.find(argv[i]);
+    if (it == flags.end()) {
+      std::fprintf(stderr, "unknown %s\n", argv[i]);
       return 2;
     }
+    it->second(argv[i + 1]);
   }
   return 0;
 }
