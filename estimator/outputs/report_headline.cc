@@ -73,6 +73,24 @@ std::string HeadingLine(const nlohmann::json& cmp) {
   return text + (others.empty() ? "" : " (" + others + ")") + ".";
 }
 
+// " Against only the 308 of 360 removed fixes whose altitude a road allows (...), the smoother's
+// RMS is 2.6 m." where the GPS altitude check distrusted some of them; "" otherwise.
+std::string TrustedOutageText(const nlohmann::json& outage) {
+  size_t fixes = 0;
+  for (const auto& w : outage.value("per_window", nlohmann::json::array()))
+    fixes += w.value("fixes", size_t{0});
+  const size_t trusted = outage.value("trusted_fixes", fixes);
+  const nlohmann::json smoother = outage.value("smoother", nlohmann::json::object());
+  const double rms = smoother.value("trusted_rms_m", nlohmann::json()).is_number()
+                         ? smoother["trusted_rms_m"].get<double>()
+                         : kNaN;
+  if (trusted >= fixes || !std::isfinite(rms)) return "";
+  return Printf(
+      " Against only the %zu of %zu removed fixes whose altitude a road allows (the others "
+      "look like multipath), the smoother's RMS is %.1f m.",
+      trusted, fixes, rms);
+}
+
 std::string OutageLine(const nlohmann::json& cmp, const nlohmann::json& metrics) {
   const nlohmann::json* rms = Row(&cmp, "outage_rms_m");
   const nlohmann::json* max = Row(&cmp, "outage_max_m");
@@ -87,7 +105,7 @@ std::string OutageLine(const nlohmann::json& cmp, const nlohmann::json& metrics)
   if (std::isfinite(dr))
     text += Printf("%sdead reckoning drifts %.1f m RMS (%.0f m at worst)",
                    std::isfinite(s) ? "; " : "", dr, Value(max, "dead_reckoning"));
-  return text + ".";
+  return text + "." + TrustedOutageText(o);
 }
 
 std::string RecordingLine(const Drive& d, const nlohmann::json& summary) {

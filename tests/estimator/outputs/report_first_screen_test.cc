@@ -49,6 +49,17 @@ TEST(ReportFirstScreen, HeadlineSaysWhichHeadingIsBestAndHowFarTheyDrift) {
   EXPECT_EQ(h[2],
             "Without GPS for 60 s in every 180 s, the smoother stays within 3.8 m RMS (7.3 m at "
             "worst); dead reckoning drifts 33.6 m RMS (81 m at worst).");
+  // Where the GPS altitude check distrusted some removed fixes, the figure over the others.
+  nlohmann::json trusted = summary;
+  trusted["metrics"]["gps_outage"]["per_window"] = {{{"fixes", 60}}, {{"fixes", 59}}};
+  trusted["metrics"]["gps_outage"]["trusted_fixes"] = 100;
+  trusted["metrics"]["gps_outage"]["smoother"] = {{"trusted_rms_m", 2.62}};
+  EXPECT_EQ(ReportHeadline(r, trusted, &cmp)[2],
+            h[2] +
+                " Against only the 100 of 119 removed fixes whose altitude a road allows (the "
+                "others look like multipath), the smoother's RMS is 2.6 m.");
+  trusted["metrics"]["gps_outage"]["trusted_fixes"] = 119;
+  EXPECT_EQ(ReportHeadline(r, trusted, &cmp)[2], h[2]);
   // A calibration verdict, where summary.json has one, comes first.
   nlohmann::json with_verdict = summary;
   with_verdict["calibration_verdict"] = {{"grade", "poor"},
