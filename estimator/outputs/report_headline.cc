@@ -80,10 +80,7 @@ std::string TrustedOutageText(const nlohmann::json& outage) {
   for (const auto& w : outage.value("per_window", nlohmann::json::array()))
     fixes += w.value("fixes", size_t{0});
   const size_t trusted = outage.value("trusted_fixes", fixes);
-  const nlohmann::json smoother = outage.value("smoother", nlohmann::json::object());
-  const double rms = smoother.value("trusted_rms_m", nlohmann::json()).is_number()
-                         ? smoother["trusted_rms_m"].get<double>()
-                         : kNaN;
+  const double rms = NumberAt(outage.value("smoother", nlohmann::json::object()), "trusted_rms_m");
   if (trusted >= fixes || !std::isfinite(rms)) return "";
   return Printf(
       " Against only the %zu of %zu removed fixes whose altitude a road allows (the others "

@@ -29,10 +29,16 @@ std::vector<std::pair<double, double>> OutageWindows(const Drive& drive, const O
 }
 
 void SumOutageWindows(OutageResult* result) {
-  double sum2 = 0, dsum2 = 0, max_sum = 0, dmax_sum = 0, dist = 0, ddist = 0;
-  size_t n = 0, dn = 0;
+  double sum2 = 0, dsum2 = 0, tsum2 = 0, dtsum2 = 0, max_sum = 0, dmax_sum = 0, dist = 0, ddist = 0;
+  size_t n = 0, dn = 0, dtn = 0;
+  result->trusted_fixes = 0;
   result->max_m = result->dr_max_m = kNaN;
   for (const OutageWindow& w : result->windows) {
+    if (w.trusted_fixes > 0) tsum2 += w.trusted_rms_m * w.trusted_rms_m * w.trusted_fixes;
+    if (w.dr_trusted_fixes > 0)
+      dtsum2 += w.dr_trusted_rms_m * w.dr_trusted_rms_m * w.dr_trusted_fixes;
+    result->trusted_fixes += w.trusted_fixes;
+    dtn += w.dr_trusted_fixes;
     if (w.fixes == 0) continue;
     sum2 += w.rms_m * w.rms_m * w.fixes;
     n += w.fixes;
@@ -48,16 +54,6 @@ void SumOutageWindows(OutageResult* result) {
         std::isfinite(result->dr_max_m) ? std::max(result->dr_max_m, w.dr_max_m) : w.dr_max_m;
   }
   result->rms_m = n > 0 ? std::sqrt(sum2 / n) : kNaN;
-  double tsum2 = 0, dtsum2 = 0;
-  size_t dtn = 0;
-  result->trusted_fixes = 0;
-  for (const OutageWindow& w : result->windows) {
-    if (w.trusted_fixes > 0) tsum2 += w.trusted_rms_m * w.trusted_rms_m * w.trusted_fixes;
-    if (w.dr_trusted_fixes > 0)
-      dtsum2 += w.dr_trusted_rms_m * w.dr_trusted_rms_m * w.dr_trusted_fixes;
-    result->trusted_fixes += w.trusted_fixes;
-    dtn += w.dr_trusted_fixes;
-  }
   result->trusted_rms_m =
       result->trusted_fixes > 0 ? std::sqrt(tsum2 / result->trusted_fixes) : kNaN;
   result->dr_trusted_rms_m = dtn > 0 ? std::sqrt(dtsum2 / dtn) : kNaN;
@@ -108,10 +104,10 @@ Status EvaluateOutages(const Drive& drive, SmootherInput input, const SmootherPr
                        const SmootherProgressCallback& progress, OutageResult* result) {
   *result = OutageResult{};
   const std::vector<std::pair<double, double>> windows = input.options.gps_excluded_s;
-  const std::vector<bool> suspect = GpsAltitudeSuspects(drive.gps, input.options.gps_altitude);
   Status st = RunSmoother(std::move(input), prior, initial, progress, &result->solution);
   if (!st.ok()) return st;
   const SmootherResult& sol = result->solution;
+  const std::vector<bool>& suspect = sol.gps_altitude_suspect;
   const double tau = sol.calibration.gps_time_offset_s;
   auto dr_at = [&](double t, Eigen::Vector2d* p) {
     if (dr.t_s.size() < 2 || t < dr.t_s.front() || t > dr.t_s.back()) return false;
@@ -147,7 +143,8 @@ Status EvaluateOutages(const Drive& drive, SmootherInput input, const SmootherPr
       s2 += e * e;
       mx = std::max(mx, e);
       ++ow.fixes;
-      if (!suspect[i]) {
+      const bool trusted = i >= suspect.size() || !suspect[i];
+      if (trusted) {
         ts2 += e * e;
         ++ow.trusted_fixes;
       }
@@ -157,7 +154,8 @@ Status EvaluateOutages(const Drive& drive, SmootherInput input, const SmootherPr
         ds2 += de * de;
         dmx = std::max(dmx, de);
         ++ow.dr_fixes;
-        if (!suspect[i]) {
+        const bool trusted = i >= suspect.size() || !suspect[i];
+        if (trusted) {
           dts2 += de * de;
           ++ow.dr_trusted_fixes;
         }

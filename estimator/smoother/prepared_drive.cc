@@ -89,7 +89,8 @@ Status PrepareFixes(const Drive& drive, const SmootherOptions& o, Prepared* p) {
   if (!first) return Status::Error("smoother: the drive has no GPS fix");
   p->frame = LocalFrame(first->lat_deg, first->lon_deg, 0.0);
   p->inclination_deg = DipoleInclinationDeg(first->lat_deg, first->lon_deg);
-  const std::vector<bool> suspect = GpsAltitudeSuspects(drive.gps, o.gps_altitude);
+  p->gps_altitude_suspect = GpsAltitudeSuspects(drive.gps, o.gps_altitude);
+  const std::vector<bool>& suspect = p->gps_altitude_suspect;
   const std::string note = GpsAltitudeNote(drive.gps, suspect, o.gps_altitude, p->t0_unix);
   if (!note.empty()) p->notes.push_back(note);
   for (size_t i = 0; i < drive.gps.size(); ++i) {
@@ -104,8 +105,7 @@ Status PrepareFixes(const Drive& drive, const SmootherOptions& o, Prepared* p) {
     const double hdop = std::isfinite(f.hdop) && f.hdop > 0 ? f.hdop : o.noise.gps_default_hdop;
     x.sigma_m = o.noise.gps_white_sigma_m * hdop;
     x.hdop = hdop;
-    x.altitude_suspect = suspect[i];
-    if (x.altitude_suspect && x.sigma_m < o.gps_altitude.suspect_sigma_m) {
+    if (suspect[i] && x.sigma_m < o.gps_altitude.suspect_sigma_m) {
       // The receiver velocity's sigma scales with the HDOP as the position's does.
       x.hdop *= o.gps_altitude.suspect_sigma_m / x.sigma_m;
       x.sigma_m = o.gps_altitude.suspect_sigma_m;

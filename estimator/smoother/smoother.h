@@ -488,7 +488,9 @@ struct SmootherResult {
   int num_parameters = 0, num_residuals = 0;
   size_t gps_used = 0, gps_excluded = 0, stationary_knots = 0;
   size_t gps_velocity_used = 0;  // fixes whose receiver velocity entered (GpsVelocityFactor)
-  std::string sigma_method;      // how the 1-sigma were obtained
+  // Per Drive::gps fix, whether its altitude is one no road allows (gps_altitude.h).
+  std::vector<bool> gps_altitude_suspect;
+  std::string sigma_method;  // how the 1-sigma were obtained
   std::vector<std::string> notes;
   // Every parameter block's value at the solution, for holding them in another solve
   // (SmootherHold::values); null unless SmootherHold::keep_values.

@@ -52,7 +52,6 @@ struct FixPoint {
   double hdop = kNaN;
   bool receiver_velocity = false;  // speed and course from the receiver, not differenced
   bool excluded = false;
-  bool altitude_suspect = false;  // at an altitude no road allows (gps_altitude.h)
 };
 
 // Everything computed once from the drive: the samples, the knot increments, per-knot flags.
@@ -65,8 +64,9 @@ struct Prepared {
   LocalFrame frame{0.0, 0.0};
   std::vector<ImuPoint> imu;
   std::vector<FixPoint> fixes;
-  KnotIncrements inc;           // per interval k (knot k to k+1)
-  std::vector<int> bias_index;  // per interval: its bias knot
+  std::vector<bool> gps_altitude_suspect;  // per Drive::gps fix (gps_altitude.h)
+  KnotIncrements inc;                      // per interval k (knot k to k+1)
+  std::vector<int> bias_index;             // per interval: its bias knot
   // Per knot.
   std::vector<MagnetometerSample> mag;
   std::vector<char> mag_measured;  // the knot has magnetometer samples

@@ -36,6 +36,7 @@ void SummariseSolve(const Prepared& p, const SmootherOptions& o, const SmootherO
         built.gps_velocity_used, built.gps_used, o.noise.gps_velocity_sigma_m_s,
         o.model.gps_velocity_min_speed_m_s));
   for (const FixPoint& f : p.fixes) result->gps_excluded += f.excluded;
+  result->gps_altitude_suspect = p.gps_altitude_suspect;
 }
 
 void WriteSolution(const Prepared& p, const SmootherOptions& o, const State& s,
