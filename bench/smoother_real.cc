@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "drivers/format.h"
 #include "drivers/recording.h"
 #include "estimator/classical/baseline.h"
 #include "estimator/classical/mag_calibration.h"
@@ -140,7 +141,7 @@ void PrintOutagePhases(const Drive& drive, const SmootherOptions& o, const DeadR
     sum2 += r.rms_m * r.rms_m * OutageFixes(r);
     n += OutageFixes(r);
     differ += stood + moved;
-    trusted += " " + std::to_string(r.trusted_rms_m).substr(0, 4);
+    trusted += Printf(" %.2f", r.trusted_rms_m);
     if (r.trusted_fixes > 0) tsum2 += r.trusted_rms_m * r.trusted_rms_m * r.trusted_fixes;
     tn += r.trusted_fixes;
   }

@@ -26,7 +26,7 @@ struct GpsAltitudeOptions {
   double horizon_s = 120.0;
   // A suspect fix's position sigma per axis at least this, m; 0: weighted as any fix. Raised to
   // 10 m (their error above) the makiseyuki outage figure over the trusted fixes moves 3.47 ->
-  // 3.33 m pooled over three phases but 2.62 -> 2.67 at the default one, and s_a 1.0071 ->
+  // 3.33 m pooled over three phases but 2.63 -> 2.67 at the default one, and s_a 1.0071 ->
   // 1.0130 (0.7 sigma): no clear gain, so not by default (docs/decisions.md).
   double suspect_sigma_m = 0.0;
 };
